@@ -1,0 +1,56 @@
+# Quick start: `make run` (set-up, then the main job) and `make test` (set-up, then every test).
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+VENV := .venv
+PY := $(VENV)/bin/python
+BUILD := build/dev
+JOBS ?= $(shell nproc)
+STAMPS := .stamps
+CMAKE_ARGS := -DCMAKE_BUILD_TYPE=Release -DDLOMIMIC_BUILD_TESTS=ON -DDLOMIMIC_BUILD_BENCHMARKS=ON \
+              -DDLOMIMIC_MODULE_DIR=$(CURDIR)/python/dlomimic -DPython_EXECUTABLE=$(CURDIR)/$(PY)
+
+.PHONY: setup build run test test-cpp test-python bench clean
+
+setup: $(STAMPS)/install build
+
+$(STAMPS)/apt: debian-packages.txt tools/install-debian-packages.sh
+	@mkdir -p $(STAMPS)
+	tools/install-debian-packages.sh debian-packages.txt
+	@touch $@
+
+$(PY): $(STAMPS)/apt
+	/usr/bin/python3 -m venv --system-site-packages $(VENV)
+	@touch $@
+
+# Editable install (the console script `dlomimic` and a path to python/); the module is built by CMake
+# in $(BUILD), the same tree the C++ tests use, so nothing compiles twice. --no-deps: the runtime
+# dependencies come from Debian (debian-packages.txt), some under other pip names (Debian's h5py is
+# "h5py._debian_h5py_serial"), so pip cannot see them; the import check below verifies them instead.
+$(STAMPS)/install: $(PY) pyproject.toml setup.py VERSION
+	DLOMIMIC_BUILD_DIR=$(CURDIR)/$(BUILD) DLOMIMIC_CMAKE_ARGS="$(CMAKE_ARGS)" \
+	  $(PY) -m pip install --no-build-isolation --no-index --no-deps -q -e .
+	$(PY) -c "import numpy, h5py, matplotlib, tqdm, cv2, scipy, pytest, hypothesis, nbclient, distributed"
+	@touch $@
+
+# flock: several shells may build at once; one build tree, one builder at a time.
+build: $(STAMPS)/install
+	@mkdir -p $(BUILD)
+	flock $(BUILD)/.lock sh -c 'cmake -S . -B $(BUILD) $(CMAKE_ARGS) > /dev/null && cmake --build $(BUILD) -j $(JOBS)'
+
+
+run: setup
+	$(PY) examples/01_variable_admittance.py
+
+test-cpp: setup
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+test-python: setup
+	$(PY) -m pytest
+
+test: test-cpp test-python
+
+bench: setup
+	$(VENV)/bin/dlomimic bench core
+
+clean:
+	rm -rf build $(STAMPS) python/dlomimic/_core*.so
