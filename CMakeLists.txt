@@ -27,6 +27,7 @@ configure_file(cpp/include/dlomimic/version.hpp.in
 # ---- the core library: control, planning (Eigen only) -----------------------
 add_library(dlomimic_core STATIC
   cpp/src/error.cpp
+  cpp/src/robot_interface.cpp
   cpp/src/math/so3.cpp
 )
 target_include_directories(dlomimic_core PUBLIC

@@ -44,7 +44,9 @@ void bind_error(py::module_& m) {
   py::enum_<Status>(m, "Status", "Result of a per-cycle call.")
       .value("Ok", Status::Ok)
       .value("InvalidInput", Status::InvalidInput)
-      .value("Finished", Status::Finished);
+      .value("Finished", Status::Finished)
+      .value("SafetyStop", Status::SafetyStop)
+      .value("PhysicsError", Status::PhysicsError);
 }
 
 }  // namespace dlomimic::bindings

@@ -46,6 +46,8 @@ enum class Status {
   Ok = 0,
   InvalidInput,  //!< an input was NaN/Inf; the state was left unchanged
   Finished,      //!< the reference is exhausted; the output holds the final set-point
+  SafetyStop,    //!< the safety layer stopped an arm; the robot holds position
+  PhysicsError,  //!< the physics engine reported a warning; the state is not to be trusted
 };
 
 //! Human-readable name of a Status ("ok", "invalid_input", "finished").
