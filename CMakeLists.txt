@@ -29,6 +29,13 @@ add_library(dlomimic_core STATIC
   cpp/src/error.cpp
   cpp/src/robot_interface.cpp
   cpp/src/math/so3.cpp
+  cpp/src/control/admittance_params.cpp
+  cpp/src/control/adapted_gains.cpp
+  cpp/src/control/variable_admittance.cpp
+  cpp/src/control/time_warp.cpp
+  cpp/src/control/trajectory.cpp
+  cpp/src/control/haptic_primitive.cpp
+  cpp/src/perception/grasp_orientation.cpp
 )
 target_include_directories(dlomimic_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
@@ -46,6 +53,13 @@ if(DLOMIMIC_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp
     cpp/bindings/bind_error.cpp
+    cpp/bindings/bind_admittance_params.cpp
+    cpp/bindings/bind_adapted_gains.cpp
+    cpp/bindings/bind_variable_admittance.cpp
+    cpp/bindings/bind_time_warp.cpp
+    cpp/bindings/bind_trajectory.cpp
+    cpp/bindings/bind_haptic_primitive.cpp
+    cpp/bindings/bind_grasp_orientation.cpp
   )
   target_link_libraries(_core PRIVATE dlomimic_core)
   target_compile_definitions(_core PRIVATE DLOMIMIC_VERSION_STRING="${PROJECT_VERSION}")
@@ -67,6 +81,13 @@ if(DLOMIMIC_BUILD_TESTS)
   include(GoogleTest)
   set(DLOMIMIC_TESTS
     tests/cpp/test_so3.cpp
+    tests/cpp/test_admittance_params.cpp
+    tests/cpp/test_adapted_gains.cpp
+    tests/cpp/test_variable_admittance.cpp
+    tests/cpp/test_time_warp.cpp
+    tests/cpp/test_trajectory.cpp
+    tests/cpp/test_haptic_primitive.cpp
+    tests/cpp/test_grasp_orientation.cpp
   )
   add_executable(dlomimic_tests ${DLOMIMIC_TESTS})
   target_link_libraries(dlomimic_tests PRIVATE dlomimic_core GTest::gtest_main)

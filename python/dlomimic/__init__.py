@@ -5,6 +5,14 @@ warping, the references and the segmentation; this package re-exports it and add
 orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command).
 """
 from ._core import (
+    AdmittanceParams,
+    HapticPrimitive,
+    TimeWarp,
+    Trajectory,
+    VariableAdmittance,
+    adapted_gains,
+    grasp_orientation,
+    time_haptic_primitive_steps,
     Error,
     InvalidSample,
     ParameterError,
@@ -15,6 +23,14 @@ from ._core import (
 )
 
 __all__ = [
+    "AdmittanceParams",
+    "HapticPrimitive",
+    "TimeWarp",
+    "Trajectory",
+    "VariableAdmittance",
+    "adapted_gains",
+    "grasp_orientation",
+    "time_haptic_primitive_steps",
     "Error",
     "InvalidSample",
     "ParameterError",

@@ -1,0 +1,97 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "dlomimic/control/haptic_primitive.hpp"
+
+namespace py = pybind11;
+
+namespace dlomimic::bindings {
+
+void bind_haptic_primitive(py::module_& m) {
+  py::class_<HapticPrimitive>(m, "HapticPrimitive",
+                              "The haptic control primitive: a reference tracked by the variable "
+                              "admittance with the time-warped index tau (Sec. III-A).")
+      .def(py::init<Trajectory, const AdmittanceParams&, const TimeWarp&, std::size_t>(),
+           py::arg("trajectory"), py::arg("params"), py::arg("time_warp"),
+           py::arg("log_capacity") = 0)
+      .def(
+          "reset",
+          [](HapticPrimitive& self, const Array& pose, const std::optional<Array>& twist) {
+            const Vector7 p = vector_arg<7>(pose, "HapticPrimitive.reset", "pose");
+            const Vector6 t = twist ? vector_arg<6>(*twist, "HapticPrimitive.reset", "twist")
+                                    : Vector6::Zero();
+            if (self.reset(p, t) != Status::Ok) {
+              const std::string fault = self.fault();
+              throw_invalid_sample("HapticPrimitive.reset", fault,
+                                   fault == "pose" ? py::handle(pose) : py::handle(*twist));
+            }
+          },
+          py::arg("pose"), py::arg("twist") = py::none(),
+          "Admittance to pose (7,) at twist (6,), tau = 0, log cleared.")
+      .def(
+          "step",
+          [](HapticPrimitive& self, const Array& wrench, double dt) {
+            Vector7 pose_cmd;
+            const Status status =
+                self.step(vector_arg<6>(wrench, "HapticPrimitive.step", "wrench"), dt, pose_cmd);
+            if (status == Status::InvalidInput) {
+              const std::string fault = self.fault();
+              throw_invalid_sample("HapticPrimitive.step", fault,
+                                   fault == "wrench" ? py::object(wrench) : py::object(py::float_(dt)));
+            }
+            return pose_cmd;
+          },
+          py::arg("wrench"), py::arg("dt"),
+          "One period dt [s] with the measured external wrench (6,) -> pose command (7,).")
+      .def_property_readonly("tau", &HapticPrimitive::tau, "index into the reference [samples]")
+      .def_property_readonly("finished", &HapticPrimitive::finished)
+      .def_property_readonly("time", &HapticPrimitive::time, "time since reset [s]")
+      .def_property_readonly("pose_d", &HapticPrimitive::pose_d, "reference pose (7,) of the last step")
+      .def_property_readonly("wrench_d", &HapticPrimitive::wrench_d,
+                             "reference wrench (6,) of the last step")
+      .def_property_readonly("pose", &HapticPrimitive::pose, "current pose command (7,)")
+      .def_property_readonly("error", [](const HapticPrimitive& self) {
+        return self.admittance().error();
+      }, "error [e, e_r] (6,) of the last step")
+      .def_property_readonly("admittance", &HapticPrimitive::admittance,
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("trajectory", &HapticPrimitive::trajectory,
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("log_dropped", &HapticPrimitive::log_dropped,
+                             "steps not logged because the log was full")
+      .def_property_readonly(
+          "log",
+          [](const HapticPrimitive& self) {
+            const auto n = static_cast<Eigen::Index>(self.log_size());
+            const auto& log = self.log();
+            py::dict out;
+            const auto column = [&](int c) { return Eigen::VectorXd(log.col(c).head(n)); };
+            out["time"] = column(HapticPrimitive::kTime);
+            out["tau"] = column(HapticPrimitive::kTau);
+            out["e"] = Eigen::MatrixXd(log.block(0, HapticPrimitive::kEx, n, 3));
+            out["e_norm"] = column(HapticPrimitive::kENorm);
+            out["m"] = column(HapticPrimitive::kMe);
+            out["d"] = column(HapticPrimitive::kDe);
+            out["k"] = column(HapticPrimitive::kKe);
+            return out;
+          },
+          "dict of arrays, one row per logged step: time (n,) [s], tau (n,) [samples] after the "
+          "step, e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m]");
+
+  m.def(
+      "time_haptic_primitive_steps",
+      [](HapticPrimitive& primitive, const Array& wrench, double dt, std::int64_t n) {
+        const Vector6 w = vector_arg<6>(wrench, "time_haptic_primitive_steps", "wrench");
+        py::gil_scoped_release release;
+        return time_haptic_primitive_steps(primitive, w, dt, n);
+      },
+      py::arg("primitive"), py::arg("wrench"), py::arg("dt"), py::arg("n"),
+      "Runs n steps in C++ (GIL released) and returns the elapsed time [ns]; for benchmarks.");
+}
+
+}  // namespace dlomimic::bindings

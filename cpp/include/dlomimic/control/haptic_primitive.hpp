@@ -1,0 +1,71 @@
+#pragma once
+// The haptic control primitive of Sec. III-A: a demonstrated chunk P_i tracked by the variable
+// admittance (eq. 1) with the time-warped index tau (eq. 4). One step() per control period:
+// sample the reference at tau, step the admittance, advance tau by |e|, log.
+#include <cstddef>
+#include <cstdint>
+
+#include "dlomimic/control/time_warp.hpp"
+#include "dlomimic/control/trajectory.hpp"
+#include "dlomimic/control/variable_admittance.hpp"
+
+namespace dlomimic {
+
+class HapticPrimitive {
+ public:
+  //! Log columns, one row per step.
+  enum LogColumn { kTime = 0, kTau, kEx, kEy, kEz, kENorm, kMe, kDe, kKe, kLogColumns };
+
+  //! Copies its inputs, allocates the log (log_capacity rows; 0 = the most steps the reference
+  //! can take at the trajectory's own period: ceil((T-1)/delta_tau_min) + 1) and resets to the
+  //! first pose of the trajectory. Throws ParameterError for invalid params.
+  HapticPrimitive(Trajectory trajectory, const AdmittanceParams& params, const TimeWarp& time_warp,
+                  std::size_t log_capacity = 0);
+
+  //! Admittance to pose at twist (see VariableAdmittance::reset), tau = 0, log cleared.
+  Status reset(const Vector7& pose, const Vector6& twist = Vector6::Zero());
+
+  //! One control period dt [s] with the measured external wrench [N, Nm] (base frame). Writes the
+  //! pose command. Returns Ok, Finished (the reference was at its last sample: the admittance
+  //! keeps holding the final set-point compliantly) or InvalidInput (nothing changed, pose_cmd =
+  //! last command). Never allocates: once the log is full further steps are counted in
+  //! log_dropped() instead of logged.
+  Status step(const Vector6& wrench, double dt, Vector7& pose_cmd);
+
+  double tau() const { return time_warp_.tau(); }  //!< [samples]
+  //! True once tau has reached the last sample of the reference.
+  bool finished() const { return time_warp_.tau() >= trajectory_.last_index(); }
+  double time() const { return time_; }  //!< time since reset [s]
+  const Vector7& pose_d() const { return pose_d_; }      //!< reference of the last step
+  const Vector6& wrench_d() const { return wrench_d_; }  //!< reference of the last step
+  const Vector7& pose() const { return admittance_.pose(); }  //!< current command
+  const VariableAdmittance& admittance() const { return admittance_; }
+  const TimeWarp& time_warp() const { return time_warp_; }
+  const Trajectory& trajectory() const { return trajectory_; }
+  //! (capacity, kLogColumns); rows [0, log_size()) are valid.
+  const Eigen::Matrix<double, Eigen::Dynamic, kLogColumns, Eigen::RowMajor>& log() const {
+    return log_;
+  }
+  std::size_t log_size() const { return log_size_; }
+  std::size_t log_dropped() const { return log_dropped_; }
+  const char* fault() const { return fault_; }
+
+ private:
+  Trajectory trajectory_;
+  VariableAdmittance admittance_;
+  TimeWarp time_warp_;
+  Eigen::Matrix<double, Eigen::Dynamic, kLogColumns, Eigen::RowMajor> log_;
+  std::size_t log_size_ = 0;
+  std::size_t log_dropped_ = 0;
+  double time_ = 0.0;
+  Vector7 pose_d_ = Vector7::Zero();
+  Vector6 wrench_d_ = Vector6::Zero();
+  const char* fault_ = "";
+};
+
+//! Runs n steps of primitive with a constant wrench and period dt; returns the elapsed wall time
+//! [ns] (steady clock). For `dlomimic bench core`; the primitive's state advances.
+std::int64_t time_haptic_primitive_steps(HapticPrimitive& primitive, const Vector6& wrench,
+                                         double dt, std::int64_t n);
+
+}  // namespace dlomimic

@@ -1,0 +1,86 @@
+#include "dlomimic/control/haptic_primitive.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace dlomimic {
+
+HapticPrimitive::HapticPrimitive(Trajectory trajectory, const AdmittanceParams& params,
+                                 const TimeWarp& time_warp, std::size_t log_capacity)
+    : trajectory_(std::move(trajectory)), admittance_(params), time_warp_(time_warp) {
+  if (log_capacity == 0) {
+    log_capacity = static_cast<std::size_t>(
+                       std::ceil(trajectory_.last_index() / time_warp_.delta_tau_min())) + 1;
+  }
+  log_.resize(static_cast<Eigen::Index>(log_capacity), kLogColumns);
+  log_.setZero();
+  reset(trajectory_.poses().row(0).transpose());
+}
+
+Status HapticPrimitive::reset(const Vector7& pose, const Vector6& twist) {
+  const Status status = admittance_.reset(pose, twist);
+  if (status != Status::Ok) {
+    fault_ = admittance_.fault();
+    return status;
+  }
+  time_warp_.reset();
+  log_size_ = 0;
+  log_dropped_ = 0;
+  time_ = 0.0;
+  trajectory_.sample(0.0, pose_d_, wrench_d_);
+  fault_ = "";
+  return Status::Ok;
+}
+
+Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd) {
+  if (!wrench.allFinite()) {
+    fault_ = "wrench";
+    pose_cmd = admittance_.pose();
+    return Status::InvalidInput;
+  }
+  if (!std::isfinite(dt) || dt <= 0.0) {
+    fault_ = "dt";
+    pose_cmd = admittance_.pose();
+    return Status::InvalidInput;
+  }
+  const bool at_end = finished();
+  Vector7 pose_d;
+  Vector6 wrench_d;
+  trajectory_.sample(time_warp_.tau(), pose_d, wrench_d);  // tau is finite by construction
+  const Status status = admittance_.step(pose_d, wrench_d, wrench, dt, pose_cmd);
+  if (status != Status::Ok) {
+    fault_ = admittance_.fault();
+    return status;
+  }
+  fault_ = "";
+  pose_d_ = pose_d;
+  wrench_d_ = wrench_d;
+  time_ += dt;
+  const AdaptedGains& gains = admittance_.gains();
+  // eq. (4) per cycle of the trajectory's period; scaled when the control period differs.
+  time_warp_.advance(gains.e_norm, dt / trajectory_.dt());
+  if (log_size_ < static_cast<std::size_t>(log_.rows())) {
+    auto row = log_.row(static_cast<Eigen::Index>(log_size_++));
+    row[kTime] = time_;
+    row[kTau] = time_warp_.tau();
+    row.segment<3>(kEx) = admittance_.error().head<3>().transpose();
+    row[kENorm] = gains.e_norm;
+    row[kMe] = gains.m_e;
+    row[kDe] = gains.d_e;
+    row[kKe] = gains.k_e;
+  } else {
+    ++log_dropped_;
+  }
+  return at_end ? Status::Finished : Status::Ok;
+}
+
+std::int64_t time_haptic_primitive_steps(HapticPrimitive& primitive, const Vector6& wrench,
+                                         double dt, std::int64_t n) {
+  Vector7 pose_cmd;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < n; ++i) primitive.step(wrench, dt, pose_cmd);
+  const auto stop = std::chrono::steady_clock::now();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(stop - start).count();
+}
+
+}  // namespace dlomimic

@@ -1,0 +1,143 @@
+"""Type stubs of the compiled core dlomimic._core. Shapes in comments; units in the docstrings of
+the C++ bindings. Each concept appends its section."""
+from __future__ import annotations
+
+import enum
+from typing import Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+FloatArray = npt.NDArray[np.float64]
+
+__version__: str
+
+# ---- errors (bind_error.cpp) --------------------------------------------------------------
+class Error(Exception): ...
+class ParameterError(Error, ValueError): ...
+class InvalidSample(Error, ValueError): ...
+class SafetyError(Error, RuntimeError): ...
+class SimulationError(Error, RuntimeError): ...
+
+class Status(enum.Enum):
+    Ok: int
+    InvalidInput: int
+    Finished: int
+    SafetyStop: int
+    PhysicsError: int
+
+# ---- control core (issue 2) ---------------------------------------------------------------
+class AdmittanceParams:
+    """Eqs. (1)-(3). Defaults: the paper's normal condition, k_min = 0.1 k, d_min = 0.5 d."""
+    def __init__(self, *, m: float = 8.0, d: float = 600.0, k: float = 400.0, p_m: float = 100.0,
+                 p_d: float = 500.0, p_k: float = 1000.0, k_min: Optional[float] = None,
+                 d_min: Optional[float] = None, M_o: ArrayLike = ..., D_o: ArrayLike = ...,
+                 K_o: ArrayLike = ..., form: Literal["paper", "tracking"] = "paper") -> None: ...
+    @staticmethod
+    def paper(condition: Literal["zero", "normal", "high"]) -> AdmittanceParams: ...
+    @property
+    def m(self) -> float: ...        # [kg]
+    @property
+    def d(self) -> float: ...        # [Ns/m]
+    @property
+    def k(self) -> float: ...        # [N/m]
+    @property
+    def p_m(self) -> float: ...      # [kg/m]
+    @property
+    def p_d(self) -> float: ...      # [Ns/m^2]
+    @property
+    def p_k(self) -> float: ...      # [N/m^2]
+    @property
+    def k_min(self) -> float: ...    # [N/m]
+    @property
+    def d_min(self) -> float: ...    # [Ns/m]
+    @property
+    def M_o(self) -> FloatArray: ... # (3,) [Nm s^2/rad]
+    @property
+    def D_o(self) -> FloatArray: ... # (3,) [Nm s/rad]
+    @property
+    def K_o(self) -> FloatArray: ... # (3,) [Nm/rad]
+    @property
+    def form(self) -> str: ...
+
+def adapted_gains(params: AdmittanceParams, e: ArrayLike) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """(M, D, K), each (3, 3), for the translational error e (3,) [m]."""
+
+class VariableAdmittance:
+    def __init__(self, params: AdmittanceParams) -> None: ...
+    def reset(self, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...  # (7,), (6,)
+    def step(self, pose_d: ArrayLike, wrench_d: ArrayLike, wrench: ArrayLike, dt: float) -> FloatArray:
+        """(7,), (6,), (6,), [s] -> pose command (7,)."""
+    @property
+    def pose(self) -> FloatArray: ...    # (7,)
+    @property
+    def twist(self) -> FloatArray: ...   # (6,) [m/s, rad/s]
+    @property
+    def error(self) -> FloatArray: ...   # (6,) [m, rad]
+    @property
+    def gains(self) -> Tuple[FloatArray, FloatArray, FloatArray]: ...  # 3 x (3, 3)
+    @property
+    def params(self) -> AdmittanceParams: ...
+
+class TimeWarp:
+    def __init__(self, delta_tau: float = 1.2, delta_tau_min: float = 0.2, p_tau: float = 10.0) -> None: ...
+    def advance(self, e_norm: float, cycles: float = 1.0) -> float: ...
+    def increment(self, e_norm: float) -> float: ...
+    def reset(self) -> None: ...
+    @property
+    def tau(self) -> float: ...  # [samples]
+    @property
+    def delta_tau(self) -> float: ...
+    @property
+    def delta_tau_min(self) -> float: ...
+    @property
+    def p_tau(self) -> float: ...
+
+class Trajectory:
+    def __init__(self, poses: ArrayLike, wrenches: ArrayLike, dt: float) -> None: ...  # (T, 7), (T, 6), [s]
+    def sample(self, tau: float) -> Tuple[FloatArray, FloatArray]: ...  # (7,), (6,)
+    def slice(self, start: int, stop: int) -> Trajectory: ...
+    def __len__(self) -> int: ...
+    @property
+    def duration(self) -> float: ...  # [s]
+    @property
+    def dt(self) -> float: ...        # [s]
+    @property
+    def poses(self) -> FloatArray: ...     # (T, 7) read-only
+    @property
+    def wrenches(self) -> FloatArray: ...  # (T, 6) read-only
+
+class HapticPrimitive:
+    def __init__(self, trajectory: Trajectory, params: AdmittanceParams, time_warp: TimeWarp,
+                 log_capacity: int = 0) -> None: ...
+    def reset(self, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...
+    def step(self, wrench: ArrayLike, dt: float) -> FloatArray: ...  # (6,), [s] -> (7,)
+    @property
+    def tau(self) -> float: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def pose_d(self) -> FloatArray: ...    # (7,)
+    @property
+    def wrench_d(self) -> FloatArray: ...  # (6,)
+    @property
+    def pose(self) -> FloatArray: ...      # (7,)
+    @property
+    def error(self) -> FloatArray: ...     # (6,)
+    @property
+    def admittance(self) -> VariableAdmittance: ...
+    @property
+    def trajectory(self) -> Trajectory: ...
+    @property
+    def log_dropped(self) -> int: ...
+    @property
+    def log(self) -> dict[str, FloatArray]: ...  # time, tau, e (n, 3), e_norm, m, d, k
+
+def time_haptic_primitive_steps(primitive: HapticPrimitive, wrench: ArrayLike, dt: float, n: int) -> int:
+    """Elapsed [ns] for n C++ steps (GIL released)."""
+
+def grasp_orientation(R_ref: ArrayLike, n: ArrayLike) -> FloatArray:
+    """(3, 3), (3,) -> (3, 3) with columns (n s a)."""

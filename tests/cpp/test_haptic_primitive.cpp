@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dlomimic/control/haptic_primitive.hpp"
+
+using namespace dlomimic;
+
+namespace {
+
+Trajectory line(int T, double dt = 1e-3) {
+  Eigen::MatrixXd poses = Eigen::MatrixXd::Zero(T, 7), wrenches = Eigen::MatrixXd::Zero(T, 6);
+  for (int i = 0; i < T; ++i) poses.row(i) << 1e-4 * i, 0, 0.5, 1, 0, 0, 0;
+  return Trajectory(poses, wrenches, dt);
+}
+
+}  // namespace
+
+TEST(HapticPrimitive, WithoutErrorTauAdvancesByDeltaTauAndFinishes) {
+  HapticPrimitive primitive(line(13), AdmittanceParams{}, TimeWarp{});
+  Vector7 cmd;
+  Status status = Status::Ok;
+  int steps = 0;
+  // First step: the admittance starts on the reference, e = 0, so tau = 1.2.
+  primitive.step(Vector6::Zero(), 1e-3, cmd);
+  EXPECT_DOUBLE_EQ(primitive.tau(), 1.2);
+  while (status != Status::Finished && steps < 100) {
+    status = primitive.step(Vector6::Zero(), 1e-3, cmd);
+    ++steps;
+  }
+  EXPECT_TRUE(primitive.finished());
+  EXPECT_LT(steps, 30);
+  EXPECT_DOUBLE_EQ(primitive.pose_d()[0], 1e-4 * 12);  // the last sample, clamped
+  // Log: row 0 is the first step.
+  EXPECT_DOUBLE_EQ(primitive.log()(0, HapticPrimitive::kTau), 1.2);
+  EXPECT_DOUBLE_EQ(primitive.log()(0, HapticPrimitive::kKe), 400.0);
+  EXPECT_EQ(primitive.log_size(), static_cast<std::size_t>(steps + 1));
+}
+
+TEST(HapticPrimitive, TimeWarpUsesTheAdmittanceError) {
+  HapticPrimitive primitive(line(1000), AdmittanceParams{}, TimeWarp{});
+  Vector7 start;
+  start << 0.05, 0, 0.5, 1, 0, 0, 0;  // 5 cm off the first sample
+  primitive.reset(start);
+  Vector7 cmd;
+  primitive.step(Vector6::Zero(), 1e-3, cmd);
+  EXPECT_NEAR(primitive.admittance().error()[0], 0.05, 1e-12);
+  EXPECT_NEAR(primitive.tau(), std::max(0.2, 1.2 - 10.0 * 0.05), 1e-12);
+}
+
+TEST(HapticPrimitive, InvalidWrenchChangesNothing) {
+  HapticPrimitive primitive(line(100), AdmittanceParams{}, TimeWarp{});
+  Vector7 cmd;
+  primitive.step(Vector6::Constant(1.0), 1e-3, cmd);
+  const double tau = primitive.tau();
+  Vector6 bad = Vector6::Zero();
+  bad[0] = INFINITY;
+  Vector7 out;
+  EXPECT_EQ(primitive.step(bad, 1e-3, out), Status::InvalidInput);
+  EXPECT_EQ(out, cmd);
+  EXPECT_EQ(primitive.tau(), tau);
+  EXPECT_EQ(primitive.log_size(), 1u);
+  EXPECT_STREQ(primitive.fault(), "wrench");
+}
+
+TEST(HapticPrimitive, FullLogCountsDroppedSteps) {
+  HapticPrimitive primitive(line(10), AdmittanceParams{}, TimeWarp{}, 3);
+  Vector7 cmd;
+  for (int i = 0; i < 5; ++i) primitive.step(Vector6::Zero(), 1e-3, cmd);
+  EXPECT_EQ(primitive.log_size(), 3u);
+  EXPECT_EQ(primitive.log_dropped(), 2u);
+}
