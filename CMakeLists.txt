@@ -36,6 +36,18 @@ add_library(dlomimic_core STATIC
   cpp/src/control/trajectory.cpp
   cpp/src/control/haptic_primitive.cpp
   cpp/src/perception/grasp_orientation.cpp
+  cpp/src/planning/segmentation.cpp
+  cpp/src/robot/safety.cpp
+  cpp/src/robot/differential_ik.cpp
+  cpp/src/teleop/bilateral_coupling.cpp
+  cpp/src/teleop/recording_block.cpp
+  cpp/src/teleop/teleop_session.cpp
+  cpp/src/execution/min_jerk_motion.cpp
+  cpp/src/execution/support_primitive.cpp
+  cpp/src/execution/idle_primitive.cpp
+  cpp/src/execution/grasp_motion.cpp
+  cpp/src/execution/task_plan.cpp
+  cpp/src/execution/task_runner.cpp
 )
 target_include_directories(dlomimic_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
@@ -44,7 +56,30 @@ target_link_libraries(dlomimic_core PUBLIC Eigen3::Eigen)
 target_compile_options(dlomimic_core PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- the simulation: MuJoCo 2.2 C API ----------------------------------------
-# (added by the simulation issue)
+if(DLOMIMIC_WITH_SIM)
+  find_package(mujoco REQUIRED)
+  add_library(dlomimic_sim STATIC
+    cpp/src/sim/scene.cpp
+    cpp/src/sim/simulator.cpp
+    cpp/src/sim/scene_facts.cpp
+    cpp/src/sim/gl_platform.cpp
+    cpp/src/sim/renderer.cpp
+    cpp/src/sim/viewer.cpp
+    cpp/src/sim/cartesian_controller.cpp
+    cpp/src/sim/sim_robot.cpp
+    cpp/src/sim/sim_benchmark.cpp
+    cpp/src/sim/sim_execution.cpp
+  )
+  target_link_libraries(dlomimic_sim PUBLIC dlomimic_core mujoco::mujoco ${CMAKE_DL_LIBS})
+  # Rendering: libOSMesa is dlopen'ed at run time, not linked (renderer.hpp: MuJoCo picks the GL
+  # platform once per process from the loaded libraries); only its header is needed here. GLFW for
+  # the viewer window loads libGL itself.
+  find_package(glfw3 3.3 REQUIRED)
+  find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+  target_include_directories(dlomimic_sim PRIVATE ${OSMESA_INCLUDE_DIR})
+  target_link_libraries(dlomimic_sim PRIVATE glfw)
+  target_compile_options(dlomimic_sim PRIVATE -Wall -Wextra -Wpedantic)
+endif()
 
 # ---- Python bindings -----------------------------------------------------------
 if(DLOMIMIC_BUILD_PYTHON)
@@ -60,11 +95,25 @@ if(DLOMIMIC_BUILD_PYTHON)
     cpp/bindings/bind_trajectory.cpp
     cpp/bindings/bind_haptic_primitive.cpp
     cpp/bindings/bind_grasp_orientation.cpp
+    cpp/bindings/bind_segmentation.cpp
+    cpp/bindings/bind_bilateral_coupling.cpp
+    cpp/bindings/bind_safety.cpp
+    cpp/bindings/bind_robot_interface.cpp
   )
   target_link_libraries(_core PRIVATE dlomimic_core)
   target_compile_definitions(_core PRIVATE DLOMIMIC_VERSION_STRING="${PROJECT_VERSION}")
   if(TARGET dlomimic_sim)
     target_link_libraries(_core PRIVATE dlomimic_sim)
+    target_sources(_core PRIVATE
+      cpp/bindings/bind_scene.cpp
+      cpp/bindings/bind_simulator.cpp
+      cpp/bindings/bind_sim_robot.cpp
+      cpp/bindings/bind_sim_benchmark.cpp
+      cpp/bindings/bind_renderer.cpp
+      cpp/bindings/bind_viewer.cpp
+      cpp/bindings/bind_teleop_session.cpp
+      cpp/bindings/bind_task_runner.cpp
+    )
     target_compile_definitions(_core PRIVATE DLOMIMIC_WITH_SIM=1)
   endif()
   if(DLOMIMIC_MODULE_DIR)
@@ -88,7 +137,18 @@ if(DLOMIMIC_BUILD_TESTS)
     tests/cpp/test_trajectory.cpp
     tests/cpp/test_haptic_primitive.cpp
     tests/cpp/test_grasp_orientation.cpp
+    tests/cpp/test_per_cycle_allocation.cpp
+    tests/cpp/allocation_counter.cpp
+    tests/cpp/test_segmentation.cpp
+    tests/cpp/test_bilateral_coupling.cpp
+    tests/cpp/test_teleop_session.cpp
+    tests/cpp/test_task_runner.cpp
   )
+  if(TARGET dlomimic_sim)
+    list(APPEND DLOMIMIC_TESTS tests/cpp/test_renderer.cpp)
+    list(APPEND DLOMIMIC_TESTS tests/cpp/test_scene.cpp)
+    list(APPEND DLOMIMIC_TESTS tests/cpp/test_cartesian_controller.cpp)
+  endif()
   add_executable(dlomimic_tests ${DLOMIMIC_TESTS})
   target_link_libraries(dlomimic_tests PRIVATE dlomimic_core GTest::gtest_main)
   if(TARGET dlomimic_sim)
@@ -100,6 +160,6 @@ endif()
 # ---- C++ benchmarks -------------------------------------------------------------
 if(DLOMIMIC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(dlomimic_bench cpp/benchmarks/bench_core.cpp)
+  add_executable(dlomimic_bench cpp/benchmarks/bench_core.cpp cpp/benchmarks/bench_segmentation.cpp)
   target_link_libraries(dlomimic_bench PRIVATE dlomimic_core benchmark::benchmark_main)
 endif()

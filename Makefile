@@ -39,7 +39,7 @@ build: $(STAMPS)/install
 
 
 run: setup
-	$(PY) examples/01_variable_admittance.py
+	$(VENV)/bin/dlomimic run --out out
 
 test-cpp: setup
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)

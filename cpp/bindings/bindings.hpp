@@ -5,6 +5,7 @@
 namespace dlomimic::bindings {
 
 void bind_error(pybind11::module_& m);
+void bind_segmentation(pybind11::module_& m);
 void bind_admittance_params(pybind11::module_& m);
 void bind_adapted_gains(pybind11::module_& m);
 void bind_variable_admittance(pybind11::module_& m);
@@ -12,5 +13,17 @@ void bind_time_warp(pybind11::module_& m);
 void bind_trajectory(pybind11::module_& m);
 void bind_haptic_primitive(pybind11::module_& m);
 void bind_grasp_orientation(pybind11::module_& m);
+void bind_bilateral_coupling(pybind11::module_& m);
+void bind_safety(pybind11::module_& m);
+void bind_robot_interface(pybind11::module_& m);
+// The simulation (only built with DLOMIMIC_WITH_SIM); they bind into the submodule dlomimic._core.sim.
+void bind_scene(pybind11::module_& sim);
+void bind_simulator(pybind11::module_& sim);
+void bind_sim_robot(pybind11::module_& sim);
+void bind_sim_benchmark(pybind11::module_& sim);
+void bind_renderer(pybind11::module_& sim);
+void bind_viewer(pybind11::module_& sim);
+void bind_teleop_session(pybind11::module_& sim);
+void bind_task_runner(pybind11::module_& sim);
 
 }  // namespace dlomimic::bindings

@@ -7,6 +7,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "dlomimic compiled core: variable admittance, time warping, segmentation, simulation.";
   m.attr("__version__") = dlomimic::kVersion;
   dlomimic::bindings::bind_error(m);
+  dlomimic::bindings::bind_segmentation(m);
   dlomimic::bindings::bind_admittance_params(m);
   dlomimic::bindings::bind_adapted_gains(m);
   dlomimic::bindings::bind_variable_admittance(m);
@@ -14,4 +15,18 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_trajectory(m);
   dlomimic::bindings::bind_haptic_primitive(m);
   dlomimic::bindings::bind_grasp_orientation(m);
+  dlomimic::bindings::bind_bilateral_coupling(m);
+  dlomimic::bindings::bind_safety(m);
+  dlomimic::bindings::bind_robot_interface(m);
+#ifdef DLOMIMIC_WITH_SIM
+  auto sim = m.def_submodule("sim", "The MuJoCo simulation: scene, simulator, rendering.");
+  dlomimic::bindings::bind_scene(sim);
+  dlomimic::bindings::bind_simulator(sim);
+  dlomimic::bindings::bind_sim_robot(sim);
+  dlomimic::bindings::bind_sim_benchmark(sim);
+  dlomimic::bindings::bind_renderer(sim);
+  dlomimic::bindings::bind_viewer(sim);
+  dlomimic::bindings::bind_teleop_session(sim);
+  dlomimic::bindings::bind_task_runner(sim);
+#endif
 }

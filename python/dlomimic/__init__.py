@@ -6,6 +6,8 @@ orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command
 """
 from ._core import (
     AdmittanceParams,
+    BilateralCoupling,
+    BilateralCouplingParams,
     HapticPrimitive,
     TimeWarp,
     Trajectory,
@@ -13,6 +15,9 @@ from ._core import (
     adapted_gains,
     grasp_orientation,
     time_haptic_primitive_steps,
+    ArmState,
+    DifferentialIkParams,
+    SafetyLimits,
     Error,
     InvalidSample,
     ParameterError,
@@ -20,10 +25,24 @@ from ._core import (
     SimulationError,
     Status,
     __version__,
+    Segment,
+    SegmentationParams,
+    admissible_transitions,
+    segment,
 )
+from .demonstration import (
+    Demonstration,
+    DemonstrationError,
+    DemonstrationRecoveredWarning,
+    DemonstrationWriter,
+)
+from .plan import Plan, PlanStep, extract_plan
+from .execution import ExecutionResult, Perturbation, execute
 
 __all__ = [
     "AdmittanceParams",
+    "BilateralCoupling",
+    "BilateralCouplingParams",
     "HapticPrimitive",
     "TimeWarp",
     "Trajectory",
@@ -31,6 +50,9 @@ __all__ = [
     "adapted_gains",
     "grasp_orientation",
     "time_haptic_primitive_steps",
+    "ArmState",
+    "DifferentialIkParams",
+    "SafetyLimits",
     "Error",
     "InvalidSample",
     "ParameterError",
@@ -38,4 +60,18 @@ __all__ = [
     "SimulationError",
     "Status",
     "__version__",
+    "Segment",
+    "SegmentationParams",
+    "admissible_transitions",
+    "segment",
+    "Demonstration",
+    "DemonstrationError",
+    "DemonstrationRecoveredWarning",
+    "DemonstrationWriter",
+    "Plan",
+    "PlanStep",
+    "extract_plan",
+    "ExecutionResult",
+    "Perturbation",
+    "execute",
 ]

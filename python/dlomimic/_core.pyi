@@ -141,3 +141,97 @@ def time_haptic_primitive_steps(primitive: HapticPrimitive, wrench: ArrayLike, d
 
 def grasp_orientation(R_ref: ArrayLike, n: ArrayLike) -> FloatArray:
     """(3, 3), (3,) -> (3, 3) with columns (n s a)."""
+
+# ---- segmentation (bind_segmentation.cpp, issue 5) -------------------------------------------
+Letter = Literal["G", "S", "M", "I"]
+
+class SegmentationParams:
+    min_duration: float  # [s] debouncing and folding time
+    speed_threshold: float  # [m/s] an arm moves at or above this speed
+    def __init__(self, *, min_duration: float = 0.2, speed_threshold: float = 0.02) -> None: ...
+    def validate(self) -> None: ...
+
+class Segment:
+    def __init__(self, start: float, end: float, left: Letter, right: Letter) -> None: ...
+    @property
+    def start(self) -> float: ...  # [s]
+    @property
+    def end(self) -> float: ...  # [s]
+    @property
+    def left(self) -> Letter: ...
+    @property
+    def right(self) -> Letter: ...
+
+def segment(t: ArrayLike, y_left: ArrayLike, y_right: ArrayLike, pos_left: ArrayLike, pos_right: ArrayLike,
+            params: Optional[SegmentationParams] = None) -> list[Segment]:
+    """t (T,) [s]; y_left, y_right (T,) grasp points [m], 0 = not grasped; pos_* (T, 3) [m]."""
+def admissible_transitions() -> list[Tuple[str, str]]: ...
+
+# ---- robot interface and safety (bind_robot_interface.cpp, bind_safety.cpp) -----------------
+class ArmState:
+    """Sensed state of one arm at a control cycle, robot base frame."""
+    def __init__(self) -> None: ...
+    @property
+    def pose(self) -> FloatArray: ...  # (7,) [x y z qw qx qy qz] [m]
+    @property
+    def wrench(self) -> FloatArray: ...  # (6,) external wrench ON the end-effector [N, Nm]
+    @property
+    def q(self) -> FloatArray: ...  # (7,) [rad]
+    @property
+    def qd(self) -> FloatArray: ...  # (7,) [rad/s]
+    @property
+    def gripper_opening(self) -> float: ...  # [m]
+    @property
+    def gripper_command(self) -> float: ...  # 0 = open, > 0 closing force [N]
+    @property
+    def grasp_point(self) -> float: ...  # arc length held [m], 0 = not holding
+
+class SafetyLimits:
+    """Limits of every commanded motion; SafetyLimits(**fields), each finite and > 0."""
+    linear_speed: float  # [m/s]
+    angular_speed: float  # [rad/s]
+    linear_acceleration: float  # [m/s^2]
+    angular_acceleration: float  # [rad/s^2]
+    joint_velocity: FloatArray  # (7,) [rad/s]
+    contact_force: float  # stop threshold on |f| [N]
+    def __init__(self, **fields: object) -> None: ...
+    def validate(self) -> None: ...
+
+class DifferentialIkParams:
+    damping_max: float  # [m]
+    singular_threshold: float  # [m]
+    posture_gain: float  # [1/s]
+    limit_margin: float  # [rad]
+    limit_gain: float  # [1/s]
+    def __init__(self) -> None: ...
+
+# ---- teleoperation (issue 4): cpp/include/dlomimic/teleop/
+class BilateralCouplingParams:
+    mass: float
+    damping: float
+    inertia: float
+    rotational_damping: float
+    slave_mass: float
+    slave_damping: float
+    slave_stiffness: float
+    slave_inertia: float
+    slave_rotational_damping: float
+    slave_rotational_stiffness: float
+    def __init__(self, **kwargs: float) -> None: ...
+
+class BilateralCoupling:
+    def __init__(self, params: BilateralCouplingParams = ...) -> None: ...
+    def reset(self, pose: np.ndarray) -> None: ...
+    def step(self, f_master: np.ndarray, f_slave: np.ndarray, dt: float) -> np.ndarray: ...
+    @property
+    def master_pose(self) -> np.ndarray: ...
+    @property
+    def master_twist(self) -> np.ndarray: ...
+    @property
+    def slave_command(self) -> np.ndarray: ...
+    @property
+    def slave_offset(self) -> np.ndarray: ...
+    @property
+    def feedback(self) -> np.ndarray: ...
+    @property
+    def params(self) -> BilateralCouplingParams: ...

@@ -91,3 +91,252 @@ def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_
 def bench_core(args: argparse.Namespace) -> dict:
     return core_figures()
 
+
+def recording_figures(seconds: float = 60.0, repeats: int = 10) -> dict:
+    """Segmentation time of a 120 s, 1 kHz demonstration with the paper's grasp sequence (target
+    < 5 ms), and the demonstration file: size per minute at 1 kHz (no camera), write throughput of
+    `append_block` and cost of one-sample `append`."""
+    import os
+    import tempfile
+    import time
+
+    import numpy as np
+
+    from . import segment
+    from .demonstration import STREAMS, DemonstrationWriter
+
+    dt = 1e-3
+    t = np.arange(120001) * dt
+    y = [np.zeros(t.size), np.zeros(t.size)]
+    velocity = [np.zeros(t.size), np.zeros(t.size)]
+    for arm, close, release in [(0, 10, 30), (1, 20, 45), (1, 55, 72), (0, 65, 88), (1, 80, 105)]:
+        y[arm][(t >= close) & (t < release)] = 0.3 + 0.4 * arm
+        velocity[arm][(t >= close - 4) & (t < close - 1)] = 0.1  # approach, then 1 s still
+    pos = [np.column_stack([np.cumsum(v) * dt, np.zeros(t.size), np.zeros(t.size)]) for v in velocity]
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        segment(t, y[0], y[1], pos[0], pos[1])
+        times.append(time.perf_counter() - start)
+
+    n = int(seconds * 1000)
+    rng = np.random.default_rng(0)
+    block = {"t": np.arange(n) * dt}
+    for path, cols in STREAMS:
+        if path != "t":
+            block[path] = rng.standard_normal((n,) if cols is None else (n, cols))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "bench.h5")
+        start = time.perf_counter()
+        with DemonstrationWriter(path, {}) as writer:
+            writer.append_block(block)
+        block_s = time.perf_counter() - start
+        size = os.path.getsize(path)
+        samples = [{p: a[i] for p, a in block.items()} for i in range(3000)]
+        start = time.perf_counter()
+        with DemonstrationWriter(os.path.join(tmp, "samples.h5"), {}) as writer:
+            for sample in samples:
+                writer.append(sample)
+        sample_s = time.perf_counter() - start
+    return {
+        "segment_120s_1kHz_ms_min": 1e3 * min(times),
+        "segment_120s_1kHz_ms_median": 1e3 * float(np.median(times)),
+        "segment_target_under_5ms": bool(min(times) < 5e-3),
+        "file_MB_per_minute_1kHz": size / 1e6 * 60.0 / seconds,
+        "append_block_MB_per_s": size / 1e6 / block_s,
+        "append_block_realtime_factor": seconds / block_s,
+        "append_one_sample_us": 1e6 * sample_s / len(samples),
+    }
+
+
+@register("recording")
+def bench_recording(args: argparse.Namespace) -> dict:
+    return recording_figures()
+
+
+def render_figures(frames: int = 20) -> dict:
+    """Offscreen RGB-D rendering of the default scene's head camera (OSMesa, software) and marker
+    detection on it: milliseconds per frame, the first frame (GL context creation) apart."""
+    import time
+
+    import numpy as np
+
+    from . import vision
+    from .sim import Simulator
+
+    simulator = Simulator()
+    params = simulator.params
+    start = time.perf_counter()
+    simulator.render_rgbd("head")
+    first_s = time.perf_counter() - start
+    times = []
+    for i in range(frames):
+        start = time.perf_counter()
+        frame = simulator.render_rgbd("head", depth_noise=0.002, seed=i)
+        times.append(time.perf_counter() - start)
+    detect = []
+    for i, marker in enumerate(params.markers):
+        start = time.perf_counter()
+        try:
+            vision.detect_marker(frame, marker.color_a, marker.color_b, params.tube_radius + 0.002,
+                                 tube_radius=params.tube_radius)
+        except vision.MarkerNotFound:
+            pass
+        detect.append(time.perf_counter() - start)
+    return {
+        "image": f"{frame.width}x{frame.height}",
+        "rgbd_frame_ms_median": 1e3 * float(np.median(times)),
+        "rgbd_frame_ms_min": 1e3 * min(times),
+        "first_frame_with_context_ms": 1e3 * first_s,
+        "detect_marker_ms_median": 1e3 * float(np.median(detect)),
+    }
+
+
+@register("render")
+def bench_render(args: argparse.Namespace) -> dict:
+    return render_figures()
+
+
+def sim_figures(steps: int = 3000, frames: int = 5) -> dict:
+    """The simulated robot against the bare physics of the default scene, both in C++ loops
+    (dlomimic.sim.time_sim_robot): bare mj_step, the full 1 kHz control cycle (IK for both arms,
+    servo targets, the physics step with gravity compensation, kinematics refresh, sensing, safety
+    check), the overhead ratio (target <= 10 %) and the real-time factor; plus the render time per
+    RGB-D frame of the head camera if the renderer is built."""
+    import time
+
+    import numpy as np
+
+    from . import sim
+
+    simulator = sim.Simulator()
+    timing = sim._sim.time_sim_robot(simulator, steps)
+    period_us = 1e6 * simulator.timestep
+    figures = {
+        "bare_mj_step_us": timing["bare_step_us"],
+        "control_cycle_us": timing["control_cycle_us"],
+        "control_overhead": timing["control_cycle_us"] / timing["bare_step_us"] - 1.0,
+        "target_overhead_at_most_10pct": bool(timing["control_cycle_us"] <= 1.1 * timing["bare_step_us"]),
+        "ik_us_per_arm": timing["ik_us"],
+        "refresh_and_sense_us": timing["refresh_sense_us"],
+        "real_time_factor": period_us / timing["control_cycle_us"],
+        "contacts": timing["contacts"],
+        "steps": timing["steps"],
+    }
+    if hasattr(sim.Simulator, "render_rgbd"):
+        simulator.render_rgbd("head")  # GL context creation apart
+        times = []
+        for _ in range(frames):
+            start = time.perf_counter()
+            simulator.render_rgbd("head")
+            times.append(time.perf_counter() - start)
+        figures["rgbd_frame_ms_median"] = 1e3 * float(np.median(times))
+    else:
+        figures["rgbd_frame_ms_median"] = "skipped: no renderer in dlomimic.sim"
+    return figures
+
+
+@register("sim")
+def bench_sim(args: argparse.Namespace) -> dict:
+    return sim_figures()
+
+
+def execution_figures(steps: int = 5000) -> dict:
+    """The autonomous execution (TaskRunner on SimRobot, C++ 1 kHz loop) against the bare physics
+    of the same scene: a short real task (grasp the marker at arc length 1.0 m with the left arm
+    from the head-camera-free oracle perception, lift it 6 cm as a haptic reference, release,
+    rest), wall time per simulated second, real-time factor, and the bare Simulator.step time."""
+    import time
+
+    import numpy as np
+
+    from . import sim
+    from ._core import Trajectory
+    from ._core import sim as csim
+    from .execution import GRASP_OFFSET, execute
+    from .vision import pose_matrix
+
+    bare = sim.Simulator()
+    bare.reset()
+    start = time.perf_counter()
+    bare.step(steps)
+    bare_us = 1e6 * (time.perf_counter() - start) / steps
+
+    simulator = sim.Simulator()
+    simulator.reset()
+    c = simulator.tube_centerline()
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
+    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
+    p = T[:3, :3] @ np.array([np.interp(1.0, s, c[:, i]) for i in range(3)]) + T[:3, 3]
+    grasp = np.r_[p + [0.0, 0.0, GRASP_OFFSET], 0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0]
+    poses = np.tile(grasp, (2001, 1))
+    poses[:, 2] += np.linspace(0.0, 0.06, 2001)
+    plan = csim.TaskPlan()
+    chunk = plan.add_chunk(Trajectory(poses, np.zeros((2001, 6)), 0.001))
+    rest = [csim.PrimitiveSpec("I", setpoint=simulator.ee_pose(arm)) for arm in ("left", "right")]
+    plan.add_step(0, 1, rest[0], rest[1])
+    plan.add_step(1, 2, csim.PrimitiveSpec("G", setpoint=grasp, arc_length=1.0), rest[1])
+    plan.add_step(2, 4, csim.PrimitiveSpec("M", chunk=chunk), rest[1])
+    plan.add_step(4, 5, rest[0], rest[1])
+    result = execute(plan, "normal", 0, perturb=False, perception="oracle")
+    wall_per_s = result.wall_time_s / result.time_s
+    return {
+        "bare_mj_step_us": bare_us,
+        "bare_physics_real_time_factor": 1e3 / bare_us,
+        "execution_sim_time_s": result.time_s,
+        "execution_wall_time_s": result.wall_time_s,
+        "execution_us_per_cycle": 1e3 * wall_per_s,
+        "execution_real_time_factor": 1.0 / wall_per_s,
+        "execution_over_bare_physics": 1e3 * wall_per_s / bare_us,
+        "execution_reason": result.reason,
+    }
+
+
+@register("execution")
+def bench_execution(args: argparse.Namespace) -> dict:
+    return execution_figures()
+
+
+def teleop_figures(steps: int = 3000) -> dict:
+    """The teleoperation loop (TeleopSession: two hand models, two bilateral couplings, SimRobot,
+    recording, C++ 1 kHz) against the bare physics of the same scene (Simulator.step), and the
+    bilateral coupling step alone through one Python call."""
+    import time
+
+    import numpy as np
+
+    from . import BilateralCoupling
+    from . import sim
+
+    bare = sim.Simulator()
+    start = time.perf_counter()
+    bare.step(steps)
+    bare_us = 1e6 * (time.perf_counter() - start) / steps
+    simulator = sim.Simulator()
+    session = sim.TeleopSession(simulator)
+    target = np.asarray(session.pose("right"))
+    target[:3] += [0.05, 0.0, 0.05]
+    session.move_to("right", target, steps / 2000.0)
+    start = time.perf_counter()
+    done = 0
+    while done < steps:
+        done += len(session.run(min(1000, steps - done))["t"])
+    teleop_us = 1e6 * (time.perf_counter() - start) / steps
+    coupling = BilateralCoupling()
+    f = np.zeros(6)
+    start = time.perf_counter()
+    for _ in range(10000):
+        coupling.step(f, f, 0.001)
+    python_step_us = 1e6 * (time.perf_counter() - start) / 10000
+    return {
+        "bare_mj_step_us": bare_us,
+        "teleop_us_per_cycle": teleop_us,
+        "teleop_over_bare_physics": teleop_us / bare_us,
+        "teleop_real_time_factor": 1e6 / teleop_us / 1e3,
+        "coupling_step_python_call_us": python_step_us,
+    }
+
+
+@register("teleop")
+def bench_teleop(args: argparse.Namespace) -> dict:
+    return teleop_figures()

@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
-_COMMANDS = ["dlomimic.bench"]
+_COMMANDS = ["dlomimic.bench", "dlomimic.scene", "dlomimic.view", "dlomimic.plan", "dlomimic.experiments.cli", "dlomimic.execution", "dlomimic.main_job", "dlomimic.demo_cli", "dlomimic.teleop"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,150 @@
+#pragma once
+// Autonomous execution of a TaskPlan on a RobotInterface at its control rate (1 kHz): walks the
+// combined states, runs both arms' primitives every cycle (Grasp motion, Support, Manipulate =
+// HapticPrimitive on the measured wrench, Idle), moves on when the primitives of the current state
+// are finished (and the grasp was verified), and records every cycle in the demonstration schema
+// (docs/demonstration_format.md) into a preallocated block that Python drains with
+// DemonstrationWriter.append_block.
+//
+// run(max_cycles) returns to the caller (Python, with the GIL released meanwhile) when:
+//   NeedGraspTarget  a Grasp is about to start: the caller does the look-and-move vision and calls
+//                    set_grasp_target(arm, pose) (pending_grasp_arm(), pending_grasp() say which);
+//   BlockFull        the recording block is full: drain block_*(), clear_block(), run again;
+//   CyclesDone       max_cycles ran;
+//   Done             the last state finished (success of the plan, not of the task);
+//   Timeout          the execution took longer than params.timeout;
+//   SafetyStop / PhysicsError / InvalidInput  from the robot (message());
+//   GraspFailed      a grasp verification failed (message() names arm, measured grasp point);
+//   SupportLost      a supporting arm lost the tube.
+// The terminal reasons are sticky: run() returns them again without stepping. Never throws and
+// never allocates after construction (the message buffer is fixed).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dlomimic/control/admittance_params.hpp"
+#include "dlomimic/control/haptic_primitive.hpp"
+#include "dlomimic/control/time_warp.hpp"
+#include "dlomimic/execution/grasp_motion.hpp"
+#include "dlomimic/execution/idle_primitive.hpp"
+#include "dlomimic/execution/min_jerk_motion.hpp"
+#include "dlomimic/execution/support_primitive.hpp"
+#include "dlomimic/execution/task_plan.hpp"
+#include "dlomimic/robot/robot_interface.hpp"
+
+namespace dlomimic {
+
+struct TaskRunnerParams {
+  AdmittanceParams admittance;       //!< Manipulate: eqs. (1)-(3) (paper: condition of Table I)
+  double delta_tau = 1.2;            //!< eq. (4) nominal increment [samples/cycle]
+  double delta_tau_min = 0.2;        //!< eq. (4) minimal increment [samples/cycle]
+  double p_tau = 10.0;               //!< eq. (4) gain [1/m]
+  double manipulate_grip_force = 60.0;  //!< grip held during Manipulate [N]
+  GraspMotionParams grasp;
+  SupportParams support;
+  IdleParams idle;
+  double timeout = 600.0;            //!< give up after this long [s] of robot time
+  int block_capacity = 1000;         //!< recorded cycles per block [-]
+  //! Baseline "pure position replay" (paper Sec. III-A: "a direct position replay ... is likely to
+  //! fail"): Manipulate commands the demonstrated pose at the demonstrated speed (tau advances by
+  //! dt / trajectory dt per cycle), ignoring the wrench; no admittance, no time warping.
+  bool replay = false;
+  //! Before the look of a Grasp, the grasping arm moves its hand by this offset from where it is
+  //! (base frame; y mirrored for the right arm, so +y = outwards) [m]: at rest the hand hangs right
+  //! above the marker it is going to grasp and the forearm hides it from the head camera.
+  //! Zero = look from where the hand is. The motion is an Idle primitive (params `idle`): a
+  //! re-grasping arm that still holds the tube releases and retreats first.
+  Vector3 look_offset = Vector3(-0.10, 0.25, 0.05);
+  Vector7 base_pose = (Vector7() << 0, 0, 0, 1, 0, 0, 0).finished();  //!< recorded base pose
+                                     //!< in the world [x y z qw qx qy qz] (the base does not move)
+
+  void validate() const;  //!< ParameterError naming the field and value
+};
+
+enum class RunReason {
+  NeedGraspTarget = 0, BlockFull, CyclesDone, Done, Timeout, SafetyStop, PhysicsError,
+  InvalidInput, GraspFailed, SupportLost
+};
+const char* to_string(RunReason reason);
+
+class TaskRunner {
+ public:
+  //! Recorded streams per cycle, in the schema's names (left/pose ...), each (capacity, cols).
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  //! Validates plan and params (ParameterError), builds one HapticPrimitive per chunk and the
+  //! recording block. The robot must outlive the runner. Starts at state 0 on the first run().
+  TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerParams& params);
+
+  RunReason run(std::int64_t max_cycles);
+  //! The grasp pose for the pending Grasp (base frame). InvalidInput if no grasp is pending for
+  //! that arm or the pose is not finite / not unit.
+  Status set_grasp_target(Arm arm, const Vector7& pose);
+
+  //! Arm whose Grasp waits for a target (valid after NeedGraspTarget).
+  Arm pending_grasp_arm() const { return pending_arm_; }
+  //! The plan's spec of that Grasp (reference grasp pose, arc length).
+  const PrimitiveSpec& pending_grasp() const;
+
+  int current_step() const { return step_; }            //!< index into plan().steps
+  std::int64_t cycles() const { return cycles_; }       //!< control cycles run
+  double start_time() const { return t0_; }             //!< robot time at the first cycle [s]
+  double elapsed() const;                               //!< robot time since the first cycle [s]
+  const std::string& message() const { return message_; }
+  const TaskPlan& plan() const { return plan_; }
+  const TaskRunnerParams& params() const { return params_; }
+  //! Peak |f| of the measured wrench during Manipulate, per arm [N].
+  const std::array<double, 2>& peak_force() const { return peak_force_; }
+  //! Time each step started, robot time [s] (NaN for steps not reached).
+  const std::vector<double>& step_start_times() const { return step_times_; }
+  //! The haptic primitive of chunk i (its log: tau, e, gains).
+  const HapticPrimitive& haptic(int chunk) const { return *haptic_[static_cast<std::size_t>(chunk)]; }
+  int n_haptic() const { return static_cast<int>(haptic_.size()); }
+
+  // ---- the recording block (rows [0, block_size()) valid)
+  int block_size() const { return block_size_; }
+  void clear_block() { block_size_ = 0; }
+  //! Stream names in the order of block(i): t, left/pose, left/wrench, left/gripper,
+  //! left/gripper_command, left/grasp_point, left/joint_positions, right/..., base_pose,
+  //! testbed_pose, step (the index of the combined state, execution only).
+  static const std::vector<std::string>& stream_names();
+  const Block& block(int stream) const { return blocks_[static_cast<std::size_t>(stream)]; }
+
+ private:
+  RunReason enter_step();
+  bool step_finished() const;
+  RunReason fail(RunReason reason, const char* what);
+  void record();
+
+  RobotInterface& robot_;
+  TaskPlan plan_;
+  TaskRunnerParams params_;
+  std::vector<std::unique_ptr<HapticPrimitive>> haptic_;
+  std::array<SupportPrimitive, 2> support_;
+  std::array<IdlePrimitive, 2> idle_;
+  std::array<GraspMotion, 2> grasp_;
+  std::array<ArmCommand, 2> command_;
+  std::array<bool, 2> have_target_{};
+  std::array<Vector7, 2> target_;
+  std::array<double, 2> replay_tau_{};  // replay baseline: reference index per arm [samples]
+  int step_ = 0;
+  bool entered_ = false;
+  bool support_started_ = false;  // stage 1 of the current step begun
+  bool presenting_ = false;       // a supporting arm presents / a grasping arm clears the view
+  std::array<bool, 2> looking_{};  // a grasping arm clears the view (Idle primitive to the look pose)
+  bool started_ = false;
+  Arm pending_arm_ = Arm::Left;
+  std::int64_t cycles_ = 0;
+  double t0_ = 0.0;
+  bool terminal_ = false;
+  RunReason terminal_reason_ = RunReason::Done;
+  std::string message_;
+  std::array<double, 2> peak_force_{};
+  std::vector<double> step_times_;
+  std::vector<Block> blocks_;
+  int block_size_ = 0;
+};
+
+}  // namespace dlomimic

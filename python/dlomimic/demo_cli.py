@@ -1,0 +1,135 @@
+"""`dlomimic demo [record]` (virtual-operator demonstration) and `dlomimic replay demo.h5`
+(open-loop replay of the recorded poses and gripper commands on the simulated robot)."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+
+def add_parser(subparsers) -> None:
+    demo = subparsers.add_parser(
+        "demo", help="record a virtual-operator demonstration of the tube-mounting task",
+        description="The built-in virtual operator performs the whole task through the bilateral "
+        "teleoperation coupling (dlomimic.operator) and records it at 1 kHz into an HDF5 file.")
+    demo.add_argument("action", nargs="?", choices=["record"], default="record",
+                      help="what to do (only 'record')")
+    demo.add_argument("--out", default="demo.h5", help="HDF5 file to write (default %(default)s)")
+    demo.add_argument("--seed", type=int, default=0, help="operator seed (default %(default)s)")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
+    demo.set_defaults(func=run_demo)
+
+    replay = subparsers.add_parser(
+        "replay", help="replay a demonstration open loop on the simulated robot",
+        description="Drives the simulated robot along the recorded poses and gripper commands "
+        "(open loop, the baseline) in the recorded scene; reports the pose deviation from the "
+        "recording and whether the constraints were reached.")
+    replay.add_argument("path", help="demonstration HDF5 file")
+    replay.add_argument("--json", action="store_true", help="print the report as JSON")
+    replay.add_argument("--seconds", type=float, default=None,
+                        help="replay only the first SECONDS of the demonstration (default: all)")
+    replay.add_argument("--quiet", action="store_true", help="no progress bar")
+    replay.set_defaults(func=run_replay)
+
+
+def run_demo(args) -> int:
+    from tqdm import tqdm
+
+    from .operator import OperatorParams, record_demonstration
+
+    bar = None if args.quiet else tqdm(desc="demonstration", unit="s sim", total=None,
+                                       bar_format="{desc}: {n:.1f} s simulated [{elapsed} wall]")
+
+    def progress(t: float) -> None:
+        if bar is not None:
+            bar.n = t
+            bar.refresh()
+
+    try:
+        result = record_demonstration(args.out, seed=args.seed, progress=progress,
+                                      verbose=args.verbose)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(f"demonstration: {result.path}")
+    print(f"  duration      {result.duration:.1f} s ({result.samples} samples at 1 kHz)")
+    print(f"  wall time     {result.wall_time:.1f} s ({result.duration / result.wall_time:.2f} x real time)")
+    print(f"  file size     {result.file_size / 1e6:.1f} MB ({result.file_size / 1e6 / (result.duration / 60):.1f} MB/min)")
+    print("  grasp events  " + ", ".join(f"{e.arm} {e.kind} {e.t:.1f} s" for e in result.events))
+    print(f"  constraint 1  {'reached' if result.constraints[0] else 'NOT reached'}")
+    print(f"  constraint 2  {'reached' if result.constraints[1] else 'NOT reached'}")
+    return 0 if result.success else 1
+
+
+def replay_demonstration(path, progress=None, seconds: float | None = None) -> dict:
+    """Replays `path` open loop (the first `seconds` of it, default all); returns {'duration', 'constraints', 'deviation': {arm: {'mean',
+    'max'}} [m], 'fault'}."""
+    from . import Demonstration, Error
+    from . import sim as _sim
+
+    demo = Demonstration.load(path)
+    scene = _sim.SceneParams.from_dict(json.loads(demo.scene_json))
+    simulator = _sim.Simulator(scene)
+    session = _sim.TeleopSession(simulator)
+    n = demo.n_samples if seconds is None else min(demo.n_samples, int(round(seconds * 1000.0)))
+    replayed = {arm: np.empty((n, 7)) for arm in ("left", "right")}
+    done, fault = 0, ""
+    while done < n:
+        stop = min(n, done + 1000)
+        try:
+            block = session.replay(demo.left.pose[done:stop], demo.right.pose[done:stop],
+                                   demo.left.gripper_command[done:stop],
+                                   demo.right.gripper_command[done:stop])
+        except Error as e:  # a safety stop or physics error ends the replay
+            fault = str(e)
+            break
+        k = len(block["t"])
+        for arm in replayed:
+            replayed[arm][done:done + k] = block[f"{arm}/pose"]
+        done += k
+        if progress is not None:
+            progress(done / 1000.0)
+    deviation = {}
+    for arm in replayed:
+        err = np.linalg.norm(replayed[arm][:done, :3] - demo.arm(arm).pose[:done, :3], axis=1)
+        deviation[arm] = {"mean": float(err.mean()) if done else float("nan"),
+                          "max": float(err.max()) if done else float("nan")}
+    return {"path": os.fspath(path), "duration": done / 1000.0,
+            "constraints": [bool(v) for v in simulator.constraint_status()],
+            "deviation": deviation, "fault": fault}
+
+
+def run_replay(args) -> int:
+    from tqdm import tqdm
+
+    bar = None if args.quiet or args.json else tqdm(desc="replay", unit="s",
+                                                     bar_format="{desc}: {n:.1f} s [{elapsed}]")
+
+    def progress(t: float) -> None:
+        if bar is not None:
+            bar.n = t
+            bar.refresh()
+
+    start = time.perf_counter()
+    try:
+        report = replay_demonstration(args.path, progress, args.seconds)
+    finally:
+        if bar is not None:
+            bar.close()
+    report["wall_time"] = time.perf_counter() - start
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(f"replay of {report['path']}: {report['duration']:.1f} s in {report['wall_time']:.1f} s wall")
+        for arm, d in report["deviation"].items():
+            print(f"  {arm:5s} position deviation from the recording: mean {d['mean'] * 1000:.1f} mm, "
+                  f"max {d['max'] * 1000:.1f} mm")
+        for i, ok in enumerate(report["constraints"]):
+            print(f"  constraint {i + 1}  {'reached' if ok else 'NOT reached'}")
+        if report["fault"]:
+            print(f"  stopped early: {report['fault']}")
+    return 0

@@ -1,0 +1,45 @@
+"""Experiments: many seeded trials of the autonomous execution, their statistics and figures.
+
+- `trials`: `TrialSpec` (condition, seed, overrides), paired seeds, the real trial function.
+- `cache`: `TrialCache`, the crash-safe `trials.jsonl` that makes every run resumable.
+- `executors`: `run_trials` in-process, on spawned local processes, or on a Dask cluster.
+- `stats`: Wilson intervals and per-group summaries.
+- `table2`, `robustness`, `sweep`: the studies (`dlomimic experiment ...`, see `cli`).
+- `figures`, `benchmark`: Fig. 7, plots, trials per hour.
+"""
+from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
+from .executors import run_trials
+from .robustness import DEFAULT_MAGNITUDES, plot_robustness, run_robustness
+from .stats import GroupSummary, RateSummary, summarize, wilson_interval
+from .sweep import plot_sweep, resolve_grid, run_sweep
+from .table2 import format_table2, run_table2
+from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialSpec,
+                     admittance_params, paired_specs, run_execution_trial, time_warp)
+
+__all__ = [
+    "ExperimentError",
+    "TrialCache",
+    "TruncatedCacheWarning",
+    "run_trials",
+    "DEFAULT_MAGNITUDES",
+    "plot_robustness",
+    "run_robustness",
+    "GroupSummary",
+    "RateSummary",
+    "summarize",
+    "wilson_interval",
+    "plot_sweep",
+    "resolve_grid",
+    "run_sweep",
+    "format_table2",
+    "run_table2",
+    "ADMITTANCE_FIELDS",
+    "CONDITIONS",
+    "TABLE2_CONDITIONS",
+    "TIME_WARP_FIELDS",
+    "TrialSpec",
+    "admittance_params",
+    "paired_specs",
+    "run_execution_trial",
+    "time_warp",
+]

@@ -1,0 +1,133 @@
+"""The per-trial result cache: an append-only JSON-lines file (`trials.jsonl`).
+
+One line per finished trial: `{"key", "condition", "seed", "spec", "result", "wall_s", "cpu_s",
+"finished"}`.
+Only the process that schedules the trials writes it; each line goes out in one `write`, then
+`flush` + `fsync`, so a finished trial survives a kill or a power cut. A kill in the middle of a
+write leaves at most a truncated LAST line: `TrialCache` detects it (not valid JSON or no final
+newline), warns, and cuts the file back to the last complete line before appending again. A bad
+line anywhere else is not a kill's signature and raises `ExperimentError`.
+"""
+from __future__ import annotations
+
+import contextlib
+import datetime
+import json
+import os
+import warnings
+from pathlib import Path
+from typing import Any, Mapping
+
+from .._core import Error
+from .trials import TrialSpec
+
+__all__ = ["ExperimentError", "TruncatedCacheWarning", "TrialCache", "record_line"]
+
+
+class ExperimentError(Error, RuntimeError):
+    """A trial failed with an exception, or a results file is corrupt; the message names which."""
+
+
+class TruncatedCacheWarning(UserWarning):
+    """The cache's last line was cut by an interrupted write and has been dropped."""
+
+
+def _plain(value: Any) -> Any:
+    """NumPy scalars and arrays in a result become JSON numbers, booleans and lists."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"trial result field of type {type(value).__name__} is not JSON-serialisable: {value!r}")
+
+
+class TrialCache:
+    """Finished trials by key, backed by an append-only JSON-lines file."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.records: dict[str, dict] = {}
+        self._load()
+
+    def _load(self) -> None:
+        if not self.path.exists():
+            return
+        lines = self.path.read_bytes().splitlines(keepends=True)
+        last = max((i for i, line in enumerate(lines) if line.strip()), default=-1)
+        good_end = 0  # byte offset just after the last good line
+        for index, line in enumerate(lines):
+            if line.strip():
+                record = None
+                if line.endswith(b"\n"):
+                    try:
+                        record = json.loads(line)
+                    except ValueError:
+                        record = None
+                if not (isinstance(record, dict) and "key" in record and "result" in record):
+                    if index == last:
+                        warnings.warn(
+                            f"{self.path}: line {index + 1} is incomplete (interrupted write); dropping "
+                            f"it ({len(line)} bytes) and re-running that trial",
+                            TruncatedCacheWarning, stacklevel=3)
+                        with open(self.path, "r+b") as stream:
+                            stream.truncate(good_end)
+                            stream.flush()
+                            os.fsync(stream.fileno())
+                        return
+                    raise ExperimentError(
+                        f"{self.path}: line {index + 1} is not a trial record (corrupt file?): {line[:80]!r}")
+                self.records[record["key"]] = record
+            good_end += len(line)
+
+    @contextlib.contextmanager
+    def exclusive(self):
+        """Hold an exclusive lock (`<cache>.lock`, flock) while a run appends: two runs on the same
+        output directory would otherwise both run the missing trials."""
+        import fcntl
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.path.with_name(self.path.name + ".lock"), "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise ExperimentError(f"{self.path} is in use by another run (locked); wait for it or use "
+                                      "another --out") from None
+            try:
+                yield self
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.records
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def get(self, key: str) -> dict | None:
+        return self.records.get(key)
+
+    def append(self, spec: TrialSpec, result: Mapping[str, Any], wall_s: float, cpu_s: float = float("nan")) -> dict:
+        """Store one finished trial durably (one write, flush, fsync) and return its record."""
+        line = record_line(spec, result, wall_s, cpu_s)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.path, "ab") as stream:
+            stream.write(line)
+            stream.flush()
+            os.fsync(stream.fileno())
+        record = json.loads(line)
+        self.records[record["key"]] = record
+        return record
+
+
+def record_line(spec: TrialSpec, result: Mapping[str, Any], wall_s: float, cpu_s: float = float("nan")) -> bytes:
+    """The cache line of a finished trial (JSON + newline). A record is always read back from its
+    line, so a resumed run sees exactly the values the run that computed them saw."""
+    record = {
+        "key": spec.key,
+        "condition": spec.condition,
+        "seed": spec.seed,
+        "spec": spec.to_dict(),
+        "result": dict(result),
+        "wall_s": float(wall_s),  # wall-clock time of the trial in its worker [s]
+        "cpu_s": float(cpu_s),  # CPU time of the worker process during the trial [s]
+        "finished": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    }
+    return (json.dumps(record, sort_keys=True, allow_nan=True, default=_plain) + "\n").encode()

@@ -1,0 +1,174 @@
+"""`dlomimic experiment {table2,robustness,sweep,fig6,fig7,benchmark}`."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from .._core import ParameterError
+from .trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
+
+__all__ = ["add_parser"]
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _conditions(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    bad = [n for n in names if n not in TABLE2_CONDITIONS]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(f"conditions must be among {','.join(TABLE2_CONDITIONS)}; got {text!r}")
+    return names
+
+
+def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
+    parser.add_argument("--demo", required=True, help="demonstration HDF5 file (dlomimic demo record)")
+    parser.add_argument("--trials", type=int, default=trials, help=f"trials per condition / point (default {trials})")
+    parser.add_argument("--seed", type=int, default=0, help="first seed; trial i uses seed + i (default 0)")
+    parser.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    parser.add_argument("--out", default=out, help=f"output directory (default {out})")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--perception", choices=["vision", "oracle"], default=None,
+                        help="grasp perception of the execution (default: execute's, vision)")
+    parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
+                        help="advanced: another trial function with execute's contract (default: the simulation)")
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("experiment", help="Table II, robustness study, parameter sweeps, figures")
+    commands = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT")
+    commands.required = True
+
+    table2 = commands.add_parser("table2", help="N paired trials per condition (zero, normal, high, replay)")
+    _common(table2, "results/table2", 20)
+    table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    table2.set_defaults(func=_run_table2)
+
+    robustness = commands.add_parser("robustness", help="success against the base positioning error")
+    _common(robustness, "results/robustness", 10)
+    robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    robustness.add_argument("--magnitudes", type=_floats, default=None,
+                            help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
+    robustness.set_defaults(func=_run_robustness)
+
+    sweep = commands.add_parser("sweep", help="grid over admittance / time-warp parameters")
+    _common(sweep, "results/sweep", 5)
+    sweep.add_argument("--param", action="append", required=True, help="parameter name (repeat for a 2-D grid)")
+    sweep.add_argument("--values", action="append", required=True,
+                       help="comma-separated values for the preceding --param: numbers or x<factor>")
+    sweep.add_argument("--condition", default="normal", choices=["zero", "normal", "high"])
+    sweep.set_defaults(func=_run_sweep)
+
+    fig6 = commands.add_parser("fig6", help="Fig. 6: grasping sequence and extracted states of the demonstration")
+    fig6.add_argument("--demo", required=True)
+    fig6.add_argument("--out", default="results/fig6")
+    fig6.set_defaults(func=_run_fig6)
+
+    fig7 = commands.add_parser("fig7", help="Fig. 7: first haptic primitive, normal beside zero")
+    fig7.add_argument("--demo", required=True)
+    fig7.add_argument("--seed", type=int, default=0)
+    fig7.add_argument("--out", default="results/fig7")
+    fig7.add_argument("--conditions", type=_conditions, default=["normal", "zero"])
+    fig7.add_argument("--perception", choices=["vision", "oracle"], default=None)
+    fig7.set_defaults(func=_run_fig7)
+
+    bench = commands.add_parser("benchmark", help="trials per hour with 1 and 2 workers (prints figures)")
+    _common(bench, "results/benchmark", 2)
+    bench.add_argument("--worker-counts", type=lambda s: [int(v) for v in s.split(",")], default=[1, 2])
+    bench.add_argument("--condition", default="normal", choices=list(TABLE2_CONDITIONS))
+    bench.set_defaults(func=_run_benchmark)
+
+
+def _run_table2(args) -> int:
+    from .table2 import format_table2, run_table2
+
+    summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
+                           scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
+                           trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
+                           perception=args.perception)
+    print(format_table2(summaries))
+    print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
+    return 0
+
+
+def _run_robustness(args) -> int:
+    from .robustness import DEFAULT_MAGNITUDES, run_robustness
+
+    summaries = run_robustness(args.demo, args.out, magnitudes=args.magnitudes or DEFAULT_MAGNITUDES,
+                               conditions=args.conditions, trials=args.trials, workers=args.workers,
+                               scheduler=args.scheduler, first_seed=args.seed,
+                               trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
+                               perception=args.perception)
+    for (condition, magnitude), s in summaries.items():
+        print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
+    print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.csv, trials.jsonl")
+    return 0
+
+
+def _run_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    if len(args.param) != len(args.values):
+        raise ParameterError(f"every --param needs one --values; got {len(args.param)} --param and "
+                             f"{len(args.values)} --values")
+    parameters = [(p, [v for v in values.split(",") if v.strip()]) for p, values in zip(args.param, args.values)]
+    _, _, summaries = run_sweep(args.demo, args.out, parameters, condition=args.condition, trials=args.trials,
+                                workers=args.workers, scheduler=args.scheduler, first_seed=args.seed,
+                                trial_function=load_trial_function(args.trial_function),
+                                progress=not args.no_progress, perception=args.perception)
+    for s in summaries.values():
+        print(f"{s.label:<32} both {s.success}  time {s.time_mean_s:.1f} s")
+    print(f"wrote {Path(args.out) / 'sweep.png'}, sweep.csv, trials.jsonl")
+    return 0
+
+
+def _run_fig6(args) -> int:
+    from ..demonstration import Demonstration
+    from ..plan import extract_plan
+    from ..plots import plot_plan
+
+    demo = Demonstration.load(args.demo)
+    plan = extract_plan(demo)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plot_plan(demo, plan.segments, out / "fig6.png")
+    print(f"states: {', '.join(plan.states())}")
+    print(f"wrote {out / 'fig6.png'}")
+    return 0
+
+
+def _run_fig7(args) -> int:
+    from .figures import plot_fig7
+    from .trials import TrialSpec
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    records = {}
+    for condition in args.conditions:
+        record = out / f"execution_{condition}_seed{args.seed}.h5"
+        if not record.exists():
+            partial = record.with_suffix(".partial.h5")
+            result = run_execution_trial(TrialSpec(demo=str(args.demo), condition=condition, seed=args.seed,
+                                                   record=str(partial), perception=args.perception))
+            partial.rename(record)
+            print(f"{condition}: {json.dumps(result)}")
+        records[condition] = record
+    plot_fig7(records, out / "fig7.png", demo=args.demo)
+    print(f"wrote {out / 'fig7.png'}")
+    return 0
+
+
+def _run_benchmark(args) -> int:
+    from .benchmark import measure_throughput
+
+    figures = measure_throughput(args.demo, args.out, trials=args.trials, worker_counts=args.worker_counts,
+                                 condition=args.condition, first_seed=args.seed,
+                                 trial_function=load_trial_function(args.trial_function), perception=args.perception)
+    print(json.dumps(figures, indent=2))
+    return 0

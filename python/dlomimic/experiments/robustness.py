@@ -1,0 +1,82 @@
+"""Robustness study: success of each constraint against the base positioning error magnitude.
+
+The paper's future work: for each magnitude r (default 0 to 0.03 m in 0.005 m steps) and each
+condition, N paired trials whose base (dx, dy) offset is drawn with magnitude r (the seed fixes the
+direction, `execute(..., base_error=r)`). Writes `trials.jsonl`, `robustness.csv` and
+`robustness.png` (one curve per condition, 95% Wilson intervals) in `out/`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .._core import ParameterError
+from .executors import run_trials
+from .stats import GroupSummary, summarize
+from .table2 import write_csv
+from .trials import TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
+
+__all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness"]
+
+#: Base positioning error magnitudes [m]: 0 to 0.03 m in 5 mm steps (the paper's placement error is 0.01 m).
+DEFAULT_MAGNITUDES = tuple(round(0.005 * i, 4) for i in range(7))
+
+
+def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[float] = DEFAULT_MAGNITUDES,
+                   conditions: Sequence[str] = TABLE2_CONDITIONS, trials: int = 10, workers: int = 1,
+                   scheduler: str | None = None, first_seed: int = 0,
+                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                   demo_sha256: str | None = None, perception: str | None = None
+                   ) -> dict[tuple[str, float], GroupSummary]:
+    """Summaries by (condition, magnitude); writes the files in `out`."""
+    magnitudes = [float(m) for m in magnitudes]
+    if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
+        raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    specs = [spec for magnitude in magnitudes
+             for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
+                                      base_error=magnitude, perception=perception)]
+    records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
+                         scheduler=scheduler, progress=progress, description="robustness")
+    summaries: dict[tuple[str, float], GroupSummary] = {}
+    for condition in conditions:
+        for magnitude in magnitudes:
+            group = [r["result"] | {"seed": r["seed"]} for r in records
+                     if r["condition"] == condition and r["spec"]["base_error"] == magnitude]
+            summaries[(condition, magnitude)] = summarize(f"{condition}@{magnitude:g}m", group)
+    write_csv(out / "robustness.csv", list(summaries.values()),
+              [{"condition": c, "base_error_m": m} for c, m in summaries])
+    plot_robustness(summaries, out / "robustness.png")
+    return summaries
+
+
+def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str | Path) -> None:
+    """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
+    condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
+    from .figures import pyplot
+
+    plt = pyplot()
+    conditions = list(dict.fromkeys(c for c, _ in summaries))
+    magnitudes = sorted({m for _, m in summaries})
+    step = (magnitudes[-1] - magnitudes[0]) / max(len(magnitudes) - 1, 1) * 1000.0 or 1.0
+    figure, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for axis, name, title in zip(axes, ("constraint_1", "constraint_2"), ("constraint 1", "constraint 2")):
+        for index, condition in enumerate(conditions):
+            x = np.array(magnitudes) * 1000.0 + (index - (len(conditions) - 1) / 2) * 0.06 * step
+            rates = [getattr(summaries[(condition, m)], name) for m in magnitudes]
+            y = np.array([r.rate for r in rates])
+            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
+            axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=condition)
+        axis.set_title(f"{title} (n = {rates[0].trials} per point, 95% Wilson)")
+        axis.set_xlabel("base positioning error magnitude [mm]")
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(alpha=0.3)
+    axes[0].set_ylabel("success rate")
+    axes[1].legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)

@@ -1,0 +1,134 @@
+"""Statistics of trial outcomes: Wilson score intervals and per-group summaries."""
+from __future__ import annotations
+
+import math
+import statistics
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
+
+from .._core import ParameterError
+
+__all__ = ["wilson_interval", "mcnemar_exact", "RateSummary", "GroupSummary", "summarize"]
+
+
+def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval (no continuity correction) of a binomial proportion:
+
+        centre = (p + z^2 / 2n) / (1 + z^2 / n),  half = z sqrt(p (1 - p) / n + z^2 / 4n^2) / (1 + z^2 / n)
+
+    with p = successes / trials and z the two-sided standard-normal quantile of `confidence`.
+    Unlike the normal (Wald) interval it stays inside [0, 1] and is not empty at 0 or n successes,
+    which matters at 20 trials."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ParameterError(f"wilson_interval: trials must be an int >= 1; got {trials!r}")
+    if isinstance(successes, bool) or not isinstance(successes, int) or not 0 <= successes <= trials:
+        raise ParameterError(f"wilson_interval: successes must be an int in [0, {trials}]; got {successes!r}")
+    if not 0.0 < confidence < 1.0:
+        raise ParameterError(f"wilson_interval: confidence must be in (0, 1); got {confidence!r}")
+    z = statistics.NormalDist().inv_cdf(0.5 + confidence / 2.0)
+    n = float(trials)
+    p = successes / n
+    denominator = 1.0 + z * z / n
+    centre = (p + z * z / (2.0 * n)) / denominator
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / denominator
+    # Exact ends at 0 and n successes (the formula gives them up to rounding).
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == trials else min(1.0, centre + half)
+    return low, high
+
+
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> tuple[int, int, float]:
+    """Exact (binomial) McNemar test of paired outcomes a[i], b[i] (the same seed under two
+    conditions): (n_ab = a only, n_ba = b only, two-sided p-value). Under the null hypothesis that
+    both conditions succeed equally often, the discordant pairs split as Binomial(n_ab + n_ba, 1/2);
+    p = min(1, 2 P[X <= min(n_ab, n_ba)]). Concordant pairs carry no information about the difference."""
+    if len(a) != len(b):
+        raise ParameterError(f"mcnemar_exact: paired outcomes must have equal lengths; got {len(a)} and {len(b)}")
+    n_ab = sum(1 for x, y in zip(a, b) if x and not y)
+    n_ba = sum(1 for x, y in zip(a, b) if y and not x)
+    n = n_ab + n_ba
+    if n == 0:
+        return 0, 0, 1.0
+    tail = sum(math.comb(n, i) for i in range(min(n_ab, n_ba) + 1)) / 2.0 ** n
+    return n_ab, n_ba, min(1.0, 2.0 * tail)
+
+
+@dataclass(frozen=True)
+class RateSummary:
+    """A success rate with its 95% Wilson interval."""
+
+    successes: int
+    trials: int
+    rate: float  #: successes / trials
+    low: float  #: lower end of the 95% Wilson interval
+    high: float  #: upper end
+
+    @classmethod
+    def of(cls, outcomes: Sequence[bool]) -> "RateSummary":
+        successes, trials = sum(bool(x) for x in outcomes), len(outcomes)
+        low, high = wilson_interval(successes, trials)
+        return cls(successes, trials, successes / trials, low, high)
+
+    def __str__(self) -> str:
+        return f"{self.successes}/{self.trials} = {self.rate:.0%} [{self.low:.0%}, {self.high:.0%}]"
+
+
+@dataclass(frozen=True)
+class GroupSummary:
+    """Summary of the trials of one group (a condition, a grid point)."""
+
+    label: str
+    trials: int
+    seeds: tuple  #: the seeds of the group's trials, sorted
+    constraint_1: RateSummary
+    constraint_2: RateSummary
+    success: RateSummary  #: both constraints
+    time_mean_s: float  #: mean execution time [s]
+    time_std_s: float  #: sample standard deviation (ddof = 1) [s]; NaN for one trial
+    peak_force_mean_n: float  #: mean over trials of the per-trial peak contact force [N]
+    peak_force_max_n: float  #: largest peak contact force of the group [N]
+    statuses: Mapping[str, int]  #: count of each execution status
+
+    def row(self) -> dict[str, Any]:
+        """A flat dict (CSV row)."""
+        row: dict[str, Any] = {"label": self.label, "trials": self.trials}
+        for name in ("constraint_1", "constraint_2", "success"):
+            rate: RateSummary = getattr(self, name)
+            row |= {f"{name}_successes": rate.successes, f"{name}_rate": rate.rate,
+                    f"{name}_ci_low": rate.low, f"{name}_ci_high": rate.high}
+        row |= {"time_mean_s": self.time_mean_s, "time_std_s": self.time_std_s,
+                "peak_force_mean_n": self.peak_force_mean_n, "peak_force_max_n": self.peak_force_max_n,
+                "statuses": ";".join(f"{k}:{v}" for k, v in sorted(self.statuses.items())),
+                "seeds": " ".join(map(str, self.seeds))}
+        return row
+
+
+def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
+    """Summary of trial results (dicts with constraint_1, constraint_2, time_s, peak_force_n, status
+    and seed; `success` defaults to both constraints)."""
+    results = list(results)
+    if not results:
+        raise ParameterError(f"summarize: group {label!r} has no trials")
+    for index, result in enumerate(results):
+        for name in ("constraint_1", "constraint_2", "time_s", "peak_force_n"):
+            if name not in result:
+                raise ParameterError(f"summarize: trial {index} of group {label!r} has no {name!r}; "
+                                     f"keys: {sorted(result)}")
+    times = [float(r["time_s"]) for r in results]
+    forces = [float(r["peak_force_n"]) for r in results]
+    statuses: dict[str, int] = {}
+    for r in results:
+        statuses[str(r.get("status", ""))] = statuses.get(str(r.get("status", "")), 0) + 1
+    return GroupSummary(
+        label=label,
+        trials=len(results),
+        seeds=tuple(sorted(int(r["seed"]) for r in results if "seed" in r)),
+        constraint_1=RateSummary.of([r["constraint_1"] for r in results]),
+        constraint_2=RateSummary.of([r["constraint_2"] for r in results]),
+        success=RateSummary.of([r.get("success", r["constraint_1"] and r["constraint_2"]) for r in results]),
+        time_mean_s=statistics.fmean(times),
+        time_std_s=statistics.stdev(times) if len(times) > 1 else math.nan,
+        peak_force_mean_n=statistics.fmean(forces),
+        peak_force_max_n=max(forces),
+        statuses=statuses,
+    )

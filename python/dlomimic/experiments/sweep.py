@@ -1,0 +1,136 @@
+"""Parameter sweeps over any admittance (eqs. 1-3) or time-warp (eq. 4) parameter.
+
+`--param p_k --values 500,1000,x2` : absolute values or `x<factor>` scale factors of the base
+condition's value (Table I, or the time warp's defaults 1.2 / 0.2 / 10). One or more parameters
+span a full grid; every grid point runs the same N paired seeds. Writes `trials.jsonl`,
+`sweep.csv` and `sweep.png` (a line plot for one parameter, heat maps for two) in `out/`.
+"""
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .._core import ParameterError
+from .executors import run_trials
+from .stats import GroupSummary, summarize
+from .table2 import write_csv
+from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialSpec,
+                     admittance_params, base_value, demo_digest, paired_specs, resolve_value,
+                     run_execution_trial, time_warp)
+
+__all__ = ["resolve_grid", "run_sweep", "plot_sweep"]
+
+
+def resolve_grid(parameters: Sequence[tuple[str, Sequence[str | float]]], condition: str = "normal"
+                 ) -> tuple[list[str], list[list[float]]]:
+    """(names, absolute values per name) from [(name, ["x0.5", "1000", ...]), ...]."""
+    if condition not in CONDITIONS:
+        raise ParameterError(f"sweep condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
+    if not 1 <= len(parameters) <= 2:
+        raise ParameterError(f"a sweep takes one or two parameters (a line plot or a heat map); "
+                             f"got {len(parameters)}")
+    names, grids = [], []
+    for name, values in parameters:
+        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
+            raise ParameterError(f"unknown sweep parameter {name!r}; valid: "
+                                 f"{', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+        if name in names:
+            raise ParameterError(f"sweep parameter {name!r} given twice")
+        if not values:
+            raise ParameterError(f"sweep parameter {name!r} has no values")
+        base = base_value(name, condition)
+        names.append(name)
+        grids.append([resolve_value(name, str(v), base) for v in values])
+    return names, grids
+
+
+def _overrides(names: Sequence[str], point: Sequence[float]) -> dict:
+    params = {n: v for n, v in zip(names, point) if n in ADMITTANCE_FIELDS}
+    warp = {n: v for n, v in zip(names, point) if n in TIME_WARP_FIELDS}
+    return {"params": params, "time_warp": warp}
+
+
+def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[str | float]]], *,
+              condition: str = "normal", trials: int = 5, workers: int = 1, scheduler: str | None = None,
+              first_seed: int = 0, trial_function: TrialFunction = run_execution_trial,
+              progress: bool = True, demo_sha256: str | None = None, perception: str | None = None
+              ) -> tuple[list[str], list[list[float]], dict[tuple[float, ...], GroupSummary]]:
+    """(names, grids, summaries by grid point); writes the files in `out`."""
+    names, grids = resolve_grid(parameters, condition)
+    points = list(itertools.product(*grids))
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    specs_by_point: dict[tuple[float, ...], list[TrialSpec]] = {}
+    for point in points:
+        specs = paired_specs(demo, [condition], trials, first_seed=first_seed, demo_sha256=sha,
+                             perception=perception, **_overrides(names, point))
+        try:  # validate every grid point before running anything (e.g. k_min > k after scaling)
+            admittance_params(specs[0]), time_warp(specs[0])
+        except ParameterError as error:
+            raise ParameterError(f"sweep point {dict(zip(names, point))}: {error}") from None
+        specs_by_point[point] = specs
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    all_specs = [s for specs in specs_by_point.values() for s in specs]
+    records = {r["key"]: r for r in run_trials(all_specs, trial_function, cache=out / "trials.jsonl",
+                                               workers=workers, scheduler=scheduler, progress=progress,
+                                               description="sweep")}
+    summaries = {}
+    for point, specs in specs_by_point.items():
+        label = ", ".join(f"{n}={v:g}" for n, v in zip(names, point))
+        summaries[point] = summarize(label, [records[s.key]["result"] | {"seed": s.seed} for s in specs])
+    write_csv(out / "sweep.csv", list(summaries.values()),
+              [dict(zip(names, point)) | {"condition": condition} for point in summaries])
+    plot_sweep(names, grids, summaries, out / "sweep.png", condition)
+    return names, grids, summaries
+
+
+def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
+               summaries: dict[tuple[float, ...], GroupSummary], path: str | Path, condition: str = "normal") -> None:
+    """One parameter: success rates (95% Wilson) and mean time against the value. Two: heat maps of
+    the success rate (both constraints) and of the mean time (rows: the first parameter)."""
+    from .figures import pyplot
+
+    plt = pyplot()
+    if len(names) == 1:
+        values = grids[0]
+        figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+        for name, label in (("constraint_1", "constraint 1"), ("constraint_2", "constraint 2"), ("success", "both")):
+            rates = [getattr(summaries[(v,)], name) for v in values]
+            y = np.array([r.rate for r in rates])
+            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
+            left.errorbar(values, y, yerr=errors, marker="o", capsize=3, label=label)
+        left.set_ylim(-0.05, 1.05)
+        left.set_ylabel("success rate (95% Wilson)")
+        left.legend()
+        times = [summaries[(v,)] for v in values]
+        right.errorbar(values, [s.time_mean_s for s in times],
+                       yerr=[0.0 if np.isnan(s.time_std_s) else s.time_std_s for s in times], marker="o", capsize=3)
+        right.set_ylabel("execution time [s] (mean ± std)")
+        for axis in (left, right):
+            axis.set_xlabel(f"{names[0]} (condition {condition})")
+            axis.grid(alpha=0.3)
+    else:
+        rows, cols = grids[0], grids[1]
+        success = np.array([[summaries[(r, c)].success.rate for c in cols] for r in rows])
+        times = np.array([[summaries[(r, c)].time_mean_s for c in cols] for r in rows])
+        figure, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+        for axis, data, title, fmt, cmap in ((axes[0], success, "success rate (both constraints)", "{:.0%}", "viridis"),
+                                             (axes[1], times, "mean execution time [s]", "{:.3g}", "magma")):
+            image = axis.imshow(data, origin="lower", cmap=cmap, aspect="auto")
+            figure.colorbar(image, ax=axis)
+            axis.set_xticks(range(len(cols)), [f"{c:g}" for c in cols])
+            axis.set_yticks(range(len(rows)), [f"{r:g}" for r in rows])
+            axis.set_xlabel(names[1])
+            axis.set_ylabel(names[0])
+            axis.set_title(title)
+            for i in range(len(rows)):
+                for j in range(len(cols)):
+                    bright = image.norm(data[i, j]) > 0.6  # dark text on the bright end of the map
+                    axis.text(j, i, fmt.format(data[i, j]), ha="center", va="center",
+                              color="k" if bright else "w", fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)

@@ -1,0 +1,121 @@
+"""Table II, properly: N paired trials per condition (zero, normal, high, replay baseline).
+
+Writes, in `out/`: `trials.jsonl` (the cache, one line per trial), `table2.csv` (one row per
+condition, every figure) and `table2.md` (the table with its provenance: trial count, seeds, date,
+machine, demonstration digest).
+"""
+from __future__ import annotations
+
+import csv
+import datetime
+import math
+import platform
+from pathlib import Path
+from typing import Sequence
+
+from .executors import run_trials
+from .stats import GroupSummary, mcnemar_exact, summarize
+from .trials import TABLE2_CONDITIONS, TrialFunction, paired_specs, run_execution_trial
+
+__all__ = ["run_table2", "format_table2", "format_paired", "paired_comparisons", "write_csv", "provenance"]
+
+
+def provenance(demo: str | Path, trials: int, first_seed: int, workers: int, scheduler: str | None) -> dict:
+    import os
+
+    return {
+        "demo": str(demo),
+        "trials_per_condition": trials,
+        "seeds": f"{first_seed}..{first_seed + trials - 1} (paired across conditions)",
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpus, {platform.platform()}",
+        "executor": scheduler if scheduler else f"{workers} local process(es)",
+    }
+
+
+def _fmt(value: float, digits: int = 1) -> str:
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def format_table2(summaries: Sequence[GroupSummary], info: dict | None = None) -> str:
+    """The markdown table: success rates with 95% Wilson intervals, time and peak force."""
+    lines = []
+    if info:
+        lines += ["# Table II (dlomimic simulation)", ""]
+        lines += [f"- {key}: {value}" for key, value in info.items()]
+        lines += [""]
+    lines += ["| condition | trials | constraint 1 [95% CI] | constraint 2 [95% CI] | both [95% CI] "
+              "| time mean ± std [s] | peak force mean / max [N] | statuses |",
+              "|---|---|---|---|---|---|---|---|"]
+    for s in summaries:
+        statuses = ", ".join(f"{k or '?'}: {v}" for k, v in sorted(s.statuses.items()))
+        lines.append(f"| {s.label} | {s.trials} | {s.constraint_1} | {s.constraint_2} | {s.success} "
+                     f"| {_fmt(s.time_mean_s)} ± {_fmt(s.time_std_s)} "
+                     f"| {_fmt(s.peak_force_mean_n)} / {_fmt(s.peak_force_max_n)} | {statuses} |")
+    return "\n".join(lines) + "\n"
+
+
+def paired_comparisons(records: Sequence[dict], reference: str, others: Sequence[str]) -> list[dict]:
+    """Exact McNemar tests of `reference` against each other condition on the seeds both ran, for
+    constraint 1, constraint 2 and both (see `stats.mcnemar_exact`)."""
+    by_condition: dict[str, dict[int, dict]] = {}
+    for record in records:
+        by_condition.setdefault(record["condition"], {})[record["seed"]] = record["result"]
+    rows = []
+    for other in others:
+        if other == reference or other not in by_condition or reference not in by_condition:
+            continue
+        seeds = sorted(set(by_condition[reference]) & set(by_condition[other]))
+        row = {"reference": reference, "other": other, "pairs": len(seeds)}
+        for name in ("constraint_1", "constraint_2", "success"):
+            a = [bool(by_condition[reference][s][name]) for s in seeds]
+            b = [bool(by_condition[other][s][name]) for s in seeds]
+            n_ab, n_ba, p = mcnemar_exact(a, b)
+            row |= {f"{name}_reference_only": n_ab, f"{name}_other_only": n_ba, f"{name}_p": p}
+        rows.append(row)
+    return rows
+
+
+def format_paired(rows: Sequence[dict]) -> str:
+    """Markdown: discordant pairs (reference only / other only) and the exact McNemar p-value."""
+    lines = ["| comparison | pairs | constraint 1: ref only / other only, p | constraint 2 | both |",
+             "|---|---|---|---|---|"]
+    for r in rows:
+        cells = [f"{r[f'{n}_reference_only']} / {r[f'{n}_other_only']}, p = {r[f'{n}_p']:.3g}"
+                 for n in ("constraint_1", "constraint_2", "success")]
+        lines.append(f"| {r['reference']} vs {r['other']} | {r['pairs']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(path: Path, summaries: Sequence[GroupSummary], extra: Sequence[dict] | None = None) -> None:
+    rows = [({} if extra is None else dict(extra[i])) | s.row() for i, s in enumerate(summaries)]
+    with open(path, "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: int = 1,
+               scheduler: str | None = None, first_seed: int = 0,
+               conditions: Sequence[str] = TABLE2_CONDITIONS,
+               trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+               demo_sha256: str | None = None, perception: str | None = None) -> list[GroupSummary]:
+    """Run (or resume) Table II and write its files in `out`; returns one summary per condition."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,
+                         perception=perception)
+    records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
+                         scheduler=scheduler, progress=progress, description="table2")
+    summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
+                                       if r["condition"] == condition])
+                 for condition in conditions]
+    info = provenance(demo, trials, first_seed, workers, scheduler) | {"demo_sha256": specs[0].demo_sha256}
+    paired = paired_comparisons(records, "normal", conditions)
+    text = format_table2(summaries, info)
+    if paired:
+        text += ("\nPaired comparisons (the same seeds, i.e. the same platform placements; exact McNemar test "
+                 "on the discordant pairs):\n\n" + format_paired(paired))
+    (out / "table2.md").write_text(text)
+    write_csv(out / "table2.csv", summaries)
+    return summaries

@@ -1,0 +1,234 @@
+"""Trial specifications: what one trial runs, a stable key for the cache, and the real trial function.
+
+A trial is one autonomous execution of the demonstrated task under one condition and one seeded
+perturbation. `TrialSpec` is a plain, picklable, JSON-able value; the trial function
+`run_execution_trial(spec) -> dict` turns it into a call of `dlomimic.execution.execute` in
+whatever process runs it (a local worker process or a Dask worker) and returns the JSON-able
+outcome (`ExecutionResult.to_dict()`).
+
+Paired design: the perturbation of a trial is a function of its seed only, so trial i of every
+condition uses seed `first_seed + i` and sees the same platform placement (as the paper positioned
+the platform once for all conditions).
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+from .._core import ParameterError
+
+__all__ = [
+    "CONDITIONS",
+    "TABLE2_CONDITIONS",
+    "ADMITTANCE_FIELDS",
+    "TIME_WARP_FIELDS",
+    "TrialSpec",
+    "TrialFunction",
+    "demo_digest",
+    "paired_specs",
+    "admittance_params",
+    "time_warp",
+    "resolve_value",
+    "run_execution_trial",
+    "load_trial_function",
+]
+
+#: Table I conditions understood by `AdmittanceParams.paper`.
+CONDITIONS = ("zero", "normal", "high")
+#: Table II rows: the three conditions and the pure position replay baseline.
+TABLE2_CONDITIONS = ("zero", "normal", "high", "replay")
+#: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
+ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
+#: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
+TIME_WARP_FIELDS = ("delta_tau", "delta_tau_min", "p_tau")
+#: Fields that define a condition in Table I; the others keep their documented defaults
+#: (k_min = 0.1 k, d_min = 0.5 d), so scaling k also scales the saturation bound.
+_TABLE1_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k")
+
+#: A trial function: TrialSpec -> JSON-able dict with at least constraint_1, constraint_2, success,
+#: time_s, peak_force_n, status (what `ExecutionResult.to_dict()` holds).
+TrialFunction = Callable[["TrialSpec"], Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial. `condition` is a Table II row ("zero", "normal", "high" or "replay"); the override
+    dicts hold ABSOLUTE values (scale factors are resolved before a spec is made)."""
+
+    demo: str  #: path of the demonstration HDF5 file
+    condition: str  #: "zero" | "normal" | "high" | "replay"
+    seed: int  #: perturbation seed (paired across conditions)
+    demo_sha256: str = ""  #: digest of the demonstration file: results of another demo never match
+    params: Mapping[str, float] = field(default_factory=dict)  #: admittance overrides, ADMITTANCE_FIELDS
+    time_warp: Mapping[str, float] = field(default_factory=dict)  #: time-warp overrides, TIME_WARP_FIELDS
+    base_error: float | None = None  #: base positioning error magnitude [m]; None: the paper's
+    record: str | None = None  #: path where the execution HDF5 is saved (not part of the key)
+    perception: str | None = None  #: execute's grasp perception ("vision" | "oracle"); None: its default
+
+    def __post_init__(self) -> None:
+        if self.condition not in TABLE2_CONDITIONS:
+            raise ParameterError(
+                f"TrialSpec.condition must be one of {', '.join(TABLE2_CONDITIONS)}; got {self.condition!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ParameterError(f"TrialSpec.seed must be a non-negative int; got {self.seed!r}")
+        for name in self.params:
+            if name not in ADMITTANCE_FIELDS:
+                raise ParameterError(
+                    f"unknown admittance parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS)}")
+        for name in self.time_warp:
+            if name not in TIME_WARP_FIELDS:
+                raise ParameterError(
+                    f"unknown time-warp parameter {name!r}; valid: {', '.join(TIME_WARP_FIELDS)}")
+        for name, value in {**self.params, **self.time_warp}.items():
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"parameter {name} must be a finite number; got {value!r}")
+        if self.perception not in (None, "vision", "oracle"):
+            raise ParameterError(f"TrialSpec.perception must be 'vision', 'oracle' or None; got {self.perception!r}")
+        if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
+            raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
+        # Canonical, hashable and picklable: plain sorted dicts of floats.
+        object.__setattr__(self, "params", {k: float(self.params[k]) for k in sorted(self.params)})
+        object.__setattr__(self, "time_warp", {k: float(self.time_warp[k]) for k in sorted(self.time_warp)})
+
+    @property
+    def key(self) -> str:
+        """Stable identity of the trial (everything that changes its outcome, not the demo's path
+        nor where it is recorded): the cache looks trials up by it."""
+        identity = {
+            "demo_sha256": self.demo_sha256,
+            "condition": self.condition,
+            "seed": self.seed,
+            "params": dict(self.params),
+            "time_warp": dict(self.time_warp),
+            "base_error": self.base_error,
+        }
+        if self.perception is not None:  # absent by default: keys of earlier runs stay valid
+            identity["perception"] = self.perception
+        return json.dumps(identity, sort_keys=True, separators=(",", ":"))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self) | {"params": dict(self.params), "time_warp": dict(self.time_warp)}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TrialSpec":
+        names = {f.name for f in dataclasses.fields(cls)}
+        return cls(**{k: v for k, v in data.items() if k in names})
+
+
+def demo_digest(path: str | Path) -> str:
+    """SHA-256 of a file, hex; it ties cached results to the demonstration they came from."""
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as stream:
+            for chunk in iter(lambda: stream.read(1 << 20), b""):
+                digest.update(chunk)
+    except OSError as error:
+        raise ParameterError(f"cannot read the demonstration {str(path)!r}: {error}") from None
+    return digest.hexdigest()
+
+
+def paired_specs(demo: str | Path, conditions: Sequence[str], trials: int, *, first_seed: int = 0,
+                 demo_sha256: str | None = None, **overrides: Any) -> list[TrialSpec]:
+    """`trials` specs per condition on the same seeds first_seed .. first_seed + trials - 1, trial-major
+    (seed 0 of every condition first) so that an interrupted run has paired data for what it finished."""
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ParameterError(f"trials must be an int >= 1; got {trials!r}")
+    if not conditions:
+        raise ParameterError("conditions must not be empty")
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    return [TrialSpec(demo=str(demo), condition=condition, seed=first_seed + i, demo_sha256=sha, **overrides)
+            for i in range(trials) for condition in conditions]
+
+
+def resolve_value(name: str, text: str, base: float) -> float:
+    """A sweep value: "x0.5" (or "*0.5") scales the base value, anything else is an absolute number."""
+    stripped = text.strip()
+    try:
+        if stripped[:1] in ("x", "*"):
+            return float(stripped[1:]) * base
+        return float(stripped)
+    except ValueError:
+        raise ParameterError(
+            f"value {text!r} for parameter {name} is neither a number nor a scale factor like x0.5") from None
+
+
+def base_value(name: str, condition: str) -> float:
+    """The value parameter `name` has in `condition` (Table I, or the time warp's paper defaults)."""
+    from .._core import AdmittanceParams, TimeWarp
+
+    if name in ADMITTANCE_FIELDS:
+        return float(getattr(AdmittanceParams.paper("normal" if condition == "replay" else condition), name))
+    if name in TIME_WARP_FIELDS:
+        return float(getattr(TimeWarp(), name))
+    raise ParameterError(
+        f"unknown parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+
+
+def admittance_params(spec: TrialSpec):
+    """The AdmittanceParams of a spec: Table I's condition with the overrides applied; None when the
+    spec has no override (execute then uses AdmittanceParams.paper(condition) itself)."""
+    from .._core import AdmittanceParams
+
+    if not spec.params:
+        return None
+    paper = AdmittanceParams.paper("normal" if spec.condition == "replay" else spec.condition)
+    values = {name: float(getattr(paper, name)) for name in _TABLE1_FIELDS}
+    values.update(spec.params)
+    return AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form)
+
+
+def time_warp(spec: TrialSpec):
+    """The TimeWarp of a spec (paper defaults with the overrides), None without overrides."""
+    from .._core import TimeWarp
+
+    if not spec.time_warp:
+        return None
+    values = {name: float(getattr(TimeWarp(), name)) for name in TIME_WARP_FIELDS}
+    values.update(spec.time_warp)
+    return TimeWarp(**values)
+
+
+def run_execution_trial(spec: TrialSpec) -> dict:
+    """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict."""
+    from ..execution import execute
+
+    replay = spec.condition == "replay"
+    options = {} if spec.perception is None else {"perception": spec.perception}
+    result = execute(spec.demo, "normal" if replay else spec.condition, spec.seed,
+                     params=admittance_params(spec), time_warp=time_warp(spec),
+                     base_error=spec.base_error, replay=replay, record=spec.record, **options)
+    return normalize_result(result.to_dict(), spec)
+
+
+def normalize_result(result: Mapping[str, Any], spec: TrialSpec) -> dict:
+    """ExecutionResult.to_dict() plus the names the statistics read: `success` (both constraints),
+    `peak_force_n` (from `peak_force` [N]) and `status` (the runner's stop `reason`); the condition
+    is the Table II row (the replay baseline runs execute with condition "normal")."""
+    out = dict(result)
+    out["condition"] = spec.condition
+    out.setdefault("success", bool(out["constraint_1"]) and bool(out["constraint_2"]))
+    if "peak_force_n" not in out and "peak_force" in out:
+        out["peak_force_n"] = out["peak_force"]
+    if "status" not in out:
+        out["status"] = str(out.get("reason", ""))
+    return out
+
+
+def load_trial_function(text: str | None) -> TrialFunction:
+    """The trial function named `module:function` (same contract as `run_execution_trial`; e.g. a
+    cheap stand-in in tests), or `run_execution_trial` for None / ""."""
+    import importlib
+
+    if not text:
+        return run_execution_trial
+    module, _, name = text.partition(":")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError) as error:
+        raise ParameterError(f"trial function {text!r} cannot be imported (expected module:function): "
+                             f"{error}") from None

@@ -1,0 +1,118 @@
+"""`dlomimic run`, the main job (`make run`): the paper's experiment end to end, once.
+
+1. record a virtual-operator demonstration (`dlomimic.operator.record_demonstration`) to
+   OUT/demo.h5 (or use `--demo FILE`);
+2. extract the plan (`dlomimic.extract_plan`), print the segments and draw Fig. 6 (OUT/fig6.png);
+3. execute the plan once per condition (zero, normal, high) on ONE perturbation (`--seed`), each
+   recorded to OUT/execution_<condition>.h5;
+4. print a small Table II (condition, time, constraint 1, constraint 2) and write OUT/table2.json
+   with the results, the perturbation and the wall times of every stage.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+__all__ = ["add_parser", "main_job"]
+
+
+def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
+             demo_seed: int = 0, conditions=("zero", "normal", "high"), progress: bool = True,
+             perception: str = "vision") -> dict:
+    """Runs the main job (see the module docstring); returns the summary written to table2.json."""
+    from tqdm import tqdm
+
+    from .demonstration import Demonstration
+    from .execution import Perturbation, execute
+    from .plan import extract_plan, segments_to_json
+    from .plots import plot_plan
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    wall = {}
+    t0 = time.perf_counter()
+    if demo is None:
+        from .operator import record_demonstration
+
+        demo = out / "demo.h5"
+        bar = tqdm(total=None, unit="s", desc="record demonstration", disable=not progress,
+                   bar_format="{desc}: {n:.1f} s recorded [{elapsed}]")
+
+        def tick(t: float) -> None:
+            bar.n = round(t, 1)
+            bar.refresh()
+
+        recorded = record_demonstration(demo, seed=demo_seed, progress=tick)
+        bar.close()
+        print(f"demonstration: {recorded.duration:.1f} s recorded in {recorded.wall_time:.1f} s wall, "
+              f"constraints {recorded.constraints} -> {demo}")
+    wall["demonstration"] = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    demonstration = Demonstration.load(demo)
+    plan = extract_plan(demonstration)
+    print("extracted state sequence: S = (" + ", ".join(plan.states()) + ")")
+    plot_plan(demonstration, plan.segments, out / "fig6.png")
+    wall["plan"] = time.perf_counter() - t1
+
+    perturbation = Perturbation.from_seed(seed)
+    print(f"perturbation (seed {seed}): dx = {perturbation.dx * 1000:+.2f} mm, dy = {perturbation.dy * 1000:+.2f} mm, "
+          f"dyaw = {perturbation.dyaw * 1000:+.3f} mrad, tracking error <= {perturbation.tracking_error * 1000:.0f} mm, "
+          f"depth noise {perturbation.depth_noise * 1000:.0f} mm")
+    results = []
+    for condition in tqdm(conditions, desc="conditions", disable=not progress):
+        t2 = time.perf_counter()
+        result = execute(demonstration, condition, seed, record=out / f"execution_{condition}.h5",
+                         progress=progress, perception=perception)
+        wall[f"execute_{condition}"] = time.perf_counter() - t2
+        results.append(result)
+
+    print()
+    print("Table II (one trial per condition, same perturbation)")
+    print(f"{'condition':<10} {'time':>8} {'constraint 1':>13} {'constraint 2':>13}  stop")
+    for r in results:
+        print(f"{r.condition:<10} {r.time_s:>6.1f} s {'success' if r.constraint_1 else 'fail':>13} "
+              f"{'success' if r.constraint_2 else 'fail':>13}  {r.reason}")
+    wall["total"] = time.perf_counter() - t0
+    summary = {
+        "demonstration": str(demo),
+        "demonstration_duration_s": demonstration.duration,
+        "segments": segments_to_json(plan.segments),
+        "perturbation": perturbation.__dict__,
+        "perception": perception,
+        "results": [r.to_dict() for r in results],
+        "wall_time_s": wall,
+    }
+    (out / "table2.json").write_text(json.dumps(summary, indent=2))
+    print(f"\nfig. 6: {out / 'fig6.png'}; results: {out / 'table2.json'}; wall time {wall['total']:.0f} s "
+          f"(demonstration {wall['demonstration']:.0f} s, executions "
+          f"{sum(v for k, v in wall.items() if k.startswith('execute_')):.0f} s)")
+    return summary
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("run", help="the main job: demonstrate, extract the plan, execute per "
+                                   "condition, print Table II, save Fig. 6")
+    parser.add_argument("--out", default="out", help="output directory (default out/)")
+    parser.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
+    parser.add_argument("--demo", help="use this demonstration instead of recording one")
+    parser.add_argument("--demo-seed", type=int, default=0, help="virtual operator seed (default 0)")
+    parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
+                        help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import sys
+
+    from ._core import Error
+
+    try:
+        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception)
+    except Error as error:
+        print(f"dlomimic run: {error}", file=sys.stderr)
+        return 2
+    return 0

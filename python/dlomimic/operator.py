@@ -1,0 +1,370 @@
+"""The virtual operator: the built-in demonstrator of the tube-mounting task (issue 4).
+
+A model of a human teleoperating the robot: per arm a hand pulls the master device of the bilateral
+coupling (`dlomimic.BilateralCoupling`, C++) towards intended waypoints that move along
+minimum-jerk paths at a human speed (`dlomimic.sim.TeleopSession`); the operator never commands the
+robot directly and feels the contact forces through the coupling. Like a human looking at the
+scene through the head-mounted display, it reads the true tube shape from the simulator to choose
+where to put its hands, and corrects a waypoint when the tube is not where it expected.
+
+The grasp sequence is the paper's (Sec. IV-C, Fig. 6): left grasps; right grasps; left releases and
+right manipulates the tube into constraint 1; right releases; right grasps again; left grasps;
+right releases and re-grasps; left releases and right manipulates the tube into constraint 2;
+right releases. One arm at a time grasps or manipulates. During an insertion the hand lowers the
+tube onto a wall top of the constraint, pushes it down (the recorded wrench shows the contact) and
+slides it sideways in steps of at most 4 mm until it slips into the gap (up to three attempts, the
+later ones aimed at the gap centre). A reflex of the hand model (HandParams.reflex_force) makes it
+give way when the felt force rises sharply.
+
+Where the operator grasps defines the markers (the paper applies them afterwards at the grasp
+positions): `demo_scene(seed)` puts the SceneParams markers at the planned grasp arc lengths, and
+the scene JSON goes into the recorded file.
+
+Units: metres, seconds, newtons; poses (7,) [x y z qw qx qy qz] in the robot base frame.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from . import sim as _sim
+from .demonstration import DemonstrationWriter
+
+__all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
+           "record_demonstration"]
+
+
+@dataclass
+class OperatorParams:
+    """How the virtual operator behaves. Arc lengths along the tube [m] from its start (seg0)."""
+
+    seed: int = 0  #: seeds the waypoint/timing variation [-]
+    speed: float = 0.17  #: mean hand speed between waypoints [m/s] (human reaching: 0.1-0.5)
+    variation: float = 0.004  #: standard deviation of the waypoint variation [m]
+    timing_variation: float = 0.08  #: relative standard deviation of the movement durations [-]
+    grasp_force: float = 100.0  #: gripper closing force [N]
+    hover: float = 0.07  #: approach height above a grasp point [m]
+    carry_height: float = 0.18  #: tube centre height above the table while carried [m]
+    insert_depth: float = 0.015  #: how far below the wall top the hand aims when pushing in [m]
+    # Grasp arc lengths (the markers): left outer, right outer (c1 side), right middle, right near c2.
+    s_left: float = 1.025
+    s_right_1: float = 0.225
+    s_right_2: float = 0.625
+    s_right_3: float = 0.715
+    side_offset: float = 0.15  #: gripper distance from a constraint centre along the tube [m]
+
+
+@dataclass(frozen=True)
+class GraspEvent:
+    """One grasp or release of the demonstration."""
+
+    t: float  #: time [s]
+    arm: str  #: 'left' / 'right'
+    kind: str  #: 'grasp' / 'release'
+    arc_length: float  #: grasp point [m] (measured by the fingers' contacts; release: the last one)
+
+
+@dataclass
+class DemonstrationResult:
+    """Summary of a recorded virtual-operator demonstration."""
+
+    path: str
+    duration: float  #: recorded time [s]
+    wall_time: float  #: recording wall time [s]
+    samples: int
+    constraints: list[bool]  #: constraint_status() at the end
+    events: list[GraspEvent] = field(default_factory=list)
+    file_size: int = 0  #: [bytes]
+
+    @property
+    def success(self) -> bool:
+        return len(self.constraints) == 2 and all(self.constraints)
+
+
+def demo_scene(params: OperatorParams | None = None) -> "_sim.SceneParams":
+    """The default scene with its markers at the operator's planned grasp arc lengths."""
+    params = params or OperatorParams()
+    scene = _sim.SceneParams()
+    default = list(scene.markers)
+    arcs = sorted({round(params.s_right_1, 4), round(params.s_right_2, 4), round(params.s_right_3, 4),
+                   round(params.s_left, 4)})
+    markers = []
+    for i, s in enumerate(arcs):
+        src = default[i % len(default)]
+        markers.append(_sim.TubeMarker(float(s), list(src.color_a), list(src.color_b)))
+    scene.markers = markers
+    return scene
+
+
+def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion [w x y z] of a rotation matrix (Shepperd's method)."""
+    t = np.trace(R)
+    if t > 0:
+        s = 2.0 * math.sqrt(1.0 + t)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0] * 4
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q = np.asarray(q)
+    return q / np.linalg.norm(q)
+
+
+def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
+    """Gripper orientation holding the tube: x along the tube (the paper's n, pointing to +y of the
+    base so both hands keep the same sense), z (approach) down, y = z x x (finger closing)."""
+    n = np.array([tangent[0], tangent[1], 0.0])
+    n /= np.linalg.norm(n)
+    if n[1] < 0:
+        n = -n
+    z = np.array([0.0, 0.0, -1.0])
+    y = np.cross(z, n)
+    return _quat_from_matrix(np.column_stack([n, y, z]))
+
+
+class VirtualOperator:
+    """Performs the whole task on `simulator` through a `TeleopSession`; every recorded block goes
+    to `sink(block)` (e.g. DemonstrationWriter.append_block)."""
+
+    def __init__(self, simulator: "_sim.Simulator", session: "_sim.TeleopSession",
+                 params: OperatorParams | None = None,
+                 sink: Callable[[dict], None] | None = None,
+                 progress: Callable[[float], None] | None = None, verbose: bool = False):
+        self.sim = simulator
+        self.session = session
+        self.params = params or OperatorParams()
+        self.rng = np.random.default_rng(self.params.seed)
+        self.sink = sink
+        self.progress = progress
+        self.verbose = verbose
+        self.events: list[GraspEvent] = []
+        self.table_z = float(simulator.testbed_pose()[2])
+        scene = simulator.params
+        self.wall_top = self.table_z + scene.wall_height
+        self.radius = scene.tube_radius
+        self.gap = scene.wall_gap
+        self.wall_thickness = scene.wall_thickness
+        self.constraint = [np.asarray(simulator.constraint_pose(i, "base"))[:3] for i in range(2)]
+        self._quat = {arm: np.asarray(session.pose(arm))[3:] for arm in ("left", "right")}
+        self._held = {"left": 0.0, "right": 0.0}
+
+    # ---- observing the scene (what a human sees) ---------------------------------------------
+    def tube_point(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Point and unit tangent of the tube axis at arc length s, base frame."""
+        c = np.asarray(self.sim.tube_centerline("base"))
+        seg = np.linalg.norm(np.diff(c, axis=0), axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(seg)])
+        i = int(np.clip(np.searchsorted(arc, s) - 1, 0, len(seg) - 1))
+        u = (s - arc[i]) / seg[i]
+        tangent = (c[i + 1] - c[i]) / seg[i]
+        return c[i] + u * (c[i + 1] - c[i]), tangent
+
+    def tube_at_y(self, y: float) -> np.ndarray:
+        """Point of the tube axis crossing the plane y = const (base frame), nearest to the middle."""
+        c = np.asarray(self.sim.tube_centerline("base"))
+        for i in range(len(c) - 1):
+            a, b = c[i, 1] - y, c[i + 1, 1] - y
+            if a == 0 or a * b < 0:
+                u = a / (a - b) if a != b else 0.0
+                return c[i] + u * (c[i + 1] - c[i])
+        return c[int(np.argmin(np.abs(c[:, 1] - y)))]
+
+    # ---- acting through the teleoperation coupling ------------------------------------------
+    def _run(self, seconds: float) -> None:
+        n = int(round(seconds * 1000.0))
+        while n > 0:
+            block = self.session.run(min(n, 1000), raise_on_fault=False)
+            n -= len(block["t"])
+            if self.sink is not None and len(block["t"]):
+                self.sink(block)
+            if self.progress is not None and len(block["t"]):
+                self.progress(float(block["t"][-1]))
+            if str(self.session.status) != "Status.Ok":
+                from . import SafetyError, SimulationError
+                cls = SafetyError if "SafetyStop" in str(self.session.status) else SimulationError
+                raise cls(self.session.fault)
+
+    def _jitter(self, scale: float = 1.0) -> np.ndarray:
+        return self.rng.normal(0.0, self.params.variation * scale, 3)
+
+    def move(self, arm: str, position, quat=None, speed: float | None = None, settle: float = 0.25,
+             jitter: bool = True) -> None:
+        """Moves the hand of `arm` to `position` (orientation `quat`, default: keep) at human speed."""
+        position = np.asarray(position, dtype=float)
+        if jitter:
+            position = position + self._jitter()
+        if quat is not None:
+            self._quat[arm] = np.asarray(quat, dtype=float)
+        start = np.asarray(self.session.intended_pose(arm))[:3]
+        distance = float(np.linalg.norm(position - start))
+        v = speed or self.params.speed
+        duration = max(0.5, 1.875 * distance / v)  # min-jerk peak speed = 1.875 x mean speed
+        duration *= float(np.exp(self.rng.normal(0.0, self.params.timing_variation)))
+        self.session.move_to(arm, np.concatenate([position, self._quat[arm]]), duration)
+        self._run(duration + settle)
+
+    def _log(self, text: str) -> None:
+        if self.verbose:
+            print(f"[operator t={self.session.time:7.3f}] {text}", flush=True)
+
+    def look(self) -> None:
+        """A pause: the operator looks at the scene before the next action (0.4-1.0 s)."""
+        self._run(float(self.rng.uniform(0.4, 1.0)))
+
+    def grasp(self, arm: str, s: float) -> float:
+        """Approaches the tube at arc length s from above, closes the gripper, returns the measured
+        grasp point [m]."""
+        p = self.params
+        self.look()
+        point, tangent = self.tube_point(s)
+        quat = grasp_quaternion(tangent)
+        # The TCP sits between the pad centres; the pads reach 3 cm below it: keep them off the table.
+        z = max(point[2], self.table_z + 0.037)
+        self.move(arm, [point[0], point[1], z + p.hover], quat)
+        point, tangent = self.tube_point(s)  # look again (the tube may have moved)
+        z = max(point[2], self.table_z + 0.037)
+        self.move(arm, [point[0], point[1], z], speed=0.08, jitter=False)
+        self.session.set_gripper(arm, p.grasp_force)
+        self._run(0.7)
+        measured = float(self.session.grasp_point(arm))
+        self._held[arm] = measured
+        self.events.append(GraspEvent(self.session.time, arm, "grasp", measured))
+        self._log(f"{arm} grasped at s = {measured:.3f} (planned {s:.3f})")
+        return measured
+
+    def release(self, arm: str, lift: float = 0.08) -> None:
+        """Opens the gripper, waits and lifts the hand."""
+        self.look()
+        self.session.set_gripper(arm, 0.0)
+        self._run(0.6)
+        self.events.append(GraspEvent(self.session.time, arm, "release", self._held[arm]))
+        self._log(f"{arm} released")
+        self._held[arm] = 0.0
+        here = np.asarray(self.session.intended_pose(arm))[:3]
+        self.move(arm, here + [0.0, 0.0, lift], speed=0.15, jitter=False)
+
+    def insert(self, arm: str, constraint: int, grip_y: float) -> bool:
+        """Manipulates the held tube into constraint `constraint` (0 or 1), the hand at base y =
+        grip_y: aligns the tube over the gap, lowers it onto a wall top, pushes and slides it
+        sideways until it slips in; returns whether the constraint holds the tube."""
+        p = self.params
+        c = self.constraint[constraint]
+        hand = np.asarray(self.session.intended_pose(arm))[:3]
+        # The gap runs along the base y axis: hold the tube along it.
+        self._quat[arm] = grasp_quaternion(np.array([0.0, 1.0, 0.0]))
+        clear_z = self.wall_top + self.radius + 0.03
+        target_z = self.wall_top - p.insert_depth
+        side = 1.0 if self.rng.random() < 0.5 else -1.0
+        for attempt in range(3):
+            # Align: the tube's crossing of the constraint's mid plane straight above the gap.
+            for _ in range(2):
+                crossing = self.tube_at_y(c[1])
+                hand = hand + np.array([c[0] - crossing[0], 0.0, 0.0])
+                self.move(arm, [hand[0], grip_y, clear_z], speed=0.1, jitter=False)
+                hand = np.asarray(self.session.intended_pose(arm))[:3]
+            # A human lowers the tube roughly over the gap: the first time it lands on a wall top,
+            # the hand feels the contact, keeps pushing and slides it sideways into the gap.
+            if attempt == 0:
+                miss = side * self.rng.uniform(0.95, 1.05) * (self.gap + self.wall_thickness) / 2
+            else:
+                miss = float(self.rng.normal(0.0, 0.002))
+            x = hand[0] + miss
+            self.move(arm, [x, grip_y, self.wall_top + self.radius + 0.005], speed=0.05, settle=0.1,
+                      jitter=False)
+            # Careful at the contact: slowly down to the push depth.
+            self.move(arm, [x, grip_y, target_z], speed=0.012, settle=0.6, jitter=False)
+            self._log(f"  attempt {attempt + 1}: pushing, wrench {np.round(self.session.wrench(arm)[:3], 1)} "
+                      f"felt {np.round(self.session.feedback(arm)[:3], 1)}")
+            for _ in range(12):
+                if self.sim.constraint_status()[constraint]:
+                    break
+                crossing = self.tube_at_y(c[1])
+                if crossing[2] < self.wall_top - self.radius:
+                    break  # slipped down beside the walls: lift and try again
+                x += float(np.clip(0.7 * (c[0] - crossing[0]), -0.004, 0.004))
+                self.move(arm, [x, grip_y, target_z], speed=0.02, settle=0.15, jitter=False)
+                self._log(f"  push: crossing {np.round(crossing, 3)} wrench {np.round(self.session.wrench(arm)[:3], 1)}")
+            if self.sim.constraint_status()[constraint]:
+                break
+            hand = np.asarray(self.session.intended_pose(arm))[:3]
+        self._run(0.5)
+        ok = bool(self.sim.constraint_status()[constraint])
+        self._log(f"{arm} insertion into constraint {constraint + 1}: {'in' if ok else 'NOT in'}")
+        return ok
+
+    # ---- the whole task ------------------------------------------------------------------------
+    def perform(self) -> list[bool]:
+        """The paper's grasp sequence; returns constraint_status() at the end."""
+        p = self.params
+        carry_z = self.table_z + p.carry_height
+        c1, c2 = self.constraint
+        y1 = c1[1] - p.side_offset  # right hand beside c1, outer side
+        y2 = c2[1] + p.side_offset  # left hand beside c2, outer side
+        self._run(0.5)
+        # 1. left grasps at its outer marker and brings that end over constraint 2's outer side.
+        self.grasp("left", p.s_left)
+        self.move("left", [c2[0], y2, carry_z])
+        # 2. right grasps at its outer marker and brings it over constraint 1's outer side.
+        self.grasp("right", p.s_right_1)
+        self.move("right", [c1[0], y1, carry_z])
+        # 3. left releases; right manipulates the tube into constraint 1.
+        self.release("left")
+        self.move("left", [c2[0] - 0.15, y2, carry_z + 0.05])
+        self.insert("right", 0, y1)
+        # 4. right releases.
+        self.release("right")
+        # 5. right grasps again (middle marker) and lifts the middle a little.
+        self.grasp("right", p.s_right_2)
+        here = np.asarray(self.session.intended_pose("right"))[:3]
+        self.move("right", [c2[0], here[1], self.wall_top + 0.03])
+        # 6. left grasps at its marker again and holds that end over constraint 2.
+        self.grasp("left", p.s_left)
+        self.move("left", [c2[0], y2, self.wall_top + 0.06])
+        # 7. right releases and re-grasps closer to constraint 2.
+        self.release("right", lift=0.05)
+        self.grasp("right", p.s_right_3)
+        # 8. left releases; right manipulates the tube into constraint 2.
+        self.release("left")
+        self.move("left", [c2[0] - 0.15, y2 + 0.05, carry_z + 0.05])
+        grip = np.asarray(self.session.intended_pose("right"))[:3]
+        self.insert("right", 1, grip[1])
+        # 9. right releases; both hands back up.
+        self.release("right")
+        self._run(1.0)
+        return [bool(v) for v in self.sim.constraint_status()]
+
+
+def record_demonstration(path, seed: int = 0, params: OperatorParams | None = None,
+                         progress: Callable[[float], None] | None = None,
+                         verbose: bool = False) -> DemonstrationResult:
+    """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter)."""
+    import os
+
+    params = dataclasses.replace(params or OperatorParams(), seed=seed)
+    scene = demo_scene(params)
+    simulator = _sim.Simulator(scene)
+    # A hand pushes moderately: at most 40 N (the robot's safety stop is at 80 N).
+    session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)
+    start = time.perf_counter()
+    with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True)) as writer:
+        operator = VirtualOperator(simulator, session, params, sink=writer.append_block,
+                                   progress=progress, verbose=verbose)
+        status = operator.perform()
+        writer.set_sim_attrs(constraint_1=bool(status[0]), constraint_2=bool(status[1]),
+                             events=json.dumps([dataclasses.asdict(e) for e in operator.events]))
+        samples = writer.samples_written
+    wall = time.perf_counter() - start
+    return DemonstrationResult(path=str(path), duration=samples / 1000.0, wall_time=wall,
+                               samples=samples, constraints=status, events=operator.events,
+                               file_size=os.path.getsize(path))

@@ -1,0 +1,160 @@
+"""The task plan extracted from one demonstration (paper Sec. III-B) and `dlomimic plan`.
+
+`extract_plan(demo)` segments the demonstration into combined states (`dlomimic.segment`, rule in
+docs/plan_extraction.md) and gives each arm its primitive sequence: for M the reference chunk P_i
+as a `Trajectory` (poses (n, 7), wrenches (n, 6), dt = 1 / rate_hz); for G the arc length to grasp
+and the reference grasp pose at closing; for S and I the set-point pose.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._core import SegmentationParams, Trajectory, segment
+from .demonstration import Demonstration
+
+__all__ = ["PlanStep", "Plan", "extract_plan"]
+
+#: How long after a close the grasp point is read [s]: the median over this window ignores the
+#: first contact samples, where the fingers are still settling on the tube.
+GRASP_POINT_WINDOW = 0.1
+
+
+@dataclass(frozen=True, eq=False)
+class PlanStep:
+    """One primitive of one arm, over samples [start_index, end_index] of the demonstration."""
+
+    primitive: str  #: "G", "S", "M" or "I"
+    start: float  #: [s]
+    end: float  #: [s]
+    start_index: int  #: first sample
+    end_index: int  #: last sample (inclusive)
+    reference: Trajectory | None = None  #: M: the demonstrated chunk P_i
+    grasp_point: float | None = None  #: G: arc length of the tube to grasp [m]
+    grasp_pose: np.ndarray | None = None  #: G: (7,) end-effector pose at closing (reference grasp)
+    close_index: int | None = None  #: G: sample of the close (a G step lasts through a hand-over)
+    setpoint: np.ndarray | None = None  #: S: (7,) pose held; I: (7,) rest pose
+
+    def to_dict(self) -> dict:
+        out = {"primitive": self.primitive, "start": self.start, "end": self.end}
+        if self.reference is not None:
+            out["reference_samples"] = len(self.reference)
+        if self.grasp_point is not None:
+            out["grasp_point"] = self.grasp_point
+            out["grasp_pose"] = self.grasp_pose.tolist()
+            out["close_index"] = self.close_index
+        if self.setpoint is not None:
+            out["setpoint"] = self.setpoint.tolist()
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """The combined state sequence and each arm's primitive sequence."""
+
+    segments: list  #: list[Segment], the combined states in time order
+    left: list = field(default_factory=list)  #: list[PlanStep] of the left arm
+    right: list = field(default_factory=list)  #: list[PlanStep] of the right arm
+    rate_hz: float = 1000.0
+
+    def states(self) -> list[str]:
+        """The combined states as "I_l I_r" strings."""
+        return [f"{s.left}_l {s.right}_r" for s in self.segments]
+
+    def to_dict(self) -> dict:
+        return {"segments": segments_to_json(self.segments),
+                "left": [s.to_dict() for s in self.left], "right": [s.to_dict() for s in self.right]}
+
+
+def segments_to_json(segments) -> list[dict]:
+    return [{"start": s.start, "end": s.end, "left": s.left, "right": s.right} for s in segments]
+
+
+def _index(t: np.ndarray, time: float) -> int:
+    """The sample at `time` (segment boundaries are sample times)."""
+    k = int(np.searchsorted(t, time))
+    return min(max(k, 0), t.shape[0] - 1)
+
+
+def _arm_steps(demo: Demonstration, segments, arm: str) -> list[PlanStep]:
+    streams = demo.arm(arm)
+    t = demo.t
+    steps = []
+    runs = []  # (letter, start, end) of constant state of this arm
+    for s in segments:
+        letter = getattr(s, arm)
+        if runs and runs[-1][0] == letter:
+            runs[-1] = (letter, runs[-1][1], s.end)
+        else:
+            runs.append((letter, s.start, s.end))
+    for letter, start, end in runs:
+        k0, k1 = _index(t, start), _index(t, end)
+        kw = {}
+        if letter == "M":
+            kw["reference"] = Trajectory(streams.pose[k0:k1 + 1], streams.wrench[k0:k1 + 1], 1.0 / demo.rate_hz)
+        elif letter == "G":
+            # The close: the start of the longest holding run within the step (a G step lasts
+            # through a hand-over, and chatter may add short runs); the grasp point is read just
+            # after it.
+            close = k1
+            holding = np.concatenate([[0], (streams.grasp_point[k0:k1 + 1] != 0).astype(int), [0]])
+            held = np.flatnonzero(np.diff(holding))
+            if held.size:
+                starts, stops = held[0::2], held[1::2]
+                close = k0 + int(starts[np.argmax(stops - starts)])
+            window = streams.grasp_point[close:_index(t, t[close] + GRASP_POINT_WINDOW) + 1]
+            window = window[window != 0]
+            kw["close_index"] = close
+            kw["grasp_point"] = float(np.median(window)) if window.size else float(streams.grasp_point[close])
+            kw["grasp_pose"] = streams.pose[close].copy()
+        elif letter == "S":
+            kw["setpoint"] = streams.pose[k0].copy()
+        else:  # I: the rest pose is where the arm waits, at the end of the idle phase
+            kw["setpoint"] = streams.pose[k1].copy()
+        steps.append(PlanStep(letter, float(start), float(end), k0, k1, **kw))
+    return steps
+
+
+def extract_plan(demo: Demonstration, params: SegmentationParams | None = None) -> Plan:
+    """Segments `demo` and builds both arms' primitive sequences (see the module docstring)."""
+    segments = segment(demo.t, demo.left.grasp_point, demo.right.grasp_point,
+                       np.ascontiguousarray(demo.left.pose[:, :3]), np.ascontiguousarray(demo.right.pose[:, :3]),
+                       params)
+    return Plan(segments=segments, left=_arm_steps(demo, segments, "left"),
+                right=_arm_steps(demo, segments, "right"), rate_hz=demo.rate_hz)
+
+
+# ---- `dlomimic plan` --------------------------------------------------------------------------
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("plan", help="extract the task plan (G/S/M/I segments) from a demonstration")
+    parser.add_argument("demo", help="demonstration file (.h5)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the segments as JSON: a list of {start, end, left, right}")
+    parser.add_argument("--plot", metavar="OUT.png", help="draw the grasp sequence and the states (Fig. 6)")
+    parser.add_argument("--min-duration", type=float, default=SegmentationParams().min_duration,
+                        help="debouncing/folding time [s] (default %(default)s)")
+    parser.add_argument("--speed-threshold", type=float, default=SegmentationParams().speed_threshold,
+                        help="speed above which an arm moves [m/s] (default %(default)s)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    demo = Demonstration.load(args.demo)
+    params = SegmentationParams(min_duration=args.min_duration, speed_threshold=args.speed_threshold)
+    plan = extract_plan(demo, params)
+    if args.json:
+        print(json.dumps(segments_to_json(plan.segments), indent=2))
+    else:
+        print(f"{args.demo}: {demo.duration:.3f} s, {len(plan.segments)} segments")
+        for s in plan.segments:
+            print(f"  {s.start:9.3f} s - {s.end:9.3f} s   {s.left}_l {s.right}_r")
+    if args.plot:
+        from .plots import plot_plan
+
+        plot_plan(demo, plan.segments, args.plot)
+        if not args.json:
+            print(f"plot: {args.plot}")
+    return 0

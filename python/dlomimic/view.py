@@ -1,0 +1,116 @@
+"""`dlomimic view`: the default scene in an interactive window, simulated in real time.
+
+The window is `dlomimic.sim.Viewer` (C++, GLFW); this module only paces the loop: each frame it
+steps the simulation by the wall-clock time elapsed (at most `MAX_LAG_S` of simulated time per frame,
+so a slow machine runs slower than real time instead of falling ever further behind), renders, and
+sleeps to the frame rate. The achieved real-time factor is printed at the end.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Optional
+
+# Simulated time stepped per frame at most [s].
+MAX_LAG_S = 0.1
+
+
+def add_parser(subparsers) -> None:
+    from ._core import sim as _sim
+
+    parser = subparsers.add_parser(
+        "view",
+        help="show the default scene in an interactive window (real-time simulation)",
+        description="Opens a window with the default scene (the paper's testbed) and simulates it in "
+        "real time. Needs a display (use `xvfb-run -a dlomimic view ...` without one).",
+        epilog="window controls:\n" + _sim.VIEWER_CONTROLS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--seconds", type=float, default=None,
+                        help="close the window after this many wall-clock seconds (default: stay open)")
+    parser.add_argument("--screenshot", metavar="OUT.png", default=None,
+                        help="save the last frame as a PNG when the window closes")
+    parser.add_argument("--width", type=int, default=1200, help="window width [px] (default %(default)s)")
+    parser.add_argument("--height", type=int, default=800, help="window height [px] (default %(default)s)")
+    parser.add_argument("--camera", default=None,
+                        help="start with this model camera (e.g. head) instead of the free camera")
+    parser.add_argument("--fps", type=float, default=60.0, help="frame rate [1/s] (default %(default)s)")
+    parser.set_defaults(func=run)
+
+
+def view(
+    seconds: Optional[float] = None,
+    screenshot: Optional[str] = None,
+    width: int = 1200,
+    height: int = 800,
+    camera: Optional[str] = None,
+    fps: float = 60.0,
+    simulator=None,
+) -> dict:
+    """Runs the window loop; returns {"sim_time_s", "wall_time_s", "real_time_factor", "frames"}."""
+    import cv2
+
+    from ._core import ParameterError
+    from .sim import Simulator, Viewer
+
+    if seconds is not None and not seconds > 0:
+        raise ParameterError(f"view: seconds must be > 0, got {seconds}")
+    if not fps > 0:
+        raise ParameterError(f"view: fps must be > 0, got {fps}")
+    sim = simulator if simulator is not None else Simulator()
+    viewer = Viewer(sim, width, height, "dlomimic: the tube-mounting testbed")
+    if camera is not None:
+        viewer.set_camera(camera)
+    dt = sim.timestep
+    frame_period = 1.0 / fps
+    start = time.perf_counter()
+    last = start
+    sim_start = sim.time
+    budget = sim.time  # simulated time the loop should have reached
+    frames = 0
+    pixels = None
+    try:
+        while viewer.is_open():
+            now = time.perf_counter()
+            if seconds is not None and now - start >= seconds:
+                break
+            if not viewer.paused:
+                budget = max(budget + (now - last), sim.time)
+                budget = min(budget, sim.time + MAX_LAG_S)
+                steps = int((budget - sim.time) / dt + 0.5)
+                if steps > 0:
+                    sim.step(steps)
+            last = now
+            viewer.render()
+            frames += 1
+            remaining = frame_period - (time.perf_counter() - now)
+            if remaining > 0:
+                time.sleep(remaining)
+        if screenshot and viewer.is_open():
+            pixels = viewer.read_pixels()
+    finally:
+        wall = time.perf_counter() - start
+        viewer.close()
+    if screenshot:
+        if pixels is None:
+            raise RuntimeError("view: the window was closed before the screenshot could be taken")
+        if not cv2.imwrite(screenshot, pixels[:, :, ::-1]):
+            raise OSError(f"view: could not write the screenshot to {screenshot!r}")
+    simulated = sim.time - sim_start
+    return {
+        "sim_time_s": simulated,
+        "wall_time_s": wall,
+        "real_time_factor": simulated / wall if wall > 0 else 0.0,
+        "frames": frames,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    figures = view(args.seconds, args.screenshot, args.width, args.height, args.camera, args.fps)
+    print(
+        f"simulated {figures['sim_time_s']:.2f} s in {figures['wall_time_s']:.2f} s "
+        f"(real-time factor {figures['real_time_factor']:.2f}, {figures['frames']} frames)"
+    )
+    if args.screenshot:
+        print(f"screenshot: {args.screenshot}")
+    return 0

@@ -1,0 +1,331 @@
+"""Two-coloured ring marker detection in an RGB-D frame (OpenCV), for the vision-guided grasp.
+
+A ring marker is two coloured rings side by side around the tube: colour ``a`` on the half towards
+arc length 0 and colour ``b`` on the half towards increasing arc length. The detector
+
+1. segments each colour in HSV (hue window around the marker colour's hue, a saturation floor and a
+   value floor, so that shading, which mostly changes the value, keeps the hue), removes speckle
+   with a morphological opening and a one-pixel erosion (edge pixels mix colour and background
+   depth), and takes the connected components of each colour;
+2. back-projects every pixel of a component pair with its depth into the target frame (the world by
+   default, or the robot base frame when the caller gives the camera pose in that frame);
+3. fits the marker axis: the SVD line fit of the points of both halves gives the initial direction
+   (the vector between the two halves' centroids when the SVD is ill-conditioned, i.e. the visible
+   marker is about as wide as long); the camera only sees the surface, whose centroid lies about
+   ``2 r / pi`` in front of the axis, so the line is then refined as a cylinder of the known marker
+   radius ``r`` (robust least squares on the distance of every point to the axis); with
+   ``tube_radius`` given, the bare tube's surface points next to the marker (a longer straight
+   baseline than the 30 mm marker) join that fit at their own radius. Those are the unsaturated
+   pixels (the tube is white; every marker colour is saturated, and the table is too, so its
+   points next to the tube, a few mm beyond its surface, cannot pull the axis down towards it),
+   gated in 3D coarse to fine: a wide first gate (the marker-only axis is a few degrees off under
+   depth noise), then 3 robust sigmas of the refit's own residuals (a tight gate around a wrong
+   first axis keeps only the points that agree with it and anchors the refit to its error);
+4. the position is the point of the axis between the two halves (the mid-point of the two halves'
+   projections on the axis), the sign of the axis makes it point from colour a to colour b.
+
+A marker with fewer than ``min_pixels`` pixels in either colour raises :class:`MarkerNotFound`
+naming the marker and the pixel counts: a grasp never proceeds on a guess.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import cv2
+import numpy as np
+from scipy.optimize import least_squares
+
+from ._core import Error
+
+__all__ = [
+    "MarkerNotFound",
+    "MarkerDetection",
+    "color_mask",
+    "detect_marker",
+    "pose_in_frame",
+    "pose_matrix",
+]
+
+
+class MarkerNotFound(Error):
+    """The marker is not visible (too few pixels of one of its colours, or no adjacent pair)."""
+
+
+@dataclass(frozen=True)
+class MarkerDetection:
+    """A detected ring marker, in the frame of the camera pose given to :func:`detect_marker`."""
+
+    name: str  #: marker name given by the caller
+    position: np.ndarray  #: (3,) point on the tube axis between the two halves [m]
+    axis: np.ndarray  #: (3,) unit tube axis, pointing from colour a to colour b (increasing arc length)
+    pixels_a: int  #: pixels of colour a used [-]
+    pixels_b: int  #: pixels of colour b used [-]
+    residual_rms: float  #: RMS distance of the points from the fitted cylinder surface [m]
+    quality: float  #: in [0, 1]: pixel balance min/max of the halves times (1 - residual_rms / radius)
+
+
+def pose_matrix(pose: Sequence[float]) -> np.ndarray:
+    """(4, 4) homogeneous transform of a pose ``(7,)`` ``[x y z qw qx qy qz]``."""
+    pose = np.asarray(pose, dtype=float)
+    if pose.shape != (7,) or not np.all(np.isfinite(pose)):
+        raise ValueError(f"expected a finite pose of shape (7,), got shape {pose.shape}")
+    w, x, y, z = pose[3:] / np.linalg.norm(pose[3:])
+    rotation = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    transform = np.eye(4)
+    transform[:3, :3] = rotation
+    transform[:3, 3] = pose[:3]
+    return transform
+
+
+def pose_in_frame(pose: Sequence[float], frame_pose: Sequence[float]) -> np.ndarray:
+    """``pose`` (7,) given in the world, expressed in the frame whose world pose is ``frame_pose``
+    (7,): ``frame^-1 * pose``. E.g. the camera pose in the robot base frame from both world poses."""
+    relative = np.linalg.inv(pose_matrix(frame_pose)) @ pose_matrix(pose)
+    r = relative[:3, :3]
+    # Rotation matrix -> unit quaternion (w first), Shepperd's method on the largest diagonal term.
+    trace = np.trace(r)
+    if trace > 0:
+        s = 2.0 * np.sqrt(1.0 + trace)
+        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
+        q = np.zeros(4)
+        q[0] = (r[k, j] - r[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (r[j, i] + r[i, j]) / s
+        q[1 + k] = (r[k, i] + r[i, k]) / s
+    q = np.asarray(q) * (1.0 if q[0] >= 0 else -1.0)
+    return np.concatenate([relative[:3, 3], q / np.linalg.norm(q)])
+
+
+def _hsv_of(color: Sequence[float]) -> np.ndarray:
+    rgb = np.asarray(color, dtype=float)[:3]
+    if rgb.shape != (3,) or np.any(rgb < 0) or np.any(rgb > 1):
+        raise ValueError(f"a marker colour is RGB(A) in [0, 1], got {list(np.asarray(color))}")
+    pixel = np.round(rgb * 255).astype(np.uint8).reshape(1, 1, 3)
+    return cv2.cvtColor(pixel, cv2.COLOR_RGB2HSV)[0, 0].astype(int)
+
+
+def color_mask(
+    rgb: np.ndarray,
+    color: Sequence[float],
+    hue_tolerance: int = 7,
+    min_saturation: int = 80,
+    min_value: int = 40,
+) -> np.ndarray:
+    """Boolean (H, W) mask of the pixels of ``rgb`` (H, W, 3) uint8 that have the hue of ``color``.
+
+    ``color`` is the marker's RGB(A) in [0, 1] (as in the MJCF). Hue is OpenCV's (0..179, so
+    ``hue_tolerance`` is in units of 2 degrees), saturation and value are in 0..255; the saturation
+    floor is ``min(min_saturation, 0.6 * the colour's own saturation)``.
+    """
+    target = _hsv_of(color)
+    if target[1] < 60:
+        raise ValueError(
+            f"marker colour {list(np.asarray(color)[:3])} is too unsaturated to segment by hue "
+            f"(saturation {target[1]}/255)"
+        )
+    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV).astype(np.int16)
+    hue_distance = np.abs(hsv[..., 0] - target[0])
+    hue_distance = np.minimum(hue_distance, 180 - hue_distance)  # hue is circular
+    saturation_floor = min(min_saturation, int(0.6 * target[1]))
+    return (hue_distance <= hue_tolerance) & (hsv[..., 1] >= saturation_floor) & (hsv[..., 2] >= min_value)
+
+
+def _components(mask: np.ndarray, min_pixels: int) -> list[np.ndarray]:
+    kernel = np.ones((3, 3), np.uint8)
+    cleaned = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, kernel)
+    cleaned = cv2.erode(cleaned, kernel)
+    count, labels = cv2.connectedComponents(cleaned, connectivity=8)
+    out = []
+    for label in range(1, count):
+        rows, cols = np.nonzero(labels == label)
+        if rows.size >= min_pixels:
+            out.append(np.stack([cols, rows], axis=1))  # (N, 2) pixel (u, v)
+    return out
+
+
+def _points(frame, pixels: np.ndarray, transform: np.ndarray) -> np.ndarray:
+    """(N, 3) points in the target frame of pixels (N, 2) [u, v] with their depth."""
+    fx, fy, cx, cy = (frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy)
+    depth = np.asarray(frame.depth)[pixels[:, 1], pixels[:, 0]].astype(float)
+    # MuJoCo camera: x right, y up, looking along -z; depth is along the optical axis.
+    camera_points = np.stack(
+        [(pixels[:, 0] - cx) / fx * depth, -(pixels[:, 1] - cy) / fy * depth, -depth], axis=1
+    )
+    return camera_points @ transform[:3, :3].T + transform[:3, 3]
+
+
+def _reject_depth_outliers(points: np.ndarray, camera_position: np.ndarray, radius: float) -> np.ndarray:
+    distance = np.linalg.norm(points - camera_position, axis=1)
+    return points[np.abs(distance - np.median(distance)) <= 3.0 * radius]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def _fit_cylinder(points, direction, point, radius, f_scale):
+    """Robust fit of an axis (point, direction) such that the points lie at ``radius`` (scalar or
+    (N,)) from it; ``f_scale`` [m] is the residual beyond which a point counts as an outlier."""
+    # Parametrise the direction by two angles around the initial one and the point by two offsets
+    # in the plane normal to it, so that the problem has exactly 4 unknowns.
+    e1 = _unit(np.cross(direction, [1.0, 0.0, 0.0] if abs(direction[0]) < 0.9 else [0.0, 1.0, 0.0]))
+    e2 = np.cross(direction, e1)
+
+    def axis_of(x):
+        d = _unit(direction + x[0] * e1 + x[1] * e2)
+        return point + x[2] * e1 + x[3] * e2, d
+
+    def residuals(x):
+        p, d = axis_of(x)
+        rel = points - p
+        return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1) - radius
+
+    result = least_squares(residuals, np.zeros(4), loss="soft_l1", f_scale=f_scale)
+    p, d = axis_of(result.x)
+    return p, d, float(np.sqrt(np.mean(residuals(result.x) ** 2)))
+
+
+def detect_marker(
+    frame,
+    color_a: Sequence[float],
+    color_b: Sequence[float],
+    radius: float,
+    *,
+    name: str = "marker",
+    camera_pose: Optional[Sequence[float]] = None,
+    near: Optional[Sequence[float]] = None,
+    min_pixels: int = 30,
+    hue_tolerance: int = 7,
+    tube_radius: Optional[float] = None,
+    tube_window: float = 0.08,
+    tube_max_saturation: Optional[int] = 60,
+) -> MarkerDetection:
+    """Detects a two-coloured ring marker in an RGB-D ``frame``.
+
+    frame: an RGB-D frame as returned by ``render_rgbd`` (``rgb`` (H, W, 3) uint8, ``depth`` (H, W)
+        metres along the optical axis, ``intrinsics`` with fx, fy, cx, cy [px], ``camera_pose`` (7,)).
+    color_a, color_b: the marker's RGB(A) in [0, 1]; a is the half towards arc length 0.
+    radius: the marker's outer radius [m] (the visible surface is fitted as a cylinder of it).
+    camera_pose: the camera pose ``(7,)`` in the frame the result should be in (e.g. the robot base
+        frame); default: ``frame.camera_pose`` (the world frame).
+    near: optional (3,) point in that frame; when several marker-coloured pairs are visible, the one
+        closest to it is taken (default: the pair with the most pixels).
+    min_pixels: fewer pixels of either colour raise :class:`MarkerNotFound`.
+    tube_radius: the tube's radius [m]; when given, the tube surface within ``tube_window`` [m] of
+        the marker along its axis refines the axis direction (recommended: the marker alone is short).
+    tube_max_saturation: HSV saturation (0..255) above which a pixel is not bare tube (the tube is
+        white/grey; marker colours need >= 60, see :func:`color_mask`); None: no colour test.
+    """
+    if not radius > 0:
+        raise ValueError(f"marker radius must be > 0 m, got {radius}")
+    transform = pose_matrix(frame.camera_pose if camera_pose is None else camera_pose)
+    rgb = np.asarray(frame.rgb)
+    mask_a = color_mask(rgb, color_a, hue_tolerance)
+    mask_b = color_mask(rgb, color_b, hue_tolerance)
+    blobs_a = _components(mask_a, min_pixels)
+    blobs_b = _components(mask_b, min_pixels)
+    not_found = MarkerNotFound(
+        f"marker '{name}' not visible: {int(mask_a.sum())} pixels of colour a and {int(mask_b.sum())} "
+        f"pixels of colour b, no adjacent pair of blobs with at least {min_pixels} pixels each"
+    )
+    if not blobs_a or not blobs_b:
+        raise not_found
+    camera_position = transform[:3, 3]
+    clouds_a = [_reject_depth_outliers(_points(frame, b, transform), camera_position, radius) for b in blobs_a]
+    clouds_b = [_reject_depth_outliers(_points(frame, b, transform), camera_position, radius) for b in blobs_b]
+    # Pair the halves: adjacent rings have centroids a few radii apart at most.
+    pairs = []
+    for ia, pa in enumerate(clouds_a):
+        for ib, pb in enumerate(clouds_b):
+            gap = np.linalg.norm(pa.mean(axis=0) - pb.mean(axis=0))
+            if gap < 6.0 * radius:
+                pairs.append((ia, ib))
+    if not pairs:
+        raise not_found
+    if near is not None:
+        near = np.asarray(near, dtype=float)
+        key = lambda p: np.linalg.norm(np.vstack([clouds_a[p[0]], clouds_b[p[1]]]).mean(axis=0) - near)
+    else:
+        key = lambda p: -(len(clouds_a[p[0]]) + len(clouds_b[p[1]]))
+    ia, ib = min(pairs, key=key)
+    points_a, points_b = clouds_a[ia], clouds_b[ib]
+    points = np.vstack([points_a, points_b])
+
+    centroid_a, centroid_b = points_a.mean(axis=0), points_b.mean(axis=0)
+    a_to_b = _unit(centroid_b - centroid_a)
+    centred = points - points.mean(axis=0)
+    _, singular, vt = np.linalg.svd(centred, full_matrices=False)
+    direction = vt[0] if singular[0] > 1.5 * singular[1] else a_to_b
+    direction = direction if direction @ a_to_b >= 0 else -direction
+    # The visible surface centroid is in front of the axis (towards the camera): start behind it.
+    towards_camera = camera_position - points.mean(axis=0)
+    towards_camera -= (towards_camera @ direction) * direction
+    start = points.mean(axis=0) - _unit(towards_camera) * (2.0 / np.pi) * radius
+    axis_point, axis, residual_rms = _fit_cylinder(points, direction, start, radius, 0.3 * radius)
+    if tube_radius is not None:
+        # The marker is short (about as long as wide); the bare tube next to it continues the same
+        # axis over a longer baseline. Its surface points (within tube_window of the marker along the
+        # axis, at tube_radius from it) join the fit for a better direction. Only unsaturated pixels
+        # count as tube: the table is saturated (orange-brown), and its points in front of the tube,
+        # 3-10 mm beyond the surface, blur into any gate wide enough for 2 mm depth noise; they pulled
+        # the axis 1-3 mm towards the camera and the table.
+        pixels = np.vstack([blobs_a[ia], blobs_b[ib]])
+        (u0, v0), (u1, v1) = pixels.min(axis=0), pixels.max(axis=0)
+        margin = 2 * max(u1 - u0, v1 - v0)
+        height, width = np.asarray(frame.depth).shape
+        us, vs = np.meshgrid(np.arange(max(0, u0 - margin), min(width, u1 + margin + 1)),
+                             np.arange(max(0, v0 - margin), min(height, v1 + margin + 1)))
+        window = np.stack([us.ravel(), vs.ravel()], axis=1)
+        marker_pixel = (mask_a | mask_b)[window[:, 1], window[:, 0]]
+        if tube_max_saturation is not None:
+            saturation = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)[..., 1]
+            marker_pixel |= saturation[window[:, 1], window[:, 0]] > tube_max_saturation
+        around = _points(frame, window[~marker_pixel], transform)
+        # Coarse to fine: the marker-only axis is a few degrees off under depth noise (its 30 mm
+        # are a short baseline), i.e. several mm off at the ends of the window. A tight gate around
+        # it would keep only the tube points that agree with that wrong axis (a selection bias that
+        # anchors the refit to the initial error), so the first gate is wide (half the tube radius),
+        # and each refit re-gates around the new axis at 3 robust sigmas (MAD) of its own residuals
+        # (the depth noise), never tighter than 10 % nor wider than 50 % of the radius.
+        tolerance = 0.5 * tube_radius
+        for _ in range(3):
+            rel = around - axis_point
+            along = rel @ axis
+            residual = np.linalg.norm(rel - np.outer(along, axis), axis=1) - tube_radius
+            selected = (np.abs(along) < tube_window) & (np.abs(residual) < tolerance)
+            if selected.sum() < min_pixels:
+                break
+            tube = around[selected]
+            sigma = 1.4826 * np.median(np.abs(residual[selected] - np.median(residual[selected])))
+            radii = np.concatenate([np.full(len(points), radius), np.full(len(tube), tube_radius)])
+            axis_point, axis, _ = _fit_cylinder(np.vstack([points, tube]), axis, axis_point, radii,
+                                                max(sigma, 0.05 * tube_radius))
+            tolerance = float(np.clip(3.0 * sigma, 0.1 * tube_radius, 0.5 * tube_radius))
+    if axis @ a_to_b < 0:
+        axis = -axis
+    # Position: between the two halves along the axis.
+    s_a = np.median((points_a - axis_point) @ axis)
+    s_b = np.median((points_b - axis_point) @ axis)
+    position = axis_point + 0.5 * (s_a + s_b) * axis
+    balance = min(len(points_a), len(points_b)) / max(len(points_a), len(points_b))
+    quality = float(balance * max(0.0, 1.0 - residual_rms / radius))
+    return MarkerDetection(
+        name=name,
+        position=position,
+        axis=axis,
+        pixels_a=len(points_a),
+        pixels_b=len(points_b),
+        residual_rms=residual_rms,
+        quality=quality,
+    )

@@ -1,0 +1,353 @@
+// Pure logic of the execution layer (primitives, plan validation, the runner's state walk) on a
+// kinematic fake robot: the end-effector is exactly where it was commanded, the grasp point is
+// what the test says the fingers hold.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dlomimic/execution/grasp_motion.hpp"
+#include "dlomimic/execution/idle_primitive.hpp"
+#include "dlomimic/execution/min_jerk_motion.hpp"
+#include "dlomimic/execution/support_primitive.hpp"
+#include "dlomimic/execution/task_runner.hpp"
+
+namespace dlomimic {
+namespace {
+
+Vector7 pose_at(double x, double y, double z) {
+  Vector7 p;
+  p << x, y, z, 1, 0, 0, 0;
+  return p;
+}
+
+// Kinematic robot: pose follows the command at once; the tube is "between the fingers" (grasp
+// point = tube_arc) when the gripper is closed within 5 mm of tube_position, else 0.
+class FakeRobot : public RobotInterface {
+ public:
+  FakeRobot() {
+    for (auto& s : state_) s.pose = pose_at(0.4, 0.0, 0.3);
+    state_[1].pose = pose_at(0.4, -0.3, 0.3);
+  }
+  double time() const override { return t_; }
+  double period() const override { return 0.001; }
+  const ArmState& state(Arm arm) const override { return state_[static_cast<int>(arm)]; }
+  Vector7 testbed_pose_estimate() const override { return pose_at(0.7, 0, 0.72); }
+  Status command_pose(Arm arm, const Eigen::Ref<const Vector7>& pose) override {
+    cmd_[static_cast<int>(arm)] = pose;
+    return Status::Ok;
+  }
+  Status command_gripper(Arm arm, double force) override {
+    grip_[static_cast<int>(arm)] = force;
+    return Status::Ok;
+  }
+  Status step() override {
+    t_ += 0.001;
+    for (int a = 0; a < 2; ++a) {
+      state_[a].pose = cmd_[a];
+      state_[a].gripper_command = grip_[a];
+      const bool near = (cmd_[a].head<3>() - tube_position).norm() < 0.005;
+      state_[a].grasp_point = (tube_present && grip_[a] > 0.0 && near) ? tube_arc : 0.0;
+      state_[a].wrench.setZero();
+    }
+    return Status::Ok;
+  }
+  const std::string& fault() const override { return fault_; }
+
+  bool tube_present = true;
+  Vector3 tube_position = Vector3(0.5, 0.1, 0.05);
+  double tube_arc = 0.25;
+
+ private:
+  double t_ = 0.0;
+  std::array<ArmState, 2> state_;
+  std::array<Vector7, 2> cmd_{pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)};
+  std::array<double, 2> grip_{};
+  std::string fault_;
+};
+
+TEST(MinJerkMotion, ProfileMatchesThePolynomialAndEndsAtRest) {
+  for (double u : {0.0, 0.1, 0.5, 0.9, 1.0}) {
+    EXPECT_NEAR(MinJerkMotion::profile(u), 10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5), 1e-12);
+  }
+  // Zero slope at both ends (finite difference), symmetric about the midpoint.
+  const double h = 1e-6;
+  EXPECT_NEAR((MinJerkMotion::profile(h) - MinJerkMotion::profile(0)) / h, 0.0, 1e-6);
+  EXPECT_NEAR((MinJerkMotion::profile(1) - MinJerkMotion::profile(1 - h)) / h, 0.0, 1e-6);
+  EXPECT_NEAR(MinJerkMotion::profile(0.5), 0.5, 1e-12);
+  MinJerkMotion m;
+  ASSERT_EQ(m.plan(pose_at(0, 0, 0), pose_at(0.2, 0, 0), MinJerkParams{0.1, 0.5, 0.3}), Status::Ok);
+  EXPECT_NEAR(m.duration(), 2.0, 1e-12);  // 0.2 m at 0.1 m/s
+  EXPECT_NEAR(m.sample(1.0)[0], 0.1, 1e-12);
+  EXPECT_NEAR(m.sample(5.0)[0], 0.2, 1e-12);
+}
+
+TEST(SupportPrimitive, HoldsThePoseItStartedAtAndDetectsALoss) {
+  SupportPrimitive support;
+  ArmState s;
+  s.pose = pose_at(0.5, 0.1, 0.2);
+  s.grasp_point = 0.6;
+  ASSERT_EQ(support.reset(s), Status::Ok);
+  EXPECT_TRUE(support.finished());
+  ArmCommand c;
+  s.pose = pose_at(0.52, 0.1, 0.2);  // pushed away: the command still holds the start pose
+  for (int i = 0; i < 50; ++i) ASSERT_EQ(support.step(s, 0.001, c), Status::Ok);
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.5, 0.1, 0.2)));
+  EXPECT_DOUBLE_EQ(c.gripper, SupportParams().grip_force);
+  EXPECT_FALSE(support.lost());
+  s.grasp_point = 0.0;  // slipped out for more than loss_time = 0.1 s
+  for (int i = 0; i < 120; ++i) support.step(s, 0.001, c);
+  EXPECT_TRUE(support.lost());
+}
+
+TEST(IdlePrimitive, ReleasesRetreatsAndReachesTheRestPose) {
+  IdlePrimitive idle;
+  ArmState s;
+  s.pose = pose_at(0.5, 0.1, 0.1);
+  s.gripper_command = 60.0;
+  s.grasp_point = 0.25;
+  const Vector7 rest = pose_at(0.3, 0.3, 0.4);
+  ASSERT_EQ(idle.reset(s, rest), Status::Ok);
+  EXPECT_EQ(idle.phase(), IdlePrimitive::Phase::Release);
+  ArmCommand c;
+  double t = 0.0, min_z = 1.0;
+  int steps = 0;
+  while (!idle.finished() && steps < 20000) {
+    idle.step(s, 0.001, c);
+    s.pose = c.pose;
+    EXPECT_EQ(c.gripper, 0.0);
+    if (t < IdleParams().release_time - 1e-9) EXPECT_TRUE(c.pose.isApprox(pose_at(0.5, 0.1, 0.1)));
+    min_z = std::min(min_z, c.pose[2]);
+    t += 0.001;
+    ++steps;
+  }
+  ASSERT_TRUE(idle.finished());
+  EXPECT_TRUE(c.pose.isApprox(rest, 1e-9));
+  // Retreat along -z of the end-effector (identity orientation: world -z) by 6 cm first.
+  EXPECT_NEAR(min_z, 0.1 - IdleParams().retreat, 1e-6);
+  EXPECT_EQ(idle.step(s, 0.001, c), Status::Finished);
+}
+
+TEST(IdlePrimitive, RejectsANonUnitRestPose) {
+  IdlePrimitive idle;
+  ArmState s;
+  s.pose = pose_at(0.5, 0.1, 0.1);
+  Vector7 bad = pose_at(0, 0, 0);
+  bad[3] = 2.0;
+  EXPECT_EQ(idle.reset(s, bad), Status::InvalidInput);
+}
+
+TEST(GraspMotion, FailsClearlyWhenTheGripperClosesOnNothing) {
+  FakeRobot robot;
+  robot.tube_present = false;
+  GraspMotion grasp;
+  ASSERT_EQ(grasp.reset(robot.state(Arm::Left), pose_at(0.5, 0.1, 0.05), 0.25), Status::Ok);
+  ArmCommand c;
+  for (int i = 0; i < 20000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  ASSERT_TRUE(grasp.failed());
+  EXPECT_FALSE(grasp.finished());
+  EXPECT_NE(std::string(grasp.failure()).find("closed on nothing"), std::string::npos) << grasp.failure();
+}
+
+TEST(GraspMotion, ApproachesFromAboveAndVerifiesTheArcLength) {
+  FakeRobot robot;
+  GraspMotion grasp;
+  const Vector7 target = pose_at(0.5, 0.1, 0.05);  // identity: approach axis = +z of the world
+  ASSERT_EQ(grasp.reset(robot.state(Arm::Left), target, 0.25), Status::Ok);
+  ArmCommand c;
+  double lowest_open = 1.0;
+  for (int i = 0; i < 20000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    if (c.gripper == 0.0) lowest_open = std::min(lowest_open, c.pose[2]);
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  ASSERT_TRUE(grasp.finished()) << grasp.failure();
+  EXPECT_NEAR(grasp.measured_grasp_point(), 0.25, 1e-12);
+  // The pre-grasp is `approach` behind the target along -z of the tool: with identity
+  // orientation it is 8 cm BELOW; the gripper stays open until the target is reached.
+  EXPECT_NEAR(lowest_open, 0.05 - GraspMotionParams().approach, 1e-6);
+  EXPECT_GT(c.gripper, 0.0);
+  // A grasp at the wrong place fails naming both arc lengths.
+  GraspMotion wrong;
+  wrong.reset(robot.state(Arm::Left), target, 0.60);
+  for (int i = 0; i < 20000 && !wrong.failed() && !wrong.finished(); ++i) {
+    wrong.step(robot.state(Arm::Left), 0.001, c);
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  ASSERT_TRUE(wrong.failed());
+  EXPECT_NE(std::string(wrong.failure()).find("expected 0.6000"), std::string::npos) << wrong.failure();
+}
+
+TaskPlan grasp_and_move_plan(const Vector7& rest_left, const Vector7& rest_right) {
+  TaskPlan plan;
+  Trajectory::Poses poses(301, 7);
+  for (int i = 0; i <= 300; ++i) poses.row(i) = pose_at(0.5, 0.1 + 0.1 * i / 300.0, 0.05).transpose();
+  plan.chunks.emplace_back(poses, Eigen::MatrixXd::Zero(301, 6), 0.001);
+  PrimitiveSpec il{Primitive::Idle, rest_left}, ir{Primitive::Idle, rest_right};
+  PrimitiveSpec g{Primitive::Grasp, pose_at(0.5, 0.1, 0.05), 0.25};
+  PrimitiveSpec m{Primitive::Manipulate};
+  m.chunk = 0;
+  plan.steps = {{0, 1, il, ir}, {1, 2, g, ir}, {2, 3, m, ir}, {3, 4, il, ir}};
+  return plan;
+}
+
+TEST(TaskRunner, WalksThePlanPausingForTheGraspTarget) {
+  FakeRobot robot;
+  const Vector7 rest_l = pose_at(0.4, 0.0, 0.3), rest_r = pose_at(0.4, -0.3, 0.3);
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(rest_l, rest_r), params);
+  RunReason r = runner.run(1000000);
+  ASSERT_EQ(r, RunReason::NeedGraspTarget);
+  EXPECT_EQ(runner.current_step(), 1);
+  EXPECT_EQ(runner.pending_grasp_arm(), Arm::Left);
+  EXPECT_NEAR(runner.pending_grasp().arc_length, 0.25, 1e-12);
+  EXPECT_EQ(runner.set_grasp_target(Arm::Right, pose_at(0.5, 0.1, 0.05)), Status::InvalidInput);
+  ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05)), Status::Ok);
+  r = runner.run(1000000);
+  ASSERT_EQ(r, RunReason::Done) << runner.message();
+  EXPECT_EQ(runner.run(10), RunReason::Done);  // sticky
+  // The haptic primitive reached the end of its chunk; the arm ended at rest, gripper open.
+  EXPECT_TRUE(runner.haptic(0).finished());
+  EXPECT_TRUE(robot.state(Arm::Left).pose.isApprox(rest_l, 1e-9));
+  EXPECT_EQ(robot.state(Arm::Left).gripper_command, 0.0);
+  // Every cycle was recorded, time strictly increasing, step index non-decreasing 0..3.
+  const int n = runner.block_size();
+  EXPECT_EQ(n, runner.cycles());
+  for (int i = 1; i < n; ++i) {
+    ASSERT_GT(runner.block(0)(i, 0), runner.block(0)(i - 1, 0));
+    ASSERT_GE(runner.block(15)(i, 0), runner.block(15)(i - 1, 0));
+  }
+  EXPECT_EQ(runner.block(15)(n - 1, 0), 3.0);
+  EXPECT_EQ(TaskRunner::stream_names().size(), 16u);
+}
+
+TEST(TaskRunner, StopsWithGraspFailedNamingTheArm) {
+  FakeRobot robot;
+  robot.tube_present = false;
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  ASSERT_EQ(runner.run(1000000), RunReason::NeedGraspTarget);
+  runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05));
+  ASSERT_EQ(runner.run(1000000), RunReason::GraspFailed);
+  EXPECT_NE(runner.message().find("left grasp failed: the gripper closed on nothing"), std::string::npos)
+      << runner.message();
+}
+
+TEST(TaskRunner, BlockFullAndTimeoutAreReported) {
+  FakeRobot robot;
+  TaskRunnerParams params;
+  params.block_capacity = 10;
+  params.timeout = 0.05;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.3, -0.3, 0.4)), params);
+  ASSERT_EQ(runner.run(100), RunReason::BlockFull);
+  EXPECT_EQ(runner.block_size(), 10);
+  RunReason r = RunReason::BlockFull;
+  while (r == RunReason::BlockFull) {
+    runner.clear_block();
+    r = runner.run(100);
+  }
+  EXPECT_EQ(r, RunReason::Timeout);
+}
+
+TEST(TaskPlan, RejectsInadmissiblePlansNamingTheStep) {
+  TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
+  plan.steps[2].right.kind = Primitive::Manipulate;  // both arms manipulating
+  plan.steps[2].right.chunk = 0;
+  try {
+    plan.validate();
+    FAIL() << "expected ParameterError";
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("step 2: inadmissible combined state"), std::string::npos) << e.what();
+  }
+  TaskPlan no_chunk = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
+  no_chunk.steps[2].left.chunk = 3;
+  EXPECT_THROW(no_chunk.validate(), ParameterError);
+  EXPECT_THROW(TaskPlan().validate(), ParameterError);
+}
+
+}  // namespace
+}  // namespace dlomimic
+
+namespace dlomimic {
+namespace {
+
+TEST(TaskRunner, ReplayBaselineCommandsTheReferenceAtItsOwnSpeed) {
+  FakeRobot robot;
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  params.replay = true;
+  TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
+  TaskRunner runner(robot, plan, params);
+  ASSERT_EQ(runner.run(1000000), RunReason::NeedGraspTarget);
+  runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05));
+  ASSERT_EQ(runner.run(1000000), RunReason::Done) << runner.message();
+  // During M (step 2) the kinematic arm is exactly at the reference sample k of its k-th cycle:
+  // y = 0.1 + 0.1 k / 300, so the M state lasts 300 cycles (the chunk's 0.3 s) plus one.
+  int first = -1, count = 0;
+  for (int i = 0; i < runner.block_size(); ++i) {
+    if (runner.block(15)(i, 0) != 2.0) continue;
+    if (first < 0) first = i;
+    const double k = i - first;
+    EXPECT_NEAR(runner.block(1)(i, 1), 0.1 + 0.1 * std::min(k, 300.0) / 300.0, 1e-9) << i;
+    ++count;
+  }
+  EXPECT_EQ(count, 300);
+  EXPECT_FALSE(runner.haptic(0).tau() > 0.0);  // the admittance did not run
+}
+
+}  // namespace
+}  // namespace dlomimic
+
+namespace dlomimic {
+namespace {
+
+TEST(SupportPrimitive, RepeatsTheDemonstratedSupportMotionRelativeToItsPose) {
+  SupportPrimitive support;
+  ArmState s;
+  s.pose = pose_at(0.52, 0.41, 0.76);  // where the arm really grasped (vision, perturbed base)
+  s.grasp_point = 1.0;
+  // Demonstrated: lifted by 13 cm and moved 19 cm forward while supporting.
+  ASSERT_EQ(support.reset(s, pose_at(0.50, 0.40, 0.757), pose_at(0.69, 0.40, 0.887)), Status::Ok);
+  EXPECT_FALSE(support.finished());
+  ArmCommand c;
+  int n = 0;
+  while (!support.finished() && n < 100000) {
+    support.step(s, 0.001, c);
+    ++n;
+  }
+  ASSERT_TRUE(support.finished());
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.71, 0.41, 0.89), 1e-9)) << c.pose.transpose();
+  // Minimum-jerk duration at the default 0.08 m/s: |d| = 0.2302 m -> 2.88 s.
+  EXPECT_NEAR(n * 0.001, std::hypot(0.19, 0.13) / SupportParams().motion.speed, 2e-3);
+}
+
+TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
+  FakeRobot robot;
+  GraspMotion grasp;
+  const Vector7 target = pose_at(0.5, 0.1, 0.05);
+  ASSERT_EQ(grasp.reset(robot.state(Arm::Left), target, 0.25, pose_at(0.49, 0.12, 0.05),
+                        pose_at(0.59, 0.12, 0.15)),
+            Status::Ok);
+  ArmCommand c;
+  for (int i = 0; i < 50000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  ASSERT_TRUE(grasp.finished()) << grasp.failure();
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+}
+
+}  // namespace
+}  // namespace dlomimic

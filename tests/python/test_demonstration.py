@@ -1,0 +1,294 @@
+"""dlomimic.demonstration: the HDF5 demonstration file (docs/demonstration_format.md)."""
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import dlomimic
+from dlomimic.demonstration import (ARM_DATASETS, SCHEMA_VERSION, STREAMS, CameraStreams,
+                                    Demonstration, DemonstrationError,
+                                    DemonstrationRecoveredWarning, DemonstrationWriter, SimStreams)
+
+HERE = Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("demo_crash_writer", HERE / "demo_crash_writer.py")
+crash_writer = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(crash_writer)
+
+SCENE = {"tube_length": 1.25, "constraints": [{"x": 0.4}, {"x": 0.7}]}
+
+
+def arrays(n=500, seed=0):
+    rng = np.random.default_rng(seed)
+    data = {"t": np.arange(n) / 1000.0}
+    for path, cols in STREAMS:
+        if path != "t":
+            data[path] = rng.standard_normal((n,) if cols is None else (n, cols))
+    return data
+
+
+def demo_from(data, camera=None, sim=None, **kwargs):
+    arm = lambda a: {k: data[f"{a}/{k}"] for k in ARM_DATASETS}  # noqa: E731
+    return Demonstration.from_arrays(data["t"], arm("left"), arm("right"), data["base_pose"],
+                                     data["testbed_pose"], SCENE, camera=camera, sim=sim, **kwargs)
+
+
+def walk(f: h5py.File) -> dict:
+    """Every dataset (dtype, shape, bytes) and attribute of a file, by path."""
+    out = {"/": {k: f.attrs[k] for k in f.attrs}}
+
+    def visit(name, obj):
+        attrs = {k: obj.attrs[k] for k in obj.attrs}
+        if isinstance(obj, h5py.Dataset):
+            out[name] = (obj.dtype.str, obj.shape, obj[()].tobytes(), attrs)
+        else:
+            out[name] = attrs
+    f.visititems(visit)
+    return out
+
+
+def test_round_trip_is_bitwise_lossless(tmp_path):
+    rng = np.random.default_rng(3)
+    camera = CameraStreams(t=np.array([0.0, 0.1, 0.2]),
+                           rgb=rng.integers(0, 256, (3, 4, 5, 3), dtype=np.uint8),
+                           depth=rng.uniform(0.3, 2.0, (3, 4, 5)).astype(np.float32))
+    sim = SimStreams(t=np.array([0.0, 0.25]), tube_centerline=rng.standard_normal((2, 6, 3)),
+                     attrs={"constraint_1": True, "constraint_2": False})
+    data = arrays()
+    demo = demo_from(data, camera=camera, sim=sim)
+    demo.save(tmp_path / "a.h5")
+    loaded = Demonstration.load(tmp_path / "a.h5")
+    assert loaded.recovered is None
+    for path, _ in STREAMS:
+        assert loaded.stream(path).dtype == np.float64
+        assert loaded.stream(path).tobytes() == data[path].tobytes(), path
+    assert loaded.camera.rgb.tobytes() == camera.rgb.tobytes()
+    assert loaded.camera.depth.dtype == np.float32 and loaded.camera.depth.tobytes() == camera.depth.tobytes()
+    assert loaded.camera.t.tobytes() == camera.t.tobytes()
+    assert loaded.sim.tube_centerline.tobytes() == sim.tube_centerline.tobytes()
+    assert loaded.sim.attrs == {"constraint_1": True, "constraint_2": False}
+    assert (loaded.scene, loaded.scene_json, loaded.rate_hz, loaded.created, loaded.dlomimic_version,
+            loaded.schema_version) == (SCENE, demo.scene_json, 1000.0, demo.created, dlomimic.__version__,
+                                       SCHEMA_VERSION)
+    # Saving the loaded demonstration reproduces the file: every dataset and attribute.
+    loaded.save(tmp_path / "b.h5")
+    with h5py.File(tmp_path / "a.h5") as a, h5py.File(tmp_path / "b.h5") as b:
+        wa, wb = walk(a), walk(b)
+    assert wa.keys() == wb.keys()
+    for key in wa:
+        assert repr(wa[key]) == repr(wb[key]), key
+    assert set(wa["/"]) == {"schema_version", "rate_hz", "dlomimic_version", "scene", "created", "complete"}
+
+
+def test_typed_access_and_derived_values(tmp_path):
+    data = arrays(n=2001)
+    demo = demo_from(data)
+    assert demo.left.pose.shape == (2001, 7) and demo.right.grasp_point.shape == (2001,)
+    assert demo.base_pose.shape == (2001, 7) and demo.n_samples == 2001
+    assert demo.duration == pytest.approx(2.0)
+    assert demo.scene["constraints"][1]["x"] == 0.7
+    assert demo.stream("right/joint_positions") is demo.right.joint_positions
+
+
+def test_writer_records_samples_blocks_camera_and_ground_truth(tmp_path):
+    data = arrays(n=2500, seed=5)
+    path = tmp_path / "rec.h5"
+    rng = np.random.default_rng(1)
+    frames = rng.integers(0, 256, (4, 6, 8, 3), dtype=np.uint8)
+    depths = rng.uniform(0.5, 1.5, (4, 6, 8)).astype(np.float32)
+    centerlines = rng.standard_normal((3, 5, 3))
+    with DemonstrationWriter(path, SCENE, camera_rgb_shape=(6, 8), camera_depth_shape=(6, 8),
+                             centerline_nodes=5) as writer:
+        for i in range(300):  # one sample at a time ...
+            writer.append({p: data[p][i] for p, _ in STREAMS})
+        writer.append_block({p: data[p][300:1700] for p, _ in STREAMS})  # ... a large block ...
+        for start in range(1700, 2500, 7):  # ... and small ones
+            writer.append_block({p: data[p][start:min(start + 7, 2500)] for p, _ in STREAMS})
+        for k in range(4):
+            writer.append_camera(0.5 * k, rgb=frames[k], depth=depths[k])
+        for k in range(3):
+            writer.append_sim(0.7 * k, centerlines[k])
+        writer.set_sim_attrs(constraint_1=True, constraint_2=True)
+        assert writer.samples_written == 2500
+    demo = Demonstration.load(path)
+    assert demo.recovered is None
+    for p, _ in STREAMS:
+        assert demo.stream(p).tobytes() == data[p].tobytes(), p
+    assert demo.camera.rgb.tobytes() == frames.tobytes() and demo.camera.depth.tobytes() == depths.tobytes()
+    assert demo.sim.tube_centerline.tobytes() == centerlines.tobytes()
+    assert demo.sim.attrs == {"constraint_1": True, "constraint_2": True}
+
+
+def test_writer_commits_at_least_once_per_second_of_recorded_time(tmp_path):
+    data = arrays(n=3500)
+    writer = DemonstrationWriter(tmp_path / "c.h5", SCENE)
+    committed = []
+    for start in range(0, 3500, 10):
+        writer.append_block({p: data[p][start:start + 10] for p, _ in STREAMS})
+        committed.append(writer.samples_committed)
+        # Never more than one second (1000 samples) recorded but not on disk.
+        assert writer.samples_written - writer.samples_committed < 1000
+    writer.close()
+    assert committed[-1] == 3000
+
+
+@pytest.mark.parametrize("mode", ["block", "sample"])
+def test_recording_survives_sigkill(tmp_path, mode):
+    """A recorder writing at real-time pace is SIGKILLed at a random time; everything up to at
+    most the last second before the kill is recovered, bit-identical to what it generated."""
+    seed = int.from_bytes(os.urandom(4), "little")
+    rng = np.random.default_rng(seed)
+    kill_after = rng.uniform(1.3, 3.2)
+    path = tmp_path / "killed.h5"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, str(HERE / "demo_crash_writer.py"), str(path), str(seed), mode],
+                            stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(kill_after)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        lines = proc.stdout.read().split("\n")
+    finally:
+        proc.kill()
+        proc.stdout.close()
+    assert proc.returncode == -signal.SIGKILL
+    reported = [line.split() for line in lines if line.strip()]
+    n_reported, t_reported = int(reported[-1][0]), float(reported[-1][1])
+    with pytest.warns(DemonstrationRecoveredWarning, match=r"recording was interrupted.*recovered (\d+) samples"):
+        demo = Demonstration.load(path)
+    info = f"seed {seed}, killed after {kill_after:.3f} s, last reported t = {t_reported}"
+    assert demo.recovered is not None and demo.recovered.samples == demo.n_samples, info
+    # At most the last second is lost, and nothing is invented.
+    assert demo.t[-1] >= t_reported - 1.0, info
+    assert demo.n_samples <= n_reported + crash_writer.BLOCK, info
+    lost = t_reported - demo.t[-1]
+    print(f"\ncrash test ({mode}): {info}; recovered {demo.n_samples} samples, lost {lost:.3f} s")
+    generated = {p: [] for p, _ in STREAMS}
+    count = 0
+    for block in crash_writer.synthetic_blocks(seed, STREAMS):
+        for p in generated:
+            generated[p].append(block[p])
+        count += crash_writer.BLOCK
+        if count >= demo.n_samples:
+            break
+    for p, _ in STREAMS:
+        expected = np.concatenate(generated[p])[: demo.n_samples]
+        assert demo.stream(p).tobytes() == expected.tobytes(), (p, info)
+    assert demo.scene == crash_writer.SCENE
+    # The recovered demonstration saves as a complete file.
+    demo.save(tmp_path / "repaired.h5")
+    assert Demonstration.load(tmp_path / "repaired.h5").recovered is None
+
+
+def _saved(tmp_path, n=500) -> Path:
+    path = tmp_path / "d.h5"
+    demo_from(arrays(n=n)).save(path)
+    return path
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda f: f.__delitem__("left/wrench"), "missing dataset 'left/wrench'"),
+    (lambda f: (f.__delitem__("right/pose"), f.create_dataset("right/pose", data=np.zeros((500, 6)))),
+     "dataset 'right/pose' has shape (500, 6), expected (500, 7) (T = 500 samples of 't')"),
+    (lambda f: (f.__delitem__("base_pose"), f.create_dataset("base_pose", data=np.zeros((499, 7)))),
+     "dataset 'base_pose' has shape (499, 7), expected (500, 7)"),
+    (lambda f: f["t"].__setitem__(17, 0.0), "dataset 't' is not strictly increasing at sample 17: t[17] = 0.0 <= t[16] = 0.016"),
+    (lambda f: f["left/wrench"].__setitem__((42, 3), np.nan),
+     "dataset 'left/wrench' has a non-finite value at sample 42, column 3: nan"),
+    (lambda f: f["right/grasp_point"].__setitem__(7, np.inf), "dataset 'right/grasp_point' has a non-finite value at sample 7: inf"),
+    (lambda f: f.attrs.__delitem__("scene"), "missing root attribute 'scene'"),
+    (lambda f: f.attrs.__setitem__("scene", "{not json"), "attribute 'scene' is not valid JSON"),
+    (lambda f: f.attrs.__setitem__("schema_version", 2),
+     "schema_version 2 is newer than this dlomimic"),
+    (lambda f: f.attrs.__setitem__("schema_version", 0), "invalid schema_version 0, expected 1 to 1"),
+])
+def test_invalid_files_raise_errors_naming_the_dataset_and_sample(tmp_path, edit, message):
+    path = _saved(tmp_path)
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    with pytest.raises(DemonstrationError, match=re.escape(message)) as info:
+        Demonstration.load(path)
+    assert str(path) in str(info.value)
+    assert isinstance(info.value, dlomimic.Error) and isinstance(info.value, ValueError)
+
+
+def test_invalid_arrays_raise_the_same_errors():
+    data = arrays(n=100)
+    data["left/pose"] = data["left/pose"][:, :6]
+    with pytest.raises(DemonstrationError, match=re.escape("dataset 'left/pose' has shape (100, 6), expected (100, 7)")):
+        demo_from(data)
+    data = arrays(n=100)
+    data["t"][50] = np.nan
+    with pytest.raises(DemonstrationError, match=re.escape("dataset 't' has a non-finite value at sample 50: nan")):
+        demo_from(data)
+
+
+def test_truncated_file_is_a_clear_error(tmp_path):
+    path = _saved(tmp_path, n=3000)
+    data = path.read_bytes()
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(DemonstrationError, match="truncated or corrupted"):
+        Demonstration.load(cut)
+
+
+def test_corrupted_data_is_detected_by_checksum(tmp_path):
+    path = _saved(tmp_path, n=3000)
+    with h5py.File(path, "r") as f:
+        offset = f["left/pose"].id.get_chunk_info(0).byte_offset
+    with open(path, "r+b") as fh:
+        fh.seek(offset + 100)
+        fh.write(b"\x13\x37" * 8)
+    with pytest.raises(DemonstrationError, match=r"cannot read dataset 'left/pose' \(corrupted\?\)"):
+        Demonstration.load(path)
+
+
+def test_not_an_hdf5_file_and_missing_file(tmp_path):
+    junk = tmp_path / "junk.h5"
+    junk.write_bytes(b"this is not HDF5" * 100)
+    with pytest.raises(DemonstrationError, match="not a readable HDF5 demonstration file"):
+        Demonstration.load(junk)
+    with pytest.raises(DemonstrationError, match="no such file"):
+        Demonstration.load(tmp_path / "missing.h5")
+
+
+def test_writer_rejects_bad_samples(tmp_path):
+    data = arrays(n=20)
+    with DemonstrationWriter(tmp_path / "w.h5", SCENE) as writer:
+        sample = {p: data[p][0] for p, _ in STREAMS}
+        writer.append(sample)
+        with pytest.raises(DemonstrationError, match=re.escape("dataset 't' is not strictly increasing at sample 1: 0.0 <= 0.0")):
+            writer.append(sample)
+        bad = {p: data[p][1] for p, _ in STREAMS}
+        del bad["right/wrench"]
+        with pytest.raises(DemonstrationError, match="sample is missing 'right/wrench'"):
+            writer.append(bad)
+        block = {p: data[p][2:10] for p, _ in STREAMS}
+        block["left/pose"] = block["left/pose"][:, :3]
+        with pytest.raises(DemonstrationError, match=re.escape("'left/pose' of the block has shape (8, 3), expected (8, 7)")):
+            writer.append_block(block)
+        block = {p: data[p][2:10] for p, _ in STREAMS}
+        block["testbed_pose"] = block["testbed_pose"].copy()
+        block["testbed_pose"][3, 2] = np.nan
+        with pytest.raises(DemonstrationError, match=re.escape("dataset 'testbed_pose' has a non-finite value at sample 4, column 2")):
+            writer.append_block(block)
+        # A non-finite value in a per-sample append is found at the commit, with its sample index.
+        bad = {p: data[p][1] for p, _ in STREAMS}
+        bad["left/gripper"] = np.nan
+        writer.append(bad)
+        with pytest.raises(DemonstrationError, match=re.escape("dataset 'left/gripper' has a non-finite value at sample 1: nan")):
+            writer.close()
+    # The exception interrupted the recording: the file is not marked complete, the good sample
+    # before the bad one was committed.
+    with pytest.warns(DemonstrationRecoveredWarning, match="recovered 1 samples"):
+        assert Demonstration.load(tmp_path / "w.h5").n_samples == 1

@@ -1,0 +1,178 @@
+"""Autonomous execution (dlomimic.execution, dlomimic.sim.SimExecution): the perturbation, plan
+checks, a short real task in the scene (vision-guided grasp of a marker, a haptic lift, release),
+on the demonstration's base and on a perturbed one, and the full task on the real demonstration.
+"""
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+import dlomimic
+from dlomimic import sim
+from dlomimic._core import sim as csim
+from dlomimic.execution import GRASP_OFFSET, Perturbation, execute
+from dlomimic.vision import pose_matrix
+
+# Reference grasp orientation: fingers down (a = -z), tube axis n along +y of the base (the start
+# configuration), s = a x n.
+R_REF = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+Q_REF = np.array([0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0])  # quaternion of R_REF (w x y z)
+ARC = 1.0  # the marker the left arm grasps [m]
+LIFT = 0.06  # [m]
+Q_POSE = np.r_[0.5, 0.0, 0.8, Q_REF]
+
+
+def tube_point_base(simulator, arc):
+    """Ground truth: the tube axis at arc length `arc` in the base frame."""
+    c = simulator.tube_centerline()
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
+    p = np.array([np.interp(arc, s, c[:, i]) for i in range(3)])
+    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
+    return T[:3, :3] @ p + T[:3, 3]
+
+
+def grasp_and_lift_plan():
+    """I I -> G_l I -> M_l I -> I I: grasp the marker at ARC with the left arm, lift it LIFT in
+    2 s as a haptic reference (built at the unperturbed scene's marker), release, rest."""
+    simulator = sim.Simulator()
+    simulator.reset()
+    grasp = np.r_[tube_point_base(simulator, ARC) + [0.0, 0.0, GRASP_OFFSET], Q_REF]
+    n = 2001
+    poses = np.tile(grasp, (n, 1))
+    poses[:, 2] += np.linspace(0.0, LIFT, n)
+    plan = csim.TaskPlan()
+    chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), 0.001))
+    rest_l = csim.PrimitiveSpec("I", setpoint=simulator.ee_pose("left"))
+    rest_r = csim.PrimitiveSpec("I", setpoint=simulator.ee_pose("right"))
+    plan.add_step(0, 1, rest_l, rest_r)
+    plan.add_step(1, 2, csim.PrimitiveSpec("G", setpoint=grasp, arc_length=ARC), rest_r)
+    plan.add_step(2, 4, csim.PrimitiveSpec("M", chunk=chunk), rest_r)
+    plan.add_step(4, 5, rest_l, rest_r)
+    return plan, grasp
+
+
+def test_perturbation_is_seeded_and_within_the_papers_bounds():
+    a, b = Perturbation.from_seed(3), Perturbation.from_seed(3)
+    assert a == b
+    assert Perturbation.from_seed(4) != a
+    draws = [Perturbation.from_seed(s) for s in range(200)]
+    dx = np.array([p.dx for p in draws])
+    dyaw = np.array([p.dyaw for p in draws])
+    assert np.all(np.abs(dx) <= 0.01) and np.all(np.abs(dyaw) <= 0.001)
+    # Uniform on [-0.01, 0.01]: std 0.01 / sqrt(3) (5.8 mm); 200 draws are within 15 %.
+    assert abs(dx.std() - 0.01 / np.sqrt(3)) < 0.15 * 0.01 / np.sqrt(3)
+    assert a.tracking_error == 0.005
+    with pytest.raises(dlomimic.ParameterError, match="seed must be a non-negative integer, got -1"):
+        Perturbation.from_seed(-1)
+    with pytest.raises(dlomimic.ParameterError, match="base_error must be finite and >= 0, got -0.1"):
+        Perturbation.from_seed(0, base_error=-0.1)
+
+
+def test_bad_input_errors():
+    plan, _ = grasp_and_lift_plan()
+    with pytest.raises(dlomimic.ParameterError, match="condition must be one of zero, normal, high; got 'medium'"):
+        execute(plan, "medium")
+    with pytest.raises(dlomimic.ParameterError, match="expected a Demonstration, a path or a Plan, got int"):
+        execute(42)
+    with pytest.raises(dlomimic.ParameterError, match="perception must be 'vision' or 'oracle'; got 'sonar'"):
+        execute(plan, perception="sonar")
+    bad = csim.TaskPlan()
+    idle = csim.PrimitiveSpec("I")
+    bad.add_step(0, 1, csim.PrimitiveSpec("M", chunk=0), idle)
+    with pytest.raises(dlomimic.ParameterError, match=r"step 0 \(left, M\): chunk index 0 is not in \[0, 0\)"):
+        bad.validate()
+    both = csim.TaskPlan()
+    both.add_chunk(dlomimic.Trajectory(np.tile([0.5, 0, 0.8, 1, 0, 0, 0], (3, 1)), np.zeros((3, 6)), 0.001))
+    both.add_step(0, 1, csim.PrimitiveSpec("M", chunk=0), csim.PrimitiveSpec("M", chunk=0))
+    with pytest.raises(dlomimic.ParameterError, match="step 0: inadmissible combined state M_l M_r"):
+        both.validate()
+    jump = csim.TaskPlan()
+    jump.add_step(0, 1, idle, idle)
+    jump.add_step(1, 2, csim.PrimitiveSpec("S"), csim.PrimitiveSpec("G", setpoint=Q_POSE, arc_length=0.5))
+    with pytest.raises(dlomimic.ParameterError, match="step 1: inadmissible transition I_l I_r -> S_l G_r"):
+        jump.validate()
+    with pytest.raises(dlomimic.ParameterError, match="valid letters|G"):
+        csim.PrimitiveSpec("X")
+    simulator = sim.Simulator()
+    ex = csim.SimExecution(simulator, plan, csim.TaskRunnerParams())
+    with pytest.raises(dlomimic.ParameterError, match="no grasp of the right arm is pending"):
+        ex.set_grasp_target("right", np.r_[0.5, 0, 0.8, 1, 0, 0, 0])
+    with pytest.raises(dlomimic.ParameterError, match=r"pose must have shape \(7,\), got \(3,\)"):
+        ex.set_grasp_target("left", np.zeros(3))
+    params = csim.TaskRunnerParams()
+    params.timeout = -1.0
+    with pytest.raises(dlomimic.ParameterError, match="timeout must be finite and > 0 s, got -1"):
+        csim.SimExecution(simulator, plan, params)
+
+
+def _check_grasp_and_lift(result, path, grasp_truth):
+    assert result.reason == "done", result.message
+    assert result.states_reached == result.states_total == 4
+    with h5py.File(path, "r") as f:
+        t = f["t"][:]
+        step = f["execution/step"][:]
+        z = f["left/pose"][:, 2]
+        y = f["left/grasp_point"][:]
+        assert step.shape == t.shape and np.all(np.diff(t) > 0)
+        assert json.loads(f["execution"].attrs["result"])["reason"] == "done"
+        e_last = f["primitives/0000/e"][-1]
+        tau_last = f["primitives/0000/tau"][-1]
+    during_m = step == 2
+    # Held at the marker during the whole haptic lift (the grasp point is the marker's arc length).
+    assert np.all(np.abs(y[during_m] - ARC) < 0.02)
+    # The reference was run to its end, and the arm went where the admittance put it: at the end
+    # of M the measured height is the reference's final height plus the admittance's own error
+    # e_z (eq. 1: it lags the rising reference and sags under the tube's weight, the reference
+    # wrench being 0), within the Cartesian tracking error; and it did rise.
+    assert tau_last >= 2000 - 1e-9
+    z_ref_end = grasp_truth[2] + LIFT
+    assert abs(z[during_m][-1] - (z_ref_end + e_last[2])) < 0.005
+    assert z[during_m][-1] - z[during_m][0] > 0.01
+    return t, step
+
+
+def test_short_task_on_the_demonstrations_base(tmp_path):
+    plan, grasp = grasp_and_lift_plan()
+    path = tmp_path / "exec.h5"
+    result = execute(plan, "normal", seed=0, perturb=False, record=path)
+    _check_grasp_and_lift(result, path, grasp)
+    # Vision: the detected grasp position is the marker (+ the grasp offset) within 5 mm.
+    assert np.linalg.norm(np.array(result.grasps[0]["position"]) - grasp[:3]) < 0.005
+    # The recording reads back as a demonstration (same schema, same tools).
+    demo = dlomimic.Demonstration.load(path)
+    assert demo.n_samples == len(h5py.File(path, "r")["execution/step"])
+
+
+def test_plan_runs_on_a_perturbed_base(tmp_path):
+    """The same plan with the base moved by the seed's perturbation: the grasp re-localises (here
+    with the oracle perception, the true marker pose, so that this test checks the runner and
+    the perturbation independently of the camera), the haptic reference does not (it is off by
+    the perturbation)."""
+    plan, grasp = grasp_and_lift_plan()
+    perturbation = Perturbation.from_seed(7)
+    path = tmp_path / "exec.h5"
+    result = execute(plan, "normal", seed=7, record=path, perception="oracle")
+    assert result.perturbation["dx"] == perturbation.dx
+    _check_grasp_and_lift(result, path, grasp)
+    # The marker, seen from the moved base: world point fixed, base frame shifted by -(dx, dy).
+    shifted = np.array(result.grasps[0]["position"]) - grasp[:3]
+    assert np.linalg.norm(shifted[:2] + [perturbation.dx, perturbation.dy]) < 0.006
+
+
+def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
+    try:
+        demo_path = request.getfixturevalue("demo_path")
+    except pytest.FixtureLookupError:
+        pytest.skip("the session fixture demo_path (virtual-operator demonstration) is not available")
+    result = execute(demo_path, "normal", seed=0, perturb=False)
+    assert result.reason == "done", result.message
+    assert result.constraint_1 and result.constraint_2
+
+
+def test_cli_reports_a_missing_demonstration(tmp_path, capsys):
+    from dlomimic.cli import main
+
+    missing = tmp_path / "missing.h5"
+    assert main(["execute", str(missing), "--condition", "normal", "--json"]) == 2
+    assert capsys.readouterr().err.strip() == f"dlomimic execute: {missing}: no such file"

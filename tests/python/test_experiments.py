@@ -1,0 +1,491 @@
+"""The experiment framework (dlomimic.experiments) with a cheap deterministic trial function
+(experiment_trial_double.wall_insertion_trial: the real HapticPrimitive against a perturbed floor);
+the real `execute` runs in test_experiments_execution.py only."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import scipy.stats
+
+import dlomimic
+from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, TruncatedCacheWarning,
+                                  admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
+                                  run_table2, run_trials, summarize, time_warp, wilson_interval)
+from dlomimic.experiments.figures import plot_fig7, read_primitive_log
+from dlomimic.experiments.trials import resolve_value
+
+import experiment_trial_double
+from experiment_trial_double import wall_insertion_trial
+
+TESTS = Path(__file__).resolve().parent
+SHA = "0" * 64  # a fixed demo digest: the trial double does not read the demonstration
+
+
+def specs(n=6, conditions=("zero", "normal", "high", "replay"), **overrides):
+    return paired_specs("demo.h5", conditions, n, demo_sha256=SHA, **overrides)
+
+
+def results_of(records):
+    return [r["result"] for r in records]
+
+
+# --- statistics -----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("successes,trials", [(0, 1), (1, 1), (0, 20), (7, 20), (19, 20), (20, 20), (3, 2 * 17)])
+def test_wilson_interval_matches_scipy(successes, trials):
+    expected = scipy.stats.binomtest(successes, trials).proportion_ci(confidence_level=0.95, method="wilson")
+    low, high = wilson_interval(successes, trials)
+    assert low == pytest.approx(expected.low, abs=1e-12)
+    assert high == pytest.approx(expected.high, abs=1e-12)
+
+
+def test_wilson_interval_closed_forms():
+    # At 0 successes the upper end is z^2 / (n + z^2); at n it is the mirror image.
+    z = 1.959963984540054
+    assert wilson_interval(0, 20) == (0.0, pytest.approx(z * z / (20 + z * z), abs=1e-12))
+    assert wilson_interval(20, 20) == (pytest.approx(20 / (20 + z * z), abs=1e-12), 1.0)
+    low, high = wilson_interval(10, 20)
+    assert (low + high) / 2 == pytest.approx(0.5, abs=1e-12)  # symmetric at p = 1/2
+    low90, high90 = wilson_interval(10, 20, confidence=0.90)
+    assert low < low90 < high90 < high
+
+
+def test_wilson_interval_rejects_bad_input():
+    with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
+        wilson_interval(0, 0)
+    with pytest.raises(dlomimic.ParameterError, match=r"successes must be an int in \[0, 5\]; got 6"):
+        wilson_interval(6, 5)
+    with pytest.raises(dlomimic.ParameterError, match=r"confidence must be in \(0, 1\); got 1.5"):
+        wilson_interval(1, 5, confidence=1.5)
+
+
+def test_summarize_against_independent_computation():
+    results = [{"constraint_1": c1, "constraint_2": c2, "time_s": t, "peak_force_n": f, "status": s, "seed": i}
+               for i, (c1, c2, t, f, s) in enumerate([(True, True, 10.0, 3.0, "ok"), (True, False, 12.0, 5.0, "ok"),
+                                                      (False, False, 20.0, 9.0, "timeout")])]
+    s = summarize("normal", results)
+    assert (s.constraint_1.successes, s.constraint_2.successes, s.success.successes) == (2, 1, 1)
+    assert s.constraint_1.rate == pytest.approx(2 / 3)
+    assert (s.constraint_1.low, s.constraint_1.high) == wilson_interval(2, 3)
+    assert s.time_mean_s == pytest.approx(14.0)
+    assert s.time_std_s == pytest.approx(np.std([10.0, 12.0, 20.0], ddof=1))
+    assert (s.peak_force_mean_n, s.peak_force_max_n) == (pytest.approx(17 / 3), 9.0)
+    assert dict(s.statuses) == {"ok": 2, "timeout": 1}
+    assert math.isnan(summarize("one", results[:1]).time_std_s)
+    with pytest.raises(dlomimic.ParameterError, match=r"trial 0 of group 'x' has no 'time_s'"):
+        summarize("x", [{"constraint_1": True, "constraint_2": True, "peak_force_n": 1.0}])
+
+
+# --- trial specifications -------------------------------------------------------------------------
+
+def test_paired_specs_share_seeds_across_conditions():
+    table = specs(5)
+    assert len(table) == 20
+    seeds = {c: [s.seed for s in table if s.condition == c] for c in ("zero", "normal", "high", "replay")}
+    assert all(v == [0, 1, 2, 3, 4] for v in seeds.values())
+    # Paired: the trial double's perturbation depends on the seed only.
+    perturbations = {c: [wall_insertion_trial(s)["perturbation"] for s in table if s.condition == c] for c in seeds}
+    assert perturbations["zero"] == perturbations["normal"] == perturbations["replay"]
+    assert len({json.dumps(p) for p in perturbations["zero"]}) == 5
+
+
+def test_trial_spec_validation_names_the_field():
+    with pytest.raises(dlomimic.ParameterError, match=r"condition must be one of zero, normal, high, replay; got 'low'"):
+        TrialSpec(demo="d", condition="low", seed=0)
+    with pytest.raises(dlomimic.ParameterError, match=r"seed must be a non-negative int; got -1"):
+        TrialSpec(demo="d", condition="zero", seed=-1)
+    with pytest.raises(dlomimic.ParameterError, match=r"unknown admittance parameter 'stiffness'"):
+        TrialSpec(demo="d", condition="zero", seed=0, params={"stiffness": 1.0})
+    with pytest.raises(dlomimic.ParameterError, match=r"base_error must be >= 0 m; got -0.1"):
+        TrialSpec(demo="d", condition="zero", seed=0, base_error=-0.1)
+    with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
+        paired_specs("d", ["zero"], 0, demo_sha256=SHA)
+    with pytest.raises(dlomimic.ParameterError, match=r"cannot read the demonstration '/nonexistent.h5'"):
+        paired_specs("/nonexistent.h5", ["zero"], 1)
+
+
+def test_key_ignores_paths_but_not_overrides():
+    a = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, record="x.h5")
+    b = TrialSpec(demo="/elsewhere/b.h5", condition="normal", seed=3, demo_sha256=SHA)
+    assert a.key == b.key
+    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256="1" * 64).key
+    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, params={"k": 400.0}).key
+    assert TrialSpec.from_dict(json.loads(json.dumps(a.to_dict()))) == a
+
+
+def test_overrides_build_the_core_objects():
+    spec = TrialSpec(demo="d", condition="zero", seed=0, params={"k": 200.0}, time_warp={"p_tau": 5.0})
+    params = admittance_params(spec)
+    paper = dlomimic.AdmittanceParams.paper("zero")
+    assert (params.k, params.m, params.d, params.p_k, params.p_d) == (200.0, paper.m, paper.d, 0.0, 0.0)
+    assert params.k_min == pytest.approx(20.0)  # the documented default 0.1 k follows k
+    warp = time_warp(spec)
+    assert (warp.p_tau, warp.delta_tau, warp.delta_tau_min) == (5.0, 1.2, 0.2)
+    assert admittance_params(TrialSpec(demo="d", condition="zero", seed=0)) is None
+
+
+def test_sweep_values_absolute_and_scaled():
+    assert resolve_value("p_k", "x0.5", 1000.0) == 500.0
+    assert resolve_value("p_k", "*2", 1000.0) == 2000.0
+    assert resolve_value("p_k", "250", 1000.0) == 250.0
+    names, grids = resolve_grid([("p_k", ["x0.5", "x2"]), ("p_tau", ["x1", "20"])], "normal")
+    assert names == ["p_k", "p_tau"] and grids == [[500.0, 2000.0], [10.0, 20.0]]
+    assert resolve_grid([("k", ["x2"])], "high")[1] == [[2 * dlomimic.AdmittanceParams.paper("high").k]]
+    with pytest.raises(dlomimic.ParameterError, match=r"value 'fast' for parameter p_k is neither a number"):
+        resolve_grid([("p_k", ["fast"])])
+    with pytest.raises(dlomimic.ParameterError, match=r"unknown sweep parameter 'q'; valid: m, d, k"):
+        resolve_grid([("q", ["1"])])
+    with pytest.raises(dlomimic.ParameterError, match=r"one or two parameters .* got 3"):
+        resolve_grid([("m", ["1"]), ("d", ["1"]), ("k", ["1"])])
+
+
+# --- executors and cache --------------------------------------------------------------------------
+
+def test_results_identical_across_local_workers():
+    table = specs(3)
+    serial = results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
+    parallel = results_of(run_trials(table, wall_insertion_trial, workers=2, progress=False))
+    assert serial == parallel
+    assert [r["seed"] for r in serial] == [s.seed for s in table]
+    assert [r["condition"] for r in serial] == [s.condition for s in table]
+
+
+def test_results_identical_on_a_local_dask_cluster():
+    distributed = pytest.importorskip("distributed")
+    import cloudpickle
+
+    # Dask workers do not have tests/python on sys.path: ship the double by value.
+    cloudpickle.register_pickle_by_value(experiment_trial_double)
+    try:
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None) as cluster:
+            table = specs(3)
+            on_dask = results_of(run_trials(table, wall_insertion_trial, scheduler=cluster.scheduler_address,
+                                            progress=False))
+    finally:
+        cloudpickle.unregister_pickle_by_value(experiment_trial_double)
+    assert on_dask == results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
+
+
+def test_executor_arguments_are_checked():
+    with pytest.raises(dlomimic.ParameterError, match=r"workers must be an int >= 1; got 0"):
+        run_trials(specs(1), wall_insertion_trial, workers=0)
+    with pytest.raises(dlomimic.ParameterError, match=r"scheduler must be an address like tcp://HOST:PORT; got 'localhost'"):
+        run_trials(specs(1), wall_insertion_trial, scheduler="localhost")
+
+
+class Flaky:
+    """Counts calls; raises on one seed (a crash in the middle of a run)."""
+
+    def __init__(self, fail_seed=None):
+        self.calls, self.fail_seed = [], fail_seed
+
+    def __call__(self, spec):
+        self.calls.append((spec.condition, spec.seed))
+        if spec.seed == self.fail_seed:
+            raise RuntimeError("simulated crash")
+        return wall_insertion_trial(spec)
+
+
+def test_interrupted_run_resumes_without_redoing_finished_trials(tmp_path):
+    table = specs(4, conditions=("zero", "normal"))
+    cache = tmp_path / "trials.jsonl"
+    flaky = Flaky(fail_seed=2)
+    with pytest.raises(ExperimentError, match=r"trial zero seed 2 .* failed: RuntimeError: simulated crash"):
+        run_trials(table, flaky, cache=cache, progress=False)
+    assert len(cache.read_text().splitlines()) == 4  # seeds 0 and 1 of both conditions survived
+    again = Flaky()
+    resumed = run_trials(table, again, cache=cache, progress=False)
+    assert again.calls == [("zero", 2), ("normal", 2), ("zero", 3), ("normal", 3)]
+    assert results_of(resumed) == results_of(run_trials(table, wall_insertion_trial, progress=False))
+    third = Flaky()
+    run_trials(table, third, cache=cache, progress=False)
+    assert third.calls == []
+    lines = [json.loads(line) for line in cache.read_text().splitlines()]
+    assert sorted((l["condition"], l["seed"]) for l in lines) == sorted((s.condition, s.seed) for s in table)
+    assert all({"perturbation", "constraint_1", "constraint_2", "time_s"} <= set(l["result"]) for l in lines)
+
+
+def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
+    table = specs(2, conditions=("normal",))
+    cache = tmp_path / "trials.jsonl"
+    run_trials(table, wall_insertion_trial, cache=cache, progress=False)
+    data = cache.read_bytes()
+    cache.write_bytes(data[: len(data) - 25])  # a kill in the middle of the second write
+    with pytest.warns(TruncatedCacheWarning, match=r"line 2 is incomplete"):
+        loaded = TrialCache(cache)
+    assert len(loaded) == 1
+    assert cache.read_bytes() == data[: data.index(b"\n") + 1]  # cut back to the last complete line
+    calls = Flaky()
+    run_trials(table, calls, cache=loaded, progress=False)
+    assert calls.calls == [("normal", 1)]
+    assert len(TrialCache(cache)) == 2
+
+
+def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
+    cache = tmp_path / "trials.jsonl"
+    run_trials(specs(3, conditions=("normal",)), wall_insertion_trial, cache=cache, progress=False)
+    lines = cache.read_text().splitlines(keepends=True)
+    cache.write_text(lines[0] + "garbage\n" + lines[2])
+    with pytest.raises(ExperimentError, match=r"line 2 is not a trial record"):
+        TrialCache(cache)
+
+
+def _cli(*args, **kwargs):
+    env = dict(os.environ, PYTHONPATH=str(TESTS))
+    return subprocess.Popen([sys.executable, "-m", "dlomimic.cli", "experiment", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"not read by the trial double, only hashed")
+    out = tmp_path / "table2"
+    args = ["table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
+            "--trial-function", "experiment_trial_double:slow_trial"]
+    process = _cli(*args)
+    cache = out / "trials.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not cache.exists() or len(cache.read_bytes().splitlines()) < 3):
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    finished = len(TrialCache(cache))
+    assert 3 <= finished < 24
+    process = _cli(*args[:-1], "experiment_trial_double:wall_insertion_trial")
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    records = [json.loads(line) for line in cache.read_text().splitlines()]
+    assert len(records) == 24 and len({r["key"] for r in records}) == 24  # nothing redone, nothing lost
+    # The slow and the fast double compute the same outcome: the resumed table equals a fresh one.
+    fresh = run_table2(demo, tmp_path / "fresh", trials=6, trial_function=wall_insertion_trial, progress=False)
+    assert (out / "table2.csv").read_text() == (tmp_path / "fresh" / "table2.csv").read_text()
+    assert "| replay | 6 |" in stdout and "| normal | 6 |" in stdout
+    assert fresh[3].label == "replay"
+
+
+def test_table2_files_agree_with_the_trials(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+    summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial, progress=False)
+    records = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
+    rows = list(csv.DictReader((tmp_path / "table2.csv").open()))
+    assert [r["label"] for r in rows] == ["zero", "normal", "high", "replay"]
+    for row, summary in zip(rows, summaries):
+        mine = [r["result"] for r in records if r["condition"] == row["label"]]
+        c1 = sum(r["constraint_1"] for r in mine)
+        assert int(row["constraint_1_successes"]) == c1
+        assert float(row["constraint_1_ci_low"]) == pytest.approx(wilson_interval(c1, 8)[0])
+        assert float(row["time_mean_s"]) == pytest.approx(np.mean([r["time_s"] for r in mine]))
+        assert float(row["peak_force_max_n"]) == pytest.approx(max(r["peak_force_n"] for r in mine))
+        assert row["seeds"] == "0 1 2 3 4 5 6 7"
+    markdown = (tmp_path / "table2.md").read_text()
+    assert "trials_per_condition: 8" in markdown and "| replay | 8 |" in markdown
+    assert "| normal vs replay | 8 |" in markdown and "| normal vs zero | 8 |" in markdown
+    # The open-loop replay presses far harder than the admittance on this floor.
+    assert summaries[3].peak_force_mean_n > 2 * summaries[1].peak_force_mean_n
+
+
+def test_robustness_and_sweep_write_their_figures(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+    robust = run_robustness(demo, tmp_path / "r", magnitudes=[0.0, 0.015, 0.03], conditions=["normal", "replay"],
+                            trials=6, trial_function=wall_insertion_trial, progress=False)
+    assert set(robust) == {(c, m) for c in ("normal", "replay") for m in (0.0, 0.015, 0.03)}
+    # The replay baseline's peak force depends on the perturbation magnitude, so results differ per magnitude.
+    assert robust[("replay", 0.0)].peak_force_mean_n != robust[("replay", 0.03)].peak_force_mean_n
+    assert (tmp_path / "r" / "robustness.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(list(csv.DictReader((tmp_path / "r" / "robustness.csv").open()))) == 6
+
+    names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", ["x0.5", "x1", "x2"])], trials=3,
+                                   trial_function=wall_insertion_trial, progress=False)
+    assert grids == [[200.0, 400.0, 800.0]] and len(line) == 3
+    assert (tmp_path / "s1" / "sweep.png").exists()
+    _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", ["0", "1000"]), ("p_tau", ["x1", "x4"])], trials=2,
+                           trial_function=wall_insertion_trial, progress=False)
+    assert set(grid) == {(0.0, 10.0), (0.0, 40.0), (1000.0, 10.0), (1000.0, 40.0)}
+    assert (tmp_path / "s2" / "sweep.png").read_bytes()[:4] == b"\x89PNG"
+    rows = list(csv.DictReader((tmp_path / "s2" / "sweep.csv").open()))
+    assert {(float(r["p_k"]), float(r["p_tau"])) for r in rows} == set(grid)
+    with pytest.raises(dlomimic.ParameterError, match=r"sweep point \{'k': 10.0, 'k_min': 40.0\}"):
+        run_sweep(demo, tmp_path / "s3", [("k", ["10"]), ("k_min", ["40"])], trials=1,
+                  trial_function=wall_insertion_trial, progress=False)
+
+
+# --- Fig. 7 ---------------------------------------------------------------------------------------
+
+def _write_record(path, params):
+    """An execution record in the documented layout from a real HapticPrimitive run."""
+    T = 400
+    poses = np.tile([0.5, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], (T, 1))
+    poses[:, 1] += np.linspace(0.0, 0.02, T)
+    poses[:, 2] -= np.linspace(0.0, 0.03, T)
+    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, np.zeros((T, 6)), 0.001), params,
+                                         dlomimic.TimeWarp())
+    primitive.reset(poses[0])
+    actual, desired, wrench = [], [], []
+    while not primitive.finished:
+        force = np.array([0.0, 0.0, max(0.0, 2000.0 * (0.285 - primitive.pose_d[2])), 0, 0, 0])
+        actual.append(primitive.step(force, 0.001))
+        desired.append(primitive.pose_d)
+        wrench.append(force)
+    log = primitive.log
+    with h5py.File(path, "w") as f:
+        g = f.create_group("primitives/0000")
+        g.attrs["arm"] = "right"
+        n = len(actual)
+        g["time"] = np.arange(n) * 0.001
+        g["pose"], g["pose_d"] = np.array(actual), np.array(desired)
+        g["wrench"], g["wrench_d"] = np.array(wrench), np.zeros((n, 6))
+        for name in ("time", "tau", "e", "e_norm", "m", "d", "k"):
+            g[f"log/{name}"] = log[name]
+    return log
+
+
+def test_fig7_from_recorded_executions(tmp_path):
+    log = _write_record(tmp_path / "normal.h5", dlomimic.AdmittanceParams.paper("normal"))
+    _write_record(tmp_path / "zero.h5", dlomimic.AdmittanceParams.paper("zero"))
+    data = read_primitive_log(tmp_path / "normal.h5")
+    assert data["arm"] == "right" and np.array_equal(data["log"]["k"], log["k"])
+    plot_fig7({"normal": tmp_path / "normal.h5", "zero": tmp_path / "zero.h5"}, tmp_path / "fig7.png")
+    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    with h5py.File(tmp_path / "empty.h5", "w") as f:
+        f.create_group("primitives")
+    with pytest.raises(dlomimic.ParameterError, match=r"no group /primitives/0000 \(haptic primitives recorded: none\)"):
+        read_primitive_log(tmp_path / "empty.h5")
+
+
+# --- the command line -----------------------------------------------------------------------------
+
+DOUBLE = "experiment_trial_double:wall_insertion_trial"
+
+
+def test_cli_sweep_robustness_and_fig6(tmp_path, capsys):
+    from dlomimic import cli
+    from synthetic_demo import synthetic_demonstration
+
+    demo = tmp_path / "demo.h5"
+    synthetic_demonstration().save(demo)
+    assert cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "p_tau", "--values", "x0.5,x1,15",
+                     "--trials", "2", "--out", str(tmp_path / "sweep"), "--no-progress",
+                     "--trial-function", DOUBLE]) == 0
+    assert "p_tau=5 " in capsys.readouterr().out
+    assert [r["p_tau"] for r in csv.DictReader((tmp_path / "sweep" / "sweep.csv").open())] == ["5.0", "10.0", "15.0"]
+    assert cli.main(["experiment", "robustness", "--demo", str(demo), "--magnitudes", "0,0.02", "--conditions",
+                     "normal,replay", "--trials", "2", "--out", str(tmp_path / "rob"), "--no-progress",
+                     "--trial-function", DOUBLE]) == 0
+    assert (tmp_path / "rob" / "robustness.png").exists()
+    assert cli.main(["experiment", "fig6", "--demo", str(demo), "--out", str(tmp_path / "fig6")]) == 0
+    assert "states: I_l I_r, G_l I_r, S_l G_r, I_l M_r" in capsys.readouterr().out
+    assert (tmp_path / "fig6" / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(dlomimic.ParameterError, match=r"every --param needs one --values; got 2 --param and 1"):
+        cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
+                  "--trial-function", DOUBLE])
+    with pytest.raises(dlomimic.ParameterError, match=r"trial function 'nowhere:f' cannot be imported"):
+        cli.main(["experiment", "table2", "--demo", str(demo), "--trial-function", "nowhere:f"])
+
+
+def test_fig7_rebuilds_desired_and_actual_from_a_log_only_record(tmp_path):
+    from synthetic_demo import synthetic_demonstration
+
+    demo = synthetic_demonstration()
+    plan = dlomimic.extract_plan(demo)
+    first = min((step.start, arm, step) for arm in ("left", "right") for step in getattr(plan, arm)
+                if step.primitive == "M")
+    arm, reference = first[1], first[2].reference
+    primitive = dlomimic.HapticPrimitive(reference, dlomimic.AdmittanceParams.paper("normal"), dlomimic.TimeWarp())
+    primitive.reset(reference.poses[0])
+    n, dt, t0 = 300, 0.001, 50.0
+    poses = np.array([primitive.step(np.array([0.0, 0.0, 1.0, 0, 0, 0]), dt) for _ in range(n)])
+    log = primitive.log
+    with h5py.File(tmp_path / "exec.h5", "w") as f:
+        f["t"] = t0 + np.arange(n) * dt
+        f[f"{arm}/pose"] = poses
+        f[f"{arm}/wrench"] = np.tile([0.0, 0.0, 1.0, 0, 0, 0], (n, 1))
+        g = f.create_group("primitives/0000")
+        g.attrs["arm"] = arm
+        for name in ("tau", "e", "e_norm", "m", "d", "k"):
+            g[name] = log[name]
+        g["time"] = t0 + log["time"] - log["time"][0]
+    with pytest.raises(dlomimic.ParameterError, match=r"stores only the log; pass the demonstration"):
+        read_primitive_log(tmp_path / "exec.h5")
+    data = read_primitive_log(tmp_path / "exec.h5", 0, demo)
+    assert data["arm"] == arm and data["pose_d"].shape == (len(log["tau"]), 7)
+    # tau = 0 on the first step: the desired pose is the chunk's first sample; tau is fractional later:
+    # between the two neighbouring samples of the reference (linear interpolation of positions).
+    np.testing.assert_allclose(data["pose_d"][0], reference.poses[0], atol=1e-12)
+    k = len(log["tau"]) // 2
+    lo, hi = int(np.floor(log["tau"][k])), int(np.ceil(log["tau"][k]))
+    w = log["tau"][k] - lo
+    np.testing.assert_allclose(data["pose_d"][k, :3], (1 - w) * reference.poses[lo, :3] + w * reference.poses[hi, :3],
+                               atol=1e-9)
+    np.testing.assert_allclose(data["pose"], poses[: len(log["tau"])], atol=1e-9)  # log time = recorded t
+    plot_fig7({"normal": tmp_path / "exec.h5"}, tmp_path / "fig7.png", demo=demo)
+    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_mcnemar_exact_matches_the_binomial_test():
+    from dlomimic.experiments.stats import mcnemar_exact
+
+    a = [True] * 7 + [False] * 2 + [True] * 5 + [False] * 6
+    b = [False] * 7 + [True] * 2 + [True] * 5 + [False] * 6
+    n_ab, n_ba, p = mcnemar_exact(a, b)
+    assert (n_ab, n_ba) == (7, 2)
+    assert p == pytest.approx(scipy.stats.binomtest(2, 9, 0.5).pvalue, abs=1e-12)
+    assert mcnemar_exact([True, False], [True, False]) == (0, 0, 1.0)
+    assert mcnemar_exact([True] * 3, [False] * 3)[2] == pytest.approx(0.25)  # 2 * (1/2)^3
+    with pytest.raises(dlomimic.ParameterError, match=r"equal lengths; got 2 and 1"):
+        mcnemar_exact([True, False], [True])
+
+
+def test_two_runs_cannot_share_a_cache(tmp_path):
+    cache = TrialCache(tmp_path / "trials.jsonl")
+    with cache.exclusive():
+        with pytest.raises(ExperimentError, match=r"trials.jsonl is in use by another run \(locked\)"):
+            run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
+    assert len(run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)) == 4
+
+
+def test_execution_results_are_normalized_for_the_statistics():
+    from dlomimic.experiments.trials import normalize_result
+
+    spec = TrialSpec(demo="d", condition="replay", seed=4)
+    raw = {"condition": "normal", "seed": 4, "constraint_1": True, "constraint_2": False, "time_s": 80.0,
+           "perturbation": {"dx": 0.0}, "peak_force": 12.5, "reason": "done", "message": "plan done"}
+    out = normalize_result(raw, spec)
+    assert out["condition"] == "replay" and out["success"] is False
+    assert (out["peak_force_n"], out["status"], out["message"]) == (12.5, "done", "plan done")
+    assert summarize("replay", [out]).peak_force_max_n == 12.5
+
+
+def thread_environment(spec):
+    """A 'trial' that reports the thread caps its worker process sees."""
+    return {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "LP_NUM_THREADS")}
+
+
+def test_worker_processes_run_one_thread_per_library(monkeypatch):
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setenv("LP_NUM_THREADS", "3")  # a user's own setting wins
+    (record, _) = run_trials(specs(2, conditions=("normal",)), thread_environment, workers=2, progress=False)
+    assert record["result"] == {"OMP_NUM_THREADS": "1", "LP_NUM_THREADS": "3"}
+    assert "OMP_NUM_THREADS" not in os.environ  # the parent's environment is restored
+
+
+def test_perception_is_part_of_the_key_only_when_given():
+    plain = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA)
+    oracle = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA, perception="oracle")
+    assert "perception" not in plain.key and '"perception":"oracle"' in oracle.key
+    with pytest.raises(dlomimic.ParameterError, match=r"perception must be 'vision', 'oracle' or None; got 'eyes'"):
+        TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
+    assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}

@@ -1,0 +1,89 @@
+"""The scene parameters and the generated MJCF (dlomimic.sim.SceneParams, generate_mjcf)."""
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+import dlomimic
+from dlomimic import sim
+
+
+def test_scene_params_keywords_and_dict_round_trip_through_json():
+    p = sim.SceneParams(tube_segments=30, wall_gap=0.06, markers=[{"arc_length": 0.4}],
+                        constraints=[{"x": 0.05, "y": -0.2}, sim.ConstraintPlacement(0.0, 0.3, 0.1)])
+    assert p.tube_segments == 30 and p.wall_gap == 0.06
+    assert [m.arc_length for m in p.markers] == [0.4]
+    d = json.loads(json.dumps(p.to_dict()))
+    q = sim.SceneParams.from_dict(d)
+    assert q == p
+    assert q.constraints[1].yaw == 0.1
+    assert sim.SceneParams() != p
+
+
+def test_defaults_are_the_papers_setup():
+    p = sim.SceneParams()
+    assert (p.tube_length, p.tube_radius, p.tube_mass) == (1.25, 0.02, 1.25)
+    assert (p.wall_length, p.wall_height, p.wall_gap) == (0.12, 0.10, 0.05)
+    assert p.timestep == 0.001 and p.tube_segments >= 20
+    assert len(p.constraints) == 2
+
+
+def test_unknown_field_lists_the_valid_ones():
+    with pytest.raises(dlomimic.ParameterError, match=r"^unknown SceneParams field 'tube_len'; valid fields are timestep, "):
+        sim.SceneParams(tube_len=1.0)
+    with pytest.raises(dlomimic.ParameterError, match=r"^unknown TubeMarker field 'arc'; valid fields are arc_length, color_a, color_b$"):
+        sim.SceneParams(markers=[{"arc": 0.3}])
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("tube_segments", 19, "SceneParams.tube_segments must be in [20, 200], got 19"),
+        ("tube_mass", -1.0, "SceneParams.tube_mass must be > 0 kg, got -1"),
+        ("timestep", 0.0, "SceneParams.timestep must be in (0, 0.01] s, got 0"),
+        ("camera_fovy", 180.0, "SceneParams.camera_fovy must be in (1, 170) deg, got 180"),
+    ],
+)
+def test_out_of_range_parameters_name_the_field(field, value, message):
+    p = sim.SceneParams(**{field: value})
+    with pytest.raises(dlomimic.ParameterError) as err:
+        sim.generate_mjcf(p)
+    assert str(err.value) == message
+    with pytest.raises(dlomimic.ParameterError):
+        sim.Simulator(p)
+
+
+def test_mjcf_uses_the_naming_conventions():
+    xml = sim.generate_mjcf()
+    for name in ["left/joint1", "right/joint7", "left/finger_a", "right/finger_b", "left/gripper",
+                 "left/ee", "left/ft", "left/ft_force", "right/ft_torque", 'camera name="head"',
+                 "tube/seg0", "tube/seg24", "tube/marker0_a", "tube/marker2_b", "testbed/table",
+                 "testbed/c1_wall_a", "testbed/c2_wall_b", 'body name="base"']:
+        assert name in xml, name
+
+
+def test_camera_intrinsics_from_fovy():
+    k = sim.camera_intrinsics(640, 480, 43.0)
+    assert k.fy == pytest.approx(240.0 / math.tan(math.radians(21.5)), rel=1e-12)
+    assert k.fx == k.fy and (k.cx, k.cy) == (319.5, 239.5)  # pixel centres at integers
+
+
+def test_cli_scene_json_prints_the_built_facts():
+    out = subprocess.run([sys.executable, "-m", "dlomimic.cli", "scene", "--json"], check=True,
+                         capture_output=True, text=True).stdout
+    facts = json.loads(out)
+    assert facts["timestep"] == 0.001
+    assert facts["tube"]["mass"] == pytest.approx(1.25, abs=1e-12)
+    assert facts["tube"]["segments"] >= 20
+    assert [c["wall_gap"] for c in facts["constraints"]] == pytest.approx([0.05, 0.05], abs=1e-12)
+    assert facts["arms"] == {"left": {"dof": 7}, "right": {"dof": 7}}
+    assert facts["camera"]["width"] == 640 and facts["camera"]["height"] == 480
+    assert facts["tube"]["marker_arc_lengths"] == pytest.approx([m.arc_length for m in sim.SceneParams().markers])
+
+
+def test_cli_scene_xml_prints_the_mjcf():
+    out = subprocess.run([sys.executable, "-m", "dlomimic.cli", "scene", "--xml", "--set", "tube_segments=24"],
+                         check=True, capture_output=True, text=True).stdout
+    assert out.strip() == sim.generate_mjcf(sim.SceneParams(tube_segments=24)).strip()
