@@ -12,6 +12,21 @@ namespace py = pybind11;
 
 namespace dlomimic::bindings {
 
+py::dict haptic_log_dict(const HapticPrimitive& primitive) {
+  const auto n = static_cast<Eigen::Index>(primitive.log_size());
+  const auto& log = primitive.log();
+  py::dict out;
+  const auto column = [&](int c) { return Eigen::VectorXd(log.col(c).head(n)); };
+  out["time"] = column(HapticPrimitive::kTime);
+  out["tau"] = column(HapticPrimitive::kTau);
+  out["e"] = Eigen::MatrixXd(log.block(0, HapticPrimitive::kEx, n, 3));
+  out["e_norm"] = column(HapticPrimitive::kENorm);
+  out["m"] = column(HapticPrimitive::kMe);
+  out["d"] = column(HapticPrimitive::kDe);
+  out["k"] = column(HapticPrimitive::kKe);
+  return out;
+}
+
 void bind_haptic_primitive(py::module_& m) {
   py::class_<HapticPrimitive>(m, "HapticPrimitive",
                               "The haptic control primitive: a reference tracked by the variable "
@@ -66,20 +81,7 @@ void bind_haptic_primitive(py::module_& m) {
                              "steps not logged because the log was full")
       .def_property_readonly(
           "log",
-          [](const HapticPrimitive& self) {
-            const auto n = static_cast<Eigen::Index>(self.log_size());
-            const auto& log = self.log();
-            py::dict out;
-            const auto column = [&](int c) { return Eigen::VectorXd(log.col(c).head(n)); };
-            out["time"] = column(HapticPrimitive::kTime);
-            out["tau"] = column(HapticPrimitive::kTau);
-            out["e"] = Eigen::MatrixXd(log.block(0, HapticPrimitive::kEx, n, 3));
-            out["e_norm"] = column(HapticPrimitive::kENorm);
-            out["m"] = column(HapticPrimitive::kMe);
-            out["d"] = column(HapticPrimitive::kDe);
-            out["k"] = column(HapticPrimitive::kKe);
-            return out;
-          },
+          [](const HapticPrimitive& self) { return haptic_log_dict(self); },
           "dict of arrays, one row per logged step: time (n,) [s], tau (n,) [samples] after the "
           "step, e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m]");
 

@@ -202,19 +202,7 @@ void bind_task_runner(py::module_& m) {
               throw ParameterError("SimExecution.haptic_log: chunk " + std::to_string(chunk) +
                                    " out of range [0, " + std::to_string(self.runner().n_haptic()) + ")");
             }
-            const HapticPrimitive& h = self.runner().haptic(chunk);
-            const auto n = static_cast<Eigen::Index>(h.log_size());
-            const auto& log = h.log();
-            py::dict out;
-            const auto column = [&](int c) { return Eigen::VectorXd(log.col(c).head(n)); };
-            out["time"] = column(HapticPrimitive::kTime);
-            out["tau"] = column(HapticPrimitive::kTau);
-            out["e"] = Eigen::MatrixXd(log.block(0, HapticPrimitive::kEx, n, 3));
-            out["e_norm"] = column(HapticPrimitive::kENorm);
-            out["m"] = column(HapticPrimitive::kMe);
-            out["d"] = column(HapticPrimitive::kDe);
-            out["k"] = column(HapticPrimitive::kKe);
-            return out;
+            return haptic_log_dict(self.runner().haptic(chunk));
           },
           py::arg("chunk"),
           "The log of the haptic primitive of chunk i: time (n,) since its reset [s], tau (n,) "

@@ -2,7 +2,15 @@
 // One bind_<concept>() per binding file; module.cpp calls them in dependency order.
 #include <pybind11/pybind11.h>
 
+namespace dlomimic {
+class HapticPrimitive;
+}  // namespace dlomimic
+
 namespace dlomimic::bindings {
+
+//! The log of a haptic primitive as a dict of arrays (time, tau, e, e_norm, m, d, k); shared by
+//! HapticPrimitive.log and SimExecution.haptic_log (defined in bind_haptic_primitive.cpp).
+pybind11::dict haptic_log_dict(const HapticPrimitive& primitive);
 
 void bind_error(pybind11::module_& m);
 void bind_segmentation(pybind11::module_& m);
