@@ -332,23 +332,27 @@ TEST(Safety, ContactForceStopsTheArmWithTheExactMessage) {
   Status status = Status::Ok;
   int k = 0;
   long allocations = 0;
+  double force = 0.0, force_z = 0.0, t_stop = 0.0;  // sensed at the cycle that stopped the arm
   {
     // The 1 kHz path (IK, Simulator::step, sensing, the stop and its message, stopped steps)
     // never allocates.
     dlomimic::testing::CountAllocations counter;
     for (; k < 3000 && status == Status::Ok; ++k) status = robot.step();
+    force = robot.state(Arm::Left).wrench.head<3>().norm();
+    force_z = robot.state(Arm::Left).wrench[2];
+    t_stop = robot.time();
     for (int j = 0; j < 20; ++j) robot.step();
     allocations = counter.count();
   }
   ASSERT_EQ(status, Status::SafetyStop) << "no stop after " << k << " steps";
   EXPECT_EQ(allocations, 0);
-  const double force = robot.state(Arm::Left).wrench.head<3>().norm();
   EXPECT_GT(force, robot.params().limits.contact_force);
-  EXPECT_GT(robot.state(Arm::Left).wrench[2], 0.0);  // pushing down: +z on the end effector
+  EXPECT_GT(force_z, 0.0);  // pushing down: +z on the end effector
+  // The message is latched at the stop: the force and time of that cycle, not of later ones.
   char expected[256];
   std::snprintf(expected, sizeof(expected),
                 "safety stop: left arm contact force %.1f N exceeds the limit 80.0 N at t = %.3f s",
-                force, robot.time());
+                force, t_stop);
   EXPECT_EQ(robot.fault(), expected);
   EXPECT_TRUE(robot.stopped(Arm::Left));
   EXPECT_FALSE(robot.stopped(Arm::Right));
