@@ -477,6 +477,13 @@ def _create_sim(f: h5py.File, nodes: int, data: SimStreams | None = None):
     }
 
 
+def _append_row(dataset, k: int, value) -> None:
+    """Writes row k of a resizable dataset (growing it to k + 1 rows) and flushes it to the file."""
+    dataset.resize(k + 1, axis=0)
+    dataset[k] = value
+    dataset.flush()
+
+
 class DemonstrationWriter:
     """Records a demonstration incrementally and crash-safely.
 
@@ -636,12 +643,8 @@ class DemonstrationWriter:
                 if frame.shape != ds.shape[1:]:
                     raise DemonstrationError(f"camera/{name} frame {k} has shape {_shape_text(frame.shape)}, "
                                              f"expected {_shape_text(ds.shape[1:])}")
-                ds.resize(k + 1, axis=0)
-                ds[k] = frame
-                ds.flush()
-        ds_t.resize((k + 1,))
-        ds_t[k] = float(t)
-        ds_t.flush()
+                _append_row(ds, k, frame)
+        _append_row(ds_t, k, float(t))  # t last: its length says how many samples are complete
 
     def append_sim(self, t: float, tube_centerline: np.ndarray) -> None:
         """Appends one ground-truth centerline sample (N, 3) [m]."""
@@ -654,12 +657,8 @@ class DemonstrationWriter:
             raise DemonstrationError(f"sim/tube_centerline sample {ds_t.shape[0]} has shape "
                                      f"{_shape_text(c.shape)}, expected {_shape_text(ds.shape[1:])}")
         k = ds_t.shape[0]
-        ds.resize(k + 1, axis=0)
-        ds[k] = c
-        ds.flush()
-        ds_t.resize((k + 1,))
-        ds_t[k] = float(t)
-        ds_t.flush()
+        _append_row(ds, k, c)
+        _append_row(ds_t, k, float(t))
 
     def set_sim_attrs(self, **attrs) -> None:
         """Ground-truth attributes of `sim/` (e.g. constraint_1=True), written on close."""
