@@ -41,7 +41,7 @@ from ._core import sim as _csim
 from .demonstration import Demonstration, DemonstrationWriter
 from .vision import MarkerNotFound, detect_marker, pose_matrix
 
-__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "execute", "to_task_plan",
+__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "execute", "to_task_plan",
            "locate_grasp", "locate_grasp_oracle", "add_parser"]
 
 #: The admittance conditions of Table I.
@@ -50,6 +50,8 @@ CONDITIONS = ("zero", "normal", "high")
 #: orientation. Furthermore, the tracking system has a variance of +-0.005 m."
 BASE_POSITION_ERROR = 0.01  # [m]
 BASE_YAW_ERROR = 0.001  # [rad]
+#: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.
+ERROR_DIRECTIONS = ("box", "radial", "x", "y")
 TRACKING_ERROR = 0.005  # [m]
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
@@ -71,8 +73,16 @@ class Perturbation:
     @classmethod
     def from_seed(cls, seed: int, *, base_error: float | None = BASE_POSITION_ERROR,
                   yaw_error: float = BASE_YAW_ERROR, tracking_error: float = TRACKING_ERROR,
-                  depth_noise: float = DEPTH_NOISE) -> "Perturbation":
-        """dx, dy ~ U(-base_error, base_error), dyaw ~ U(-yaw_error, yaw_error) from `seed`."""
+                  depth_noise: float = DEPTH_NOISE, direction: str = "box") -> "Perturbation":
+        """The base offset (dx, dy) of bound `base_error` r, shaped by `direction` (ERROR_DIRECTIONS):
+
+        - "box" (Sec. IV-B, the default): dx, dy ~ U(-r, r) independently;
+        - "radial": |(dx, dy)| = r exactly, heading ~ U(0, 2 pi) (a robustness study's magnitude axis);
+        - "x": dx = +-r, dy = 0: across the walls of the constraints (their gap is along x);
+        - "y": dy = +-r, dx = 0: along the tube, parallel to the walls;
+
+        and dyaw ~ U(-yaw_error, yaw_error). The draws for "box" and dyaw come first from the seed's
+        stream, so every direction sees the same dyaw and "box" is unchanged by the option."""
         base_error = BASE_POSITION_ERROR if base_error is None else base_error
         for name, value in (("base_error", base_error), ("yaw_error", yaw_error),
                             ("tracking_error", tracking_error), ("depth_noise", depth_noise)):
@@ -80,9 +90,18 @@ class Perturbation:
                 raise ParameterError(f"Perturbation.{name} must be finite and >= 0, got {value!r}")
         if not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
+        if direction not in ERROR_DIRECTIONS:
+            raise ParameterError(
+                f"Perturbation.direction must be one of {', '.join(ERROR_DIRECTIONS)}; got {direction!r}")
         rng = np.random.default_rng(int(seed))
         dx, dy = rng.uniform(-base_error, base_error, size=2)
         dyaw = rng.uniform(-yaw_error, yaw_error)
+        if direction == "radial":
+            heading = rng.uniform(0.0, 2.0 * math.pi)
+            dx, dy = base_error * math.cos(heading), base_error * math.sin(heading)
+        elif direction in ("x", "y"):
+            signed = base_error if rng.uniform() < 0.5 else -base_error
+            dx, dy = (signed, 0.0) if direction == "x" else (0.0, signed)
         return cls(int(seed), float(dx), float(dy), float(dyaw), float(tracking_error), float(depth_noise))
 
     @classmethod
@@ -270,7 +289,7 @@ def _write_extras(path: str, steps: np.ndarray, ex, task, result: ExecutionResul
 
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: AdmittanceParams | None = None,
             time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
-            depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
+            error_direction: str = "box", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
             timeout: float | None = None, progress: bool = False, replay: bool = False,
             runner_params=None, perception: str = "vision") -> ExecutionResult:
     """Executes a plan autonomously in the simulator.
@@ -280,7 +299,9 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     condition: "zero" | "normal" | "high" (Table I); `params` overrides the admittance parameters
         and `time_warp` eq. (4) (defaults: the paper's 1.2, 0.2, 10).
     seed: the perturbation (Perturbation.from_seed); perturb=False runs the demonstration's base
-        pose without noise. base_error: bound of the base position error [m] (default 0.01).
+        pose without noise. base_error: bound of the base position error [m] (default 0.01);
+        error_direction: its shape, "box" (the paper's, default), "radial", "x" or "y"
+        (`Perturbation.from_seed`).
     record: path of an HDF5 file for the execution in the demonstration schema (+ /execution/step,
         /primitives/<i:04d> haptic logs, sim attrs constraint_1/2).
     timeout: robot-time limit [s] (default: 2.5 x the demonstration + 60 s).
@@ -312,7 +333,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     task = to_task_plan(plan, demo) if plan is not None else demo_or_plan
     task.validate()
     scene_params = _scene_of(demo, scene)
-    perturbation = (Perturbation.from_seed(seed, base_error=base_error, depth_noise=depth_noise) if perturb
+    perturbation = (Perturbation.from_seed(seed, base_error=base_error, depth_noise=depth_noise,
+                                           direction=error_direction) if perturb
                     else Perturbation.none(seed))
 
     simulator = _sim.Simulator(scene_params)
@@ -408,6 +430,11 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--condition", choices=CONDITIONS, default="normal", help="Table I parameter set")
     parser.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
     parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
+    parser.add_argument("--base-error", type=float, default=None, metavar="M",
+                        help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
+    parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
+                        help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
+                             "x (across the constraint walls) or y (along the tube)")
     parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
@@ -422,7 +449,7 @@ def _run(args) -> int:
 
     try:
         result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
-                         record=args.record, progress=not args.json, perception=args.perception)
+                         base_error=args.base_error, error_direction=args.error_direction, record=args.record, progress=not args.json, perception=args.perception)
     except Error as error:
         print(f"dlomimic execute: {error}", file=sys.stderr)
         return 2

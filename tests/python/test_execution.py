@@ -69,6 +69,33 @@ def test_perturbation_is_seeded_and_within_the_papers_bounds():
         Perturbation.from_seed(0, base_error=-0.1)
 
 
+def test_error_directions_shape_the_base_offset_and_keep_the_papers_box():
+    r = 0.02
+    for seed in range(50):
+        box = Perturbation.from_seed(seed, base_error=r)
+        # "box" is the paper's draw: the seed's first two uniforms on [-r, r], then dyaw.
+        rng = np.random.default_rng(seed)
+        expected = rng.uniform(-r, r, size=2)
+        assert (box.dx, box.dy) == tuple(expected)
+        assert box.dyaw == rng.uniform(-0.001, 0.001)
+        radial = Perturbation.from_seed(seed, base_error=r, direction="radial")
+        across = Perturbation.from_seed(seed, base_error=r, direction="x")
+        along = Perturbation.from_seed(seed, base_error=r, direction="y")
+        assert np.hypot(radial.dx, radial.dy) == pytest.approx(r, abs=1e-15)
+        assert abs(across.dx) == r and across.dy == 0.0
+        assert along.dx == 0.0 and abs(along.dy) == r
+        assert radial.dyaw == across.dyaw == along.dyaw == box.dyaw
+    headings = [np.arctan2(p.dy, p.dx) for p in
+                (Perturbation.from_seed(s, base_error=r, direction="radial") for s in range(400))]
+    # Uniform heading: each quadrant holds a quarter of 400 draws (binomial std 8.7).
+    counts = np.histogram(headings, bins=4, range=(-np.pi, np.pi))[0]
+    assert np.all(np.abs(counts - 100) < 35), counts
+    signs = [np.sign(Perturbation.from_seed(s, base_error=r, direction="x").dx) for s in range(400)]
+    assert abs(np.sum(signs)) < 70  # both sides of the slot, about equally often
+    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'z'"):
+        Perturbation.from_seed(0, direction="z")
+
+
 def test_bad_input_errors():
     plan, _ = grasp_and_lift_plan()
     with pytest.raises(dlomimic.ParameterError, match="condition must be one of zero, normal, high; got 'medium'"):

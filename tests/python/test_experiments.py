@@ -109,6 +109,9 @@ def test_trial_spec_validation_names_the_field():
         TrialSpec(demo="d", condition="zero", seed=0, params={"stiffness": 1.0})
     with pytest.raises(dlomimic.ParameterError, match=r"base_error must be >= 0 m; got -0.1"):
         TrialSpec(demo="d", condition="zero", seed=0, base_error=-0.1)
+    with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y or None; "
+                                                      r"got 'up'"):
+        TrialSpec(demo="d", condition="zero", seed=0, error_direction="up")
     with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
         paired_specs("d", ["zero"], 0, demo_sha256=SHA)
     with pytest.raises(dlomimic.ParameterError, match=r"cannot read the demonstration '/nonexistent.h5'"):
@@ -122,6 +125,51 @@ def test_key_ignores_paths_but_not_overrides():
     assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256="1" * 64).key
     assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, params={"k": 400.0}).key
     assert TrialSpec.from_dict(json.loads(json.dumps(a.to_dict()))) == a
+
+
+def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp_path):
+    from dlomimic import execution
+    from dlomimic.experiments import trials
+
+    assert trials.ERROR_DIRECTIONS == execution.ERROR_DIRECTIONS
+    plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02)
+    assert "error_direction" not in plain.key  # keys cached before the option existed stay valid
+    keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02,
+                      error_direction=d).key for d in execution.ERROR_DIRECTIONS}
+    assert len(keys | {plain.key}) == 5
+    calls = []
+
+    class Result:
+        def to_dict(self):
+            return {"constraint_1": True, "constraint_2": False, "time_s": 1.0, "peak_force": 2.0, "reason": "done"}
+
+    def fake_execute(demo, condition, seed, **options):
+        calls.append((condition, seed, options))
+        return Result()
+
+    monkeypatch.setattr(execution, "execute", fake_execute)
+    out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, base_error=0.03,
+                                               error_direction="x"))
+    assert out["success"] is False and out["condition"] == "replay"
+    condition, seed, options = calls[-1]
+    assert (condition, seed, options["base_error"], options["error_direction"], options["replay"]) == \
+        ("normal", 4, 0.03, "x", True)
+    trials.run_execution_trial(plain)
+    assert "error_direction" not in calls[-1][2]  # execute's own default, the paper's box
+
+    seen = []
+
+    def recorder(spec):
+        seen.append(spec.error_direction)
+        return wall_insertion_trial(spec)
+
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+    run_robustness(demo, tmp_path / "r", magnitudes=[0.01], conditions=["normal"], trials=2,
+                   trial_function=recorder, progress=False, direction="x")
+    assert seen == ["x", "x"]
+    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'z'"):
+        run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder, progress=False)
 
 
 def test_overrides_build_the_core_objects():

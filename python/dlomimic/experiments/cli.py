@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from .._core import ParameterError
-from .trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
+from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 
 __all__ = ["add_parser"]
 
@@ -55,6 +55,9 @@ def add_parser(subparsers) -> None:
     robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
     robustness.add_argument("--magnitudes", type=_floats, default=None,
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
+    robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
+                            help="heading of the base error: radial (random heading, exact magnitude; default), "
+                                 "x (across the constraint walls), y (along the tube), box (the paper's U(-r, r))")
     robustness.set_defaults(func=_run_robustness)
 
     sweep = commands.add_parser("sweep", help="grid over admittance / time-warp parameters")
@@ -104,7 +107,7 @@ def _run_robustness(args) -> int:
                                conditions=args.conditions, trials=args.trials, workers=args.workers,
                                scheduler=args.scheduler, first_seed=args.seed,
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                               perception=args.perception)
+                               perception=args.perception, direction=args.direction)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.csv, trials.jsonl")

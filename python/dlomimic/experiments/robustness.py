@@ -1,9 +1,16 @@
 """Robustness study: success of each constraint against the base positioning error magnitude.
 
 The paper's future work: for each magnitude r (default 0 to 0.03 m in 0.005 m steps) and each
-condition, N paired trials whose base (dx, dy) offset is drawn with magnitude r (the seed fixes the
-direction, `execute(..., base_error=r)`). Writes `trials.jsonl`, `robustness.csv` and
-`robustness.png` (one curve per condition, 95% Wilson intervals) in `out/`.
+condition, N paired trials whose base offset (dx, dy) has magnitude exactly r. `direction` picks
+its heading (`execute(..., base_error=r, error_direction=direction)`):
+
+- "radial" (default): heading ~ U(0, 2 pi) from the seed, |(dx, dy)| = r;
+- "x": dx = +-r, across the walls of the constraints (the direction the 5 mm clearance between
+  the tube and a wall is in); "y": dy = +-r, along the tube;
+- "box": the paper's dx, dy ~ U(-r, r) (r is then a bound, not the magnitude).
+
+Writes `trials.jsonl`, `robustness.csv` and `robustness.png` (one curve per condition, 95% Wilson
+intervals) in `out/`.
 """
 from __future__ import annotations
 
@@ -16,9 +23,14 @@ from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
 from .table2 import write_csv
-from .trials import TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
+from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
 __all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness"]
+
+_X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
+             "x": "base position error across the constraint walls (x) [mm]",
+             "y": "base position error along the tube (y) [mm]",
+             "box": "bound r of the base error, dx, dy ~ U(-r, r) [mm]"}
 
 #: Base positioning error magnitudes [m]: 0 to 0.03 m in 5 mm steps (the paper's placement error is 0.01 m).
 DEFAULT_MAGNITUDES = tuple(round(0.005 * i, 4) for i in range(7))
@@ -28,18 +40,20 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    conditions: Sequence[str] = TABLE2_CONDITIONS, trials: int = 10, workers: int = 1,
                    scheduler: str | None = None, first_seed: int = 0,
                    trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-                   demo_sha256: str | None = None, perception: str | None = None
+                   demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial"
                    ) -> dict[tuple[str, float], GroupSummary]:
     """Summaries by (condition, magnitude); writes the files in `out`."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
+    if direction not in ERROR_DIRECTIONS:
+        raise ParameterError(f"direction must be one of {', '.join(ERROR_DIRECTIONS)}; got {direction!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     specs = [spec for magnitude in magnitudes
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
-                                      base_error=magnitude, perception=perception)]
+                                      base_error=magnitude, error_direction=direction, perception=perception)]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}
@@ -50,11 +64,12 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
             summaries[(condition, magnitude)] = summarize(f"{condition}@{magnitude:g}m", group)
     write_csv(out / "robustness.csv", list(summaries.values()),
               [{"condition": c, "base_error_m": m} for c, m in summaries])
-    plot_robustness(summaries, out / "robustness.png")
+    plot_robustness(summaries, out / "robustness.png", direction=direction)
     return summaries
 
 
-def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str | Path) -> None:
+def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str | Path, *,
+                    direction: str = "radial") -> None:
     """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
     condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
     from .figures import pyplot
@@ -72,7 +87,7 @@ def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str 
             errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
             axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=condition)
         axis.set_title(f"{title} (n = {rates[0].trials} per point, 95% Wilson)")
-        axis.set_xlabel("base positioning error magnitude [mm]")
+        axis.set_xlabel(_X_LABELS.get(direction, "base positioning error [mm]"))
         axis.set_ylim(-0.05, 1.05)
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("success rate")
