@@ -123,6 +123,9 @@ void bind_task_runner(py::module_& m) {
                      "(3,) hand offset before a look (base frame, y mirrored for the right arm) [m]")
       .def_readwrite("replay", &TaskRunnerParams::replay,
                      "baseline: Manipulate = position replay of the reference (no admittance)")
+      .def_readwrite("absolute_carry", &TaskRunnerParams::absolute_carry,
+                     "Grasp carry / Support motion: False = the demonstrated displacement from where "
+                     "the arm is (default), True = to the demonstrated end position (base frame)")
       .def("validate", &TaskRunnerParams::validate);
 
   py::class_<SimExecution>(m, "SimExecution",

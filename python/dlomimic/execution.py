@@ -13,11 +13,17 @@ What re-localises and what does not (documented choice, following the paper): ev
 plan is in the robot base frame of the demonstration. After the base is perturbed by
 (dx, dy, dyaw), the **grasps re-localise** (the marker is measured by the head camera, which is
 mounted on the robot, so the grasp pose is right in the new base frame up to the depth noise),
-while the **haptic reference chunks P_i and the Idle/Support set-points do not**: they are replayed
-in the base frame as demonstrated, i.e. off by the perturbation with respect to the testbed; the
+while the **haptic reference chunks P_i and the Idle rest poses do not**: they are replayed in the
+base frame as demonstrated, i.e. off by the perturbation with respect to the testbed; the
 variable admittance and the time warping have to absorb that error (the point of the paper's
-experiment). The tracked testbed pose (noise up to 0.005 m) is recorded in `testbed_pose` like in
-a demonstration but not used to shift the references.
+experiment). The carry of a Grasp (the hand-over motion after closing) and the motion of a
+Support repeat the demonstrated displacement from where the arm really is (`carry="relative"`,
+default), so the tube they place keeps its demonstrated placement relative to where it was grasped
+(and, as the tube starts where it lay in the demonstration, relative to the testbed);
+`carry="absolute"` sends them to the demonstrated end positions in the base frame instead, off by
+the perturbation like the haptic references (the stricter reading of the paper's "position control
+based on a reference pose"). The tracked testbed pose (noise up to 0.005 m) is recorded in
+`testbed_pose` like in a demonstration but not used to shift the references.
 
 Uncertainty from one seed (`Perturbation.from_seed`): dx, dy ~ U(-0.01, 0.01) m,
 dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking error (uniform in a 0.005 m ball,
@@ -41,7 +47,7 @@ from ._core import sim as _csim
 from .demonstration import Demonstration, DemonstrationWriter
 from .vision import MarkerNotFound, detect_marker, pose_matrix
 
-__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "execute", "to_task_plan",
+__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "execute", "to_task_plan",
            "locate_grasp", "locate_grasp_oracle", "add_parser"]
 
 #: The admittance conditions of Table I.
@@ -52,6 +58,8 @@ BASE_POSITION_ERROR = 0.01  # [m]
 BASE_YAW_ERROR = 0.001  # [rad]
 #: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.
 ERROR_DIRECTIONS = ("box", "radial", "x", "y")
+#: Where a Grasp's carry and a moving Support go (`execute(carry=...)`, TaskRunnerParams.absolute_carry).
+CARRY_MODES = ("relative", "absolute")
 TRACKING_ERROR = 0.005  # [m]
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
@@ -289,7 +297,7 @@ def _write_extras(path: str, steps: np.ndarray, ex, task, result: ExecutionResul
 
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: AdmittanceParams | None = None,
             time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
-            error_direction: str = "box", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
+            error_direction: str = "box", carry: str = "relative", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
             timeout: float | None = None, progress: bool = False, replay: bool = False,
             runner_params=None, perception: str = "vision") -> ExecutionResult:
     """Executes a plan autonomously in the simulator.
@@ -302,6 +310,9 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         pose without noise. base_error: bound of the base position error [m] (default 0.01);
         error_direction: its shape, "box" (the paper's, default), "radial", "x" or "y"
         (`Perturbation.from_seed`).
+    carry: where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry):
+        "relative" (default) repeats the demonstrated displacement from where the arm really is,
+        "absolute" goes to the demonstrated end position in the base frame (off by the base error).
     record: path of an HDF5 file for the execution in the demonstration schema (+ /execution/step,
         /primitives/<i:04d> haptic logs, sim attrs constraint_1/2).
     timeout: robot-time limit [s] (default: 2.5 x the demonstration + 60 s).
@@ -316,6 +327,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
     if perception not in ("vision", "oracle"):
         raise ParameterError(f"perception must be 'vision' or 'oracle'; got {perception!r}")
+    if carry not in CARRY_MODES:
+        raise ParameterError(f"carry must be one of {', '.join(CARRY_MODES)}; got {carry!r}")
     demo = None
     if isinstance(demo_or_plan, (str, os.PathLike)):
         demo = Demonstration.load(demo_or_plan)
@@ -348,6 +361,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     rp.timeout = timeout if timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000
     rp.replay = bool(replay)
+    rp.absolute_carry = carry == "absolute"
     ex = _csim.SimExecution(simulator, task, rp, testbed_noise=perturbation.tracking_error,
                             seed=perturbation.seed)
     renderer = _sim.Renderer(simulator, scene_params.camera_width, scene_params.camera_height)
@@ -435,6 +449,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
                         help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
                              "x (across the constraint walls) or y (along the tube)")
+    parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
+                        help="grasp carry / support motion: the demonstrated displacement from where the arm "
+                             "is (relative, default) or to the demonstrated end position (absolute)")
     parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
@@ -449,7 +466,8 @@ def _run(args) -> int:
 
     try:
         result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
-                         base_error=args.base_error, error_direction=args.error_direction, record=args.record, progress=not args.json, perception=args.perception)
+                         base_error=args.base_error, error_direction=args.error_direction, carry=args.carry,
+                         record=args.record, progress=not args.json, perception=args.perception)
     except Error as error:
         print(f"dlomimic execute: {error}", file=sys.stderr)
         return 2

@@ -3,6 +3,7 @@
 // what the test says the fingers hold.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "dlomimic/execution/grasp_motion.hpp"
@@ -46,7 +47,9 @@ class FakeRobot : public RobotInterface {
       state_[a].pose = cmd_[a];
       state_[a].gripper_command = grip_[a];
       const bool near = (cmd_[a].head<3>() - tube_position).norm() < 0.005;
-      state_[a].grasp_point = (tube_present && grip_[a] > 0.0 && near) ? tube_arc : 0.0;
+      // A closed gripper keeps what it closed on (the tube moves with it) until it opens.
+      const bool holds = grip_[a] > 0.0 && (near || (latch_grasp && state_[a].grasp_point > 0.0));
+      state_[a].grasp_point = (tube_present && holds) ? tube_arc : 0.0;
       state_[a].wrench.setZero();
     }
     return Status::Ok;
@@ -56,6 +59,7 @@ class FakeRobot : public RobotInterface {
   bool tube_present = true;
   Vector3 tube_position = Vector3(0.5, 0.1, 0.05);
   double tube_arc = 0.25;
+  bool latch_grasp = false;  //!< keep holding after moving away (a carry), else only when near
 
  private:
   double t_ = 0.0;
@@ -347,6 +351,60 @@ TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
   }
   ASSERT_TRUE(grasp.finished()) << grasp.failure();
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+}
+
+}  // namespace
+}  // namespace dlomimic
+
+namespace dlomimic {
+namespace {
+
+// Left grasps (vision target 1 cm off the demonstrated grasp) and carries, then supports with a
+// demonstrated motion while the right grasps. Returns the left pose at the end of steps 1 and 2.
+std::array<Vector3, 2> carry_ends(bool absolute) {
+  FakeRobot robot;
+  robot.latch_grasp = true;
+  TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
+  PrimitiveSpec g{Primitive::Grasp, pose_at(0.49, 0.12, 0.05), 0.25};
+  g.carry = true;
+  g.carry_to = pose_at(0.59, 0.12, 0.15);  // demonstrated: 10 cm forward and up
+  PrimitiveSpec s{Primitive::Support, pose_at(0.59, 0.12, 0.15)};
+  s.carry = true;
+  s.carry_to = pose_at(0.59, 0.22, 0.20);  // demonstrated support motion
+  PrimitiveSpec gr{Primitive::Grasp, pose_at(0.5, 0.1, 0.05), 0.25};
+  PrimitiveSpec il{Primitive::Idle, pose_at(0.4, 0, 0.3)}, m{Primitive::Manipulate};
+  m.chunk = 0;
+  plan.steps = {plan.steps[0], {1, 2, g, plan.steps[0].right}, {2, 3, s, gr}, {3, 4, il, m}};
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  params.absolute_carry = absolute;
+  TaskRunner runner(robot, plan, params);
+  RunReason r = runner.run(1000000);
+  for (int grasps = 0; r == RunReason::NeedGraspTarget && grasps < 3; ++grasps) {
+    EXPECT_EQ(runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, 0.05)), Status::Ok);
+    r = runner.run(1000000);
+  }
+  EXPECT_EQ(r, RunReason::Done) << runner.message();
+  std::array<Vector3, 2> ends{Vector3::Constant(NAN), Vector3::Constant(NAN)};
+  for (int i = 0; i < runner.block_size(); ++i) {
+    const double step = runner.block(15)(i, 0);
+    if (step == 1.0 || step == 2.0) ends[static_cast<int>(step) - 1] = runner.block(1).row(i).head<3>();
+  }
+  return ends;
+}
+
+TEST(TaskRunner, RelativeCarryRepeatsTheDemonstratedDisplacementFromTheRealGrasp) {
+  const auto ends = carry_ends(false);
+  // Grasped at the target (0.5, 0.1, 0.05), moved by (0.10, 0, 0.10), then by (0, 0.10, 0.05).
+  EXPECT_TRUE(ends[0].isApprox(Vector3(0.60, 0.10, 0.15), 1e-9)) << ends[0].transpose();
+  EXPECT_TRUE(ends[1].isApprox(Vector3(0.60, 0.20, 0.20), 1e-9)) << ends[1].transpose();
+}
+
+TEST(TaskRunner, AbsoluteCarryEndsAtTheDemonstratedPositions) {
+  const auto ends = carry_ends(true);
+  // The demonstrated end positions in the base frame, whatever the grasp target was.
+  EXPECT_TRUE(ends[0].isApprox(Vector3(0.59, 0.12, 0.15), 1e-9)) << ends[0].transpose();
+  EXPECT_TRUE(ends[1].isApprox(Vector3(0.59, 0.22, 0.20), 1e-9)) << ends[1].transpose();
 }
 
 }  // namespace

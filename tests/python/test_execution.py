@@ -104,6 +104,10 @@ def test_bad_input_errors():
         execute(42)
     with pytest.raises(dlomimic.ParameterError, match="perception must be 'vision' or 'oracle'; got 'sonar'"):
         execute(plan, perception="sonar")
+    with pytest.raises(dlomimic.ParameterError, match="carry must be one of relative, absolute; got 'both'"):
+        execute(plan, carry="both")
+    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'up'"):
+        execute(plan, error_direction="up")
     bad = csim.TaskPlan()
     idle = csim.PrimitiveSpec("I")
     bad.add_step(0, 1, csim.PrimitiveSpec("M", chunk=0), idle)

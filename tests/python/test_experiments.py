@@ -112,6 +112,8 @@ def test_trial_spec_validation_names_the_field():
     with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y or None; "
                                                       r"got 'up'"):
         TrialSpec(demo="d", condition="zero", seed=0, error_direction="up")
+    with pytest.raises(dlomimic.ParameterError, match=r"carry must be one of relative, absolute or None; got 'x'"):
+        TrialSpec(demo="d", condition="zero", seed=0, carry="x")
     with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
         paired_specs("d", ["zero"], 0, demo_sha256=SHA)
     with pytest.raises(dlomimic.ParameterError, match=r"cannot read the demonstration '/nonexistent.h5'"):
@@ -132,11 +134,15 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     from dlomimic.experiments import trials
 
     assert trials.ERROR_DIRECTIONS == execution.ERROR_DIRECTIONS
+    assert trials.CARRY_MODES == execution.CARRY_MODES
     plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02)
     assert "error_direction" not in plain.key  # keys cached before the option existed stay valid
     keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02,
                       error_direction=d).key for d in execution.ERROR_DIRECTIONS}
     assert len(keys | {plain.key}) == 5
+    carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02, carry=c).key
+               for c in execution.CARRY_MODES}
+    assert len(carried | {plain.key}) == 3
     calls = []
 
     class Result:
@@ -149,13 +155,13 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
 
     monkeypatch.setattr(execution, "execute", fake_execute)
     out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, base_error=0.03,
-                                               error_direction="x"))
+                                               error_direction="x", carry="absolute"))
     assert out["success"] is False and out["condition"] == "replay"
     condition, seed, options = calls[-1]
-    assert (condition, seed, options["base_error"], options["error_direction"], options["replay"]) == \
-        ("normal", 4, 0.03, "x", True)
+    assert (condition, seed, options["base_error"], options["error_direction"], options["carry"],
+            options["replay"]) == ("normal", 4, 0.03, "x", "absolute", True)
     trials.run_execution_trial(plain)
-    assert "error_direction" not in calls[-1][2]  # execute's own default, the paper's box
+    assert "error_direction" not in calls[-1][2] and "carry" not in calls[-1][2]  # execute's own defaults
 
     seen = []
 

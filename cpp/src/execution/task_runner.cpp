@@ -68,6 +68,16 @@ int idx(Arm arm) { return static_cast<int>(arm); }
 const PrimitiveSpec& spec_of(const TaskStep& step, Arm arm) {
   return arm == Arm::Left ? step.left : step.right;
 }
+// The start of a carry's demonstrated displacement (reference -> end). Relative carry: the
+// reference itself, so the arm moves by the displacement from where it really is (`actual`).
+// Absolute carry: the reference moved to `actual`'s position, so the displacement ends at the
+// demonstrated end position (base frame); the rotation stays the demonstrated relative rotation.
+Vector7 carry_start(const Vector7& reference, const Vector7& actual, bool absolute) {
+  if (!absolute) return reference;
+  Vector7 start = reference;
+  start.head<3>() = actual.head<3>();
+  return start;
+}
 }  // namespace
 
 TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerParams& params)
@@ -125,8 +135,10 @@ RunReason TaskRunner::enter_step() {
       const PrimitiveSpec& spec = spec_of(step, arm);
       if (spec.kind != Primitive::Support) continue;
       const ArmState& state = robot_.state(arm);
-      const Status s = spec.carry ? support_[a].reset(state, spec.setpoint, spec.carry_to)
-                                  : support_[a].reset(state);
+      const Status s =
+          spec.carry ? support_[a].reset(state, carry_start(spec.setpoint, state.pose, params_.absolute_carry),
+                                         spec.carry_to)
+                     : support_[a].reset(state);
       if (s != Status::Ok) return fail(RunReason::InvalidInput, "support rejected its start state");
       moving = moving || !support_[a].finished();
     }
@@ -175,7 +187,8 @@ RunReason TaskRunner::enter_step() {
     Status status = Status::Ok;
     switch (spec.kind) {
       case Primitive::Grasp:
-        status = spec.carry ? grasp_[a].reset(state, target_[a], spec.arc_length, spec.setpoint,
+        status = spec.carry ? grasp_[a].reset(state, target_[a], spec.arc_length,
+                                              carry_start(spec.setpoint, target_[a], params_.absolute_carry),
                                               spec.carry_to)
                             : grasp_[a].reset(state, target_[a], spec.arc_length);
         break;

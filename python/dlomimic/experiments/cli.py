@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from .._core import ParameterError
-from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, load_trial_function, run_execution_trial
+from .trials import CARRY_MODES, ERROR_DIRECTIONS, TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 
 __all__ = ["add_parser"]
 
@@ -40,6 +40,13 @@ def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
                         help="advanced: another trial function with execute's contract (default: the simulation)")
 
 
+def _carry(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--carry", choices=CARRY_MODES, default=None,
+                        help="grasp carry / support motion of the execution: the demonstrated displacement "
+                             "from where the arm is (relative, execute's default) or to the demonstrated end "
+                             "position in the base frame (absolute)")
+
+
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("experiment", help="Table II, robustness study, parameter sweeps, figures")
     commands = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT")
@@ -48,11 +55,13 @@ def add_parser(subparsers) -> None:
     table2 = commands.add_parser("table2", help="N paired trials per condition (zero, normal, high, replay)")
     _common(table2, "results/table2", 20)
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    _carry(table2)
     table2.set_defaults(func=_run_table2)
 
     robustness = commands.add_parser("robustness", help="success against the base positioning error")
     _common(robustness, "results/robustness", 10)
     robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    _carry(robustness)
     robustness.add_argument("--magnitudes", type=_floats, default=None,
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
     robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
@@ -94,7 +103,7 @@ def _run_table2(args) -> int:
     summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                           perception=args.perception)
+                           perception=args.perception, carry=args.carry)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -107,7 +116,7 @@ def _run_robustness(args) -> int:
                                conditions=args.conditions, trials=args.trials, workers=args.workers,
                                scheduler=args.scheduler, first_seed=args.seed,
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                               perception=args.perception, direction=args.direction)
+                               perception=args.perception, direction=args.direction, carry=args.carry)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.csv, trials.jsonl")

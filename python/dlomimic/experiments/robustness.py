@@ -40,9 +40,10 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    conditions: Sequence[str] = TABLE2_CONDITIONS, trials: int = 10, workers: int = 1,
                    scheduler: str | None = None, first_seed: int = 0,
                    trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-                   demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial"
-                   ) -> dict[tuple[str, float], GroupSummary]:
-    """Summaries by (condition, magnitude); writes the files in `out`."""
+                   demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial",
+                   carry: str | None = None) -> dict[tuple[str, float], GroupSummary]:
+    """Summaries by (condition, magnitude); writes the files in `out`. perception, carry: execute's
+    options (None: its defaults)."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
@@ -53,7 +54,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     specs = [spec for magnitude in magnitudes
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
-                                      base_error=magnitude, error_direction=direction, perception=perception)]
+                                      base_error=magnitude, error_direction=direction, perception=perception,
+                                      carry=carry)]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}

@@ -99,18 +99,22 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                scheduler: str | None = None, first_seed: int = 0,
                conditions: Sequence[str] = TABLE2_CONDITIONS,
                trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-               demo_sha256: str | None = None, perception: str | None = None) -> list[GroupSummary]:
-    """Run (or resume) Table II and write its files in `out`; returns one summary per condition."""
+               demo_sha256: str | None = None, perception: str | None = None,
+               carry: str | None = None) -> list[GroupSummary]:
+    """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
+    perception, carry: execute's options (None: its defaults, vision and relative)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,
-                         perception=perception)
+                         perception=perception, carry=carry)
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="table2")
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
                                        if r["condition"] == condition])
                  for condition in conditions]
-    info = provenance(demo, trials, first_seed, workers, scheduler) | {"demo_sha256": specs[0].demo_sha256}
+    info = provenance(demo, trials, first_seed, workers, scheduler) | {
+        "demo_sha256": specs[0].demo_sha256, "perception": perception or "vision",
+        "carry": carry or "relative"}
     paired = paired_comparisons(records, "normal", conditions)
     text = format_table2(summaries, info)
     if paired:

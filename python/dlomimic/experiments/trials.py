@@ -26,6 +26,7 @@ __all__ = [
     "CONDITIONS",
     "TABLE2_CONDITIONS",
     "ERROR_DIRECTIONS",
+    "CARRY_MODES",
     "ADMITTANCE_FIELDS",
     "TIME_WARP_FIELDS",
     "TrialSpec",
@@ -46,6 +47,7 @@ TABLE2_CONDITIONS = ("zero", "normal", "high", "replay")
 #: Shapes of the base position error: `dlomimic.execution.ERROR_DIRECTIONS` (not imported from there,
 #: which would load the simulator and OpenCV into every process that only reads results).
 ERROR_DIRECTIONS = ("box", "radial", "x", "y")
+CARRY_MODES = ("relative", "absolute")  #: `dlomimic.execution.CARRY_MODES`, likewise
 #: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
 ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
 #: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
@@ -72,6 +74,7 @@ class TrialSpec:
     time_warp: Mapping[str, float] = field(default_factory=dict)  #: time-warp overrides, TIME_WARP_FIELDS
     base_error: float | None = None  #: bound of the base positioning error [m]; None: the paper's 0.01
     error_direction: str | None = None  #: its shape (execution.ERROR_DIRECTIONS); None: the paper's "box"
+    carry: str | None = None  #: execute's carry ("relative" | "absolute"); None: its default, relative
     record: str | None = None  #: path where the execution HDF5 is saved (not part of the key)
     perception: str | None = None  #: execute's grasp perception ("vision" | "oracle"); None: its default
 
@@ -97,6 +100,9 @@ class TrialSpec:
         if self.error_direction is not None and self.error_direction not in ERROR_DIRECTIONS:
             raise ParameterError(f"TrialSpec.error_direction must be one of {', '.join(ERROR_DIRECTIONS)} "
                                  f"or None; got {self.error_direction!r}")
+        if self.carry is not None and self.carry not in CARRY_MODES:
+            raise ParameterError(f"TrialSpec.carry must be one of {', '.join(CARRY_MODES)} or None; "
+                                 f"got {self.carry!r}")
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         # Canonical, hashable and picklable: plain sorted dicts of floats.
@@ -117,8 +123,9 @@ class TrialSpec:
         }
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
-        if self.error_direction is not None:  # likewise
-            identity["error_direction"] = self.error_direction
+        for name in ("error_direction", "carry"):  # likewise
+            if getattr(self, name) is not None:
+                identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
 
     def to_dict(self) -> dict:
@@ -209,8 +216,9 @@ def run_execution_trial(spec: TrialSpec) -> dict:
 
     replay = spec.condition == "replay"
     options = {} if spec.perception is None else {"perception": spec.perception}
-    if spec.error_direction is not None:
-        options["error_direction"] = spec.error_direction
+    for name in ("error_direction", "carry"):
+        if getattr(spec, name) is not None:
+            options[name] = getattr(spec, name)
     result = execute(spec.demo, "normal" if replay else spec.condition, spec.seed,
                      params=admittance_params(spec), time_warp=time_warp(spec),
                      base_error=spec.base_error, replay=replay, record=spec.record, **options)

@@ -51,6 +51,15 @@ struct TaskRunnerParams {
   //! fail"): Manipulate commands the demonstrated pose at the demonstrated speed (tau advances by
   //! dt / trajectory dt per cycle), ignoring the wrench; no admittance, no time warping.
   bool replay = false;
+  //! Where a Grasp's carry (PrimitiveSpec::carry_to) and a moving Support go (documented choice).
+  //! false (default), relative: the demonstrated displacement is repeated from where the arm
+  //! really is (the vision-based grasp pose, the Support's start pose), so the carried tube keeps
+  //! its demonstrated placement relative to where it was grasped; as the tube starts where it lay
+  //! in the demonstration, that placement is right with respect to the testbed whatever the base
+  //! error. true, absolute: the position goes to the demonstrated end pose in the base frame (the
+  //! paper's "position control based on a reference pose"), off by the base error like the
+  //! haptic references; the rotation is the same in both.
+  bool absolute_carry = false;
   //! Before the look of a Grasp, the grasping arm moves its hand by this offset from where it is
   //! (base frame; y mirrored for the right arm, so +y = outwards) [m]: at rest the hand hangs right
   //! above the marker it is going to grasp and the forearm hides it from the head camera.
