@@ -361,6 +361,13 @@ def test_robustness_and_sweep_write_their_figures(tmp_path):
     assert robust[("replay", 0.0)].peak_force_mean_n != robust[("replay", 0.03)].peak_force_mean_n
     assert (tmp_path / "r" / "robustness.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(list(csv.DictReader((tmp_path / "r" / "robustness.csv").open()))) == 6
+    markdown = (tmp_path / "r" / "robustness.md").read_text()
+    assert "- direction: radial" in markdown and "| error [mm] | normal: c1, c2 | replay: c1, c2 |" in markdown
+    for m in (0.0, 0.015, 0.03):  # one row per magnitude with the counts of the summaries
+        cells = [f"{robust[(c, m)].constraint_1.successes}/6, {robust[(c, m)].constraint_2.successes}/6"
+                 for c in ("normal", "replay")]
+        assert any(line.startswith(f"| {m * 1000:g} | {cells[0]}") and cells[1] in line
+                   for line in markdown.splitlines()), (m, cells, markdown)
 
     names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", ["x0.5", "x1", "x2"])], trials=3,
                                    trial_function=wall_insertion_trial, progress=False)

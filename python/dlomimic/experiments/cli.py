@@ -119,7 +119,7 @@ def _run_robustness(args) -> int:
                                perception=args.perception, direction=args.direction, carry=args.carry)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
-    print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.csv, trials.jsonl")
+    print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
     return 0
 
 

@@ -9,8 +9,8 @@ its heading (`execute(..., base_error=r, error_direction=direction)`):
   the tube and a wall is in); "y": dy = +-r, along the tube;
 - "box": the paper's dx, dy ~ U(-r, r) (r is then a bound, not the magnitude).
 
-Writes `trials.jsonl`, `robustness.csv` and `robustness.png` (one curve per condition, 95% Wilson
-intervals) in `out/`.
+Writes `trials.jsonl`, `robustness.csv`, `robustness.md` (successes per magnitude and condition)
+and `robustness.png` (one curve per condition, 95% Wilson intervals) in `out/`.
 """
 from __future__ import annotations
 
@@ -22,10 +22,10 @@ import numpy as np
 from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
-from .table2 import write_csv
+from .table2 import provenance, write_csv
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
-__all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness"]
+__all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness"]
 
 _X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
              "x": "base position error across the constraint walls (x) [mm]",
@@ -67,7 +67,30 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
     write_csv(out / "robustness.csv", list(summaries.values()),
               [{"condition": c, "base_error_m": m} for c, m in summaries])
     plot_robustness(summaries, out / "robustness.png", direction=direction)
+    info = provenance(demo, trials, first_seed, workers, scheduler) | {
+        "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
+        "carry": carry or "relative"}
+    (out / "robustness.md").write_text(format_robustness(summaries, info))
     return summaries
+
+
+def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: dict | None = None) -> str:
+    """Markdown: one row per magnitude, per condition the successes of constraint 1 and 2 and the
+    execution statuses other than done."""
+    conditions = list(dict.fromkeys(c for c, _ in summaries))
+    magnitudes = sorted({m for _, m in summaries})
+    lines = ["# Robustness (dlomimic simulation)", ""] + [f"- {k}: {v}" for k, v in (info or {}).items()]
+    lines += ["", "| error [mm] | " + " | ".join(f"{c}: c1, c2" for c in conditions) + " |",
+              "|---|" + "---|" * len(conditions)]
+    for m in magnitudes:
+        cells = []
+        for c in conditions:
+            s = summaries[(c, m)]
+            other = ", ".join(f"{k or '?'} {v}" for k, v in sorted(s.statuses.items()) if k != "done")
+            cells.append(f"{s.constraint_1.successes}/{s.trials}, {s.constraint_2.successes}/{s.trials}"
+                         + (f" ({other})" if other else ""))
+        lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str | Path, *,
