@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -34,6 +33,7 @@ from typing import Callable
 import numpy as np
 
 from . import sim as _sim
+from ._rotation import quat_from_matrix
 from .demonstration import DemonstrationWriter
 
 __all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
@@ -102,25 +102,6 @@ def demo_scene(params: OperatorParams | None = None) -> "_sim.SceneParams":
     return scene
 
 
-def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion [w x y z] of a rotation matrix (Shepperd's method)."""
-    t = np.trace(R)
-    if t > 0:
-        s = 2.0 * math.sqrt(1.0 + t)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        q = [0.0] * 4
-        q[0] = (R[k, j] - R[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    q = np.asarray(q)
-    return q / np.linalg.norm(q)
-
-
 def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
     """Gripper orientation holding the tube: x along the tube (the paper's n, pointing to +y of the
     base so both hands keep the same sense), z (approach) down, y = z x x (finger closing)."""
@@ -130,7 +111,7 @@ def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
         n = -n
     z = np.array([0.0, 0.0, -1.0])
     y = np.cross(z, n)
-    return _quat_from_matrix(np.column_stack([n, y, z]))
+    return quat_from_matrix(np.column_stack([n, y, z]))
 
 
 class VirtualOperator:

@@ -145,11 +145,10 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
                 screenshot: Optional[str] = None, width: int = 1200, height: int = 800,
                 fps: float = 60.0) -> dict:
     """Runs the window loop; returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}."""
-    import cv2
-
     from . import ParameterError
     from . import sim as _sim
     from .demonstration import DemonstrationWriter
+    from .view import save_screenshot, sleep_rest_of_frame
 
     if device not in ("keyboard", "spacemouse"):
         raise ParameterError(f"teleop: device must be 'keyboard' or 'spacemouse', got {device!r}")
@@ -214,9 +213,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
                 + (f"recording: {out} ({samples / 1000.0:.1f} s)" if out else "not recording")
                 + "\nWASD/RF move, QE/ZX rotate, Shift fast, H help")
             viewer.render()
-            remaining = frame_period - (time.perf_counter() - now)
-            if remaining > 0:
-                time.sleep(remaining)
+            sleep_rest_of_frame(now, frame_period)
         if screenshot and viewer.is_open():
             pixels = viewer.read_pixels()
     finally:
@@ -228,10 +225,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
                                     for i, v in enumerate(simulator.constraint_status())})
             writer.close()
     if screenshot:
-        if pixels is None:
-            raise RuntimeError("teleop: the window was closed before the screenshot could be taken")
-        if not cv2.imwrite(screenshot, pixels[:, :, ::-1]):
-            raise OSError(f"teleop: could not write the screenshot to {screenshot!r}")
+        save_screenshot(pixels, screenshot, "teleop")
     return {"sim_time_s": simulator.time, "wall_time_s": wall, "samples": samples, "out": out}
 
 

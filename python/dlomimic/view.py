@@ -38,6 +38,24 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+def sleep_rest_of_frame(frame_start: float, frame_period: float) -> None:
+    """Sleeps what is left of a frame that began at `frame_start` (time.perf_counter) [s]."""
+    remaining = frame_period - (time.perf_counter() - frame_start)
+    if remaining > 0:
+        time.sleep(remaining)
+
+
+def save_screenshot(pixels, path: str, command: str) -> None:
+    """Writes the RGB `pixels` of a window (Viewer.read_pixels, None if the window closed first) to
+    `path`; `command` names the caller in the errors."""
+    import cv2
+
+    if pixels is None:
+        raise RuntimeError(f"{command}: the window was closed before the screenshot could be taken")
+    if not cv2.imwrite(path, pixels[:, :, ::-1]):
+        raise OSError(f"{command}: could not write the screenshot to {path!r}")
+
+
 def view(
     seconds: Optional[float] = None,
     screenshot: Optional[str] = None,
@@ -48,8 +66,6 @@ def view(
     simulator=None,
 ) -> dict:
     """Runs the window loop; returns {"sim_time_s", "wall_time_s", "real_time_factor", "frames"}."""
-    import cv2
-
     from ._core import ParameterError
     from .sim import Simulator, Viewer
 
@@ -83,19 +99,14 @@ def view(
             last = now
             viewer.render()
             frames += 1
-            remaining = frame_period - (time.perf_counter() - now)
-            if remaining > 0:
-                time.sleep(remaining)
+            sleep_rest_of_frame(now, frame_period)
         if screenshot and viewer.is_open():
             pixels = viewer.read_pixels()
     finally:
         wall = time.perf_counter() - start
         viewer.close()
     if screenshot:
-        if pixels is None:
-            raise RuntimeError("view: the window was closed before the screenshot could be taken")
-        if not cv2.imwrite(screenshot, pixels[:, :, ::-1]):
-            raise OSError(f"view: could not write the screenshot to {screenshot!r}")
+        save_screenshot(pixels, screenshot, "view")
     simulated = sim.time - sim_start
     return {
         "sim_time_s": simulated,

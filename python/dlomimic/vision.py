@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ._core import Error
+from ._rotation import quat_from_matrix
 
 __all__ = [
     "MarkerNotFound",
@@ -88,23 +89,8 @@ def pose_in_frame(pose: Sequence[float], frame_pose: Sequence[float]) -> np.ndar
     """``pose`` (7,) given in the world, expressed in the frame whose world pose is ``frame_pose``
     (7,): ``frame^-1 * pose``. E.g. the camera pose in the robot base frame from both world poses."""
     relative = np.linalg.inv(pose_matrix(frame_pose)) @ pose_matrix(pose)
-    r = relative[:3, :3]
-    # Rotation matrix -> unit quaternion (w first), Shepperd's method on the largest diagonal term.
-    trace = np.trace(r)
-    if trace > 0:
-        s = 2.0 * np.sqrt(1.0 + trace)
-        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
-        q = np.zeros(4)
-        q[0] = (r[k, j] - r[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (r[j, i] + r[i, j]) / s
-        q[1 + k] = (r[k, i] + r[i, k]) / s
-    q = np.asarray(q) * (1.0 if q[0] >= 0 else -1.0)
-    return np.concatenate([relative[:3, 3], q / np.linalg.norm(q)])
+    q = quat_from_matrix(relative[:3, :3])
+    return np.concatenate([relative[:3, 3], q if q[0] >= 0 else -q])
 
 
 def _hsv_of(color: Sequence[float]) -> np.ndarray:
