@@ -24,7 +24,7 @@ const std::vector<std::string>& scalar_fields() {
       "timestep", "impratio", "solver_iterations", "gravity", "base_x", "base_y", "base_yaw",
       "table_height", "table_length", "table_width", "wall_length", "wall_height", "wall_gap",
       "wall_thickness", "tube_length", "tube_radius", "tube_mass", "tube_segments",
-      "tube_bending_stiffness", "tube_damping", "tube_friction", "tube_start_x", "tube_start_y",
+      "tube_root_segment", "tube_bending_stiffness", "tube_damping", "tube_friction", "tube_start_x", "tube_start_y",
       "marker_width", "gripper_stroke", "gripper_max_force", "gripper_open_force",
       "finger_friction", "camera_width", "camera_height", "camera_fovy"};
   return fields;
@@ -172,6 +172,9 @@ void bind_scene(py::module_& m) {
   DLOMIMIC_FIELD(tube_radius, "outer radius [m]");
   DLOMIMIC_FIELD(tube_mass, "[kg]");
   DLOMIMIC_FIELD(tube_segments, "capsule segments (>= 20) [-]");
+  DLOMIMIC_FIELD(tube_root_segment,
+                 "segment carrying the tube's free joint: -1 = the middle one (default), 0 = the "
+                 "end at arc length 0 (the tree before 2026-12-14) [-]");
   DLOMIMIC_FIELD(tube_bending_stiffness, "EI [N m^2]");
   DLOMIMIC_FIELD(tube_damping, "ball-joint damping [N m s/rad]");
   DLOMIMIC_FIELD(tube_friction, "sliding friction of the tube [-]");

@@ -217,30 +217,37 @@ def test_from_mjcf_builds_a_minimal_model_without_arms():
         sim.Simulator.from_mjcf("<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>")
 
 
-def test_tube_bends_like_a_discrete_cantilever_with_the_chosen_ei():
-    # Clamp segment 0 (no free joint) high above everything and let the rest sag under gravity.
-    # A stiff, short, heavily damped tube keeps the deflection small (small-angle statics below
-    # hold) and settles within the run.
+@pytest.mark.parametrize("root", [0, -1])
+def test_tube_bends_like_a_discrete_cantilever_with_the_chosen_ei(root):
+    # Clamp the root segment (no free joint) high above everything and let the rest sag under
+    # gravity: rooted at segment 0 (the old tree) one cantilever of length L - l, rooted at the
+    # middle segment (the default) two, one either side. A stiff, short, heavily damped tube keeps
+    # the deflection small (small-angle statics below hold) and settles within the run.
     import re
 
     p = sim.SceneParams(tube_length=0.5, tube_mass=0.5, tube_bending_stiffness=5.0, tube_damping=3.0,
-                        markers=[])
+                        markers=[], tube_root_segment=root)
+    n, L, g = p.tube_segments, p.tube_length, p.gravity
+    r = 0 if root == 0 else n // 2
     xml = sim.generate_mjcf(p)
     xml = xml.replace('<freejoint name="tube/root"/>', "")
     xml = re.sub(r'<keyframe>.*</keyframe>', "", xml)
-    xml = re.sub(r'(<body name="tube/seg0" pos=")[^"]*"', r'\g<1>-0.2 -0.25 1.5"', xml)
+    xml = re.sub(rf'(<body name="tube/seg{r}" pos=")[^"]*"', r'\g<1>-0.2 -0.25 1.5"', xml)
     s = sim.Simulator.from_mjcf(xml, p)
     s.step(2000)
-    tip = s.tube_centerline("world")[-1]
-    n, L, g = p.tube_segments, p.tube_length, p.gravity
+    centerline = s.tube_centerline("world")
     l, m, k = L / n, p.tube_mass / n, p.tube_bending_stiffness / (L / n)
-    # Joint i (arc i l) carries the moment of the segments beyond it (mass at their centres);
-    # its rotation theta_i = M_i / k lowers the tip by theta_i (L - i l).
-    deflection = 0.0
-    for i in range(1, n):
-        moment = sum(m * g * ((j + 0.5) * l - i * l) for j in range(i, n))
-        deflection += moment / k * (L - i * l)
-    assert 1.5 - tip[2] == pytest.approx(deflection, rel=0.01)
-    # The continuous beam (w L^4 / 8 EI over the free length) agrees to discretisation accuracy.
-    free = L - l
-    assert deflection == pytest.approx((p.tube_mass / L) * g * free**4 / (8 * p.tube_bending_stiffness), rel=0.1)
+    # Node i (arc i l) carries the moment of the segments beyond it (mass at their centres); its
+    # rotation theta_i = M_i / k lowers the free end by theta_i times the distance to it.
+    forward = sum(sum(m * g * ((j + 0.5) * l - i * l) for j in range(i, n)) / k * (L - i * l)
+                  for i in range(r + 1, n))
+    backward = sum(sum(m * g * (i * l - (j + 0.5) * l) for j in range(i)) / k * (i * l)
+                   for i in range(1, r + 1))
+    assert 1.5 - centerline[-1, 2] == pytest.approx(forward, rel=0.01)
+    assert 1.5 - centerline[0, 2] == pytest.approx(backward, rel=0.01, abs=1e-9)
+    # The continuous beam (w L^4 / 8 EI over the free length) agrees to discretisation accuracy
+    # for the long cantilever (24 joints; the two 12-joint halves are 17 % stiffer than it).
+    free = L - (r + 1) * l
+    if r == 0:
+        assert forward == pytest.approx((p.tube_mass / L) * g * free**4 / (8 * p.tube_bending_stiffness),
+                                        rel=0.1)

@@ -136,6 +136,8 @@ void validate(const SceneParams& p) {
   require(finite(p.tube_mass) && p.tube_mass > 0, "tube_mass", p.tube_mass, "> 0 kg");
   require(p.tube_segments >= 20 && p.tube_segments <= 200, "tube_segments", p.tube_segments,
           "in [20, 200]");
+  require(p.tube_root_segment >= -1 && p.tube_root_segment < p.tube_segments, "tube_root_segment",
+          p.tube_root_segment, "-1 (the middle segment) or in [0, tube_segments)");
   require(finite(p.tube_bending_stiffness) && p.tube_bending_stiffness > 0,
           "tube_bending_stiffness", p.tube_bending_stiffness, "> 0 N m^2");
   require(finite(p.tube_damping) && p.tube_damping >= 0, "tube_damping", p.tube_damping,
@@ -252,6 +254,10 @@ void emit_arm(Xml& x, const std::string& a, double y_sign, const SceneParams& p)
 
 }  // namespace
 
+int tube_root(const SceneParams& p) {
+  return p.tube_root_segment >= 0 ? p.tube_root_segment : p.tube_segments / 2;
+}
+
 std::string generate_mjcf(const SceneParams& p) {
   validate(p);
   Xml x;
@@ -341,19 +347,14 @@ std::string generate_mjcf(const SceneParams& p) {
   --x.depth;
   x.line() << "</body>\n";
 
-  // ---- tube: straight along +y on the table, arc length 0 at the -y end
+  // ---- tube: straight along +y on the table, arc length 0 at the -y end. Every segment body has
+  // its frame at its start (arc length i l) with x along the tube, whatever the tree: the root
+  // segment carries the free joint, the segments beyond it hang off it forwards (the ball joint of
+  // node i, between segments i-1 and i, on body i at its origin), those before it backwards (the
+  // ball joint of node i+1 on body i at its end, (l, 0, 0)).
   const double z0 = p.table_height + p.tube_radius;
-  x.line() << "<body name=\"tube/seg0\" pos=\""
-           << vec({p.tube_start_x, p.tube_start_y - 0.5 * p.tube_length, z0})
-           << "\" quat=\"0.70710678118654757 0 0 0.70710678118654757\" childclass=\"tube\">\n";
-  ++x.depth;
-  x.line() << "<freejoint name=\"tube/root\"/>\n";
-  for (int i = 0; i < n; ++i) {
-    if (i > 0) {
-      x.line() << "<body name=\"tube/seg" << i << "\" pos=\"" << seg << " 0 0\">\n";
-      ++x.depth;
-      x.line() << "<joint name=\"tube/joint" << i << "\"/>\n";
-    }
+  const int root = tube_root(p);
+  const auto emit_segment_geoms = [&](int i) {
     x.line() << "<geom name=\"tube/seg" << i << "\" fromto=\"0 0 0 " << seg << " 0 0\"/>\n";
     // Marker halves whose centre falls on this segment (visual only).
     for (size_t k = 0; k < p.markers.size(); ++k) {
@@ -369,11 +370,35 @@ std::string generate_mjcf(const SceneParams& p) {
                  << rgba(h == 0 ? mk.color_a : mk.color_b) << "\"/>\n";
       }
     }
+  };
+  x.line() << "<body name=\"tube/seg" << root << "\" pos=\""
+           << vec({p.tube_start_x, p.tube_start_y - 0.5 * p.tube_length + root * seg, z0})
+           << "\" quat=\"0.70710678118654757 0 0 0.70710678118654757\" childclass=\"tube\">\n";
+  ++x.depth;
+  x.line() << "<freejoint name=\"tube/root\"/>\n";
+  emit_segment_geoms(root);
+  for (int i = root + 1; i < n; ++i) {  // forwards
+    x.line() << "<body name=\"tube/seg" << i << "\" pos=\"" << seg << " 0 0\">\n";
+    ++x.depth;
+    x.line() << "<joint name=\"tube/joint" << i << "\"/>\n";
+    emit_segment_geoms(i);
   }
-  for (int i = 0; i < n; ++i) {
+  for (int i = root + 1; i < n; ++i) {
     --x.depth;
     x.line() << "</body>\n";
   }
+  for (int i = root - 1; i >= 0; --i) {  // backwards
+    x.line() << "<body name=\"tube/seg" << i << "\" pos=\"" << -seg << " 0 0\">\n";
+    ++x.depth;
+    x.line() << "<joint name=\"tube/joint" << i + 1 << "\" pos=\"" << seg << " 0 0\"/>\n";
+    emit_segment_geoms(i);
+  }
+  for (int i = root - 1; i >= 0; --i) {
+    --x.depth;
+    x.line() << "</body>\n";
+  }
+  --x.depth;
+  x.line() << "</body>\n";
 
   // ---- testbed: the table (top at the testbed origin) and the wall pairs
   x.line() << "<body name=\"testbed\" pos=\"0 0 " << p.table_height << "\" childclass=\"world\">\n";
@@ -458,7 +483,7 @@ std::string generate_mjcf(const SceneParams& p) {
       for (double v : h) ctrl << v << ' ';
       ctrl << p.gripper_open_force << ' ';
     }
-    q << p.tube_start_x << ' ' << p.tube_start_y - 0.5 * p.tube_length << ' ' << z0
+    q << p.tube_start_x << ' ' << p.tube_start_y - 0.5 * p.tube_length + root * seg << ' ' << z0
       << " 0.70710678118654757 0 0 0.70710678118654757";
     for (int i = 1; i < n; ++i) q << " 1 0 0 0";
     std::string c = ctrl.str();

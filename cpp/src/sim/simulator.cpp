@@ -182,18 +182,23 @@ void Simulator::resolve_names() {
     body_segment_[b] = i;
     tube_bodies_.push_back(b);
   }
-  tube_root_qpos_ = tube_root_dof_ = -1;
-  if (!tube_bodies_.empty() && m->body_jntnum[tube_bodies_[0]] == 1 &&
-      m->jnt_type[m->body_jntadr[tube_bodies_[0]]] == mjJNT_FREE) {
-    tube_root_qpos_ = m->jnt_qposadr[m->body_jntadr[tube_bodies_[0]]];
-    tube_root_dof_ = m->jnt_dofadr[m->body_jntadr[tube_bodies_[0]]];
+  // The tube's tree may be rooted at any segment (SceneParams.tube_root_segment): find the one
+  // with the free joint. Every segment's frame sits at its start with x along the tube, so the
+  // centreline and the grasp point do not depend on the tree.
+  tube_root_qpos_ = tube_root_dof_ = tube_root_segment_ = -1;
+  for (std::size_t i = 0; i < tube_bodies_.size(); ++i) {
+    const int b = tube_bodies_[i];
+    if (m->body_jntnum[b] == 1 && m->jnt_type[m->body_jntadr[b]] == mjJNT_FREE) {
+      tube_root_qpos_ = m->jnt_qposadr[m->body_jntadr[b]];
+      tube_root_dof_ = m->jnt_dofadr[m->body_jntadr[b]];
+      tube_root_segment_ = static_cast<int>(i);
+    }
   }
   segment_length_ = 0.0;
-  if (tube_bodies_.size() >= 2) {
-    const double* p = m->body_pos + 3 * tube_bodies_[1];
-    segment_length_ = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-  } else if (tube_bodies_.size() == 1) {
-    segment_length_ = params_.tube_length;
+  if (!tube_bodies_.empty()) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, "tube/seg0");  // capsule from 0 to l along x
+    segment_length_ = g >= 0 && m->geom_type[g] == mjGEOM_CAPSULE ? 2.0 * m->geom_size[3 * g + 1]
+                                                                  : params_.tube_length / tube_bodies_.size();
   }
   constraint_bodies_.clear();
   for (int i = 1;; ++i) {
@@ -498,7 +503,7 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> Simulator::tube_centerline(Frame frame)
 }
 
 void Simulator::set_tube_pose(const Eigen::Ref<const Vector7>& pose, Frame frame) {
-  if (tube_root_qpos_ < 0) throw ParameterError("the model has no tube with a free joint on 'tube/seg0'");
+  if (tube_root_qpos_ < 0) throw ParameterError("the model has no tube with a free joint on a 'tube/seg<i>' body");
   if (!pose.allFinite() || pose.tail<4>().norm() < 1e-9) {
     std::ostringstream s;
     s << "set_tube_pose: pose must be finite with a non-zero quaternion, got [" << pose.transpose() << "]";
@@ -511,6 +516,9 @@ void Simulator::set_tube_pose(const Eigen::Ref<const Vector7>& pose, Frame frame
     p.position = base.orientation * p.position + base.position;
     p.orientation = base.orientation * p.orientation;
   }
+  // The root segment's frame is at arc length root * l along the straight tube's x axis.
+  const Vector3 root_position =
+      p.position + p.orientation * Vector3(tube_root_segment_ * segment_length_, 0.0, 0.0);
   const mjModel* m = model_;
   mjData* d = data_;
   for (size_t i = 0; i < tube_bodies_.size(); ++i) {
@@ -518,9 +526,9 @@ void Simulator::set_tube_pose(const Eigen::Ref<const Vector7>& pose, Frame frame
     for (int j = m->body_jntadr[b]; j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
       const int qa = m->jnt_qposadr[j], da = m->jnt_dofadr[j];
       if (m->jnt_type[j] == mjJNT_FREE) {
-        d->qpos[qa + 0] = p.position.x();
-        d->qpos[qa + 1] = p.position.y();
-        d->qpos[qa + 2] = p.position.z();
+        d->qpos[qa + 0] = root_position.x();
+        d->qpos[qa + 1] = root_position.y();
+        d->qpos[qa + 2] = root_position.z();
         d->qpos[qa + 3] = p.orientation.w();
         d->qpos[qa + 4] = p.orientation.x();
         d->qpos[qa + 5] = p.orientation.y();

@@ -59,6 +59,13 @@ struct SceneParams {
   double tube_radius = 0.02;     //!< outer radius [m] (paper)
   double tube_mass = 1.25;       //!< [kg] (paper)
   int tube_segments = 25;        //!< capsule segments (>= 20) [-]
+  //! The segment that carries the tube's free joint, the root of its kinematic tree; the other
+  //! segments hang off it in two chains of ball joints [-]. -1 (default) = the middle segment
+  //! (tube_segments / 2), 0 = the end at arc length 0 (the tree before 2026-12-14). The same
+  //! bodies, joints, springs and contacts either way (the physics is the same; docs/performance.md
+  //! shows the equivalence), but a contact on segment i spans the DoFs from the root to i, so the
+  //! middle root halves the constraint Jacobian's fill and the mass matrix's.
+  int tube_root_segment = -1;
   double tube_bending_stiffness = 0.25;  //!< EI [N m^2]; silicone E ~ 2.2 MPa (corrugated wall),
                                          //!< hollow section R = 20 mm, r = 11.6 mm (1 kg/m at
                                          //!< 1200 kg/m^3) -> I = 1.11e-7 m^4 (README "Simulation")
@@ -87,6 +94,9 @@ struct SceneParams {
 
 //! Throws ParameterError naming the first invalid field and its value.
 void validate(const SceneParams& params);
+
+//! The root segment of the tube's tree: tube_root_segment, or tube_segments / 2 for -1.
+int tube_root(const SceneParams& params);
 
 //! The MJCF text of the scene (validated first).
 std::string generate_mjcf(const SceneParams& params);

@@ -166,9 +166,10 @@ class Simulator {
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   std::array<ArmIds, 2> arms_;
-  std::vector<int> tube_bodies_;  // body id per segment
-  std::vector<int> body_segment_;
-  int tube_root_qpos_ = -1, tube_root_dof_ = -1;  // free joint of tube/seg0  // body id -> tube segment index (-1: not the tube)
+  std::vector<int> tube_bodies_;   // body id per segment
+  std::vector<int> body_segment_;  // body id -> tube segment index (-1: not the tube)
+  int tube_root_qpos_ = -1, tube_root_dof_ = -1;  // the tube's free joint
+  int tube_root_segment_ = -1;                     // the segment that carries it
   double segment_length_ = 0.0;
   int base_body_ = -1, testbed_body_ = -1;
   std::vector<int> constraint_bodies_;
