@@ -28,6 +28,9 @@ Frame frame_from_name(const std::string& name) {
 }  // namespace
 
 void bind_simulator(py::module_& m) {
+  m.def("enable_stage_timers", &sim::enable_stage_timers, py::arg("on"),
+        "Turns MuJoCo's stage timers (mjData.timer, Simulator.stage_timers()) on or off for every "
+        "model of the process (the global mjcb_time callback).");
   py::class_<sim::SimState>(m, "SimState", "A full snapshot of a Simulator (Simulator.save()).")
       .def_readonly("time", &sim::SimState::time, "simulated time [s]");
 
@@ -81,6 +84,39 @@ void bind_simulator(py::module_& m) {
           },
           py::arg("n") = 1, "Advances n physics steps; raises SimulationError on a MuJoCo warning.")
       .def("reset", &Simulator::reset, "Back to the home keyframe (t = 0).")
+      .def_property_readonly(
+          "step_stats",
+          [](const Simulator& s) {
+            const auto& st = s.step_stats();
+            py::dict out;
+            out["steps"] = st.steps;
+            out["contacts"] = st.contacts;
+            out["constraint_rows"] = st.constraint_rows;
+            out["solver_iterations"] = st.solver_iterations;
+            return out;
+          },
+          "Sums since reset()/clear_step_stats() of the steps and per step of the contacts (ncon), "
+          "constraint rows (nefc) and Newton iterations (solver_iter)")
+      .def("clear_step_stats", &Simulator::clear_step_stats)
+      .def(
+          "stage_timers",
+          [](const Simulator& s) {
+            // mjData.timer, accumulated while enable_stage_timers(True) [s] and calls [-].
+            static const std::pair<int, const char*> stages[] = {
+                {mjTIMER_POSITION, "position"},       {mjTIMER_POS_KINEMATICS, "position/kinematics"},
+                {mjTIMER_POS_INERTIA, "position/inertia"}, {mjTIMER_POS_COLLISION, "position/collision"},
+                {mjTIMER_POS_MAKE, "position/make"},   {mjTIMER_POS_PROJECT, "position/project"},
+                {mjTIMER_VELOCITY, "velocity"},       {mjTIMER_ACTUATION, "actuation"},
+                {mjTIMER_ACCELERATION, "acceleration"}, {mjTIMER_CONSTRAINT, "constraint"}};
+            py::dict out;
+            for (const auto& [id, name] : stages) {
+              out[name] = py::make_tuple(s.data()->timer[id].duration, s.data()->timer[id].number);
+            }
+            return out;
+          },
+          "MuJoCo's stage timers since reset(): name -> (seconds, calls); zero unless "
+          "dlomimic.sim.enable_stage_timers(True) was on. 'position' contains its sub-stages "
+          "'position/...'; 'constraint' is the solver.")
       .def("save", &Simulator::save, "A full snapshot (SimState).")
       .def("restore", &Simulator::restore, py::arg("state"))
       .def("set_base_offset", &Simulator::set_base_offset, py::arg("dx"), py::arg("dy"), py::arg("dyaw"),

@@ -223,6 +223,19 @@ void bind_task_runner(py::module_& m) {
             return out;
           },
           py::arg("arm"), "The sensed state of an arm (pose (7,), wrench (6,), gripper, grasp point).")
+      .def(
+          "robot_profile",
+          [](SimExecution& self) {
+            const auto& p = self.robot().profile();
+            py::dict out;
+            out["cycles"] = p.cycles;
+            out["control_s"] = p.control_s;
+            out["physics_s"] = p.physics_s;
+            out["sense_s"] = p.sense_s;
+            return out;
+          },
+          "Where the SimRobot's cycles went: cycles, control_s (Cartesian control: FK, IK), "
+          "physics_s (Simulator.step), sense_s (sensing, safety check) [s]")
       .def("testbed_pose_estimate", [](SimExecution& self) { return self.robot().testbed_pose_estimate(); },
            "(7,) the robot's noisy estimate of the testbed pose, base frame");
 }

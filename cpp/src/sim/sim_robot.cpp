@@ -1,6 +1,7 @@
 #include "dlomimic/sim/sim_robot.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -96,18 +97,28 @@ void SimRobot::sense() {
 }
 
 Status SimRobot::step() {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
   const double dt = period();
+  const auto t0 = Clock::now();
   for (Arm arm : kArms) {
     if (stopped_[index(arm)]) continue;  // holds the joint targets set at the stop
     CartesianController& c = controllers_[index(arm)];
     c.update(sim_.data(), dt);
     sim_.set_joint_targets(arm, c.joint_targets());
   }
-  if (sim_.step(1) != Status::Ok) {
+  const auto t1 = Clock::now();
+  const Status physics = sim_.step(1);
+  const auto t2 = Clock::now();
+  profile_.cycles += 1;
+  profile_.control_s += seconds(t0, t1);
+  profile_.physics_s += seconds(t1, t2);
+  if (physics != Status::Ok) {
     fault_ = sim_.fault();
     return Status::PhysicsError;
   }
-  refresh_kinematics();
   sense();
   for (Arm arm : kArms) {
     const int i = index(arm);
@@ -124,6 +135,7 @@ Status SimRobot::step() {
       fault_.assign(buffer);  // capacity reserved at construction: no allocation
     }
   }
+  profile_.sense_s += seconds(t2, Clock::now());
   if (stopped_[0] || stopped_[1]) return Status::SafetyStop;
   return Status::Ok;
 }

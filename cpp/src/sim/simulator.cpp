@@ -1,6 +1,7 @@
 #include "dlomimic/sim/simulator.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -29,6 +30,11 @@ void on_mujoco_error(const char* msg) {
 }
 
 void on_mujoco_warning(const char* msg) { std::snprintf(t_warning, sizeof t_warning, "%s", msg); }
+
+mjtNum steady_seconds() {
+  using Clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
 
 void install_handlers() {
   static std::once_flag once;
@@ -87,6 +93,8 @@ void set_fault(std::string& fault, const char* kind, double t, const char* what,
 }
 
 }  // namespace
+
+void enable_stage_timers(bool on) { mjcb_time = on ? steady_seconds : nullptr; }
 
 Simulator::Simulator(const SceneParams& params) : params_(params) {
   load(generate_mjcf(params_));
@@ -230,6 +238,7 @@ void Simulator::reset() {
   sample_noise();
   for (int w = 0; w < mjNWARNING; ++w) warning_count_[w] = data_->warning[w].number;
   fault_.clear();
+  stats_ = StepStats();
 }
 
 void Simulator::set_base_offset(double dx, double dy, double dyaw) {
@@ -294,14 +303,19 @@ Status Simulator::step(int n) {
   }
   for (int i = 0; i < n; ++i) {
     const double t_before = data_->time;
-    mj_step1(model_, data_);
+    // mj_step1 of this state ran at the end of the previous step (or mj_forward at a reset).
     // Gravity (and Coriolis) compensation of the arms, as the LWR's joint controller does: the
     // joint servos then only correct errors instead of carrying the arm's weight.
     for (const ArmIds& ids : arms_) {
       if (!ids.present) continue;
       for (int k = 0; k < 7; ++k) data_->qfrc_applied[ids.dof[k]] = data_->qfrc_bias[ids.dof[k]];
     }
+    stats_.steps += 1;
+    stats_.contacts += data_->ncon;
+    stats_.constraint_rows += data_->nefc;
     mj_step2(model_, data_);
+    stats_.solver_iterations += data_->solver_iter;
+    mj_step1(model_, data_);  // the new state's positions, contacts and velocities
     for (int w = 0; w < mjNWARNING; ++w) {
       if (data_->warning[w].number != warning_count_[w]) {
         t_jump = previous;

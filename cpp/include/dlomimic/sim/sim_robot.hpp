@@ -3,10 +3,9 @@
 // per arm and the safety layer. One step() is one 1 kHz control cycle:
 //   1. per arm (unless safety-stopped): rate-limited Cartesian command -> differential IK ->
 //      joint servo targets (cartesian_controller.hpp);
-//   2. one physics step (Simulator::step: arm gravity compensation, joint servos, contacts);
-//   3. refresh the position kinematics (mj_kinematics + mj_comPos, a few microseconds: mj_step1
-//      computed them for the state BEFORE the integration), then sense: pose, wrench, joints,
-//      gripper, grasp point;
+//   2. one physics step (Simulator::step: arm gravity compensation, joint servos, contacts; it
+//      leaves the new state's kinematics and contacts current);
+//   3. sense: pose, wrench, joints, gripper, grasp point;
 //   4. safety: an arm whose sensed contact force |f| exceeds SafetyLimits::contact_force (or is not
 //      finite) is stopped: it holds its current joint positions and ignores pose commands until
 //      clear_safety_stop(); while any arm is stopped, step() returns Status::SafetyStop and fault()
@@ -69,6 +68,16 @@ class SimRobot : public RobotInterface {
   //! release: the arm can be moved out of the contact.
   void clear_safety_stop(Arm arm);
 
+  //! Where the cycles' wall time went since construction or clear_profile() (steady clock).
+  struct Profile {
+    std::int64_t cycles = 0;  //!< control cycles [-]
+    double control_s = 0.0;   //!< Cartesian controllers: rate limits, FK, IK [s]
+    double physics_s = 0.0;   //!< Simulator::step [s]
+    double sense_s = 0.0;     //!< sensing and the safety check [s]
+  };
+  const Profile& profile() const { return profile_; }
+  void clear_profile() { profile_ = Profile(); }
+
   const CartesianController& controller(Arm arm) const { return controllers_[index(arm)]; }
   const SimRobotParams& params() const { return params_; }
   Simulator& simulator() { return sim_; }
@@ -88,6 +97,7 @@ class SimRobot : public RobotInterface {
   std::string fault_;
   std::mt19937_64 rng_;
   Vector3 testbed_offset_ = Vector3::Zero();  // tracking error of the estimate, base frame [m]
+  Profile profile_;
 };
 
 }  // namespace dlomimic::sim

@@ -75,7 +75,24 @@ class Simulator {
   //! Advances n physics steps. Applies the arms' gravity compensation (the LWR's joint controller
   //! does this on the real robot) each step, then checks MuJoCo's warning counters. Returns Ok or
   //! PhysicsError (see fault()). Never throws, never allocates.
+  //! Each step is mj_step2 (actuation, acceleration, constraint forces, integration) followed by
+  //! mj_step1 of the NEW state (kinematics, collision, constraint set-up, velocities): the same
+  //! MuJoCo calls in the same order as mj_step1 + mj_step2 per step, but the position and velocity
+  //! quantities (poses, contacts, Jacobians) are current between steps, so whoever senses the
+  //! state needs no extra mj_kinematics. Every function that edits the state (reset, restore,
+  //! set_base_offset, set_tube_pose) ends with mj_forward to keep that so; code that writes
+  //! data()->qpos itself must call mj_forward too.
   Status step(int n = 1);
+
+  //! Per-step figures summed since reset() (or clear_step_stats()), for profiles.
+  struct StepStats {
+    std::int64_t steps = 0;        //!< physics steps [-]
+    double contacts = 0.0;         //!< sum of mjData.ncon [-]
+    double constraint_rows = 0.0;  //!< sum of mjData.nefc [-]
+    double solver_iterations = 0.0;  //!< sum of mjData.solver_iter [-]
+  };
+  const StepStats& step_stats() const { return stats_; }
+  void clear_step_stats() { stats_ = StepStats(); }
   //! Why the last step failed ("" when it did not).
   const std::string& fault() const { return fault_; }
   //! True while the simulator refuses to step (after a PhysicsError, until reset()/restore()).
@@ -184,6 +201,11 @@ class Simulator {
   std::mt19937_64 rng_;
   std::array<int, mjNWARNING> warning_count_{};
   std::string fault_;
+  StepStats stats_;
 };
+
+//! MuJoCo's stage timers (mjData.timer) run only while the global mjcb_time callback is set. On:
+//! a steady clock in seconds (every model in the process, a few clock reads per step); off: none.
+void enable_stage_timers(bool on);
 
 }  // namespace dlomimic::sim
