@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <cstdio>
 
 #include "allocation_counter.hpp"
@@ -200,6 +201,39 @@ TEST(CartesianController, JacobianMatchesFiniteDifferences) {
     fd.block<3, 1>(3, i) = orientation_error(p.orientation, p0.orientation) / h;
   }
   EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-5) << "J\n" << J << "\nfd\n" << fd;
+}
+
+TEST(CartesianController, ChainKinematicsEqualMujocosOnRandomPostures) {
+  // The controller's own forward kinematics and Jacobian (the arm's chain only) against
+  // mj_kinematics + mj_comPos + mj_jacSite on the whole model, at random joint angles.
+  Simulator simulator;
+  const mjModel* m = simulator.model();
+  mjData* d = simulator.data();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<mjtNum> jacp(3 * static_cast<std::size_t>(m->nv)), jacr(jacp.size());
+  for (Arm arm : kArms) {
+    sim::CartesianController c(m, arm, sim::CartesianControllerParams(), SafetyLimits());
+    for (int trial = 0; trial < 20; ++trial) {
+      for (int i = 0; i < 7; ++i) d->qpos[c.qpos_addresses()[i]] = 0.9 * c.upper_limits()[i] * unit(rng);
+      mj_kinematics(m, d);
+      mj_comPos(m, d);
+      c.reset(d);
+      ASSERT_EQ(c.update(d, 0.001), Status::Ok);  // FK and Jacobian at the joints just set
+      const Pose expected = sim::site_pose_in_body(m, d, c.site_id(), c.base_body_id());
+      EXPECT_LT((c.kinematic_pose().position - expected.position).norm(), 1e-12);
+      EXPECT_LT(orientation_error(c.kinematic_pose().orientation, expected.orientation).norm(), 1e-12);
+      mj_jacSite(m, d, jacp.data(), jacr.data(), c.site_id());
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * c.base_body_id());
+      for (int i = 0; i < 7; ++i) {
+        const int k = c.dof_addresses()[i];
+        const Vector3 lin(jacp[k], jacp[m->nv + k], jacp[2 * m->nv + k]);
+        const Vector3 ang(jacr[k], jacr[m->nv + k], jacr[2 * m->nv + k]);
+        EXPECT_LT((c.jacobian().block<3, 1>(0, i) - R.transpose() * lin).norm(), 1e-12) << "column " << i;
+        EXPECT_LT((c.jacobian().block<3, 1>(3, i) - R.transpose() * ang).norm(), 1e-12) << "column " << i;
+      }
+    }
+  }
 }
 
 TEST(CartesianController, ReachesAReachablePoseThroughTheServos) {

@@ -1,5 +1,6 @@
 #include "dlomimic/sim/cartesian_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -74,59 +75,69 @@ CartesianController::CartesianController(const mjModel* model, Arm arm,
   }
   site_id_ = require_id(model, mjOBJ_SITE, prefix + "ee", "site");
   base_id_ = require_id(model, mjOBJ_BODY, "base", "body");
-  jacp_.assign(3 * static_cast<std::size_t>(model->nv), 0.0);
-  jacr_.assign(3 * static_cast<std::size_t>(model->nv), 0.0);
-  scratch_ = mj_makeData(model);
-  if (scratch_ == nullptr) throw Error("CartesianController: mj_makeData failed");
-  mju_copy(scratch_->qpos, model->qpos0, model->nq);
-}
-
-CartesianController::~CartesianController() {
-  if (scratch_ != nullptr) mj_deleteData(scratch_);
-}
-
-CartesianController::CartesianController(CartesianController&& o) noexcept
-    : model_(o.model_),
-      arm_(o.arm_),
-      params_(o.params_),
-      limits_(o.limits_),
-      qpos_adr_(o.qpos_adr_),
-      dof_adr_(o.dof_adr_),
-      site_id_(o.site_id_),
-      base_id_(o.base_id_),
-      q_lo_(o.q_lo_),
-      q_hi_(o.q_hi_),
-      q_pref_(o.q_pref_),
-      posture_set_(o.posture_set_),
-      scratch_(o.scratch_),
-      jacp_(std::move(o.jacp_)),
-      jacr_(std::move(o.jacr_)),
-      J_(o.J_),
-      q_(o.q_),
-      q_target_(o.q_target_),
-      measured_(o.measured_),
-      commanded_(o.commanded_),
-      kinematic_(o.kinematic_),
-      limited_(o.limited_),
-      ik_(o.ik_) {
-  o.scratch_ = nullptr;
+  const auto vec3 = [](const mjtNum* v) { return Vector3(v[0], v[1], v[2]); };
+  const auto quat = [](const mjtNum* q) { return Quaternion(q[0], q[1], q[2], q[3]); };
+  site_pos_ = vec3(model->site_pos + 3 * site_id_);
+  site_quat_ = quat(model->site_quat + 4 * site_id_);
+  std::array<bool, 7> found{};
+  for (int b = model->site_bodyid[site_id_]; b != base_id_; b = model->body_parentid[b]) {
+    if (b == 0) {
+      throw ParameterError("CartesianController: the site '" + prefix + "ee' is not below the body 'base'");
+    }
+    ChainBody body;
+    body.pos = vec3(model->body_pos + 3 * b);
+    body.quat = quat(model->body_quat + 4 * b);
+    for (int j = model->body_jntadr[b]; j < model->body_jntadr[b] + model->body_jntnum[b]; ++j) {
+      int index = -1;
+      for (int i = 0; i < 7; ++i) {
+        if (model->jnt_qposadr[j] == qpos_adr_[i]) index = i;
+      }
+      const char* name = mj_id2name(model, mjOBJ_JOINT, j);
+      if (index < 0 || body.joint >= 0) {
+        throw ParameterError("CartesianController: the chain from 'base' to '" + prefix +
+                             "ee' moves with joint '" + std::string(name ? name : "?") +
+                             "', which is not one of " + prefix + "joint1..7 (or is a second joint of its body)");
+      }
+      body.joint = index;
+      body.anchor = vec3(model->jnt_pos + 3 * j);
+      body.axis = vec3(model->jnt_axis + 3 * j);
+      body.q0 = model->qpos0[model->jnt_qposadr[j]];
+      found[static_cast<std::size_t>(index)] = true;
+    }
+    chain_.push_back(body);
+  }
+  std::reverse(chain_.begin(), chain_.end());
+  for (int i = 0; i < 7; ++i) {
+    if (!found[static_cast<std::size_t>(i)]) {
+      throw ParameterError("CartesianController: joint '" + prefix + "joint" + std::to_string(i + 1) +
+                           "' does not move the site '" + prefix + "ee'");
+    }
+  }
 }
 
 void CartesianController::target_kinematics(bool with_jacobian) {
-  for (int i = 0; i < 7; ++i) scratch_->qpos[qpos_adr_[i]] = q_target_[i];
-  mj_kinematics(model_, scratch_);
-  kinematic_ = site_pose_in_body(model_, scratch_, site_id_, base_id_);
+  // mj_kinematics along the chain, in the base body's frame: each body at its parent's pose times
+  // its offset, then rotated about its hinge's anchor by q - qpos0.
+  Vector3 p = Vector3::Zero();
+  Quaternion q = Quaternion::Identity();
+  std::array<Vector3, 7> anchor, axis;
+  for (const ChainBody& body : chain_) {
+    p += q * body.pos;
+    q = q * body.quat;
+    if (body.joint < 0) continue;
+    const std::size_t i = static_cast<std::size_t>(body.joint);
+    anchor[i] = p + q * body.anchor;
+    axis[i] = q * body.axis;
+    q = q * Quaternion(Eigen::AngleAxisd(q_target_[body.joint] - body.q0, body.axis));
+    p = anchor[i] - q * body.anchor;
+  }
+  kinematic_.position = p + q * site_pos_;
+  kinematic_.orientation = (q * site_quat_).normalized();
   if (!with_jacobian) return;
-  mj_comPos(model_, scratch_);
-  mj_jacSite(model_, scratch_, jacp_.data(), jacr_.data(), site_id_);
-  const Eigen::Map<const RowMatrix3> R_base(scratch_->xmat + 9 * base_id_);
-  const int nv = model_->nv;
-  for (int i = 0; i < 7; ++i) {
-    const int c = dof_adr_[i];
-    const Vector3 lin(jacp_[c], jacp_[nv + c], jacp_[2 * nv + c]);
-    const Vector3 ang(jacr_[c], jacr_[nv + c], jacr_[2 * nv + c]);
-    J_.block<3, 1>(0, i) = R_base.transpose() * lin;
-    J_.block<3, 1>(3, i) = R_base.transpose() * ang;
+  // mj_jacSite for hinges: linear axis x (site - anchor), angular axis.
+  for (std::size_t i = 0; i < 7; ++i) {
+    J_.block<3, 1>(0, static_cast<Eigen::Index>(i)) = axis[i].cross(kinematic_.position - anchor[i]);
+    J_.block<3, 1>(3, static_cast<Eigen::Index>(i)) = axis[i];
   }
 }
 

@@ -27,10 +27,12 @@
 // bounds dq near singularities, the targets stay within the joint limits, and the arm settles as
 // close as it can.
 //
-// Kinematics: the IK runs on a scratch mjData of its own (only the 7 arm joints set; mj_kinematics
-// + mj_comPos, ~4 us for the whole scene) and never writes to the live mjData, so the physics is
-// not disturbed. measured_pose() reads the live mjData's site_xpos, which must be current (SimRobot
-// refreshes it once per cycle after mj_step). No allocation after construction.
+// Kinematics: the IK's forward kinematics and Jacobian walk the arm's own chain of bodies from
+// `base` to the `<arm>/ee` site (read once from the model: body offsets, hinge anchors and axes),
+// the same composition as mj_kinematics + mj_jacSite restricted to the 7 joints (tested equal to
+// them), without touching an mjData: the scene's other ~50 bodies (the tube, the other arm) cost
+// nothing, and the physics is not disturbed. measured_pose() reads the live mjData's site_xpos,
+// which must be current (Simulator::step leaves it so). No allocation after construction.
 #include <mujoco/mujoco.h>
 
 #include <array>
@@ -62,15 +64,11 @@ Pose site_pose_in_body(const mjModel* model, const mjData* data, int site_id, in
 
 class CartesianController {
  public:
-  //! Resolves `<arm>/joint1..7`, `<arm>/ee` and the body `base` in the model; throws
-  //! ParameterError naming what is missing. Allocates the Jacobian buffers (3 x nv).
+  //! Resolves `<arm>/joint1..7`, `<arm>/ee` and the body `base` in the model and the chain of
+  //! bodies between them; throws ParameterError naming what is missing, or a chain that is not a
+  //! serial chain of the 7 hinge joints below `base`.
   CartesianController(const mjModel* model, Arm arm, const CartesianControllerParams& params,
                       const SafetyLimits& limits);
-  ~CartesianController();
-  CartesianController(const CartesianController&) = delete;
-  CartesianController& operator=(const CartesianController&) = delete;
-  CartesianController(CartesianController&& other) noexcept;
-  CartesianController& operator=(CartesianController&&) = delete;
 
   //! Takes the state in `data` as the new start: command = limited target = measured pose,
   //! joint targets = measured joints. Sets the preferred posture to the measured joints unless one
@@ -123,8 +121,19 @@ class CartesianController {
 
  private:
   void measure(const mjData* data);
-  // Forward kinematics of q_target_ on the scratch data (site pose and, if wanted, Jacobian).
+  // Forward kinematics of q_target_ along the chain (site pose and, if wanted, Jacobian).
   void target_kinematics(bool with_jacobian);
+
+  // One body of the chain from `base` (exclusive) to the site's body: its frame relative to its
+  // parent, and its hinge (joint index into q, -1 for none) with anchor and axis in its frame.
+  struct ChainBody {
+    Vector3 pos = Vector3::Zero();
+    Quaternion quat = Quaternion::Identity();
+    int joint = -1;
+    Vector3 anchor = Vector3::Zero();
+    Vector3 axis = Vector3::UnitZ();
+    double q0 = 0.0;  // the model's qpos0 of the hinge [rad]
+  };
 
   const mjModel* model_;
   Arm arm_;
@@ -137,8 +146,9 @@ class CartesianController {
   Vector7d q_lo_, q_hi_;
   Vector7d q_pref_ = Vector7d::Zero();
   bool posture_set_ = false;
-  mjData* scratch_ = nullptr;        // own kinematics workspace, allocated once
-  std::vector<mjtNum> jacp_, jacr_;  // (3 x nv) each, row-major, allocated once
+  std::vector<ChainBody> chain_;     // base -> site body, allocated once
+  Vector3 site_pos_ = Vector3::Zero();  // the site in its body's frame
+  Quaternion site_quat_ = Quaternion::Identity();
   Matrix67 J_ = Matrix67::Zero();    // (6 x 7) [linear; angular], base frame
   Vector7d q_ = Vector7d::Zero();
   Vector7d q_target_ = Vector7d::Zero();
