@@ -274,12 +274,15 @@ std::string generate_mjcf(const SceneParams& p) {
   x.depth = 1;
   x.line() << "<compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"true\"/>\n";
   // Elliptic cones with impratio ~10 let a friction grasp hold the 1.25 kg tube without creeping;
-  // Newton converges in 1-3 iterations, so 30 is a cap rather than a cost. Dense Jacobians: with
-  // nv = 96 and ~150 constraint rows they measured ~30% faster per step than sparse here.
+  // Newton converges in 1-3 iterations, so 30 is a cap rather than a cost. Jacobians: measured on
+  // an execution's contact states (grasp, lift, the tube pressed onto and slid over a wall top;
+  // docs/performance.md), sparse is ~11% faster than dense for the middle-rooted tube, whose
+  // contact rows span half the DoFs, while for the end-rooted tree (tube_root_segment = 0) dense
+  // is faster (sparse +30%): each tree gets its faster one.
   x.line() << "<option timestep=\"" << p.timestep << "\" gravity=\"0 0 " << -p.gravity
            << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << p.impratio
            << "\" solver=\"Newton\" iterations=\"" << p.solver_iterations
-           << "\" tolerance=\"1e-8\" jacobian=\"dense\"/>\n";
+           << "\" tolerance=\"1e-8\" jacobian=\"" << (tube_root(p) == 0 ? "dense" : "sparse") << "\"/>\n";
   x.line() << "<size nconmax=\"300\" njmax=\"1500\" nstack=\"1000000\" nkey=\"1\"/>\n";
   x.line() << "<visual><global offwidth=\"" << p.camera_width << "\" offheight=\"" << p.camera_height
            << "\"/><quality shadowsize=\"2048\" offsamples=\"0\"/></visual>\n";  // no MSAA: a depth camera has none, and it halves the frame time
