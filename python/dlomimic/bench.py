@@ -20,6 +20,16 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("bench", help="measure the speed of the core and the simulation")
     parser.add_argument("target", choices=sorted(_BENCHMARKS) or ["core"], help="what to measure")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    execution = parser.add_argument_group("execution", "options of `bench execution`")
+    execution.add_argument("--demo", help=f"demonstration to execute (default {DEFAULT_DEMO}, recorded "
+                                          "with seed 0 if missing)")
+    execution.add_argument("--condition", default="normal", choices=("zero", "normal", "high"))
+    execution.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
+    execution.add_argument("--perception", default="vision", choices=("vision", "oracle"))
+    execution.add_argument("--compare", metavar="REV",
+                           help="also time the build of git revision REV, interleaved in the same run")
+    execution.add_argument("--repeats", type=int, default=2,
+                           help="executions per build in --compare (default 2)")
     parser.set_defaults(func=run)
 
 
@@ -28,10 +38,22 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(figures, indent=2))
     else:
-        width = max(map(len, figures))
-        for key, value in figures.items():
+        flat = _flatten(figures)
+        width = max(map(len, flat))
+        for key, value in flat.items():
             print(f"{key:<{width}}  {value:.4g}" if isinstance(value, float) else f"{key:<{width}}  {value}")
     return 0
+
+
+def _flatten(figures: dict, prefix: str = "") -> dict:
+    """Nested figures as one level of dotted keys, for the text output."""
+    flat = {}
+    for key, value in figures.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
 
 
 def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_000) -> dict:
@@ -241,60 +263,172 @@ def bench_sim(args: argparse.Namespace) -> dict:
     return sim_figures()
 
 
-def execution_figures(steps: int = 5000) -> dict:
-    """The autonomous execution (TaskRunner on SimRobot, C++ 1 kHz loop) against the bare physics
-    of the same scene: a short real task (grasp the marker at arc length 1.0 m with the left arm
-    from the head-camera-free oracle perception, lift it 6 cm as a haptic reference, release,
-    rest), wall time per simulated second, real-time factor, and the bare Simulator.step time."""
+# ---- `dlomimic bench execution`: one FULL autonomous execution, profiled ------------------------
+#: The README's Results use this demonstration; `bench execution` records it there when missing.
+DEFAULT_DEMO = "results/demo.h5"
+
+# The measurement a revision under comparison runs in a subprocess: public API only (every build
+# since the first execution has it), so the same script times the current and an older build.
+_TIMED_EXECUTION = """
+import json, sys, time
+import dlomimic
+demo, condition, seed, perception = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+cpu0, wall0 = time.process_time(), time.perf_counter()
+result = dlomimic.execute(demo, condition, seed, perception=perception)
+print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
+                  "cpu_s": time.process_time() - cpu0, "reason": result.reason,
+                  "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
+                  "peak_force": result.peak_force}))
+"""
+
+
+def ensure_demo(path: str | None) -> str:
+    """The demonstration to execute: `path`, or DEFAULT_DEMO, recorded (seed 0) if it is missing."""
+    import os
+    import sys
+
+    demo = path or DEFAULT_DEMO
+    if not os.path.exists(demo):
+        if path is not None:
+            raise FileNotFoundError(f"no demonstration at {path!r}")
+        from .operator import record_demonstration
+
+        os.makedirs(os.path.dirname(demo) or ".", exist_ok=True)
+        print(f"recording the seed-0 virtual-operator demonstration to {demo} ...", file=sys.stderr, flush=True)
+        record_demonstration(demo, seed=0)
+    return demo
+
+
+def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perception: str = "vision") -> dict:
+    """One full execution of `demo` (the seed-0 virtual-operator demonstration by default), with
+    MuJoCo's stage timers on: robot time, wall time, real-time factor, CPU seconds and the share of
+    the wall time of each part (ExecutionResult.timing)."""
     import time
 
-    import numpy as np
-
     from . import sim
-    from ._core import Trajectory
-    from ._core import sim as csim
-    from .execution import GRASP_OFFSET, execute
-    from .vision import pose_matrix
+    from .execution import execute
 
-    bare = sim.Simulator()
-    bare.reset()
-    start = time.perf_counter()
-    bare.step(steps)
-    bare_us = 1e6 * (time.perf_counter() - start) / steps
-
-    simulator = sim.Simulator()
-    simulator.reset()
-    c = simulator.tube_centerline()
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
-    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
-    p = T[:3, :3] @ np.array([np.interp(1.0, s, c[:, i]) for i in range(3)]) + T[:3, 3]
-    grasp = np.r_[p + [0.0, 0.0, GRASP_OFFSET], 0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0]
-    poses = np.tile(grasp, (2001, 1))
-    poses[:, 2] += np.linspace(0.0, 0.06, 2001)
-    plan = csim.TaskPlan()
-    chunk = plan.add_chunk(Trajectory(poses, np.zeros((2001, 6)), 0.001))
-    rest = [csim.PrimitiveSpec("I", setpoint=simulator.ee_pose(arm)) for arm in ("left", "right")]
-    plan.add_step(0, 1, rest[0], rest[1])
-    plan.add_step(1, 2, csim.PrimitiveSpec("G", setpoint=grasp, arc_length=1.0), rest[1])
-    plan.add_step(2, 4, csim.PrimitiveSpec("M", chunk=chunk), rest[1])
-    plan.add_step(4, 5, rest[0], rest[1])
-    result = execute(plan, "normal", 0, perturb=False, perception="oracle")
-    wall_per_s = result.wall_time_s / result.time_s
+    sim.enable_stage_timers(True)
+    try:
+        cpu0 = time.process_time()
+        result = execute(demo, condition, seed, perception=perception)
+        cpu = time.process_time() - cpu0
+    finally:
+        sim.enable_stage_timers(False)
+    t = result.timing
+    wall = t["wall_s"]
+    parts = {"physics": t["physics_s"], "control_ik": t["control_s"], "sensing": t["sense_s"],
+             "task_runner": t["runner_s"], "vision": t["vision_s"], "recording": t["recording_s"],
+             "python": t["python_s"]}
+    stages = t.get("mujoco_stages_s", {})
+    accounted = sum(v for k, v in stages.items() if "/" not in k)
+    physics_stages = {k: v for k, v in stages.items()}
+    physics_stages["integration_and_checks"] = t["physics_s"] - accounted
+    vision = t["vision_per_grasp"]
     return {
-        "bare_mj_step_us": bare_us,
-        "bare_physics_real_time_factor": 1e3 / bare_us,
-        "execution_sim_time_s": result.time_s,
-        "execution_wall_time_s": result.wall_time_s,
-        "execution_us_per_cycle": 1e3 * wall_per_s,
-        "execution_real_time_factor": 1.0 / wall_per_s,
-        "execution_over_bare_physics": 1e3 * wall_per_s / bare_us,
-        "execution_reason": result.reason,
+        "demonstration": demo,
+        "condition": condition,
+        "seed": seed,
+        "perception": perception,
+        "outcome": {"reason": result.reason, "constraint_1": result.constraint_1,
+                    "constraint_2": result.constraint_2, "peak_force": result.peak_force},
+        "robot_time_s": result.time_s,
+        "wall_time_s": wall,
+        "real_time_factor": result.time_s / wall,
+        "cpu_s": cpu,
+        "us_per_cycle": 1e6 * wall / max(1, t["cycles"]),
+        "parts_s": parts,
+        "parts_share": {k: v / wall for k, v in parts.items()},
+        "physics_stages_s": physics_stages,
+        "physics_stages_share_of_physics": {k: v / t["physics_s"] for k, v in physics_stages.items()},
+        "vision": {"grasps": len(vision), "total_s": t["vision_s"],
+                   "render_s_per_grasp": [v.get("render_s") for v in vision],
+                   "detect_s_per_grasp": [v.get("detect_s") for v in vision]},
+        "contacts_mean": t["contacts_mean"],
+        "constraint_rows_mean": t["constraint_rows_mean"],
+        "solver_iterations_mean": t["solver_iterations_mean"],
     }
+
+
+def build_revision(rev: str) -> "Path":
+    """The python/ folder of `rev`'s checkout with its _core module built (cached under
+    build/compare/<commit>): a detached git worktree, CMake in Release, the module target only."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    top = Path(subprocess.run(["git", "rev-parse", "--show-toplevel"], capture_output=True, text=True,
+                              check=True).stdout.strip())
+    sha = subprocess.run(["git", "-C", str(top), "rev-parse", "--verify", f"{rev}^{{commit}}"],
+                         capture_output=True, text=True, check=True).stdout.strip()
+    root = top / "build" / "compare" / sha[:12]
+    module_dir = root / "python" / "dlomimic"
+    if not any(module_dir.glob("_core*.so")):
+        if not root.exists():
+            subprocess.run(["git", "-C", str(top), "worktree", "add", "--detach", str(root), sha], check=True,
+                           capture_output=True)
+        print(f"building {rev} ({sha[:12]}) in {root} ...", file=sys.stderr, flush=True)
+        build = root / "build"
+        subprocess.run(["cmake", "-S", str(root), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+                        "-DDLOMIMIC_BUILD_TESTS=OFF", "-DDLOMIMIC_BUILD_BENCHMARKS=OFF",
+                        f"-DDLOMIMIC_MODULE_DIR={module_dir}", f"-DPython_EXECUTABLE={sys.executable}"],
+                       check=True, capture_output=True)
+        subprocess.run(["cmake", "--build", str(build), "-j", str(os.cpu_count() or 1), "--target", "_core"],
+                       check=True, capture_output=True)
+    return root / "python"
+
+
+def timed_execution(python_dir, demo: str, condition: str, seed: int, perception: str) -> dict:
+    """Times one execution in a fresh interpreter that imports dlomimic from `python_dir`."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(python_dir))
+    out = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception],
+                         capture_output=True, text=True, check=True, env=env).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: str, repeats: int) -> dict:
+    """This checkout against `rev`, interleaved (this, rev, this, rev, ...) in one run so the load
+    of the machine hits both alike: best and median wall time, real-time factor, and the ratios."""
+    import statistics
+    from pathlib import Path
+
+    other = build_revision(rev)
+    here = Path(__file__).resolve().parents[1]
+    runs = {"this": [], rev: []}
+    for _ in range(repeats):
+        runs["this"].append(timed_execution(here, demo, condition, seed, perception))
+        runs[rev].append(timed_execution(other, demo, condition, seed, perception))
+
+    def summary(rs):
+        walls = [r["wall_time_s"] for r in rs]
+        return {"robot_time_s": rs[0]["robot_time_s"], "wall_time_s_best": min(walls),
+                "wall_time_s_median": statistics.median(walls), "cpu_s_best": min(r["cpu_s"] for r in rs),
+                "real_time_factor_best": rs[0]["robot_time_s"] / min(walls),
+                "outcome": {k: rs[0][k] for k in ("reason", "constraint_1", "constraint_2", "peak_force")}}
+
+    this, that = summary(runs["this"]), summary(runs[rev])
+    return {"repeats": repeats, "this": this, rev: that,
+            "speedup_wall_best": that["wall_time_s_best"] / this["wall_time_s_best"],
+            "speedup_cpu_best": that["cpu_s_best"] / this["cpu_s_best"],
+            "real_time_factor_ratio": this["real_time_factor_best"] / that["real_time_factor_best"]}
 
 
 @register("execution")
 def bench_execution(args: argparse.Namespace) -> dict:
-    return execution_figures()
+    demo = ensure_demo(getattr(args, "demo", None))
+    condition, seed = getattr(args, "condition", "normal"), getattr(args, "seed", 0)
+    perception = getattr(args, "perception", "vision")
+    figures = execution_profile(demo, condition, seed, perception)
+    if getattr(args, "compare", None):
+        figures["compare"] = compare_figures(args.compare, demo, condition, seed, perception,
+                                             getattr(args, "repeats", 2))
+    return figures
 
 
 def teleop_figures(steps: int = 3000) -> dict:

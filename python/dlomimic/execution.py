@@ -139,6 +139,11 @@ class ExecutionResult:
     #: Every change of constraint_status() seen during the run (checked every 2 s of robot time):
     #: t [s], the combined-state index `step` and both flags; tells which primitive inserted what.
     constraint_events: list = field(default_factory=list)
+    #: Where the wall time went [s] (`dlomimic bench execution` reads it): loop (the C++ 1 kHz
+    #: loop) split into control (Cartesian control, IK), physics (Simulator.step), sense and
+    #: runner (primitives, recording block); vision (render, detect per grasp); recording (HDF5);
+    #: python (the rest); mean contacts, constraint rows and solver iterations per step.
+    timing: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -208,7 +213,7 @@ def _pose_of(transform: np.ndarray) -> np.ndarray:
 
 
 def locate_grasp(simulator, renderer, arc_length: float, reference_pose, *, depth_noise: float = 0.0,
-                 seed: int = 0, grasp_offset: float = None) -> tuple[np.ndarray, Any]:
+                 seed: int = 0, grasp_offset: float = None, timing: dict | None = None) -> tuple[np.ndarray, Any]:
     """Look-and-move: the grasp pose (7,) in the base frame for the marker at `arc_length`.
 
     Renders the head camera, adds Gaussian depth noise (std `depth_noise` [m], seeded), detects the
@@ -220,7 +225,8 @@ def locate_grasp(simulator, renderer, arc_length: float, reference_pose, *, dept
     GRASP_OFFSET: the pads reach 0.03 m beyond it; at 0.02 m their tips stay 1 cm below the tube
     axis and clear of the table under a tube lying on it). Raises
     dlomimic.vision.MarkerNotFound when the marker is not visible (a grasp never proceeds on a
-    guess)."""
+    guess). `timing`, if given, receives render_s and detect_s [s]."""
+    start = time.perf_counter()
     params = simulator.params
     markers = list(params.markers)
     if not markers:
@@ -231,9 +237,12 @@ def locate_grasp(simulator, renderer, arc_length: float, reference_pose, *, dept
         frame.add_depth_noise(depth_noise, int(seed))
     # The head camera is on the robot: its pose in the base frame is known exactly.
     base_T_camera = np.linalg.inv(pose_matrix(simulator.base_pose())) @ pose_matrix(frame.camera_pose)
+    rendered = time.perf_counter()
     detection = detect_marker(frame, markers[k].color_a, markers[k].color_b, params.tube_radius + 0.002,
                               name=f"marker{k}", camera_pose=_pose_of(base_T_camera),
                               near=np.asarray(reference_pose, float)[:3])
+    if timing is not None:
+        timing["render_s"], timing["detect_s"] = rendered - start, time.perf_counter() - rendered
     R_ref = pose_matrix(reference_pose)[:3, :3]
     R = np.asarray(grasp_orientation(R_ref, detection.axis))
     offset = GRASP_OFFSET if grasp_offset is None else grasp_offset
@@ -293,6 +302,26 @@ def _write_extras(path: str, steps: np.ndarray, ex, task, result: ExecutionResul
             p.attrs["arm"] = chunk_arm[i]
             for key, value in log.items():
                 p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))
+
+
+def _timing(wall: float, loop_s: float, recording_s: float, vision: list[dict], robot: dict, simulator) -> dict:
+    """ExecutionResult.timing: the wall time split into parts [s] plus per-step solver figures."""
+    stats = simulator.step_stats
+    steps = max(1, stats["steps"])
+    vision_s = sum(v["total_s"] for v in vision)
+    timing = {
+        "wall_s": wall, "loop_s": loop_s, "control_s": robot["control_s"], "physics_s": robot["physics_s"],
+        "sense_s": robot["sense_s"],
+        "runner_s": loop_s - robot["control_s"] - robot["physics_s"] - robot["sense_s"],
+        "vision_s": vision_s, "vision_per_grasp": vision, "recording_s": recording_s,
+        "python_s": wall - loop_s - vision_s - recording_s, "cycles": robot["cycles"],
+        "contacts_mean": stats["contacts"] / steps, "constraint_rows_mean": stats["constraint_rows"] / steps,
+        "solver_iterations_mean": stats["solver_iterations"] / steps,
+    }
+    stages = {name: seconds for name, (seconds, calls) in simulator.stage_timers().items() if calls}
+    if stages:
+        timing["mujoco_stages_s"] = stages
+    return timing
 
 
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: AdmittanceParams | None = None,
@@ -379,37 +408,47 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     wall0 = time.perf_counter()
     reason, message = "", None
     constraint_events, last_status = [], (False, False)
+    loop_s = recording_s = 0.0
+    vision: list[dict] = []
     try:
         while True:
+            tick = time.perf_counter()
             reason = ex.run(2000)
+            loop_s += time.perf_counter() - tick
             status_now = tuple(bool(c) for c in simulator.constraint_status())
             if status_now != last_status:
                 constraint_events.append({"t": float(simulator.time), "step": int(ex.current_step),
                                           "constraint_1": status_now[0], "constraint_2": status_now[1]})
                 last_status = status_now
             if ex.block_size:
+                tick = time.perf_counter()
                 block = ex.block()
                 steps.append(block.pop("step").astype(np.int32))
                 if writer is not None:
                     writer.append_block(block)
                 ex.clear_block()
+                recording_s += time.perf_counter() - tick
             if bar is not None:
                 i = ex.current_step
                 bar.n = round(min(task.steps[i].start - task.steps[0].start, demo_duration), 1)
                 bar.refresh()
             if reason == "need_grasp_target":
                 arm, spec = ex.pending_grasp_arm, ex.pending_grasp
+                looked = {}
+                tick = time.perf_counter()
                 try:
                     if perception == "oracle":
                         pose, axis = locate_grasp_oracle(simulator, spec.arc_length, spec.setpoint)
                     else:
                         pose, det = locate_grasp(simulator, renderer, spec.arc_length, spec.setpoint,
                                                  depth_noise=perturbation.depth_noise,
-                                                 seed=perturbation.seed * 1000 + len(grasps))
+                                                 seed=perturbation.seed * 1000 + len(grasps), timing=looked)
                         axis = det.axis
                 except MarkerNotFound as error:
                     reason, message = "marker_not_found", f"{arm} grasp at arc length {spec.arc_length:.3f} m: {error}"
                     break
+                finally:
+                    vision.append({"total_s": time.perf_counter() - tick, **looked})
                 grasps.append({"arm": arm, "arc_length": spec.arc_length, "time": simulator.time,
                                "position": pose[:3].tolist(), "axis": np.asarray(axis).tolist(),
                                "perception": perception})
@@ -423,13 +462,14 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
             bar.close()
     wall = time.perf_counter() - wall0
     status = list(simulator.constraint_status())
+    timing = _timing(wall, loop_s, recording_s, vision, ex.robot_profile(), simulator)
     reached = int(sum(1 for t in ex.step_start_times if math.isfinite(t)))
     result = ExecutionResult(
         condition=condition, seed=int(seed), constraint_1=bool(status[0]), constraint_2=bool(status[1]),
         time_s=float(ex.elapsed), perturbation=asdict(perturbation), peak_force=float(max(ex.peak_force)),
         reason=reason, message=message if message is not None else ex.message, states_reached=reached, states_total=len(task.steps),
         wall_time_s=wall, path=os.fspath(record) if record is not None else None, grasps=grasps,
-        constraint_events=constraint_events)
+        constraint_events=constraint_events, timing=timing)
     if writer is not None:
         writer.close()
         _write_extras(os.fspath(record), np.concatenate(steps) if steps else np.zeros(0, np.int32), ex, task,

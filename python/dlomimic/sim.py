@@ -25,6 +25,7 @@ SceneParams = _sim.SceneParams
 SimState = _sim.SimState
 Simulator = _sim.Simulator
 TubeMarker = _sim.TubeMarker
+enable_stage_timers = _sim.enable_stage_timers
 HandParams = _sim.HandParams
 TeleopSession = _sim.TeleopSession
 # The autonomous execution (issue 5): TaskRunner on a SimRobot, the plan and primitive parameters.
@@ -125,6 +126,7 @@ __all__ = [
     "VIEWER_CONTROLS",
     "Viewer",
     "camera_intrinsics",
+    "enable_stage_timers",
     "facts_to_dict",
     "generate_mjcf",
     "home_posture",
