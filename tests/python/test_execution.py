@@ -173,6 +173,18 @@ def test_short_task_on_the_demonstrations_base(tmp_path):
     # The recording reads back as a demonstration (same schema, same tools).
     demo = dlomimic.Demonstration.load(path)
     assert demo.n_samples == len(h5py.File(path, "r")["execution/step"])
+    # The profile: one SimRobot cycle per recorded sample; the C++ parts, timed by the steady
+    # clock inside the loop, fit in the loop's own wall time measured from Python; the vision of
+    # the one grasp is its render plus its detection; the solver figures are those of a contact
+    # state (the tube lies on the table: tens of contacts, a few Newton iterations).
+    timing = result.timing
+    assert timing["cycles"] == demo.n_samples
+    assert 0 < timing["physics_s"] and 0 < timing["control_s"] and 0 < timing["sense_s"]
+    assert timing["physics_s"] + timing["control_s"] + timing["sense_s"] <= timing["loop_s"] <= result.wall_time_s
+    (grasp_timing,) = timing["vision_per_grasp"]
+    assert grasp_timing["render_s"] + grasp_timing["detect_s"] <= grasp_timing["total_s"]
+    assert 10 <= timing["contacts_mean"] <= 100 and 1 <= timing["solver_iterations_mean"] <= 30
+    assert timing["constraint_rows_mean"] >= 3 * timing["contacts_mean"]
 
 
 def test_plan_runs_on_a_perturbed_base(tmp_path):
