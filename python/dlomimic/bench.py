@@ -272,9 +272,14 @@ DEFAULT_DEMO = "results/demo.h5"
 _TIMED_EXECUTION = """
 import json, sys, time
 import dlomimic
+from dlomimic import sim
 demo, condition, seed, perception = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+demo = dlomimic.Demonstration.load(demo)
+# The scene as recorded, less the fields this build does not know (added since): their defaults.
+known = sim.SceneParams().to_dict()
+scene = sim.SceneParams.from_dict({k: v for k, v in demo.scene.items() if k in known})
 cpu0, wall0 = time.process_time(), time.perf_counter()
-result = dlomimic.execute(demo, condition, seed, perception=perception)
+result = dlomimic.execute(demo, condition, seed, perception=perception, scene=scene)
 print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
                   "cpu_s": time.process_time() - cpu0, "reason": result.reason,
                   "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
@@ -387,9 +392,11 @@ def timed_execution(python_dir, demo: str, condition: str, seed: int, perception
     import sys
 
     env = dict(os.environ, PYTHONPATH=str(python_dir))
-    out = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception],
-                         capture_output=True, text=True, check=True, env=env).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    run = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception],
+                         capture_output=True, text=True, env=env)
+    if run.returncode != 0:
+        raise RuntimeError(f"the timed execution with dlomimic from {python_dir} failed:\n{run.stderr.strip()}")
+    return json.loads(run.stdout.strip().splitlines()[-1])
 
 
 def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: str, repeats: int) -> dict:
