@@ -18,8 +18,9 @@ import json
 import math
 import os
 import warnings
+import weakref
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 import h5py
 import numpy as np
@@ -36,6 +37,9 @@ __all__ = [
     "DemonstrationWriter",
     "DemonstrationError",
     "DemonstrationRecoveredWarning",
+    "check_target",
+    "partial_path_for",
+    "close_unfinished_recordings",
 ]
 
 #: Version of the file layout; a reader refuses files with a larger version (see the docs).
@@ -112,10 +116,14 @@ class RecoveryReport:
     dropped_samples: int  #: samples written after the last commit (incomplete), discarded
     camera_frames: int  #: camera frames recovered
     sim_samples: int  #: ground-truth samples recovered
+    #: What made `load(..., recover=True)` cut the file ("" for a plain interruption).
+    corruption: str = ""
 
     def __str__(self) -> str:
+        cut = f"cut at the damage ({self.corruption}), " if self.corruption else ""
+        dropped = "invalid or uncommitted" if self.corruption else "uncommitted"
         return (f"recovered {self.samples} samples ({self.duration:.3f} s, up to t = "
-                f"{self.t_end:.3f} s), dropped {self.dropped_samples} uncommitted samples, "
+                f"{self.t_end:.3f} s), {cut}dropped {self.dropped_samples} {dropped} samples, "
                 f"{self.camera_frames} camera frames, {self.sim_samples} ground-truth samples")
 
 
@@ -295,12 +303,18 @@ class Demonstration:
             f.attrs["complete"] = np.int64(1)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "Demonstration":
+    def load(cls, path: str | os.PathLike, *, recover: bool = False) -> "Demonstration":
         """Reads and validates a demonstration file. A file whose recording was interrupted (the
         recorder was killed) is recovered up to its last commit: the result has `recovered` set
-        and a DemonstrationRecoveredWarning says what was kept. Raises DemonstrationError for a
-        missing dataset, a wrong shape, non-monotonic time, NaN, a newer schema, or a file that
-        is truncated/corrupted."""
+        and a DemonstrationRecoveredWarning says what was kept. Raises DemonstrationError, naming
+        the file and what failed, for every file it cannot read: a missing dataset, a wrong shape,
+        non-monotonic time, NaN, a newer schema, a truncated file, damaged data or metadata.
+
+        An unfinished file whose `t` has a non-finite value or a step back BEFORE its last
+        committed sample is corrupted, not interrupted (an interruption only leaves unwritten
+        samples at the end): it raises too, unless `recover=True`, which keeps the valid prefix,
+        the samples before the first invalid one in any 1 kHz stream (`recovered` says where and
+        why it was cut)."""
         path = os.fspath(path)
         if not os.path.exists(path):
             raise DemonstrationError(f"{path}: no such file")
@@ -317,44 +331,77 @@ class Demonstration:
             except OSError as e2:
                 raise DemonstrationError(f"{path}: interrupted recording that cannot be opened "
                                          f"(corrupted?): {e2}") from None
+        except _H5PY_ERRORS as e:  # damaged superblock: h5py raises more than OSError
+            raise DemonstrationError(f"{path}: not a readable HDF5 demonstration file "
+                                     f"(corrupted?): {type(e).__name__}: {e}") from None
         try:
             with f:
-                return cls._read(f, path)
-        except OSError as e:
-            raise DemonstrationError(f"{path}: cannot read the file (truncated or corrupted?): {e}") from None
+                return cls._read(f, path, recover)
+        except DemonstrationError:
+            raise
+        except _H5PY_ERRORS as e:
+            # Damaged metadata (object headers, B-trees, heaps) surfaces as KeyError, RuntimeError,
+            # ValueError, ... from any access.
+            raise DemonstrationError(f"{path}: cannot read the file structure (truncated or corrupted?): "
+                                     f"{type(e).__name__}: {e}") from None
 
     @classmethod
-    def _read(cls, f: h5py.File, path: str) -> "Demonstration":
+    def _read(cls, f: h5py.File, path: str, recover: bool) -> "Demonstration":
+        def attribute(name: str):
+            try:
+                return f.attrs[name]
+            except _H5PY_ERRORS as e:
+                raise DemonstrationError(f"{path}: cannot read root attribute '{name}' (corrupted?): "
+                                         f"{type(e).__name__}: {e}") from None
+
+        def read(name: str, n: int | None) -> np.ndarray:
+            try:
+                ds = f[name]
+                return ds[()] if n is None else ds[:n]
+            except _H5PY_ERRORS as e:
+                raise DemonstrationError(f"{path}: cannot read dataset '{name}' (corrupted?): "
+                                         f"{type(e).__name__}: {e}") from None
+
+        def is_dataset(name: str) -> bool:
+            try:
+                return name in f and isinstance(f[name], h5py.Dataset)
+            except _H5PY_ERRORS as e:
+                raise DemonstrationError(f"{path}: cannot open dataset '{name}' (corrupted?): "
+                                         f"{type(e).__name__}: {e}") from None
+
         for name in ROOT_ATTRIBUTES:
             if name not in f.attrs:
                 raise DemonstrationError(f"{path}: missing root attribute '{name}'")
-        version = int(f.attrs["schema_version"])
+        version = int(attribute("schema_version"))
         if version > SCHEMA_VERSION:
             raise DemonstrationError(
                 f"{path}: schema_version {version} is newer than this dlomimic "
                 f"({__version__}) can read (schema_version {SCHEMA_VERSION}); upgrade dlomimic")
         if version < 1:
             raise DemonstrationError(f"{path}: invalid schema_version {version}, expected 1 to {SCHEMA_VERSION}")
-        complete = "complete" in f.attrs and int(f.attrs["complete"]) == 1
+        complete = "complete" in f.attrs and int(attribute("complete")) == 1
         for p, _ in STREAMS:
-            if p not in f or not isinstance(f[p], h5py.Dataset):
+            if not is_dataset(p):
                 raise DemonstrationError(f"{path}: missing dataset '{p}'")
-
-        def read(name: str, n: int | None) -> np.ndarray:
-            try:
-                ds = f[name]
-                return ds[()] if n is None else ds[:n]
-            except OSError as e:
-                raise DemonstrationError(f"{path}: cannot read dataset '{name}' (corrupted?): {e}") from None
 
         t = read("t", None)
         dropped = 0
         camera_frames = sim_samples = 0
+        corruption = ""
         if not complete:
             # Commit marker: t is flushed last and its fill value is NaN, so its finite prefix is
-            # the committed part; datasets longer than it hold a partial, uncommitted block.
+            # the committed part; datasets longer than it hold a partial, uncommitted block. A
+            # finite t after a non-finite one was committed after it: that is damage.
             finite = np.isfinite(t)
             n = int(np.argmin(finite)) if not finite.all() else t.shape[0]
+            if finite[n:].any():
+                last = n + int(np.flatnonzero(finite[n:])[-1])
+                corruption = (f"dataset 't' has a non-finite value at sample {n} ({t[n]!r}) before its "
+                              f"last committed sample {last}")
+                if not recover:
+                    raise DemonstrationError(
+                        f"{path}: {corruption}: the file is corrupted, not an interrupted recording; "
+                        f"Demonstration.load(path, recover=True) keeps the {n} samples before it")
             longest = max(f[p].shape[0] for p, _ in STREAMS)
             dropped = longest - n
             t = t[:n]
@@ -362,6 +409,16 @@ class Demonstration:
                 raise DemonstrationError(f"{path}: interrupted recording with no committed sample")
         n = t.shape[0] if not complete else None
         arrays = {p: (t if p == "t" else read(p, n)) for p, _ in STREAMS}
+        if recover:
+            cut = _first_invalid_sample(arrays)
+            if cut is not None:
+                k, reason = cut
+                if k == 0:
+                    raise DemonstrationError(f"{path}: nothing to recover: {reason}")
+                corruption = corruption or reason
+                dropped += arrays["t"].shape[0] - k
+                arrays = {p: a[:k] for p, a in arrays.items()}
+                t = arrays["t"]
         camera = sim = None
         if "camera" in f:
             g = f["camera"]
@@ -392,24 +449,54 @@ class Demonstration:
             return ArmStreams(**{k: arrays[f"{name}/{k}"] for k in ARM_DATASETS})
 
         report = None
-        if not complete:
+        if not complete or corruption:
             report = RecoveryReport(samples=int(t.shape[0]), duration=float(t[-1] - t[0]), t_end=float(t[-1]),
                                     dropped_samples=int(dropped), camera_frames=camera_frames,
-                                    sim_samples=sim_samples)
-        scene_json = _attr(f.attrs["scene"])
+                                    sim_samples=sim_samples, corruption=corruption)
+        scene_json = _attr(attribute("scene"))
         demo = cls(t=arrays["t"], left=arm("left"), right=arm("right"), base_pose=arrays["base_pose"],
                    testbed_pose=arrays["testbed_pose"], scene_json=scene_json,
-                   rate_hz=float(f.attrs["rate_hz"]), dlomimic_version=_attr(f.attrs["dlomimic_version"]),
-                   created=_attr(f.attrs["created"]), schema_version=version, camera=camera, sim=sim,
+                   rate_hz=float(attribute("rate_hz")), dlomimic_version=_attr(attribute("dlomimic_version")),
+                   created=_attr(attribute("created")), schema_version=version, camera=camera, sim=sim,
                    recovered=report)
         try:
             demo.validate()
         except DemonstrationError as e:
             raise DemonstrationError(f"{path}: {e}") from None
         if report is not None:
-            warnings.warn(DemonstrationRecoveredWarning(
-                f"{path}: the recording was interrupted (the file was not closed); {report}"), stacklevel=3)
+            what = ("the file is damaged" if corruption and complete else
+                    "the recording was interrupted (the file was not closed)")
+            warnings.warn(DemonstrationRecoveredWarning(f"{path}: {what}; {report}"), stacklevel=3)
         return demo
+
+
+#: What h5py raises for a damaged file, besides OSError: a KeyError ('Unable to open object
+#: (incorrect metadata checksum ...)'), RuntimeError, ValueError, TypeError, ...
+_H5PY_ERRORS = (OSError, KeyError, RuntimeError, ValueError, TypeError, AttributeError, IndexError,
+                UnicodeDecodeError)
+
+
+def _first_invalid_sample(arrays: Mapping[str, np.ndarray]) -> tuple[int, str] | None:
+    """(k, reason) of the first sample that is not valid in the 1 kHz streams: a non-finite t, a
+    t that does not increase, or a non-finite value in any stream; None if all are valid."""
+    t = arrays["t"]
+    candidates = []
+    finite = np.isfinite(t)
+    if not finite.all():
+        k = int(np.argmin(finite))
+        candidates.append((k, f"dataset 't' has a non-finite value at sample {k}: {t[k]!r}"))
+    steps = np.diff(t)
+    bad = np.flatnonzero(~(steps > 0) & np.isfinite(steps))
+    if bad.size:
+        k = int(bad[0]) + 1
+        candidates.append((k, f"dataset 't' is not strictly increasing at sample {k}: "
+                              f"t[{k}] = {t[k]!r} <= t[{k - 1}] = {t[k - 1]!r}"))
+    for p, a in arrays.items():
+        rows = np.isfinite(a).reshape(a.shape[0], -1).all(axis=1) if a.shape[0] else np.ones(0, bool)
+        if p != "t" and not rows.all():
+            k = int(np.argmin(rows))
+            candidates.append((k, f"dataset '{p}' has a non-finite value at sample {k}"))
+    return min(candidates) if candidates else None
 
 
 def _attr(value):
@@ -484,8 +571,87 @@ def _append_row(dataset, k: int, value) -> None:
     dataset.flush()
 
 
+def check_target(path: str | os.PathLike, overwrite: bool = False) -> None:
+    """Raises DemonstrationError if a recording to `path` would replace an existing file (unless
+    `overwrite`) or could not be created (a file where its folder should be; missing folders
+    are created by the writer). A command calls it before it starts work that ends in a
+    recording, so that it fails at once, not after minutes."""
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise DemonstrationError(f"{path} is a folder; expected the path of an .h5 file to write")
+    if os.path.lexists(path) and not overwrite:
+        raise DemonstrationError(f"{path} exists; refusing to overwrite it (use --overwrite, or "
+                                 f"overwrite=True, to replace it)")
+    folder = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(folder):
+        folder = os.path.dirname(folder)
+    if not os.path.isdir(folder):
+        raise DemonstrationError(f"{path}: cannot create its folder, {folder} is a file")
+
+
+def partial_path_for(path: str | os.PathLike) -> str:
+    """The temporary name a recording to `path` is written under, in the same folder:
+    `demo.h5` -> `demo.partial.h5` (`demo.partial.1.h5`, ... if an earlier interrupted recording
+    holds that name: it is never replaced). Claimed atomically (O_EXCL): two recorders never share it."""
+    path = os.fspath(path)
+    stem, suffix = os.path.splitext(path)
+    suffix = suffix or ".h5"
+    for index in range(1000):
+        candidate = f"{stem}.partial{'' if index == 0 else f'.{index}'}{suffix}"
+        try:
+            os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+        except FileExistsError:
+            continue
+        except OSError as e:
+            raise DemonstrationError(f"{path}: cannot create the recording's temporary file "
+                                     f"{candidate}: {e.strerror}") from None
+        return candidate
+    raise DemonstrationError(f"{path}: 1000 unfinished recordings {stem}.partial.*{suffix} are in the way")
+
+
+def _move_into_place(source: str, target: str, overwrite: bool) -> None:
+    if overwrite:
+        os.replace(source, target)
+        return
+    try:
+        os.link(source, target)  # atomic and never replaces: fails if the target appeared meanwhile
+    except FileExistsError:
+        raise DemonstrationError(f"{target} appeared while recording; the recording is kept in "
+                                 f"{source}") from None
+    except OSError:  # a file system without hard links
+        if os.path.lexists(target):
+            raise DemonstrationError(f"{target} appeared while recording; the recording is kept in "
+                                     f"{source}") from None
+        os.rename(source, target)
+        return
+    os.unlink(source)
+
+
+#: Writers whose recording is not finished, by temporary path (see close_unfinished_recordings).
+_UNFINISHED: dict[str, "weakref.ReferenceType[DemonstrationWriter] | None"] = {}
+
+
+def close_unfinished_recordings() -> list[str]:
+    """Closes (as interrupted, committing what is buffered) every writer of this process that is
+    still open, and returns the temporary paths of all recordings that did not finish, still on
+    disk; forgets them. The `dlomimic` command calls it after Ctrl-C or an error to say where
+    the unfinished recording is."""
+    paths = []
+    for path, ref in list(_UNFINISHED.items()):
+        writer = ref() if ref is not None else None
+        if writer is not None and not writer.closed:
+            try:
+                writer.close(complete=False)
+            except Error:
+                pass  # the buffer had an invalid sample: what was committed stays
+        if os.path.exists(path):
+            paths.append(path)
+        _UNFINISHED.pop(path, None)
+    return paths
+
+
 class DemonstrationWriter:
-    """Records a demonstration incrementally and crash-safely.
+    """Records a demonstration incrementally and crash-safely, never over an existing file.
 
     Usage::
 
@@ -500,27 +666,45 @@ class DemonstrationWriter:
     mode (libver='latest'), which keeps it consistent on disk between flushes, so if the process
     is killed (SIGKILL) the file holds everything up to the last commit and `Demonstration.load`
     recovers it. On close the root attribute `complete = 1` marks a finished recording.
+
+    The recording is written to a temporary file in the target's folder (`partial_path`, e.g.
+    `demo.partial.h5`; the folder is created if needed) and renamed to `path` by a complete
+    `close()`. An existing `path` is
+    refused (DemonstrationError) unless `overwrite=True`. An interrupted recording (an exception
+    in the `with` block, close(complete=False), a kill) keeps its temporary name and stays
+    loadable with `Demonstration.load`.
     """
 
     def __init__(self, path: str | os.PathLike, scene: Mapping[str, Any] | str = "{}", *,
                  rate_hz: float = 1000.0, camera_rgb_shape: tuple[int, int] | None = None,
                  camera_depth_shape: tuple[int, int] | None = None, centerline_nodes: int | None = None,
                  flush_interval: float = 1.0, created: str | None = None,
-                 dlomimic_version: str = __version__):
+                 dlomimic_version: str = __version__, overwrite: bool = False):
         if not (math.isfinite(flush_interval) and 0 < flush_interval <= 1.0):
             raise DemonstrationError(f"flush_interval must be in (0, 1] s, got {flush_interval!r}")
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise DemonstrationError(f"rate_hz must be finite and > 0, got {rate_hz!r}")
-        self.path = os.fspath(path)
+        self.path = os.fspath(path)  #: where the finished recording goes
+        self.overwrite = bool(overwrite)
         self.scene_json = scene if isinstance(scene, str) else json.dumps(scene, sort_keys=True)
         try:
             json.loads(self.scene_json)
         except ValueError as e:
             raise DemonstrationError(f"scene is not valid JSON: {e}") from None
+        check_target(self.path, self.overwrite)
+        os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)  # like `mkdir -p`
         self.rate_hz = float(rate_hz)
         self.flush_interval = float(flush_interval)
         self._capacity = max(1, int(math.floor(flush_interval * rate_hz + 1e-9)))
-        self._file = h5py.File(self.path, "w", libver="latest")
+        self._closed = True  # until the file is open
+        #: The temporary file written until a complete close() renames it to `path`.
+        self.partial_path = partial_path_for(self.path)
+        try:
+            self._file = h5py.File(self.partial_path, "w", libver="latest")
+        except OSError as e:
+            os.unlink(self.partial_path)
+            raise DemonstrationError(f"{self.path}: cannot write {self.partial_path}: {e}") from None
+        _UNFINISHED[self.partial_path] = weakref.ref(self)
         _write_root_attributes(self._file, self.scene_json, self.rate_hz, dlomimic_version, created or _now())
         chunk = _chunk_samples(rate_hz)
         self._datasets = {p: _create_stream(self._file, p, cols, chunk) for p, cols in STREAMS}
@@ -539,6 +723,10 @@ class DemonstrationWriter:
         self._closed = False
 
     # ---- properties --------------------------------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
     @property
     def samples_written(self) -> int:
         """Samples appended so far (committed or buffered)."""
@@ -705,8 +893,11 @@ class DemonstrationWriter:
         if self._closed:
             raise DemonstrationError(f"{self.path}: the writer is closed")
 
-    def close(self, complete: bool = True) -> None:
-        """Commits the buffer and closes the file; `complete` marks a finished recording."""
+    def close(self, complete: bool = True, finish: Callable[[str], None] | None = None) -> None:
+        """Commits the buffer and closes the file. `complete`: a finished recording, marked
+        `complete = 1` and renamed from `partial_path` to `path`, after `finish(partial_path)`
+        (if given) has added its own groups to the closed file (e.g. an execution's logs).
+        Otherwise the file keeps its temporary name, loadable as an interrupted recording."""
         if self._closed:
             return
         try:
@@ -715,10 +906,14 @@ class DemonstrationWriter:
             self._file.close()
             self._closed = True
         if complete:
-            with h5py.File(self.path, "r+", libver="latest") as f:
+            if finish is not None:
+                finish(self.partial_path)
+            with h5py.File(self.partial_path, "r+", libver="latest") as f:
                 for key, value in self._sim_attrs.items():
                     f["sim"].attrs[key] = value
                 f.attrs["complete"] = np.int64(1)
+            _move_into_place(self.partial_path, self.path, self.overwrite)
+            _UNFINISHED.pop(self.partial_path, None)
 
     def __enter__(self) -> "DemonstrationWriter":
         return self

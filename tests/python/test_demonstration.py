@@ -148,9 +148,10 @@ def test_recording_survives_sigkill(tmp_path, mode):
     seed = int.from_bytes(os.urandom(4), "little")
     rng = np.random.default_rng(seed)
     kill_after = rng.uniform(1.3, 3.2)
-    path = tmp_path / "killed.h5"
+    target = tmp_path / "killed.h5"
+    path = tmp_path / "killed.partial.h5"  # where the writer records until a complete close
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen([sys.executable, str(HERE / "demo_crash_writer.py"), str(path), str(seed), mode],
+    proc = subprocess.Popen([sys.executable, str(HERE / "demo_crash_writer.py"), str(target), str(seed), mode],
                             stdout=subprocess.PIPE, text=True, env=env)
     try:
         assert proc.stdout.readline().strip() == "ready"
@@ -162,6 +163,7 @@ def test_recording_survives_sigkill(tmp_path, mode):
         proc.kill()
         proc.stdout.close()
     assert proc.returncode == -signal.SIGKILL
+    assert not target.exists()  # an unfinished recording never takes the target's name
     reported = [line.split() for line in lines if line.strip()]
     n_reported, t_reported = int(reported[-1][0]), float(reported[-1][1])
     with pytest.warns(DemonstrationRecoveredWarning, match=r"recording was interrupted.*recovered (\d+) samples"):
@@ -288,7 +290,175 @@ def test_writer_rejects_bad_samples(tmp_path):
         writer.append(bad)
         with pytest.raises(DemonstrationError, match=re.escape("dataset 'left/gripper' has a non-finite value at sample 1: nan")):
             writer.close()
-    # The exception interrupted the recording: the file is not marked complete, the good sample
-    # before the bad one was committed.
+    # The exception interrupted the recording: the file is not marked complete and keeps its
+    # temporary name; the good sample before the bad one was committed.
+    assert not (tmp_path / "w.h5").exists()
     with pytest.warns(DemonstrationRecoveredWarning, match="recovered 1 samples"):
-        assert Demonstration.load(tmp_path / "w.h5").n_samples == 1
+        assert Demonstration.load(tmp_path / "w.partial.h5").n_samples == 1
+
+
+# --- never overwrite, temporary name until complete ----------------------------------------------
+
+def _record(path, n=1500, **kwargs):
+    data = arrays(n=n)
+    with DemonstrationWriter(path, SCENE, **kwargs) as writer:
+        writer.append_block(data)
+    return data
+
+
+def test_writer_records_under_a_temporary_name_and_renames_when_complete(tmp_path):
+    target = tmp_path / "demo.h5"
+    data = arrays(n=1500)
+    with DemonstrationWriter(target, SCENE) as writer:
+        assert writer.partial_path == str(tmp_path / "demo.partial.h5")
+        writer.append_block(data)
+        assert not target.exists() and os.path.exists(writer.partial_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.h5"]
+    assert Demonstration.load(target).t.tobytes() == data["t"].tobytes()
+
+
+def test_writer_refuses_an_existing_file_unless_overwrite(tmp_path):
+    target = tmp_path / "demo.h5"
+    target.write_bytes(b"an earlier recording")
+    with pytest.raises(DemonstrationError, match=re.escape(f"{target} exists; refusing to overwrite it")):
+        DemonstrationWriter(target, SCENE)
+    assert target.read_bytes() == b"an earlier recording"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.h5"]  # no temporary file left either
+    data = _record(target, overwrite=True)
+    assert Demonstration.load(target).stream("left/pose").tobytes() == data["left/pose"].tobytes()
+    _record(tmp_path / "new" / "folder" / "demo.h5")  # missing folders are created, like mkdir -p
+    assert Demonstration.load(tmp_path / "new" / "folder" / "demo.h5").n_samples == 1500
+    with pytest.raises(DemonstrationError, match=re.escape(f"cannot create its folder, {target} is a file")):
+        DemonstrationWriter(target / "inside" / "demo.h5", SCENE)
+
+
+def test_interrupted_recording_keeps_its_temporary_name_and_the_target(tmp_path):
+    target = tmp_path / "demo.h5"
+    target.write_bytes(b"an earlier recording")
+    data = arrays(n=2500)
+    with pytest.raises(KeyboardInterrupt):
+        with DemonstrationWriter(target, SCENE, overwrite=True) as writer:
+            writer.append_block({p: a[:2500] for p, a in data.items()})
+            raise KeyboardInterrupt
+    assert target.read_bytes() == b"an earlier recording"
+    with pytest.warns(DemonstrationRecoveredWarning, match="recording was interrupted"):
+        demo = Demonstration.load(tmp_path / "demo.partial.h5")
+    assert demo.n_samples == 2500 and demo.t.tobytes() == data["t"].tobytes()
+    # A second interrupted recording never replaces the first one's temporary file.
+    with DemonstrationWriter(target, SCENE, overwrite=True) as second:
+        assert second.partial_path == str(tmp_path / "demo.partial.1.h5")
+        second.append_block({p: a[:10] for p, a in data.items()})
+    with pytest.warns(DemonstrationRecoveredWarning):
+        assert Demonstration.load(tmp_path / "demo.partial.h5").n_samples == 2500
+    assert Demonstration.load(target).n_samples == 10
+
+
+def test_close_unfinished_recordings_names_the_temporary_files(tmp_path):
+    from dlomimic.demonstration import close_unfinished_recordings
+
+    close_unfinished_recordings()  # forget other tests' writers
+    data = arrays(n=1200)
+    open_writer = DemonstrationWriter(tmp_path / "open.h5", SCENE)
+    open_writer.append_block({p: a[:1200] for p, a in data.items()})  # 1000 committed, 200 buffered
+    finished = DemonstrationWriter(tmp_path / "finished.h5", SCENE)
+    finished.close()
+    assert close_unfinished_recordings() == [str(tmp_path / "open.partial.h5")]
+    assert open_writer.closed
+    with pytest.warns(DemonstrationRecoveredWarning):
+        assert Demonstration.load(tmp_path / "open.partial.h5").n_samples == 1200  # the buffer was committed
+    assert close_unfinished_recordings() == []
+
+
+# --- every unreadable file is a DemonstrationError ----------------------------------------------
+
+def test_metadata_damage_is_a_demonstration_error(tmp_path):
+    path = _saved(tmp_path, n=3000)
+    data = bytearray(path.read_bytes())
+    data[2000:4000] = bytes(2000)
+    damaged = tmp_path / "damaged.h5"
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(DemonstrationError) as info:
+        Demonstration.load(damaged)
+    assert str(info.value).startswith(f"{damaged}: ")
+
+
+def test_random_overwrites_raise_demonstration_error_or_load_the_same_data(tmp_path):
+    """256 random bytes written at a random offset (seeded): either the damage is detected
+    (DemonstrationError, never another exception) or it did not touch what load() returns."""
+    path = _saved(tmp_path, n=3000)
+    original = Demonstration.load(path)
+    clean = path.read_bytes()
+    rng = np.random.default_rng(16)
+    outcomes = {"error": 0, "same": 0}
+    for trial in range(60):
+        data = bytearray(clean)
+        offset = int(rng.integers(0, len(data) - 256))
+        data[offset:offset + 256] = rng.integers(0, 256, 256, dtype=np.uint8).tobytes()
+        damaged = tmp_path / f"damaged{trial}.h5"
+        damaged.write_bytes(bytes(data))
+        try:
+            demo = Demonstration.load(damaged)
+        except DemonstrationError as error:
+            assert str(error).startswith(f"{damaged}: "), error
+            outcomes["error"] += 1
+            continue
+        for p, _ in STREAMS:
+            assert demo.stream(p).tobytes() == original.stream(p).tobytes(), (trial, offset, p)
+        assert demo.scene_json == original.scene_json
+        outcomes["same"] += 1
+    print(f"\n60 random 256-byte overwrites: {outcomes}")
+    assert outcomes["error"] > 0
+
+
+def _unfinished(tmp_path, n=3000) -> Path:
+    """An unfinished recording (no `complete` attribute) of n samples."""
+    path = _saved(tmp_path, n=n)
+    with h5py.File(path, "r+") as f:
+        del f.attrs["complete"]
+    return path
+
+
+def test_nan_in_t_before_the_last_committed_sample_is_corruption(tmp_path):
+    path = _unfinished(tmp_path)
+    with h5py.File(path, "r+") as f:
+        f["t"][1234] = np.nan
+    message = (f"{path}: dataset 't' has a non-finite value at sample 1234 (nan) before its last committed "
+               "sample 2999: the file is corrupted, not an interrupted recording; "
+               "Demonstration.load(path, recover=True) keeps the 1234 samples before it")
+    with pytest.raises(DemonstrationError, match=re.escape(message)):
+        Demonstration.load(path)
+    with pytest.warns(DemonstrationRecoveredWarning, match=r"recovered 1234 samples .*cut at the damage"):
+        demo = Demonstration.load(path, recover=True)
+    assert demo.n_samples == 1234
+    assert demo.t.tobytes() == (np.arange(1234) / 1000.0).tobytes()
+    assert demo.recovered.corruption.startswith("dataset 't' has a non-finite value at sample 1234")
+
+
+def test_a_nan_tail_is_an_interruption(tmp_path):
+    path = _unfinished(tmp_path)
+    with h5py.File(path, "r+") as f:
+        f["t"][2500:] = np.nan  # the last commit's t never reached the disk
+    with pytest.warns(DemonstrationRecoveredWarning, match="recovered 2500 samples"):
+        demo = Demonstration.load(path)
+    assert demo.n_samples == 2500 and demo.recovered.corruption == ""
+
+
+def test_a_step_back_in_t_is_corruption_and_recover_keeps_the_prefix(tmp_path):
+    path = _unfinished(tmp_path)
+    with h5py.File(path, "r+") as f:
+        f["t"][2000] = 0.5
+    with pytest.raises(DemonstrationError, match=re.escape("dataset 't' is not strictly increasing at sample 2000")):
+        Demonstration.load(path)
+    with pytest.warns(DemonstrationRecoveredWarning, match="recovered 2000 samples"):
+        demo = Demonstration.load(path, recover=True)
+    assert demo.n_samples == 2000 and demo.t[-1] == 1.999
+
+
+def test_recover_of_a_complete_file_with_a_nan_keeps_the_prefix(tmp_path):
+    path = _saved(tmp_path, n=3000)
+    with h5py.File(path, "r+") as f:
+        f["left/wrench"][1700, 2] = np.nan
+    with pytest.raises(DemonstrationError, match="dataset 'left/wrench' has a non-finite value at sample 1700"):
+        Demonstration.load(path)
+    with pytest.warns(DemonstrationRecoveredWarning, match=r"the file is damaged; recovered 1700 samples"):
+        assert Demonstration.load(path, recover=True).n_samples == 1700
