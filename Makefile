@@ -39,7 +39,7 @@ build: $(STAMPS)/install
 
 
 run: setup
-	$(VENV)/bin/dlomimic run --out out
+	$(VENV)/bin/dlomimic run --out out --overwrite
 
 test-cpp: setup
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 # Benchmark name -> function(args) -> dict of figures; later issues add "sim".
 _BENCHMARKS: dict = {}
@@ -36,7 +35,9 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     figures = _BENCHMARKS[args.target](args)
     if args.json:
-        print(json.dumps(figures, indent=2))
+        from .cli_values import json_text
+
+        print(json_text(figures, indent=2))
     else:
         flat = _flatten(figures)
         width = max(map(len, flat))

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 
 import numpy as np
+
+from .cli_values import json_text, positive_seconds, seed
 
 
 def add_parser(subparsers) -> None:
@@ -17,8 +20,10 @@ def add_parser(subparsers) -> None:
         "teleoperation coupling (dlomimic.operator) and records it at 1 kHz into an HDF5 file.")
     demo.add_argument("action", nargs="?", choices=["record"], default="record",
                       help="what to do (only 'record')")
-    demo.add_argument("--out", default="demo.h5", help="HDF5 file to write (default %(default)s)")
-    demo.add_argument("--seed", type=int, default=0, help="operator seed (default %(default)s)")
+    demo.add_argument("--out", default="demo.h5", help="HDF5 file to write (default %(default)s); "
+                      "written as OUT.partial.h5 and renamed when complete")
+    demo.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    demo.add_argument("--seed", type=seed, default=0, help="operator seed, 0..2^63-1 (default %(default)s)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
     demo.set_defaults(func=run_demo)
@@ -30,7 +35,7 @@ def add_parser(subparsers) -> None:
         "recording and whether the constraints were reached.")
     replay.add_argument("path", help="demonstration HDF5 file")
     replay.add_argument("--json", action="store_true", help="print the report as JSON")
-    replay.add_argument("--seconds", type=float, default=None,
+    replay.add_argument("--seconds", type=positive_seconds, default=None,
                         help="replay only the first SECONDS of the demonstration (default: all)")
     replay.add_argument("--quiet", action="store_true", help="no progress bar")
     replay.set_defaults(func=run_replay)
@@ -39,8 +44,10 @@ def add_parser(subparsers) -> None:
 def run_demo(args) -> int:
     from tqdm import tqdm
 
+    from .demonstration import check_target
     from .operator import OperatorParams, record_demonstration
 
+    check_target(args.out, args.overwrite)  # before the simulator starts
     bar = None if args.quiet else tqdm(desc="demonstration", unit="s sim", total=None,
                                        bar_format="{desc}: {n:.1f} s simulated [{elapsed} wall]")
 
@@ -51,7 +58,7 @@ def run_demo(args) -> int:
 
     try:
         result = record_demonstration(args.out, seed=args.seed, progress=progress,
-                                      verbose=args.verbose)
+                                      verbose=args.verbose, overwrite=args.overwrite)
     finally:
         if bar is not None:
             bar.close()
@@ -65,17 +72,19 @@ def run_demo(args) -> int:
     return 0 if result.success else 1
 
 
-def replay_demonstration(path, progress=None, seconds: float | None = None) -> dict:
-    """Replays `path` open loop (the first `seconds` of it, default all); returns {'duration', 'constraints', 'deviation': {arm: {'mean',
+def replay_demonstration(path, progress=None, seconds: float | None = None, demo=None) -> dict:
+    """Replays `path` (or `demo`, the Demonstration already loaded from it) open loop (the first `seconds` of it, default all); returns {'duration', 'constraints', 'deviation': {arm: {'mean',
     'max'}} [m], 'fault'}."""
-    from . import Demonstration, Error
+    from . import Demonstration, Error, ParameterError
     from . import sim as _sim
 
-    demo = Demonstration.load(path)
+    demo = Demonstration.load(path) if demo is None else demo
     scene = _sim.SceneParams.from_dict(json.loads(demo.scene_json))
     simulator = _sim.Simulator(scene)
     session = _sim.TeleopSession(simulator)
-    n = demo.n_samples if seconds is None else min(demo.n_samples, int(round(seconds * 1000.0)))
+    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
+        raise ParameterError(f"replay: seconds must be finite and > 0, got {seconds!r}")
+    n = demo.n_samples if seconds is None else min(demo.n_samples, max(1, int(round(seconds * 1000.0))))
     replayed = {arm: np.empty((n, 7)) for arm in ("left", "right")}
     done, fault = 0, ""
     while done < n:
@@ -106,6 +115,9 @@ def replay_demonstration(path, progress=None, seconds: float | None = None) -> d
 def run_replay(args) -> int:
     from tqdm import tqdm
 
+    from . import Demonstration
+
+    demo = Demonstration.load(args.path)  # a bad file is reported before the progress bar starts
     bar = None if args.quiet or args.json else tqdm(desc="replay", unit="s",
                                                      bar_format="{desc}: {n:.1f} s [{elapsed}]")
 
@@ -116,13 +128,13 @@ def run_replay(args) -> int:
 
     start = time.perf_counter()
     try:
-        report = replay_demonstration(args.path, progress, args.seconds)
+        report = replay_demonstration(args.path, progress, args.seconds, demo=demo)
     finally:
         if bar is not None:
             bar.close()
     report["wall_time"] = time.perf_counter() - start
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(json_text(report, indent=2))
     else:
         print(f"replay of {report['path']}: {report['duration']:.1f} s in {report['wall_time']:.1f} s wall")
         for arm, d in report["deviation"].items():

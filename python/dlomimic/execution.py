@@ -44,8 +44,10 @@ import numpy as np
 from ._core import AdmittanceParams, ParameterError, TimeWarp, grasp_orientation
 from . import sim as _sim
 from ._core import sim as _csim
-from .demonstration import Demonstration, DemonstrationWriter
-from .vision import MarkerNotFound, detect_marker, pose_matrix
+from .cli_values import json_text, non_negative_float, seed as seed_value
+from .demonstration import Demonstration, DemonstrationWriter, check_target
+# dlomimic.vision (OpenCV, SciPy: the `vision` extra) loads with the first execution, not with
+# this module: the `dlomimic` command imports every subcommand's module to build its parser.
 
 __all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "execute", "to_task_plan",
            "locate_grasp", "locate_grasp_oracle", "add_parser"]
@@ -226,6 +228,8 @@ def locate_grasp(simulator, renderer, arc_length: float, reference_pose, *, dept
     axis and clear of the table under a tube lying on it). Raises
     dlomimic.vision.MarkerNotFound when the marker is not visible (a grasp never proceeds on a
     guess). `timing`, if given, receives render_s and detect_s [s]."""
+    from .vision import detect_marker, pose_matrix
+
     start = time.perf_counter()
     params = simulator.params
     markers = list(params.markers)
@@ -253,6 +257,8 @@ def locate_grasp_oracle(simulator, arc_length: float, reference_pose, *, grasp_o
     """Perfect perception (an oracle for ablations and for scenes whose camera cannot see the
     marker): the same grasp pose as `locate_grasp` but from the simulator's true tube centerline
     at `arc_length` (position and axis n), in the base frame. Returns (pose, axis)."""
+    from .vision import pose_matrix
+
     c = simulator.tube_centerline()
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
     world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])
@@ -328,7 +334,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
             time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
             error_direction: str = "box", carry: str = "relative", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
             timeout: float | None = None, progress: bool = False, replay: bool = False,
-            runner_params=None, perception: str = "vision") -> ExecutionResult:
+            runner_params=None, perception: str = "vision", overwrite: bool = False) -> ExecutionResult:
     """Executes a plan autonomously in the simulator.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
@@ -343,7 +349,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         "relative" (default) repeats the demonstrated displacement from where the arm really is,
         "absolute" goes to the demonstrated end position in the base frame (off by the base error).
     record: path of an HDF5 file for the execution in the demonstration schema (+ /execution/step,
-        /primitives/<i:04d> haptic logs, sim attrs constraint_1/2).
+        /primitives/<i:04d> haptic logs, sim attrs constraint_1/2); written under a temporary name
+        and renamed when complete; an existing file is refused unless `overwrite`.
     timeout: robot-time limit [s] (default: 2.5 x the demonstration + 60 s).
     replay: the baseline of a pure position replay: each Manipulate commands its demonstrated
         poses at the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay).
@@ -351,6 +358,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         (the simulator's true marker pose: perfect perception, `locate_grasp_oracle`).
     """
     from .plan import Plan, extract_plan
+    from .vision import MarkerNotFound
 
     if condition not in CONDITIONS:
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
@@ -358,6 +366,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         raise ParameterError(f"perception must be 'vision' or 'oracle'; got {perception!r}")
     if carry not in CARRY_MODES:
         raise ParameterError(f"carry must be one of {', '.join(CARRY_MODES)}; got {carry!r}")
+    if record is not None:
+        check_target(record, overwrite)  # at once, not after the set-up
     demo = None
     if isinstance(demo_or_plan, (str, os.PathLike)):
         demo = Demonstration.load(demo_or_plan)
@@ -395,7 +405,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
                             seed=perturbation.seed)
     renderer = _sim.Renderer(simulator, scene_params.camera_width, scene_params.camera_height)
 
-    writer = (DemonstrationWriter(record, json.dumps(scene_params.to_dict(), sort_keys=True))
+    writer = (DemonstrationWriter(record, json.dumps(scene_params.to_dict(), sort_keys=True), overwrite=overwrite)
               if record is not None else None)
     steps: list[np.ndarray] = []
     grasps: list[dict] = []
@@ -471,9 +481,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         wall_time_s=wall, path=os.fspath(record) if record is not None else None, grasps=grasps,
         constraint_events=constraint_events, timing=timing)
     if writer is not None:
-        writer.close()
-        _write_extras(os.fspath(record), np.concatenate(steps) if steps else np.zeros(0, np.int32), ex, task,
-                      result)
+        all_steps = np.concatenate(steps) if steps else np.zeros(0, np.int32)
+        writer.close(finish=lambda path: _write_extras(path, all_steps, ex, task, result))
     return result
 
 
@@ -482,9 +491,9 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("execute", help="execute a demonstration's plan autonomously in the simulator")
     parser.add_argument("demo", help="demonstration file (.h5)")
     parser.add_argument("--condition", choices=CONDITIONS, default="normal", help="Table I parameter set")
-    parser.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
     parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
-    parser.add_argument("--base-error", type=float, default=None, metavar="M",
+    parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
                         help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
     parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
                         help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
@@ -493,6 +502,7 @@ def add_parser(subparsers) -> None:
                         help="grasp carry / support motion: the demonstrated displacement from where the arm "
                              "is (relative, default) or to the demonstrated end position (absolute)")
     parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -507,13 +517,14 @@ def _run(args) -> int:
     try:
         result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
                          base_error=args.base_error, error_direction=args.error_direction, carry=args.carry,
-                         record=args.record, progress=not args.json, perception=args.perception)
+                         record=args.record, progress=not args.json, perception=args.perception,
+                         overwrite=args.overwrite)
     except Error as error:
         print(f"dlomimic execute: {error}", file=sys.stderr)
         return 2
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         p = result.perturbation
         print(f"condition {result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "

@@ -7,31 +7,37 @@
    recorded to OUT/execution_<condition>.h5;
 4. print a small Table II (condition, time, constraint 1, constraint 2) and write OUT/table2.json
    with the results, the perturbation and the wall times of every stage.
+
+The recordings of an earlier run in OUT are refused before anything starts, unless `overwrite`
+(`--overwrite`; `make run` passes it: it re-creates out/).
 """
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 from pathlib import Path
+
+from .cli_values import json_text, seed as seed_value
 
 __all__ = ["add_parser", "main_job"]
 
 
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
              demo_seed: int = 0, conditions=("zero", "normal", "high"), progress: bool = True,
-             perception: str = "vision") -> dict:
+             perception: str = "vision", overwrite: bool = False) -> dict:
     """Runs the main job (see the module docstring); returns the summary written to table2.json."""
     from tqdm import tqdm
 
-    from .demonstration import Demonstration
+    from .demonstration import Demonstration, check_target
     from .execution import Perturbation, execute
     from .plan import extract_plan, segments_to_json
     from .plots import plot_plan
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    for target in ([] if demo is not None else [out / "demo.h5"]) + [out / f"execution_{c}.h5" for c in conditions]:
+        check_target(target, overwrite)
     wall = {}
     t0 = time.perf_counter()
     if demo is None:
@@ -45,7 +51,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
             bar.n = round(t, 1)
             bar.refresh()
 
-        recorded = record_demonstration(demo, seed=demo_seed, progress=tick)
+        recorded = record_demonstration(demo, seed=demo_seed, progress=tick, overwrite=overwrite)
         bar.close()
         print(f"demonstration: {recorded.duration:.1f} s recorded in {recorded.wall_time:.1f} s wall, "
               f"constraints {recorded.constraints} -> {demo}")
@@ -66,7 +72,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     for condition in tqdm(conditions, desc="conditions", disable=not progress):
         t2 = time.perf_counter()
         result = execute(demonstration, condition, seed, record=out / f"execution_{condition}.h5",
-                         progress=progress, perception=perception)
+                         progress=progress, perception=perception, overwrite=overwrite)
         wall[f"execute_{condition}"] = time.perf_counter() - t2
         results.append(result)
 
@@ -86,7 +92,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
         "results": [r.to_dict() for r in results],
         "wall_time_s": wall,
     }
-    (out / "table2.json").write_text(json.dumps(summary, indent=2))
+    (out / "table2.json").write_text(json_text(summary, indent=2))
     print(f"\nfig. 6: {out / 'fig6.png'}; results: {out / 'table2.json'}; wall time {wall['total']:.0f} s "
           f"(demonstration {wall['demonstration']:.0f} s, executions "
           f"{sum(v for k, v in wall.items() if k.startswith('execute_')):.0f} s)")
@@ -97,9 +103,11 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("run", help="the main job: demonstrate, extract the plan, execute per "
                                    "condition, print Table II, save Fig. 6")
     parser.add_argument("--out", default="out", help="output directory (default out/)")
-    parser.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
     parser.add_argument("--demo", help="use this demonstration instead of recording one")
-    parser.add_argument("--demo-seed", type=int, default=0, help="virtual operator seed (default 0)")
+    parser.add_argument("--demo-seed", type=seed_value, default=0, help="virtual operator seed (default 0)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the recordings of an earlier run in --out")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.set_defaults(func=_run)
@@ -111,7 +119,8 @@ def _run(args: argparse.Namespace) -> int:
     from ._core import Error
 
     try:
-        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception)
+        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception,
+                 overwrite=args.overwrite)
     except Error as error:
         print(f"dlomimic run: {error}", file=sys.stderr)
         return 2

@@ -328,8 +328,9 @@ class VirtualOperator:
 
 def record_demonstration(path, seed: int = 0, params: OperatorParams | None = None,
                          progress: Callable[[float], None] | None = None,
-                         verbose: bool = False) -> DemonstrationResult:
-    """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter)."""
+                         verbose: bool = False, overwrite: bool = False) -> DemonstrationResult:
+    """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter:
+    an existing `path` is refused unless `overwrite`)."""
     import os
 
     params = dataclasses.replace(params or OperatorParams(), seed=seed)
@@ -338,7 +339,7 @@ def record_demonstration(path, seed: int = 0, params: OperatorParams | None = No
     # A hand pushes moderately: at most 40 N (the robot's safety stop is at 80 N).
     session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)
     start = time.perf_counter()
-    with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True)) as writer:
+    with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite) as writer:
         operator = VirtualOperator(simulator, session, params, sink=writer.append_block,
                                    progress=progress, verbose=verbose)
         status = operator.perform()

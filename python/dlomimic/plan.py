@@ -8,12 +8,12 @@ and the reference grasp pose at closing; for S and I the set-point pose.
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._core import SegmentationParams, Trajectory, segment
+from .cli_values import json_text, non_negative_float
 from .demonstration import Demonstration
 
 __all__ = ["PlanStep", "Plan", "extract_plan"]
@@ -134,9 +134,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--json", action="store_true",
                         help="print the segments as JSON: a list of {start, end, left, right}")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the grasp sequence and the states (Fig. 6)")
-    parser.add_argument("--min-duration", type=float, default=SegmentationParams().min_duration,
+    parser.add_argument("--min-duration", type=non_negative_float, default=SegmentationParams().min_duration,
                         help="debouncing/folding time [s] (default %(default)s)")
-    parser.add_argument("--speed-threshold", type=float, default=SegmentationParams().speed_threshold,
+    parser.add_argument("--speed-threshold", type=non_negative_float, default=SegmentationParams().speed_threshold,
                         help="speed above which an arm moves [m/s] (default %(default)s)")
     parser.set_defaults(func=run)
 
@@ -146,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     params = SegmentationParams(min_duration=args.min_duration, speed_threshold=args.speed_threshold)
     plan = extract_plan(demo, params)
     if args.json:
-        print(json.dumps(segments_to_json(plan.segments), indent=2))
+        print(json_text(segments_to_json(plan.segments), indent=2))
     else:
         print(f"{args.demo}: {demo.duration:.3f} s, {len(plan.segments)} segments")
         for s in plan.segments:

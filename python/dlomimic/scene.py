@@ -8,27 +8,92 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
 
 def load_params(params_file: str | None, overrides: list[str]):
-    """SceneParams from defaults, an optional JSON file and `field=value` overrides."""
+    """SceneParams from defaults, an optional JSON file and `field=value` overrides. Every value
+    is checked against the type of the field's default (a number, an integer, a boolean, a list
+    of ..., an object with the same keys) before it reaches C++: ParameterError names the field."""
+    from . import ParameterError
     from .sim import SceneParams
 
+    defaults = SceneParams().to_dict()
     fields = {}
     if params_file:
         with open(params_file) as f:
-            fields.update(json.load(f))
+            try:
+                loaded = json.load(f)
+            except json.JSONDecodeError as e:
+                raise ParameterError(f"--params {params_file}: not valid JSON: {e}") from None
+        if not isinstance(loaded, dict):
+            raise ParameterError(f"--params {params_file}: expected a JSON object of SceneParams fields, "
+                                 f"got {type(loaded).__name__}")
+        fields.update(loaded)
     for item in overrides:
         key, sep, value = item.partition("=")
         if not sep:
-            from . import ParameterError
-
             raise ParameterError(f"--set expects field=value, got '{item}'")
         try:
             fields[key] = json.loads(value)
         except json.JSONDecodeError:
             fields[key] = value
+    for key, value in fields.items():
+        if key not in defaults:
+            raise ParameterError(f"unknown SceneParams field '{key}'; valid: {', '.join(sorted(defaults))}")
+        check_value(key, value, defaults[key])
     return SceneParams.from_dict(fields)
+
+
+def _kind(default) -> str:
+    if isinstance(default, bool):
+        return "true or false"
+    if isinstance(default, int):
+        return "an integer"
+    if isinstance(default, float):
+        return "a finite number"
+    if isinstance(default, str):
+        return "a string"
+    if isinstance(default, list):
+        return "a list"
+    if isinstance(default, dict):
+        return "an object"
+    return type(default).__name__
+
+
+def check_value(name: str, value, default) -> None:
+    """Raises ParameterError unless `value` has the JSON type of `default` (recursively: list
+    items like the default's first item, object fields like the default's)."""
+    from . import ParameterError
+
+    def fail() -> None:
+        raise ParameterError(f"SceneParams.{name} must be {_kind(default)}, got {json.dumps(value)}")
+
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            fail()
+    elif isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            fail()
+    elif isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            fail()
+    elif isinstance(default, str):
+        if not isinstance(value, str):
+            fail()
+    elif isinstance(default, list):
+        if not isinstance(value, list):
+            fail()
+        if default:
+            for index, item in enumerate(value):
+                check_value(f"{name}[{index}]", item, default[0])
+    elif isinstance(default, dict):
+        if not isinstance(value, dict):
+            fail()
+        for key, item in value.items():
+            if key not in default:
+                raise ParameterError(f"SceneParams.{name} has no field '{key}'; valid: {', '.join(sorted(default))}")
+            check_value(f"{name}.{key}", item, default[key])
 
 
 def add_parser(subparsers) -> None:
@@ -43,6 +108,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .cli_values import json_text
     from .sim import Simulator, facts_to_dict, generate_mjcf
 
     params = load_params(args.params, args.set)
@@ -51,5 +117,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         facts = facts_to_dict(Simulator(params).facts())
         facts["params"] = params.to_dict()
-        print(json.dumps(facts, indent=2))
+        print(json_text(facts, indent=2))
     return 0

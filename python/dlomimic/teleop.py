@@ -32,6 +32,8 @@ from typing import Optional
 
 import numpy as np
 
+from .cli_values import positive_int, positive_seconds
+
 KEY_MAP = __doc__[__doc__.index("Key map"):]
 
 LINEAR_SPEED = 0.08  #: hand speed per held key [m/s]
@@ -143,8 +145,9 @@ class SpaceMouseDevice:
 
 def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Optional[float] = None,
                 screenshot: Optional[str] = None, width: int = 1200, height: int = 800,
-                fps: float = 60.0) -> dict:
-    """Runs the window loop; returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}."""
+                fps: float = 60.0, overwrite: bool = False) -> dict:
+    """Runs the window loop; returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}. An
+    existing `out` is refused unless `overwrite`."""
     from . import ParameterError
     from . import sim as _sim
     from .demonstration import DemonstrationWriter
@@ -161,7 +164,8 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     viewer = _sim.Viewer(simulator, width, height, "dlomimic teleop")
     if input_device is None:
         input_device = KeyboardDevice(viewer)
-    writer = DemonstrationWriter(out, json.dumps(scene.to_dict(), sort_keys=True)) if out else None
+    writer = (DemonstrationWriter(out, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite)
+              if out else None)
     base = np.asarray(simulator.base_pose())
     active = "right"
     intent = {arm: np.asarray(session.pose(arm), dtype=float) for arm in ("left", "right")}
@@ -238,17 +242,19 @@ def add_parser(subparsers) -> None:
         epilog=KEY_MAP, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", choices=["keyboard", "spacemouse"], default="keyboard")
     parser.add_argument("--out", default=None, metavar="DEMO.h5", help="record to this HDF5 file")
-    parser.add_argument("--seconds", type=float, default=None,
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    parser.add_argument("--seconds", type=positive_seconds, default=None,
                         help="close after this many wall-clock seconds (default: stay open)")
     parser.add_argument("--screenshot", default=None, metavar="OUT.png",
                         help="save the last frame as a PNG when the window closes")
-    parser.add_argument("--width", type=int, default=1200)
-    parser.add_argument("--height", type=int, default=800)
+    parser.add_argument("--width", type=positive_int, default=1200)
+    parser.add_argument("--height", type=positive_int, default=800)
     parser.set_defaults(func=run)
 
 
 def run(args) -> int:
-    r = teleoperate(args.device, args.out, args.seconds, args.screenshot, args.width, args.height)
+    r = teleoperate(args.device, args.out, args.seconds, args.screenshot, args.width, args.height,
+                    overwrite=args.overwrite)
     print(f"teleop: simulated {r['sim_time_s']:.2f} s in {r['wall_time_s']:.2f} s wall, "
           f"{r['samples']} samples" + (f" recorded to {r['out']}" if r["out"] else ""))
     if args.screenshot:

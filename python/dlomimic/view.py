@@ -11,6 +11,8 @@ import argparse
 import time
 from typing import Optional
 
+from .cli_values import positive_float, positive_int, positive_seconds
+
 # Simulated time stepped per frame at most [s].
 MAX_LAG_S = 0.1
 
@@ -26,15 +28,15 @@ def add_parser(subparsers) -> None:
         epilog="window controls:\n" + _sim.VIEWER_CONTROLS,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--seconds", type=float, default=None,
+    parser.add_argument("--seconds", type=positive_seconds, default=None,
                         help="close the window after this many wall-clock seconds (default: stay open)")
     parser.add_argument("--screenshot", metavar="OUT.png", default=None,
                         help="save the last frame as a PNG when the window closes")
-    parser.add_argument("--width", type=int, default=1200, help="window width [px] (default %(default)s)")
-    parser.add_argument("--height", type=int, default=800, help="window height [px] (default %(default)s)")
+    parser.add_argument("--width", type=positive_int, default=1200, help="window width [px] (default %(default)s)")
+    parser.add_argument("--height", type=positive_int, default=800, help="window height [px] (default %(default)s)")
     parser.add_argument("--camera", default=None,
                         help="start with this model camera (e.g. head) instead of the free camera")
-    parser.add_argument("--fps", type=float, default=60.0, help="frame rate [1/s] (default %(default)s)")
+    parser.add_argument("--fps", type=positive_float, default=60.0, help="frame rate [1/s] (default %(default)s)")
     parser.set_defaults(func=run)
 
 

@@ -7,6 +7,7 @@ import csv
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -296,8 +297,8 @@ def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
         TrialCache(cache)
 
 
-def _cli(*args, **kwargs):
-    env = dict(os.environ, PYTHONPATH=str(TESTS))
+def _cli(*args, env=None, **kwargs):
+    env = env or dict(os.environ, PYTHONPATH=str(TESTS))
     return subprocess.Popen([sys.executable, "-m", "dlomimic.cli", "experiment", *args], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
 
@@ -450,11 +451,13 @@ def test_cli_sweep_robustness_and_fig6(tmp_path, capsys):
     assert cli.main(["experiment", "fig6", "--demo", str(demo), "--out", str(tmp_path / "fig6")]) == 0
     assert "states: I_l I_r, G_l I_r, S_l G_r, I_l M_r" in capsys.readouterr().out
     assert (tmp_path / "fig6" / "fig6.png").read_bytes()[:4] == b"\x89PNG"
-    with pytest.raises(dlomimic.ParameterError, match=r"every --param needs one --values; got 2 --param and 1"):
-        cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
-                  "--trial-function", DOUBLE])
+    # dlomimic errors: one line naming the command, status 2; --debug raises them.
+    assert cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
+                     "--trial-function", DOUBLE]) == 2
+    assert capsys.readouterr().err == ("dlomimic experiment sweep: every --param needs one --values; got 2 --param "
+                                       "and 1 --values\n")
     with pytest.raises(dlomimic.ParameterError, match=r"trial function 'nowhere:f' cannot be imported"):
-        cli.main(["experiment", "table2", "--demo", str(demo), "--trial-function", "nowhere:f"])
+        cli.main(["experiment", "table2", "--demo", str(demo), "--trial-function", "nowhere:f", "--debug"])
 
 
 def test_fig7_rebuilds_desired_and_actual_from_a_log_only_record(tmp_path):
@@ -550,3 +553,4 @@ def test_perception_is_part_of_the_key_only_when_given():
     with pytest.raises(dlomimic.ParameterError, match=r"perception must be 'vision', 'oracle' or None; got 'eyes'"):
         TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
     assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}
+

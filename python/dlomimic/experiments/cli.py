@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from .._core import ParameterError
+from ..cli_values import json_text, positive_int, seed
 from .trials import CARRY_MODES, ERROR_DIRECTIONS, TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 
 __all__ = ["add_parser"]
@@ -18,6 +18,10 @@ def _floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+def _worker_counts(text: str) -> list[int]:
+    return [positive_int(v.strip()) for v in text.split(",") if v.strip()]
+
+
 def _conditions(text: str) -> list[str]:
     names = [v.strip() for v in text.split(",") if v.strip()]
     bad = [n for n in names if n not in TABLE2_CONDITIONS]
@@ -28,9 +32,10 @@ def _conditions(text: str) -> list[str]:
 
 def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
     parser.add_argument("--demo", required=True, help="demonstration HDF5 file (dlomimic demo record)")
-    parser.add_argument("--trials", type=int, default=trials, help=f"trials per condition / point (default {trials})")
-    parser.add_argument("--seed", type=int, default=0, help="first seed; trial i uses seed + i (default 0)")
-    parser.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument("--trials", type=positive_int, default=trials, help=f"trials per condition / point (default {trials})")
+    parser.add_argument("--seed", type=seed, default=0, help="first seed; trial i uses seed + i (default 0)")
+    parser.add_argument("--workers", type=positive_int, default=1,
+                        help="local worker processes (default 1; at most the cores and what memory allows)")
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
     parser.add_argument("--out", default=out, help=f"output directory (default {out})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -84,7 +89,7 @@ def add_parser(subparsers) -> None:
 
     fig7 = commands.add_parser("fig7", help="Fig. 7: first haptic primitive, normal beside zero")
     fig7.add_argument("--demo", required=True)
-    fig7.add_argument("--seed", type=int, default=0)
+    fig7.add_argument("--seed", type=seed, default=0)
     fig7.add_argument("--out", default="results/fig7")
     fig7.add_argument("--conditions", type=_conditions, default=["normal", "zero"])
     fig7.add_argument("--perception", choices=["vision", "oracle"], default=None)
@@ -92,7 +97,7 @@ def add_parser(subparsers) -> None:
 
     bench = commands.add_parser("benchmark", help="trials per hour with 1 and 2 workers (prints figures)")
     _common(bench, "results/benchmark", 2)
-    bench.add_argument("--worker-counts", type=lambda s: [int(v) for v in s.split(",")], default=[1, 2])
+    bench.add_argument("--worker-counts", type=_worker_counts, default=[1, 2])
     bench.add_argument("--condition", default="normal", choices=list(TABLE2_CONDITIONS))
     bench.set_defaults(func=_run_benchmark)
 
@@ -164,12 +169,10 @@ def _run_fig7(args) -> int:
     records = {}
     for condition in args.conditions:
         record = out / f"execution_{condition}_seed{args.seed}.h5"
-        if not record.exists():
-            partial = record.with_suffix(".partial.h5")
+        if not record.exists():  # the recording is renamed into place only when complete
             result = run_execution_trial(TrialSpec(demo=str(args.demo), condition=condition, seed=args.seed,
-                                                   record=str(partial), perception=args.perception))
-            partial.rename(record)
-            print(f"{condition}: {json.dumps(result)}")
+                                                   record=str(record), perception=args.perception))
+            print(f"{condition}: {json_text(result)}")
         records[condition] = record
     plot_fig7(records, out / "fig7.png", demo=args.demo)
     print(f"wrote {out / 'fig7.png'}")
@@ -182,5 +185,5 @@ def _run_benchmark(args) -> int:
     figures = measure_throughput(args.demo, args.out, trials=args.trials, worker_counts=args.worker_counts,
                                  condition=args.condition, first_seed=args.seed,
                                  trial_function=load_trial_function(args.trial_function), perception=args.perception)
-    print(json.dumps(figures, indent=2))
+    print(json_text(figures, indent=2))
     return 0
