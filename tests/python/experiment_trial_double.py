@@ -73,3 +73,11 @@ def slow_trial(spec) -> dict:
     """The same outcome after a fixed sleep: long enough to kill a run between two trials."""
     time.sleep(0.3)
     return wall_insertion_trial(spec)
+
+
+def stalling_trial(spec) -> dict:
+    """The same outcome, at once for seeds 0 and 1 and after 60 s from seed 2 on: a run to
+    interrupt while trials are running."""
+    if spec.seed >= 2:
+        time.sleep(60.0)
+    return wall_insertion_trial(spec)

@@ -554,3 +554,131 @@ def test_perception_is_part_of_the_key_only_when_given():
         TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
     assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}
 
+
+# --- Ctrl-C and the bound on --workers (the command as a user runs it) ----------------------------
+
+def _interrupt_table2(tmp_path, workers: int, whole_group: bool):
+    """`experiment table2` on the stalling double (8 trials finish at once, the rest take 60 s
+    each), interrupted once the 8 are stored. Returns (process, stderr, seconds from SIGINT to
+    exit, the cache, the args)."""
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    out = tmp_path / "table2"
+    args = ["table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
+            "--workers", str(workers), "--trial-function", "experiment_trial_double:stalling_trial"]
+    process = _cli(*args, start_new_session=True)
+    cache = out / "trials.jsonl"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and (not cache.exists() or len(cache.read_bytes().splitlines()) < 8):
+        time.sleep(0.05)
+    time.sleep(0.5)  # the workers are inside the 60 s trials now
+    sent = time.monotonic()
+    if whole_group:  # what a terminal's Ctrl-C does: SIGINT to every process of the group
+        os.killpg(process.pid, signal.SIGINT)
+    else:
+        process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    return process, stderr, time.monotonic() - sent, cache, args
+
+
+def _group_is_gone(pgid: int) -> bool:
+    for _ in range(50):
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.parametrize("workers, whole_group", [(1, True), (2, True), (2, False)])
+def test_ctrl_c_keeps_finished_trials_and_exits_promptly(tmp_path, workers, whole_group):
+    process, stderr, seconds, cache, args = _interrupt_table2(tmp_path, workers, whole_group)
+    assert process.returncode == 130, stderr
+    assert seconds < 10, seconds
+    assert stderr.splitlines() == ["dlomimic experiment table2: interrupted after 8 of 24 trials; "
+                                   "re-run the same command to resume"], stderr
+    assert _group_is_gone(process.pid), "a worker process outlived the command"
+    kept = cache.read_text().splitlines()
+    assert len(kept) == 8 and {json.loads(line)["seed"] for line in kept} == {0, 1}
+    print(f"\nCtrl-C of table2 --workers {workers} ({'process group' if whole_group else 'main process'}): "
+          f"exit after {seconds:.2f} s")
+    # The same command resumes: the 8 stored trials are not run again.
+    process = _cli(*args[:-1], "experiment_trial_double:wall_insertion_trial")
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    lines = cache.read_text().splitlines()
+    assert lines[:8] == kept and len(lines) == 24
+
+
+def test_workers_beyond_the_cores_are_refused(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    cores = len(os.sched_getaffinity(0))
+    process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"),
+                   "--workers", "1000", "--trial-function", "experiment_trial_double:wall_insertion_trial")
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 2
+    assert stderr.splitlines() == [f"dlomimic experiment table2: workers = 1000 is more than the {cores} cores "
+                                   f"of this machine; use at most --workers {cores} (each worker keeps one core busy)"]
+    assert not (tmp_path / "t" / "trials.jsonl").exists()
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores")
+def test_workers_beyond_the_memory_are_reduced_with_a_warning(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"), "--no-progress",
+                   "--workers", "2", "--trial-function", "experiment_trial_double:wall_insertion_trial",
+                   env=dict(os.environ, PYTHONPATH=str(TESTS), DLOMIMIC_WORKER_MEMORY_MB="1e12"))
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    warning, = [line for line in stderr.splitlines() if "warning" in line]
+    assert re.fullmatch(r"dlomimic experiment table2: warning: starting 1 workers instead of 2: \d+ MB of memory "
+                        r"is available and a worker needs about 1000000000000 MB", warning), warning
+    assert len((tmp_path / "t" / "trials.jsonl").read_text().splitlines()) == 4
+
+
+def test_check_workers_against_cores_and_memory(monkeypatch):
+    from dlomimic.experiments import WorkersReducedWarning, check_workers, executors
+
+    monkeypatch.setattr(executors, "_cores", lambda: 8)
+    monkeypatch.setattr(executors, "_available_memory_mb", lambda: 2000.0)  # 4 workers of 450 MB fit
+    assert check_workers(1) == 1 and check_workers(4) == 4
+    with pytest.warns(WorkersReducedWarning, match="starting 4 workers instead of 6: 2000 MB"):
+        assert check_workers(6) == 4
+    with pytest.raises(dlomimic.ParameterError, match="workers = 9 is more than the 8 cores"):
+        check_workers(9)
+    monkeypatch.setenv("DLOMIMIC_WORKER_MEMORY_MB", "-5")
+    with pytest.raises(dlomimic.ParameterError, match="DLOMIMIC_WORKER_MEMORY_MB must be a number of megabytes > 0"):
+        check_workers(2)
+
+
+def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setenv("PYTHONPATH", str(TESTS))  # the workers import the trial double by name
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        demo = tmp_path / "demo.h5"
+        demo.write_bytes(b"hashed only")
+        out = tmp_path / "table2"
+        process = _cli("table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
+                       "--scheduler", cluster.scheduler_address,
+                       "--trial-function", "experiment_trial_double:stalling_trial")
+        cache = out / "trials.jsonl"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and (not cache.exists() or len(cache.read_bytes().splitlines()) < 8):
+            time.sleep(0.05)
+        time.sleep(0.5)
+        sent = time.monotonic()
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+        seconds = time.monotonic() - sent
+    assert process.returncode == 130, stderr
+    assert seconds < 10, seconds
+    # (distributed may log its own lines about the cancelled tasks before ours)
+    assert "Traceback" not in stderr, stderr
+    assert stderr.splitlines()[-1] == ("dlomimic experiment table2: interrupted after 8 of 24 trials; "
+                                       "re-run the same command to resume"), stderr
+    assert len(cache.read_text().splitlines()) == 8
+    print(f"\nCtrl-C of table2 on Dask: exit after {seconds:.2f} s")

@@ -8,7 +8,7 @@
 - `figures`, `benchmark`: Fig. 7, plots, trials per hour.
 """
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
-from .executors import run_trials
+from .executors import TrialsInterrupted, WorkersReducedWarning, check_workers, run_trials
 from .robustness import DEFAULT_MAGNITUDES, plot_robustness, run_robustness
 from .stats import GroupSummary, RateSummary, summarize, wilson_interval
 from .sweep import plot_sweep, resolve_grid, run_sweep
@@ -21,6 +21,9 @@ __all__ = [
     "TrialCache",
     "TruncatedCacheWarning",
     "run_trials",
+    "check_workers",
+    "TrialsInterrupted",
+    "WorkersReducedWarning",
     "DEFAULT_MAGNITUDES",
     "plot_robustness",
     "run_robustness",
