@@ -151,7 +151,14 @@ class ExecutionResult:
     def success(self) -> bool:
         return self.constraint_1 and self.constraint_2
 
+    def __repr__(self) -> str:
+        return (f"ExecutionResult({self.condition}, seed {self.seed}: constraint 1 "
+                f"{'yes' if self.constraint_1 else 'no'}, constraint 2 {'yes' if self.constraint_2 else 'no'}, "
+                f"{self.time_s:.1f} s, peak force {self.peak_force:.1f} N, {self.states_reached}/"
+                f"{self.states_total} states, stop {self.reason}: {self.message}; wall {self.wall_time_s:.1f} s)")
+
     def to_dict(self) -> dict:
+        """Every field (perturbation, grasps, constraint events included), JSON-able."""
         return asdict(self)
 
 

@@ -38,7 +38,19 @@ class PlanStep:
     close_index: int | None = None  #: G: sample of the close (a G step lasts through a hand-over)
     setpoint: np.ndarray | None = None  #: S: (7,) pose held; I: (7,) rest pose
 
+    def __repr__(self) -> str:
+        what = ""
+        if self.reference is not None:
+            what = f", reference {len(self.reference)} samples"
+        elif self.grasp_point is not None:
+            what = f", grasp point {self.grasp_point:.3f} m"
+        elif self.setpoint is not None:
+            what = f", set-point [{' '.join(f'{v:.3f}' for v in self.setpoint[:3])}] m"
+        return (f"PlanStep({self.primitive}, {self.start:.3f}-{self.end:.3f} s, samples "
+                f"{self.start_index}-{self.end_index}{what})")
+
     def to_dict(self) -> dict:
+        """Every field as JSON-able values (poses as lists)."""
         out = {"primitive": self.primitive, "start": self.start, "end": self.end}
         if self.reference is not None:
             out["reference_samples"] = len(self.reference)
@@ -64,7 +76,15 @@ class Plan:
         """The combined states as "I_l I_r" strings."""
         return [f"{s.left}_l {s.right}_r" for s in self.segments]
 
+    def __repr__(self) -> str:
+        if not self.segments:
+            return "Plan(no segments)"
+        span = f"{self.segments[0].start:.3f}-{self.segments[-1].end:.3f} s"
+        arms = "; ".join(f"{arm} {' '.join(s.primitive for s in getattr(self, arm))}" for arm in ("left", "right"))
+        return f"Plan({len(self.segments)} states, {span}: {', '.join(self.states())}; {arms})"
+
     def to_dict(self) -> dict:
+        """The segments and every step of both arms (`PlanStep.to_dict`), JSON-able."""
         return {"segments": segments_to_json(self.segments),
                 "left": [s.to_dict() for s in self.left], "right": [s.to_dict() for s in self.right]}
 

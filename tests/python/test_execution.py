@@ -219,3 +219,15 @@ def test_cli_reports_a_missing_demonstration(tmp_path, capsys):
     missing = tmp_path / "missing.h5"
     assert main(["execute", str(missing), "--condition", "normal", "--json"]) == 2
     assert capsys.readouterr().err.strip() == f"dlomimic execute: {missing}: no such file"
+
+
+def test_execution_result_has_a_short_repr_and_a_full_dict():
+    from dlomimic.execution import ExecutionResult
+
+    result = ExecutionResult(condition="normal", seed=3, constraint_1=True, constraint_2=False, time_s=86.04,
+                             perturbation={"dx": 0.001}, peak_force=15.349, reason="done", message="plan done",
+                             states_reached=10, states_total=10, wall_time_s=61.26, grasps=[{"arm": "left"}] * 4)
+    assert repr(result) == ("ExecutionResult(normal, seed 3: constraint 1 yes, constraint 2 no, 86.0 s, peak force "
+                            "15.3 N, 10/10 states, stop done: plan done; wall 61.3 s)")
+    assert str(result) == repr(result)
+    assert result.to_dict()["grasps"] == [{"arm": "left"}] * 4 and result.to_dict()["perturbation"] == {"dx": 0.001}

@@ -682,3 +682,15 @@ def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monke
                                        "re-run the same command to resume"), stderr
     assert len(cache.read_text().splitlines()) == 8
     print(f"\nCtrl-C of table2 on Dask: exit after {seconds:.2f} s")
+
+
+def test_trial_records_have_short_reprs(tmp_path):
+    table = specs(1, conditions=("normal",))
+    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
+    text = repr(record)
+    assert re.fullmatch(r"TrialRecord\(normal seed 0: constraint 1 (yes|no), constraint 2 (yes|no), \d+\.\d s, "
+                        r"peak force \d+\.\d N, (finished|timeout); wall \d+\.\d s\)", text), text
+    assert record.to_dict() == json.loads(json.dumps(record)) and type(record.to_dict()) is dict
+    assert repr(table[0]) == "TrialSpec(normal, seed 0, demo.h5)"
+    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, params={"k": 200.0}, base_error=0.04,
+                          error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"

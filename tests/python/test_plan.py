@@ -108,3 +108,21 @@ def test_plan_command_reports_an_inadmissible_demonstration(tmp_path):
                                               rate_hz=1.0 / DT)
     with pytest.raises(dlomimic.ParameterError, match=r"transition \(S_l G_r\) -> \(I_l I_r\) at t = 20.050 s"):
         dlomimic.extract_plan(demo)
+
+
+def test_plan_and_steps_have_short_reprs_and_full_dicts(demo):
+    plan = dlomimic.extract_plan(demo)
+    text = repr(plan)
+    states = ", ".join(f"{s.left}_l {s.right}_r" for s in plan.segments)
+    left = " ".join(s.primitive for s in plan.left)
+    right = " ".join(s.primitive for s in plan.right)
+    assert text == (f"Plan({len(plan.segments)} states, {plan.segments[0].start:.3f}-{plan.segments[-1].end:.3f} s: "
+                    f"{states}; left {left}; right {right})")
+    assert str(plan) == text and len(text) < 400
+    manipulate = next(s for s in plan.right if s.primitive == "M")
+    assert repr(manipulate) == (f"PlanStep(M, {manipulate.start:.3f}-{manipulate.end:.3f} s, samples "
+                                f"{manipulate.start_index}-{manipulate.end_index}, reference {len(manipulate.reference)} samples)")
+    grasp = next(s for s in plan.left if s.primitive == "G")
+    assert repr(grasp).endswith(f", grasp point {grasp.grasp_point:.3f} m)")
+    full = plan.to_dict()
+    assert json.loads(json.dumps(full)) == full and len(full["left"]) == len(plan.left)

@@ -21,7 +21,7 @@ from typing import Any, Mapping
 from .._core import Error
 from .trials import TrialSpec
 
-__all__ = ["ExperimentError", "TruncatedCacheWarning", "TrialCache", "record_line"]
+__all__ = ["ExperimentError", "TruncatedCacheWarning", "TrialCache", "TrialRecord", "record_line"]
 
 
 class ExperimentError(Error, RuntimeError):
@@ -30,6 +30,29 @@ class ExperimentError(Error, RuntimeError):
 
 class TruncatedCacheWarning(UserWarning):
     """The cache's last line was cut by an interrupted write and has been dropped."""
+
+
+class TrialRecord(dict):
+    """One finished trial as stored (a dict: key, condition, seed, spec, result, wall_s, cpu_s,
+    finished) with a one-line repr; `to_dict()` gives the plain dict."""
+
+    def __repr__(self) -> str:
+        result = self.get("result", {})
+
+        def flag(name: str) -> str:
+            return "?" if name not in result else ("yes" if result[name] else "no")
+
+        def number(name: str, unit: str) -> str:
+            value = result.get(name)
+            return f"{value:.1f} {unit}" if isinstance(value, (int, float)) else f"? {unit}"
+
+        return (f"TrialRecord({self.get('condition')} seed {self.get('seed')}: constraint 1 "
+                f"{flag('constraint_1')}, constraint 2 {flag('constraint_2')}, {number('time_s', 's')}, "
+                f"peak force {number('peak_force_n', 'N')}, {result.get('status', '?')}; wall "
+                f"{self.get('wall_s', float('nan')):.1f} s)")
+
+    def to_dict(self) -> dict:
+        return dict(self)
 
 
 def _plain(value: Any) -> Any:
@@ -74,7 +97,7 @@ class TrialCache:
                         return
                     raise ExperimentError(
                         f"{self.path}: line {index + 1} is not a trial record (corrupt file?): {line[:80]!r}")
-                self.records[record["key"]] = record
+                self.records[record["key"]] = TrialRecord(record)
             good_end += len(line)
 
     @contextlib.contextmanager
@@ -112,7 +135,7 @@ class TrialCache:
             stream.write(line)
             stream.flush()
             os.fsync(stream.fileno())
-        record = json.loads(line)
+        record = TrialRecord(json.loads(line))
         self.records[record["key"]] = record
         return record
 

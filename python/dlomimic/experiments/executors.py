@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .._core import ParameterError
-from .cache import ExperimentError, TrialCache, record_line
+from .cache import ExperimentError, TrialCache, TrialRecord, record_line
 from .trials import TrialFunction, TrialSpec, run_execution_trial
 
 __all__ = ["run_trials", "timed_call", "check_workers", "TrialsInterrupted", "WorkersReducedWarning",
@@ -166,7 +166,7 @@ def _run(specs, trial_function, cache, workers, scheduler, progress, description
         if cache is not None:
             store[spec.key] = cache.append(spec, result, wall_s, cpu_s)
         else:
-            store[spec.key] = json.loads(record_line(spec, result, wall_s, cpu_s))
+            store[spec.key] = TrialRecord(json.loads(record_line(spec, result, wall_s, cpu_s)))
 
     bar = _progress(len(seen), len(seen) - len(pending), progress, description)
     try:

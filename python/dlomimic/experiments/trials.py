@@ -128,7 +128,16 @@ class TrialSpec:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
 
+    def __repr__(self) -> str:
+        extra = [f"{k}={v:g}" for k, v in {**self.params, **self.time_warp}.items()]
+        if self.base_error is not None:
+            extra.append(f"base_error {self.base_error:g} m")
+        extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception")
+                  if getattr(self, name) is not None]
+        return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
+
     def to_dict(self) -> dict:
+        """Every field, JSON-able."""
         return dataclasses.asdict(self) | {"params": dict(self.params), "time_warp": dict(self.time_warp)}
 
     @classmethod
