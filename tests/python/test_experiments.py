@@ -694,3 +694,20 @@ def test_trial_records_have_short_reprs(tmp_path):
     assert repr(table[0]) == "TrialSpec(normal, seed 0, demo.h5)"
     assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, params={"k": 200.0}, base_error=0.04,
                           error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
+
+
+def test_robustness_figure_redraws_from_its_csv(tmp_path):
+    from dlomimic.experiments.robustness import read_robustness_csv
+
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+    summaries = run_robustness(demo, tmp_path / "rob", magnitudes=[0.0, 0.02], conditions=("normal", "replay"),
+                               trials=3, trial_function=wall_insertion_trial, progress=False)
+    assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
+    committed = TESTS.parents[1] / "docs" / "results" / "robustness_x.csv"
+    png = tmp_path / "redrawn.png"
+    process = _cli("robustness-plot", str(committed), "--direction", "x", "--out", str(png))
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    assert stdout.strip() == f"wrote {png}" and png.read_bytes()[:4] == b"\x89PNG"
+    assert len(read_robustness_csv(committed)) == 24  # 4 conditions x 6 magnitudes

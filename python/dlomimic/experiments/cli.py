@@ -74,6 +74,14 @@ def add_parser(subparsers) -> None:
                                  "x (across the constraint walls), y (along the tube), box (the paper's U(-r, r))")
     robustness.set_defaults(func=_run_robustness)
 
+    redraw = commands.add_parser("robustness-plot", help="redraw robustness.png from a robustness.csv "
+                                 "(e.g. docs/results/robustness_x.csv) without re-running the trials")
+    redraw.add_argument("csv", help="robustness.csv written by `dlomimic experiment robustness`")
+    redraw.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
+                        help="the study's --direction (the x axis label; default radial)")
+    redraw.add_argument("--out", required=True, metavar="OUT.png", help="the figure to write")
+    redraw.set_defaults(func=_run_robustness_plot)
+
     sweep = commands.add_parser("sweep", help="grid over admittance / time-warp parameters")
     _common(sweep, "results/sweep", 5)
     sweep.add_argument("--param", action="append", required=True, help="parameter name (repeat for a 2-D grid)")
@@ -125,6 +133,14 @@ def _run_robustness(args) -> int:
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
+    return 0
+
+
+def _run_robustness_plot(args) -> int:
+    from .robustness import plot_robustness, read_robustness_csv
+
+    plot_robustness(read_robustness_csv(args.csv), args.out, direction=args.direction)
+    print(f"wrote {args.out}")
     return 0
 
 

@@ -25,7 +25,7 @@ from .stats import GroupSummary, summarize
 from .table2 import provenance, write_csv
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
-__all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness"]
+__all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness", "read_robustness_csv"]
 
 _X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
              "x": "base position error across the constraint walls (x) [mm]",
@@ -71,6 +71,29 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
         "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
         "carry": carry or "relative"}
     (out / "robustness.md").write_text(format_robustness(summaries, info))
+    return summaries
+
+
+def read_robustness_csv(path: str | Path) -> dict[tuple[str, float], GroupSummary]:
+    """The summaries by (condition, magnitude) of a `robustness.csv` (to redraw the figure from
+    the committed results without re-running the trials: `dlomimic experiment robustness-plot`)."""
+    import csv
+
+    try:
+        with open(path, newline="") as stream:
+            rows = list(csv.DictReader(stream))
+    except OSError as error:
+        raise ParameterError(f"cannot read {str(path)!r}: {error.strerror}") from None
+    if not rows:
+        raise ParameterError(f"{path}: no summary rows")
+    summaries = {}
+    for index, row in enumerate(rows):
+        try:
+            key = (row["condition"], float(row["base_error_m"]))
+        except (KeyError, ValueError):
+            raise ParameterError(f"{path}: row {index + 2} has no condition / base_error_m: it is not a "
+                                 f"robustness.csv") from None
+        summaries[key] = GroupSummary.from_row(row)
     return summaries
 
 

@@ -89,6 +89,10 @@ class GroupSummary:
     peak_force_max_n: float  #: largest peak contact force of the group [N]
     statuses: Mapping[str, int]  #: count of each execution status
 
+    def __repr__(self) -> str:
+        return (f"GroupSummary({self.label}: {self.trials} trials, constraint 1 {self.constraint_1}, "
+                f"constraint 2 {self.constraint_2}, both {self.success}, time {self.time_mean_s:.1f} s)")
+
     def row(self) -> dict[str, Any]:
         """A flat dict (CSV row)."""
         row: dict[str, Any] = {"label": self.label, "trials": self.trials}
@@ -101,6 +105,26 @@ class GroupSummary:
                 "statuses": ";".join(f"{k}:{v}" for k, v in sorted(self.statuses.items())),
                 "seeds": " ".join(map(str, self.seeds))}
         return row
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, str]) -> "GroupSummary":
+        """The summary of a CSV row written from `row()` (all values as text); the inverse of row()."""
+        try:
+            rates = {name: RateSummary(int(row[f"{name}_successes"]), int(row["trials"]),
+                                       float(row[f"{name}_rate"]), float(row[f"{name}_ci_low"]),
+                                       float(row[f"{name}_ci_high"]))
+                     for name in ("constraint_1", "constraint_2", "success")}
+            statuses = {}
+            for item in filter(None, str(row["statuses"]).split(";")):
+                status, _, count = item.rpartition(":")
+                statuses[status] = int(count)
+            return cls(label=row["label"], trials=int(row["trials"]),
+                       seeds=tuple(int(v) for v in str(row["seeds"]).split()), **rates,
+                       time_mean_s=float(row["time_mean_s"]), time_std_s=float(row["time_std_s"]),
+                       peak_force_mean_n=float(row["peak_force_mean_n"]),
+                       peak_force_max_n=float(row["peak_force_max_n"]), statuses=statuses)
+        except (KeyError, ValueError) as error:
+            raise ParameterError(f"not a summary row ({type(error).__name__}: {error}): {dict(row)}") from None
 
 
 def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
