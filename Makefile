@@ -9,7 +9,7 @@ STAMPS := .stamps
 CMAKE_ARGS := -DCMAKE_BUILD_TYPE=Release -DDLOMIMIC_BUILD_TESTS=ON -DDLOMIMIC_BUILD_BENCHMARKS=ON \
               -DDLOMIMIC_MODULE_DIR=$(CURDIR)/python/dlomimic -DPython_EXECUTABLE=$(CURDIR)/$(PY)
 
-.PHONY: setup build run test test-cpp test-python bench clean
+.PHONY: setup build run test test-cpp test-python bench notebook clean
 
 setup: $(STAMPS)/install build
 
@@ -51,6 +51,17 @@ test: test-cpp test-python
 
 bench: setup
 	$(VENV)/bin/dlomimic bench core
+
+# Jupyter (Debian's jupyter-notebook) on the project's venv: registers the kernel "dlomimic"
+# (.venv/bin/python, the committed notebooks' kernelspec) inside .venv and starts the server in
+# notebooks/. Without a display: make notebook NOTEBOOK_ARGS="--no-browser --port 8888".
+# As root (a container, the CI) Jupyter needs --allow-root.
+NOTEBOOK_ARGS ?=
+notebook: setup
+	PYDEVD_DISABLE_FILE_VALIDATION=1 $(PY) -m ipykernel install --sys-prefix --name dlomimic \
+	  --display-name "dlomimic (.venv)" > /dev/null
+	JUPYTER_PATH=$(CURDIR)/$(VENV)/share/jupyter jupyter-notebook --notebook-dir=$(CURDIR)/notebooks \
+	  $(if $(filter 0,$(shell id -u)),--allow-root) $(NOTEBOOK_ARGS)
 
 clean:
 	rm -rf build $(STAMPS) python/dlomimic/_core*.so
