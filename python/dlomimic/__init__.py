@@ -2,7 +2,14 @@
 
 The compiled core (`dlomimic._core`, C++ with pybind11) holds the variable admittance, the time
 warping, the references and the segmentation; this package re-exports it and adds the Python
-orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command).
+orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command)::
+
+    import dlomimic
+
+    demo = dlomimic.Demonstration.load("demo.h5")      # dlomimic demo record --out demo.h5
+    plan = dlomimic.extract_plan(demo)                  # G/S/M/I primitives per arm
+    result = dlomimic.execute(demo, "normal", seed=0)   # one execution in the simulator
+    print(plan, result, sep="\n")
 """
 from ._core import (
     AdmittanceParams,
@@ -30,14 +37,43 @@ from ._core import (
     admissible_transitions,
     segment,
 )
-from .demonstration import (
-    Demonstration,
-    DemonstrationError,
-    DemonstrationRecoveredWarning,
-    DemonstrationWriter,
-)
-from .plan import Plan, PlanStep, extract_plan
-from .execution import ExecutionResult, Perturbation, execute
+
+# The Python orchestration loads on first use (PEP 562): `import dlomimic` needs only the compiled
+# core and NumPy; h5py comes with the first Demonstration, OpenCV and SciPy with the first
+# execution (dlomimic.execution -> dlomimic.vision), the simulator wrappers with dlomimic.sim.
+_LAZY = {
+    "Demonstration": "demonstration",
+    "DemonstrationError": "demonstration",
+    "DemonstrationRecoveredWarning": "demonstration",
+    "DemonstrationWriter": "demonstration",
+    "Plan": "plan",
+    "PlanStep": "plan",
+    "extract_plan": "plan",
+    "ExecutionResult": "execution",
+    "Perturbation": "execution",
+    "execute": "execution",
+}
+#: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
+#: after a bare `import dlomimic`.
+_SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments")
+
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'dlomimic' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # later look-ups skip __getattr__
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
+
 
 __all__ = [
     "AdmittanceParams",

@@ -1,3 +1,4 @@
+import os
 import subprocess
 import sys
 
@@ -26,3 +27,83 @@ def test_cli_help_lists_the_subcommands():
     out = subprocess.run([sys.executable, "-m", "dlomimic.cli", "--help"], capture_output=True,
                          text=True, check=True).stdout
     assert "bench" in out
+
+
+def test_import_dlomimic_loads_neither_opencv_nor_scipy_nor_the_simulator():
+    code = ("import sys, dlomimic\n"
+            "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.sim', 'dlomimic.execution',"
+            " 'dlomimic.vision', 'dlomimic.demonstration') if m in sys.modules)\n"
+            "print(heavy)\n"
+            "dlomimic.Demonstration, dlomimic.extract_plan\n"
+            "print(sorted(m for m in ('h5py', 'dlomimic.demonstration', 'dlomimic.plan', 'cv2') if m in sys.modules))\n"
+            "dlomimic.execute\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.sim') if m in sys.modules))\n"
+            "import dlomimic.vision\n"
+            "print(sorted(m for m in ('cv2', 'scipy') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    # The vision (the `vision` extra) loads with the first execution's look-and-move, not before.
+    assert out.splitlines() == ["[]", "['dlomimic.demonstration', 'dlomimic.plan', 'h5py']",
+                                "['dlomimic.sim']", "['cv2', 'scipy']"]
+
+
+def test_every_public_name_resolves():
+    for name in dlomimic.__all__:
+        assert getattr(dlomimic, name) is not None, name
+    assert set(dlomimic.__all__) <= set(dir(dlomimic))
+    assert dlomimic.sim.Simulator is not None  # a submodule that `import dlomimic` used to load
+    with pytest.raises(AttributeError, match="module 'dlomimic' has no attribute 'no_such_name'"):
+        dlomimic.no_such_name
+
+
+def test_license_file_matches_the_metadata(repo_root):
+    import tomllib
+
+    meta = tomllib.loads((repo_root / "pyproject.toml").read_text())["project"]
+    assert meta["license"] == {"text": "MIT"}
+    assert (repo_root / "LICENSE").read_text().startswith("MIT License\n")
+
+
+def test_declared_dependencies_cover_the_top_level_imports(repo_root):
+    """What `import dlomimic`, a Demonstration and the command import is in `dependencies`;
+    OpenCV and SciPy (the executions' vision) are the `vision` extra."""
+    import tomllib
+
+    meta = tomllib.loads((repo_root / "pyproject.toml").read_text())["project"]
+    names = lambda reqs: {r.split(">")[0].split("=")[0].split(";")[0].strip() for r in reqs}  # noqa: E731
+    assert names(meta["dependencies"]) == {"numpy", "h5py", "matplotlib", "tqdm"}
+    assert {"opencv-python", "scipy"} <= names(meta["optional-dependencies"]["vision"])
+    code = ("import sys, dlomimic, dlomimic.cli\n"
+            "dlomimic.cli.build_parser(); dlomimic.Demonstration\n"
+            "top = {m.split('.')[0] for m in sys.modules}\n"
+            "print(sorted(top & {'numpy', 'h5py', 'matplotlib', 'tqdm', 'cv2', 'scipy', 'distributed', 'IPython'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    # The command's parser and a Demonstration need no more than the declared dependencies; the
+    # vision extra loads with the first execution.
+    assert set(eval(out)) <= names(meta["dependencies"])
+
+
+def _documented_offline_install(repo_root) -> list[str]:
+    """The shell lines of the README's offline-install block (after `<!-- offline-install -->`)."""
+    text = (repo_root / "README.md").read_text()
+    block = text.split("<!-- offline-install -->", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+    return [line.split("#")[0].strip() for line in block.splitlines() if line.split("#")[0].strip()]
+
+
+def test_the_documented_offline_install_resolves_in_a_fresh_venv(repo_root, tmp_path):
+    """The README's commands, in a fresh venv, offline; pip only resolves (--dry-run): the full
+    install compiles the C++ module for minutes and runs in .ci/run (tools/check-install.sh)."""
+    lines = _documented_offline_install(repo_root)
+    assert lines[0] == "/usr/bin/python3 -m venv --system-site-packages venv"
+    assert lines[1] == "venv/bin/pip install --no-build-isolation --no-deps ."
+    assert lines[2].startswith("venv/bin/python -c ")
+    subprocess.run(lines[0].split(), cwd=tmp_path, check=True, timeout=120)
+    env = dict(os.environ, PIP_NO_INDEX="1", PIP_DISABLE_PIP_VERSION_CHECK="1")
+    pip = [str(tmp_path / "venv/bin/pip"), *lines[1].split()[1:-1], "--dry-run", str(repo_root)]
+    result = subprocess.run(pip, capture_output=True, text=True, env=env, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    version = (repo_root / "VERSION").read_text().strip()
+    assert f"Would install dlomimic-{version}" in result.stdout
+    # The check line imports what --no-deps did not verify: Debian's packages are all there.
+    check = lines[2].split(" -c ", 1)[1].strip("\"'")
+    subprocess.run([str(tmp_path / "venv/bin/python"), "-c", check.replace("import dlomimic, ", "import ")],
+                   check=True, timeout=60)
