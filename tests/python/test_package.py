@@ -107,3 +107,25 @@ def test_the_documented_offline_install_resolves_in_a_fresh_venv(repo_root, tmp_
     check = lines[2].split(" -c ", 1)[1].strip("\"'")
     subprocess.run([str(tmp_path / "venv/bin/python"), "-c", check.replace("import dlomimic, ", "import ")],
                    check=True, timeout=60)
+
+
+def test_every_image_the_docs_show_is_in_git(repo_root):
+    import re
+
+    tracked = subprocess.run(["git", "ls-files"], cwd=repo_root, capture_output=True, text=True)
+    if tracked.returncode != 0:
+        pytest.skip("not a git checkout")
+    files = set(tracked.stdout.splitlines())
+    documents = [repo_root / "README.md", *sorted((repo_root / "docs").rglob("*.md"))]
+    images = []
+    for document in documents:
+        for target in re.findall(r"!\[[^\]]*\]\(([^)\s]+)", document.read_text()):
+            if "://" in target:
+                continue
+            path = (document.parent / target).resolve().relative_to(repo_root.resolve()).as_posix()
+            images.append((document.name, path))
+    assert images, "the README shows figures"
+    missing = [(doc, path) for doc, path in images if path not in files]
+    assert not missing, f"images referenced but not in git: {missing}"
+    for _, path in images:
+        assert (repo_root / path).read_bytes()[:4] == b"\x89PNG", path
