@@ -8,12 +8,12 @@ and the reference grasp pose at closing; for S and I the set-point pose.
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._core import SegmentationParams, Trajectory, segment
+from .cli_values import json_text, non_negative_float
 from .demonstration import Demonstration
 
 __all__ = ["PlanStep", "Plan", "extract_plan"]
@@ -38,7 +38,19 @@ class PlanStep:
     close_index: int | None = None  #: G: sample of the close (a G step lasts through a hand-over)
     setpoint: np.ndarray | None = None  #: S: (7,) pose held; I: (7,) rest pose
 
+    def __repr__(self) -> str:
+        what = ""
+        if self.reference is not None:
+            what = f", reference {len(self.reference)} samples"
+        elif self.grasp_point is not None:
+            what = f", grasp point {self.grasp_point:.3f} m"
+        elif self.setpoint is not None:
+            what = f", set-point [{' '.join(f'{v:.3f}' for v in self.setpoint[:3])}] m"
+        return (f"PlanStep({self.primitive}, {self.start:.3f}-{self.end:.3f} s, samples "
+                f"{self.start_index}-{self.end_index}{what})")
+
     def to_dict(self) -> dict:
+        """Every field as JSON-able values (poses as lists)."""
         out = {"primitive": self.primitive, "start": self.start, "end": self.end}
         if self.reference is not None:
             out["reference_samples"] = len(self.reference)
@@ -64,7 +76,15 @@ class Plan:
         """The combined states as "I_l I_r" strings."""
         return [f"{s.left}_l {s.right}_r" for s in self.segments]
 
+    def __repr__(self) -> str:
+        if not self.segments:
+            return "Plan(no segments)"
+        span = f"{self.segments[0].start:.3f}-{self.segments[-1].end:.3f} s"
+        arms = "; ".join(f"{arm} {' '.join(s.primitive for s in getattr(self, arm))}" for arm in ("left", "right"))
+        return f"Plan({len(self.segments)} states, {span}: {', '.join(self.states())}; {arms})"
+
     def to_dict(self) -> dict:
+        """The segments and every step of both arms (`PlanStep.to_dict`), JSON-able."""
         return {"segments": segments_to_json(self.segments),
                 "left": [s.to_dict() for s in self.left], "right": [s.to_dict() for s in self.right]}
 
@@ -134,9 +154,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--json", action="store_true",
                         help="print the segments as JSON: a list of {start, end, left, right}")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the grasp sequence and the states (Fig. 6)")
-    parser.add_argument("--min-duration", type=float, default=SegmentationParams().min_duration,
+    parser.add_argument("--min-duration", type=non_negative_float, default=SegmentationParams().min_duration,
                         help="debouncing/folding time [s] (default %(default)s)")
-    parser.add_argument("--speed-threshold", type=float, default=SegmentationParams().speed_threshold,
+    parser.add_argument("--speed-threshold", type=non_negative_float, default=SegmentationParams().speed_threshold,
                         help="speed above which an arm moves [m/s] (default %(default)s)")
     parser.set_defaults(func=run)
 
@@ -146,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     params = SegmentationParams(min_duration=args.min_duration, speed_threshold=args.speed_threshold)
     plan = extract_plan(demo, params)
     if args.json:
-        print(json.dumps(segments_to_json(plan.segments), indent=2))
+        print(json_text(segments_to_json(plan.segments), indent=2))
     else:
         print(f"{args.demo}: {demo.duration:.3f} s, {len(plan.segments)} segments")
         for s in plan.segments:

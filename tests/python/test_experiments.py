@@ -7,6 +7,7 @@ import csv
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -296,8 +297,8 @@ def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
         TrialCache(cache)
 
 
-def _cli(*args, **kwargs):
-    env = dict(os.environ, PYTHONPATH=str(TESTS))
+def _cli(*args, env=None, **kwargs):
+    env = env or dict(os.environ, PYTHONPATH=str(TESTS))
     return subprocess.Popen([sys.executable, "-m", "dlomimic.cli", "experiment", *args], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
 
@@ -450,11 +451,13 @@ def test_cli_sweep_robustness_and_fig6(tmp_path, capsys):
     assert cli.main(["experiment", "fig6", "--demo", str(demo), "--out", str(tmp_path / "fig6")]) == 0
     assert "states: I_l I_r, G_l I_r, S_l G_r, I_l M_r" in capsys.readouterr().out
     assert (tmp_path / "fig6" / "fig6.png").read_bytes()[:4] == b"\x89PNG"
-    with pytest.raises(dlomimic.ParameterError, match=r"every --param needs one --values; got 2 --param and 1"):
-        cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
-                  "--trial-function", DOUBLE])
+    # dlomimic errors: one line naming the command, status 2; --debug raises them.
+    assert cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
+                     "--trial-function", DOUBLE]) == 2
+    assert capsys.readouterr().err == ("dlomimic experiment sweep: every --param needs one --values; got 2 --param "
+                                       "and 1 --values\n")
     with pytest.raises(dlomimic.ParameterError, match=r"trial function 'nowhere:f' cannot be imported"):
-        cli.main(["experiment", "table2", "--demo", str(demo), "--trial-function", "nowhere:f"])
+        cli.main(["experiment", "table2", "--demo", str(demo), "--trial-function", "nowhere:f", "--debug"])
 
 
 def test_fig7_rebuilds_desired_and_actual_from_a_log_only_record(tmp_path):
@@ -550,3 +553,161 @@ def test_perception_is_part_of_the_key_only_when_given():
     with pytest.raises(dlomimic.ParameterError, match=r"perception must be 'vision', 'oracle' or None; got 'eyes'"):
         TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
     assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}
+
+
+# --- Ctrl-C and the bound on --workers (the command as a user runs it) ----------------------------
+
+def _interrupt_table2(tmp_path, workers: int, whole_group: bool):
+    """`experiment table2` on the stalling double (8 trials finish at once, the rest take 60 s
+    each), interrupted once the 8 are stored. Returns (process, stderr, seconds from SIGINT to
+    exit, the cache, the args)."""
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    out = tmp_path / "table2"
+    args = ["table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
+            "--workers", str(workers), "--trial-function", "experiment_trial_double:stalling_trial"]
+    process = _cli(*args, start_new_session=True)
+    cache = out / "trials.jsonl"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and (not cache.exists() or len(cache.read_bytes().splitlines()) < 8):
+        time.sleep(0.05)
+    time.sleep(0.5)  # the workers are inside the 60 s trials now
+    sent = time.monotonic()
+    if whole_group:  # what a terminal's Ctrl-C does: SIGINT to every process of the group
+        os.killpg(process.pid, signal.SIGINT)
+    else:
+        process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    return process, stderr, time.monotonic() - sent, cache, args
+
+
+def _group_is_gone(pgid: int) -> bool:
+    for _ in range(50):
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.parametrize("workers, whole_group", [(1, True), (2, True), (2, False)])
+def test_ctrl_c_keeps_finished_trials_and_exits_promptly(tmp_path, workers, whole_group):
+    process, stderr, seconds, cache, args = _interrupt_table2(tmp_path, workers, whole_group)
+    assert process.returncode == 130, stderr
+    assert seconds < 10, seconds
+    assert stderr.splitlines() == ["dlomimic experiment table2: interrupted after 8 of 24 trials; "
+                                   "re-run the same command to resume"], stderr
+    assert _group_is_gone(process.pid), "a worker process outlived the command"
+    kept = cache.read_text().splitlines()
+    assert len(kept) == 8 and {json.loads(line)["seed"] for line in kept} == {0, 1}
+    print(f"\nCtrl-C of table2 --workers {workers} ({'process group' if whole_group else 'main process'}): "
+          f"exit after {seconds:.2f} s")
+    # The same command resumes: the 8 stored trials are not run again.
+    process = _cli(*args[:-1], "experiment_trial_double:wall_insertion_trial")
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    lines = cache.read_text().splitlines()
+    assert lines[:8] == kept and len(lines) == 24
+
+
+def test_workers_beyond_the_cores_are_refused(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    cores = len(os.sched_getaffinity(0))
+    process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"),
+                   "--workers", "1000", "--trial-function", "experiment_trial_double:wall_insertion_trial")
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 2
+    assert stderr.splitlines() == [f"dlomimic experiment table2: workers = 1000 is more than the {cores} cores "
+                                   f"of this machine; use at most --workers {cores} (each worker keeps one core busy)"]
+    assert not (tmp_path / "t" / "trials.jsonl").exists()
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores")
+def test_workers_beyond_the_memory_are_reduced_with_a_warning(tmp_path):
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"hashed only")
+    process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"), "--no-progress",
+                   "--workers", "2", "--trial-function", "experiment_trial_double:wall_insertion_trial",
+                   env=dict(os.environ, PYTHONPATH=str(TESTS), DLOMIMIC_WORKER_MEMORY_MB="1e12"))
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    warning, = [line for line in stderr.splitlines() if "warning" in line]
+    assert re.fullmatch(r"dlomimic experiment table2: warning: starting 1 workers instead of 2: \d+ MB of memory "
+                        r"is available and a worker needs about 1000000000000 MB", warning), warning
+    assert len((tmp_path / "t" / "trials.jsonl").read_text().splitlines()) == 4
+
+
+def test_check_workers_against_cores_and_memory(monkeypatch):
+    from dlomimic.experiments import WorkersReducedWarning, check_workers, executors
+
+    monkeypatch.setattr(executors, "_cores", lambda: 8)
+    monkeypatch.setattr(executors, "_available_memory_mb", lambda: 2000.0)  # 4 workers of 450 MB fit
+    assert check_workers(1) == 1 and check_workers(4) == 4
+    with pytest.warns(WorkersReducedWarning, match="starting 4 workers instead of 6: 2000 MB"):
+        assert check_workers(6) == 4
+    with pytest.raises(dlomimic.ParameterError, match="workers = 9 is more than the 8 cores"):
+        check_workers(9)
+    monkeypatch.setenv("DLOMIMIC_WORKER_MEMORY_MB", "-5")
+    with pytest.raises(dlomimic.ParameterError, match="DLOMIMIC_WORKER_MEMORY_MB must be a number of megabytes > 0"):
+        check_workers(2)
+
+
+def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setenv("PYTHONPATH", str(TESTS))  # the workers import the trial double by name
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        demo = tmp_path / "demo.h5"
+        demo.write_bytes(b"hashed only")
+        out = tmp_path / "table2"
+        process = _cli("table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
+                       "--scheduler", cluster.scheduler_address,
+                       "--trial-function", "experiment_trial_double:stalling_trial")
+        cache = out / "trials.jsonl"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and (not cache.exists() or len(cache.read_bytes().splitlines()) < 8):
+            time.sleep(0.05)
+        time.sleep(0.5)
+        sent = time.monotonic()
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+        seconds = time.monotonic() - sent
+    assert process.returncode == 130, stderr
+    assert seconds < 10, seconds
+    # (distributed may log its own lines about the cancelled tasks before ours)
+    assert "Traceback" not in stderr, stderr
+    assert stderr.splitlines()[-1] == ("dlomimic experiment table2: interrupted after 8 of 24 trials; "
+                                       "re-run the same command to resume"), stderr
+    assert len(cache.read_text().splitlines()) == 8
+    print(f"\nCtrl-C of table2 on Dask: exit after {seconds:.2f} s")
+
+
+def test_trial_records_have_short_reprs(tmp_path):
+    table = specs(1, conditions=("normal",))
+    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
+    text = repr(record)
+    assert re.fullmatch(r"TrialRecord\(normal seed 0: constraint 1 (yes|no), constraint 2 (yes|no), \d+\.\d s, "
+                        r"peak force \d+\.\d N, (finished|timeout); wall \d+\.\d s\)", text), text
+    assert record.to_dict() == json.loads(json.dumps(record)) and type(record.to_dict()) is dict
+    assert repr(table[0]) == "TrialSpec(normal, seed 0, demo.h5)"
+    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, params={"k": 200.0}, base_error=0.04,
+                          error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
+
+
+def test_robustness_figure_redraws_from_its_csv(tmp_path):
+    from dlomimic.experiments.robustness import read_robustness_csv
+
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+    summaries = run_robustness(demo, tmp_path / "rob", magnitudes=[0.0, 0.02], conditions=("normal", "replay"),
+                               trials=3, trial_function=wall_insertion_trial, progress=False)
+    assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
+    committed = TESTS.parents[1] / "docs" / "results" / "robustness_x.csv"
+    png = tmp_path / "redrawn.png"
+    process = _cli("robustness-plot", str(committed), "--direction", "x", "--out", str(png))
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    assert stdout.strip() == f"wrote {png}" and png.read_bytes()[:4] == b"\x89PNG"
+    assert len(read_robustness_csv(committed)) == 24  # 4 conditions x 6 magnitudes
