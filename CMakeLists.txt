@@ -48,6 +48,8 @@ add_library(dlomimic_core STATIC
   cpp/src/execution/grasp_motion.cpp
   cpp/src/execution/task_plan.cpp
   cpp/src/execution/task_runner.cpp
+  cpp/src/execution/grip_check.cpp
+  cpp/src/execution/cycle_pacer.cpp
 )
 target_include_directories(dlomimic_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
@@ -68,7 +70,6 @@ if(DLOMIMIC_WITH_SIM)
     cpp/src/sim/cartesian_controller.cpp
     cpp/src/sim/sim_robot.cpp
     cpp/src/sim/sim_benchmark.cpp
-    cpp/src/sim/sim_execution.cpp
   )
   target_link_libraries(dlomimic_sim PUBLIC dlomimic_core mujoco::mujoco ${CMAKE_DL_LIBS})
   # Rendering: libOSMesa is dlopen'ed at run time, not linked (renderer.hpp: MuJoCo picks the GL
@@ -99,6 +100,7 @@ if(DLOMIMIC_BUILD_PYTHON)
     cpp/bindings/bind_bilateral_coupling.cpp
     cpp/bindings/bind_safety.cpp
     cpp/bindings/bind_robot_interface.cpp
+    cpp/bindings/bind_task_runner.cpp
   )
   target_link_libraries(_core PRIVATE dlomimic_core)
   target_compile_definitions(_core PRIVATE DLOMIMIC_VERSION_STRING="${PROJECT_VERSION}")
@@ -112,7 +114,6 @@ if(DLOMIMIC_BUILD_PYTHON)
       cpp/bindings/bind_renderer.cpp
       cpp/bindings/bind_viewer.cpp
       cpp/bindings/bind_teleop_session.cpp
-      cpp/bindings/bind_task_runner.cpp
     )
     target_compile_definitions(_core PRIVATE DLOMIMIC_WITH_SIM=1)
   endif()

@@ -19,10 +19,12 @@ void bind_error(py::module_& m) {
   static py::object invalid_sample = derive("InvalidSample", PyExc_ValueError);
   static py::object safety_error = derive("SafetyError", PyExc_RuntimeError);
   static py::object simulation_error = derive("SimulationError", PyExc_RuntimeError);
+  static py::object robot_error = derive("RobotError", PyExc_RuntimeError);
   m.attr("ParameterError") = parameter_error;
   m.attr("InvalidSample") = invalid_sample;
   m.attr("SafetyError") = safety_error;
   m.attr("SimulationError") = simulation_error;
+  m.attr("RobotError") = robot_error;
   error.attr("__module__") = "dlomimic";
 
   py::register_exception_translator([](std::exception_ptr p) {
@@ -36,6 +38,8 @@ void bind_error(py::module_& m) {
       PyErr_SetString(safety_error.ptr(), e.what());
     } catch (const SimulationError& e) {
       PyErr_SetString(simulation_error.ptr(), e.what());
+    } catch (const RobotError& e) {
+      PyErr_SetString(robot_error.ptr(), e.what());
     } catch (const Error& e) {
       PyErr_SetString(error.ptr(), e.what());
     }

@@ -62,13 +62,14 @@ void bind_sim_robot(py::module_& m) {
       .def_readwrite("limit_clearance", &sim::CartesianControllerParams::limit_clearance,
                      "targets stay this far inside the joint limits [rad]");
 
-  py::class_<SimRobot>(
+  py::class_<SimRobot, RobotInterface, std::shared_ptr<SimRobot>>(
       m, "SimRobot",
       "The simulated robot (RobotInterface): commanded end-effector poses (base frame) -> "
       "rate limits -> differential IK -> joint servos -> physics, at the simulator's 1 kHz, with "
       "the safety layer. Arms are 'left' / 'right'. A contact force beyond the limit stops the "
       "arm and raises dlomimic.SafetyError naming the arm, the force and the time; the arm stays "
-      "held (every step raises) until clear_safety_stop(arm).")
+      "held (every step raises) until clear_safety_stop(arm). A dlomimic.RobotInterface: "
+      "time(), period(), fault() and testbed_pose_estimate() come from it; run_plan drives it.")
       .def(py::init([](sim::Simulator& simulator, const SafetyLimits* limits,
                        const sim::CartesianControllerParams* control, double testbed_noise,
                        std::uint64_t seed) {
@@ -83,9 +84,6 @@ void bind_sim_robot(py::module_& m) {
            py::arg("testbed_noise") = 0.005, py::arg("seed") = 0, py::keep_alive<1, 2>(),
            "SimRobot(simulator, limits=SafetyLimits(), control=CartesianControllerParams(), "
            "testbed_noise=0.005 [m], seed=0). The simulator is kept alive by the robot.")
-      .def_property_readonly("time", &SimRobot::time, "simulated time [s]")
-      .def_property_readonly("period", &SimRobot::period, "control period [s]")
-      .def_property_readonly("fault", &SimRobot::fault, "why the last step was not Ok ('' if it was)")
       .def_property_readonly("limits", [](const SimRobot& r) { return r.params().limits; },
                              "SafetyLimits (a copy)")
       .def_property_readonly("simulator", &SimRobot::simulator, py::return_value_policy::reference_internal)
@@ -153,11 +151,22 @@ void bind_sim_robot(py::module_& m) {
           py::arg("n_steps"),
           "Runs n_steps control cycles holding the last commands (GIL released); stops at and "
           "raises for the first cycle that is not Ok.")
+      .def(
+          "profile",
+          [](const SimRobot& r) {
+            const auto& p = r.profile();
+            py::dict out;
+            out["cycles"] = p.cycles;
+            out["control_s"] = p.control_s;
+            out["physics_s"] = p.physics_s;
+            out["sense_s"] = p.sense_s;
+            return out;
+          },
+          "Where the cycles went since construction or clear_profile(): cycles, control_s (Cartesian "
+          "control: FK, IK), physics_s (Simulator.step), sense_s (sensing, safety check) [s]")
+      .def("clear_profile", &SimRobot::clear_profile)
       .def("reset", &SimRobot::reset,
            "Re-initialises from the simulator's state (call after Simulator.reset/restore).")
-      .def("testbed_pose_estimate", &SimRobot::testbed_pose_estimate,
-           "(7,) the robot's estimate of the testbed pose in the base frame (truth + tracking "
-           "noise up to testbed_noise [m])")
       .def(
           "stopped", [](const SimRobot& r, const std::string& arm) { return r.stopped(arm_from_name(arm)); },
           py::arg("arm"), "True while the arm is held by a safety stop")

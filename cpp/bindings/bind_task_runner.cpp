@@ -1,5 +1,6 @@
-// Binds the execution layer: primitive parameters, TaskPlan, TaskRunnerParams and SimExecution
-// (the TaskRunner on a SimRobot) into dlomimic._core.sim.
+// Binds the execution layer into the core module (no MuJoCo): the primitive parameters, TaskPlan,
+// TaskRunnerParams, CyclePacer and TaskRunner on any RobotInterface (C++ backend or Python
+// subclass). TaskRunner.run releases the GIL; a Python robot's methods take it back per call.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -9,17 +10,34 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "dlomimic/execution/cycle_pacer.hpp"
+#include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/task_runner.hpp"
-#include "dlomimic/sim/sim_execution.hpp"
 
 namespace py = pybind11;
 
 namespace dlomimic::bindings {
 
-using sim::SimExecution;
-using sim::Simulator;
+namespace {
+template <class T>
+void bind_copy(py::class_<T>& c) {
+  c.def("__copy__", [](const T& self) { return T(self); })
+      .def("__deepcopy__", [](const T& self, py::dict) { return T(self); }, py::arg("memo"));
+}
+}  // namespace
 
 void bind_task_runner(py::module_& m) {
+  py::class_<GripCheck> grip_check(m, "GripCheck",
+                                   "Grasp check by the gripper opening where the grasp point is NaN "
+                                   "(not measured): holding = |opening - tube_diameter| <= "
+                                   "opening_tolerance.");
+  grip_check.def(py::init<>())
+      .def_readwrite("tube_diameter", &GripCheck::tube_diameter, "outer diameter of the tube [m]")
+      .def_readwrite("opening_tolerance", &GripCheck::opening_tolerance,
+                     "admissible |gripper opening - tube_diameter| [m]")
+      .def("holding", &GripCheck::holding, py::arg("gripper_opening"),
+           "True if a closed gripper with this opening [m] holds the tube");
+  bind_copy(grip_check);
   py::class_<MinJerkParams>(m, "MinJerkParams", "Speeds of a minimum-jerk point-to-point motion.")
       .def(py::init<>())
       .def_readwrite("speed", &MinJerkParams::speed, "mean translational speed [m/s]")
@@ -107,8 +125,9 @@ void bind_task_runner(py::module_& m) {
         return p.chunks[static_cast<std::size_t>(i)];
       });
 
-  py::class_<TaskRunnerParams>(m, "TaskRunnerParams", "Parameters of the task runner.")
-      .def(py::init<>())
+  py::class_<TaskRunnerParams> runner_params(m, "TaskRunnerParams", "Parameters of the task runner.");
+  bind_copy(runner_params);
+  runner_params.def(py::init<>())
       .def_readwrite("admittance", &TaskRunnerParams::admittance)
       .def_readwrite("delta_tau", &TaskRunnerParams::delta_tau, "eq. (4) [samples/cycle]")
       .def_readwrite("delta_tau_min", &TaskRunnerParams::delta_tau_min, "eq. (4) [samples/cycle]")
@@ -123,70 +142,104 @@ void bind_task_runner(py::module_& m) {
                      "(3,) hand offset before a look (base frame, y mirrored for the right arm) [m]")
       .def_readwrite("replay", &TaskRunnerParams::replay,
                      "baseline: Manipulate = position replay of the reference (no admittance)")
+      .def_readwrite("grip_check", &TaskRunnerParams::grip_check,
+                     "GripCheck: Grasp verification and Support loss by the gripper opening where "
+                     "the robot reports grasp_point = NaN")
+      .def_property(
+          "base_pose", [](const TaskRunnerParams& p) { return p.base_pose; },
+          [](TaskRunnerParams& p, const Array& pose) {
+            p.base_pose = vector_arg<7>(pose, "TaskRunnerParams", "base_pose");
+          },
+          "(7,) the recorded base pose in the world [x y z qw qx qy qz] (the base does not move)")
       .def_readwrite("absolute_carry", &TaskRunnerParams::absolute_carry,
                      "Grasp carry / Support motion: False = the demonstrated displacement from where "
                      "the arm is (default), True = to the demonstrated end position (base frame)")
       .def("validate", &TaskRunnerParams::validate);
 
-  py::class_<SimExecution>(m, "SimExecution",
-                           "A TaskRunner on a SimRobot over a Simulator: run(max_cycles) loops "
-                           "at 1 kHz in C++ with the GIL released.")
-      .def(py::init([](Simulator& simulator, const TaskPlan& plan, const TaskRunnerParams& params,
-                       double testbed_noise, std::uint64_t seed) {
-             sim::SimRobotParams robot;
-             robot.testbed_noise = testbed_noise;
-             robot.seed = seed;
-             return std::make_unique<SimExecution>(simulator, plan, params, robot);
+
+  py::class_<CycleTiming>(m, "CycleTiming", "Timing statistics of a paced loop.")
+      .def_readonly("cycles", &CycleTiming::cycles, "paced cycles")
+      .def_readonly("overruns", &CycleTiming::overruns, "cycles whose work ended after the deadline")
+      .def_readonly("max_cycle", &CycleTiming::max_cycle, "longest cycle (work) time [s]")
+      .def_readonly("p99_cycle", &CycleTiming::p99_cycle, "99th percentile of the cycle times [s]")
+      .def_readonly("max_overrun", &CycleTiming::max_overrun, "longest overrun past a deadline [s]")
+      .def_readonly("last_overrun", &CycleTiming::last_overrun, "overrun of the last cycle [s]");
+  py::class_<CyclePacer>(m, "CyclePacer",
+                         "Real-time pacing to the wall clock: each cycle's work, then a sleep until "
+                         "its deadline one period later; overruns are not caught up.")
+      .def(py::init<double, double>(), py::arg("period"), py::arg("max_overrun"),
+           "period [s] > 0, max_overrun [s] >= 0 (an overrun beyond it fails the cycle)")
+      .def("start", &CyclePacer::start, "(re)starts the clock: the current cycle begins now")
+      .def("finish_cycle", &CyclePacer::finish_cycle, py::call_guard<py::gil_scoped_release>(),
+           "ends the current cycle's work and sleeps until its deadline; False if the overrun "
+           "exceeded max_overrun")
+      .def("timing", &CyclePacer::timing, "CycleTiming so far")
+      .def_property_readonly("period", &CyclePacer::period, "[s]")
+      .def_property_readonly("max_overrun", &CyclePacer::max_overrun, "[s]");
+
+  py::class_<TaskRunner>(m, "TaskRunner",
+                         "Autonomous execution of a TaskPlan on a RobotInterface (C++ backend or "
+                         "Python subclass): run(max_cycles) loops at the robot's rate in C++ with "
+                         "the GIL released; the robot is kept alive by the runner.")
+      .def(py::init([](RobotInterface& robot, const TaskPlan& plan, const TaskRunnerParams& params) {
+             return std::make_unique<TaskRunner>(robot, plan, params);
            }),
-           py::arg("simulator"), py::arg("plan"), py::arg("params") = TaskRunnerParams(),
-           py::arg("testbed_noise") = 0.005, py::arg("seed") = 0, py::keep_alive<1, 2>())
+           py::arg("robot"), py::arg("plan"), py::arg("params") = TaskRunnerParams(), py::keep_alive<1, 2>())
       .def(
           "run",
-          [](SimExecution& self, std::int64_t max_cycles) {
+          [](TaskRunner& self, std::int64_t max_cycles, CyclePacer* pacer) {
             RunReason r;
             {
               py::gil_scoped_release release;
-              r = self.runner().run(max_cycles);
+              r = self.run(max_cycles, pacer);
             }
+            // Ctrl-C during a C++ loop is seen here, once the loop has returned.
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
             return std::string(to_string(r));
           },
-          py::arg("max_cycles"),
-          "Runs up to max_cycles control cycles; returns why it stopped: 'need_grasp_target', "
-          "'block_full', 'cycles_done', 'done', 'timeout', 'safety_stop', 'physics_error', "
-          "'invalid_input', 'grasp_failed', 'support_lost'.")
+          py::arg("max_cycles"), py::arg("pacer") = nullptr,
+          "Runs up to max_cycles control cycles (paced by `pacer`, a CyclePacer, if given); returns "
+          "why it stopped: 'need_grasp_target', 'block_full', 'cycles_done', 'done', 'timeout', "
+          "'safety_stop', 'physics_error', 'invalid_input', 'grasp_failed', 'support_lost', "
+          "'robot_fault' (a non-finite state or a deadline overrun beyond the pacer's bound; "
+          "message names it). An exception of the robot propagates (dlomimic.RobotError for a "
+          "Python robot, naming the call) and stops the runner.")
       .def(
           "set_grasp_target",
-          [](SimExecution& self, const std::string& arm, const Array& pose) {
-            const Vector7 p = vector_arg<7>(pose, "SimExecution.set_grasp_target", "pose");
-            if (self.runner().set_grasp_target(arm_from_name(arm), p) != Status::Ok) {
-              throw ParameterError("SimExecution.set_grasp_target: no grasp of the " + arm +
+          [](TaskRunner& self, const std::string& arm, const Array& pose) {
+            const Vector7 p = vector_arg<7>(pose, "TaskRunner.set_grasp_target", "pose");
+            if (self.set_grasp_target(arm_from_name(arm), p) != Status::Ok) {
+              throw ParameterError("TaskRunner.set_grasp_target: no grasp of the " + arm +
                                    " arm is pending, or the pose is not finite with a unit "
                                    "quaternion");
             }
           },
           py::arg("arm"), py::arg("pose"), "Grasp pose (7,) (base frame) of the pending Grasp.")
-      .def_property_readonly("pending_grasp_arm", [](SimExecution& self) {
-        return std::string(to_string(self.runner().pending_grasp_arm()));
-      })
-      .def_property_readonly("pending_grasp", [](SimExecution& self) { return self.runner().pending_grasp(); })
-      .def_property_readonly("current_step", [](SimExecution& self) { return self.runner().current_step(); })
-      .def_property_readonly("cycles", [](SimExecution& self) { return self.runner().cycles(); })
-      .def_property_readonly("elapsed", [](SimExecution& self) { return self.runner().elapsed(); },
-                             "robot time since the first cycle [s]")
-      .def_property_readonly("message", [](SimExecution& self) { return self.runner().message(); })
-      .def_property_readonly("peak_force", [](SimExecution& self) { return self.runner().peak_force(); },
-                             "(left, right) peak |f| during Manipulate [N]")
-      .def_property_readonly("step_start_times",
-                             [](SimExecution& self) { return self.runner().step_start_times(); })
-      .def_property_readonly("block_size", [](SimExecution& self) { return self.runner().block_size(); })
+      .def_property_readonly("pending_grasp_arm",
+                             [](const TaskRunner& self) { return std::string(to_string(self.pending_grasp_arm())); })
+      .def_property_readonly(
+          "pending_grasp", [](const TaskRunner& self) { return PrimitiveSpec(self.pending_grasp()); },
+          "PrimitiveSpec of the pending Grasp (a copy)")
+      .def_property_readonly("current_step", &TaskRunner::current_step, "index into plan.steps")
+      .def_property_readonly("cycles", &TaskRunner::cycles, "control cycles run")
+      .def_property_readonly("start_time", &TaskRunner::start_time, "robot time at the first cycle [s]")
+      .def_property_readonly("last_time", &TaskRunner::last_time,
+                             "robot time of the last recorded cycle [s] (start_time before any)")
+      .def_property_readonly("elapsed", &TaskRunner::elapsed, "robot time since the first cycle [s] "
+                             "(asks the robot)")
+      .def_property_readonly("message", &TaskRunner::message)
+      .def_property_readonly("peak_force", &TaskRunner::peak_force, "(left, right) peak |f| during Manipulate [N]")
+      .def_property_readonly("step_start_times", &TaskRunner::step_start_times,
+                             "robot time each step started [s] (NaN: not reached)")
+      .def_property_readonly("block_size", &TaskRunner::block_size)
       .def(
           "block",
-          [](SimExecution& self) {
+          [](const TaskRunner& self) {
             py::dict out;
             const auto& names = TaskRunner::stream_names();
-            const Eigen::Index n = self.runner().block_size();
+            const Eigen::Index n = self.block_size();
             for (std::size_t i = 0; i < names.size(); ++i) {
-              const auto& b = self.runner().block(static_cast<int>(i));
+              const auto& b = self.block(static_cast<int>(i));
               if (b.cols() == 1) {
                 out[py::str(names[i])] = Eigen::VectorXd(b.col(0).head(n));
               } else {
@@ -197,47 +250,20 @@ void bind_task_runner(py::module_& m) {
           },
           "The recorded cycles since the last clear_block(): dict stream name -> (n, k) / (n,) "
           "array (the demonstration schema's streams plus 'step').")
-      .def("clear_block", [](SimExecution& self) { self.runner().clear_block(); })
+      .def("clear_block", &TaskRunner::clear_block)
+      .def_property_readonly("n_haptic", &TaskRunner::n_haptic)
       .def(
           "haptic_log",
-          [](SimExecution& self, int chunk) {
-            if (chunk < 0 || chunk >= self.runner().n_haptic()) {
-              throw ParameterError("SimExecution.haptic_log: chunk " + std::to_string(chunk) +
-                                   " out of range [0, " + std::to_string(self.runner().n_haptic()) + ")");
+          [](const TaskRunner& self, int chunk) {
+            if (chunk < 0 || chunk >= self.n_haptic()) {
+              throw ParameterError("TaskRunner.haptic_log: chunk " + std::to_string(chunk) +
+                                   " out of range [0, " + std::to_string(self.n_haptic()) + ")");
             }
-            return haptic_log_dict(self.runner().haptic(chunk));
+            return haptic_log_dict(self.haptic(chunk));
           },
           py::arg("chunk"),
           "The log of the haptic primitive of chunk i: time (n,) since its reset [s], tau (n,) "
-          "[samples], e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m].")
-      .def(
-          "arm_state",
-          [](SimExecution& self, const std::string& arm) {
-            const ArmState& s = self.robot().state(arm_from_name(arm));
-            py::dict out;
-            out["pose"] = s.pose;
-            out["wrench"] = s.wrench;
-            out["gripper_opening"] = s.gripper_opening;
-            out["gripper_command"] = s.gripper_command;
-            out["grasp_point"] = s.grasp_point;
-            return out;
-          },
-          py::arg("arm"), "The sensed state of an arm (pose (7,), wrench (6,), gripper, grasp point).")
-      .def(
-          "robot_profile",
-          [](SimExecution& self) {
-            const auto& p = self.robot().profile();
-            py::dict out;
-            out["cycles"] = p.cycles;
-            out["control_s"] = p.control_s;
-            out["physics_s"] = p.physics_s;
-            out["sense_s"] = p.sense_s;
-            return out;
-          },
-          "Where the SimRobot's cycles went: cycles, control_s (Cartesian control: FK, IK), "
-          "physics_s (Simulator.step), sense_s (sensing, safety check) [s]")
-      .def("testbed_pose_estimate", [](SimExecution& self) { return self.robot().testbed_pose_estimate(); },
-           "(7,) the robot's noisy estimate of the testbed pose, base frame");
+          "[samples], e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m].");
 }
 
 }  // namespace dlomimic::bindings

@@ -9,7 +9,7 @@ class HapticPrimitive;
 namespace dlomimic::bindings {
 
 //! The log of a haptic primitive as a dict of arrays (time, tau, e, e_norm, m, d, k); shared by
-//! HapticPrimitive.log and SimExecution.haptic_log (defined in bind_haptic_primitive.cpp).
+//! HapticPrimitive.log and TaskRunner.haptic_log (defined in bind_haptic_primitive.cpp).
 pybind11::dict haptic_log_dict(const HapticPrimitive& primitive);
 
 void bind_error(pybind11::module_& m);
@@ -24,6 +24,7 @@ void bind_grasp_orientation(pybind11::module_& m);
 void bind_bilateral_coupling(pybind11::module_& m);
 void bind_safety(pybind11::module_& m);
 void bind_robot_interface(pybind11::module_& m);
+void bind_task_runner(pybind11::module_& m);  // TaskPlan, TaskRunnerParams, CyclePacer, TaskRunner
 // The simulation (only built with DLOMIMIC_WITH_SIM); they bind into the submodule dlomimic._core.sim.
 void bind_scene(pybind11::module_& sim);
 void bind_simulator(pybind11::module_& sim);
@@ -32,6 +33,5 @@ void bind_sim_benchmark(pybind11::module_& sim);
 void bind_renderer(pybind11::module_& sim);
 void bind_viewer(pybind11::module_& sim);
 void bind_teleop_session(pybind11::module_& sim);
-void bind_task_runner(pybind11::module_& sim);
 
 }  // namespace dlomimic::bindings

@@ -18,6 +18,7 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_bilateral_coupling(m);
   dlomimic::bindings::bind_safety(m);
   dlomimic::bindings::bind_robot_interface(m);
+  dlomimic::bindings::bind_task_runner(m);
 #ifdef DLOMIMIC_WITH_SIM
   auto sim = m.def_submodule("sim", "The MuJoCo simulation: scene, simulator, rendering.");
   dlomimic::bindings::bind_scene(sim);
@@ -27,6 +28,5 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_renderer(sim);
   dlomimic::bindings::bind_viewer(sim);
   dlomimic::bindings::bind_teleop_session(sim);
-  dlomimic::bindings::bind_task_runner(sim);
 #endif
 }

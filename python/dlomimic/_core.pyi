@@ -19,6 +19,7 @@ class ParameterError(Error, ValueError): ...
 class InvalidSample(Error, ValueError): ...
 class SafetyError(Error, RuntimeError): ...
 class SimulationError(Error, RuntimeError): ...
+class RobotError(Error, RuntimeError): ...  # a Python RobotInterface method raised; names the call
 
 class Status(enum.Enum):
     Ok: int
@@ -169,22 +170,33 @@ def admissible_transitions() -> list[Tuple[str, str]]: ...
 
 # ---- robot interface and safety (bind_robot_interface.cpp, bind_safety.cpp) -----------------
 class ArmState:
-    """Sensed state of one arm at a control cycle, robot base frame."""
+    """Sensed state of one arm at a control cycle, robot base frame. Keywords only; not measured:
+    q, qd and grasp_point default to NaN."""
+    def __init__(self, *, pose: ArrayLike = ..., wrench: ArrayLike = ..., q: Optional[ArrayLike] = None,
+                 qd: Optional[ArrayLike] = None, gripper_opening: float = 0.0, gripper_command: float = 0.0,
+                 grasp_point: float = ...) -> None: ...
+    pose: FloatArray  # (7,) [x y z qw qx qy qz] [m]
+    wrench: FloatArray  # (6,) external wrench ON the end-effector [N, Nm]
+    q: FloatArray  # (7,) [rad], NaN = not measured
+    qd: FloatArray  # (7,) [rad/s], NaN = not measured
+    gripper_opening: float  # [m]
+    gripper_command: float  # 0 = open, > 0 closing force [N]
+    grasp_point: float  # arc length held [m], 0 = not holding, NaN = not measured
+
+Arm = Literal["left", "right"]
+StatusLike = Union[None, bool, Status]
+
+class RobotInterface:
+    """Subclass in Python (call super().__init__()) or use a C++ backend (sim.SimRobot)."""
     def __init__(self) -> None: ...
-    @property
-    def pose(self) -> FloatArray: ...  # (7,) [x y z qw qx qy qz] [m]
-    @property
-    def wrench(self) -> FloatArray: ...  # (6,) external wrench ON the end-effector [N, Nm]
-    @property
-    def q(self) -> FloatArray: ...  # (7,) [rad]
-    @property
-    def qd(self) -> FloatArray: ...  # (7,) [rad/s]
-    @property
-    def gripper_opening(self) -> float: ...  # [m]
-    @property
-    def gripper_command(self) -> float: ...  # 0 = open, > 0 closing force [N]
-    @property
-    def grasp_point(self) -> float: ...  # arc length held [m], 0 = not holding
+    def time(self) -> float: ...  # [s]
+    def period(self) -> float: ...  # [s]
+    def state(self, arm: Arm) -> ArmState: ...
+    def testbed_pose_estimate(self) -> FloatArray: ...  # (7,)
+    def command_pose(self, arm: Arm, pose: ArrayLike) -> StatusLike: ...  # pose (7,)
+    def command_gripper(self, arm: Arm, force: float) -> StatusLike: ...  # [N]
+    def step(self) -> StatusLike: ...
+    def fault(self) -> str: ...
 
 class SafetyLimits:
     """Limits of every commanded motion; SafetyLimits(**fields), each finite and > 0."""
@@ -235,3 +247,130 @@ class BilateralCoupling:
     def feedback(self) -> np.ndarray: ...
     @property
     def params(self) -> BilateralCouplingParams: ...
+
+# ---- execution (bind_task_runner.cpp, issue 5 / 11): cpp/include/dlomimic/execution/
+class GripCheck:
+    tube_diameter: float  # [m]
+    opening_tolerance: float  # [m]
+    def __init__(self) -> None: ...
+    def holding(self, gripper_opening: float) -> bool: ...
+
+class MinJerkParams:
+    speed: float  # [m/s]
+    angular_speed: float  # [rad/s]
+    min_duration: float  # [s]
+    def __init__(self) -> None: ...
+
+class GraspMotionParams:
+    approach: float  # [m]
+    grip_force: float  # [N]
+    close_time: float  # [s]
+    verify_time: float  # [s]
+    tolerance: float  # [m]
+    lift: float  # [m]
+    settle_time: float  # [s]
+    motion: MinJerkParams
+    def __init__(self) -> None: ...
+
+class SupportParams:
+    grip_force: float  # [N]
+    loss_time: float  # [s]
+    def __init__(self) -> None: ...
+
+class IdleParams:
+    release_time: float  # [s]
+    retreat: float  # [m]
+    transfer_clearance: float  # [m]
+    motion: MinJerkParams
+    def __init__(self) -> None: ...
+
+class PrimitiveSpec:
+    def __init__(self, kind: Literal["G", "S", "M", "I"], setpoint: ArrayLike = ..., arc_length: float = 0.0,
+                 chunk: int = -1, lift: float = 0.0, carry_to: Optional[ArrayLike] = None) -> None: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def setpoint(self) -> FloatArray: ...  # (7,)
+    @property
+    def arc_length(self) -> float: ...  # [m]
+    @property
+    def chunk(self) -> int: ...
+    @property
+    def lift(self) -> float: ...  # [m]
+    @property
+    def carry_to(self) -> FloatArray: ...  # (7,)
+    @property
+    def carry(self) -> bool: ...
+
+class TaskStep:
+    start: float  # [s]
+    end: float  # [s]
+    left: PrimitiveSpec
+    right: PrimitiveSpec
+
+class TaskPlan:
+    def __init__(self) -> None: ...
+    def add_chunk(self, trajectory: Trajectory) -> int: ...
+    def add_step(self, start: float, end: float, left: PrimitiveSpec, right: PrimitiveSpec) -> None: ...
+    def validate(self) -> None: ...
+    @property
+    def steps(self) -> list[TaskStep]: ...
+    @property
+    def n_chunks(self) -> int: ...
+    def chunk(self, i: int) -> Trajectory: ...
+
+class TaskRunnerParams:
+    admittance: AdmittanceParams
+    delta_tau: float
+    delta_tau_min: float
+    p_tau: float  # [1/m]
+    manipulate_grip_force: float  # [N]
+    grasp: GraspMotionParams
+    support: SupportParams
+    idle: IdleParams
+    grip_check: GripCheck
+    timeout: float  # [s]
+    block_capacity: int
+    look_offset: FloatArray  # (3,) [m]
+    replay: bool
+    absolute_carry: bool
+    base_pose: FloatArray  # (7,)
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+    def __copy__(self) -> TaskRunnerParams: ...
+
+class CycleTiming:
+    cycles: int
+    overruns: int
+    max_cycle: float  # [s]
+    p99_cycle: float  # [s]
+    max_overrun: float  # [s]
+    last_overrun: float  # [s]
+
+class CyclePacer:
+    def __init__(self, period: float, max_overrun: float) -> None: ...
+    def start(self) -> None: ...
+    def finish_cycle(self) -> bool: ...
+    def timing(self) -> CycleTiming: ...
+    period: float
+    max_overrun: float
+
+class TaskRunner:
+    def __init__(self, robot: RobotInterface, plan: TaskPlan, params: TaskRunnerParams = ...) -> None: ...
+    def run(self, max_cycles: int, pacer: Optional[CyclePacer] = None) -> str: ...
+    def set_grasp_target(self, arm: Arm, pose: ArrayLike) -> None: ...
+    pending_grasp_arm: str
+    pending_grasp: PrimitiveSpec
+    current_step: int
+    cycles: int
+    start_time: float  # [s]
+    last_time: float  # [s]
+    elapsed: float  # [s]
+    message: str
+    peak_force: list[float]  # [N]
+    step_start_times: list[float]  # [s]
+    block_size: int
+    n_haptic: int
+    def block(self) -> dict[str, FloatArray]: ...
+    def clear_block(self) -> None: ...
+    def haptic_log(self, chunk: int) -> dict[str, FloatArray]: ...

@@ -409,3 +409,186 @@ TEST(TaskRunner, AbsoluteCarryEndsAtTheDemonstratedPositions) {
 
 }  // namespace
 }  // namespace dlomimic
+
+// ---- robots without contact sensing, non-finite states, real-time pacing (issue 11)
+#include <chrono>
+#include <thread>
+
+#include "allocation_counter.hpp"
+
+namespace dlomimic {
+namespace {
+
+// The FakeRobot's kinematics seen through a robot without contact sensing: grasp point NaN, and
+// the opening of a parallel gripper: open 0.07 m, closed on the tube 0.04 m, closed on nothing 0 m.
+// From `nan_wrench_at` [s] on, the left wrench is NaN.
+class NoContactSensing : public RobotInterface {
+ public:
+  double time() const override { return inner.time(); }
+  double period() const override { return inner.period(); }
+  const ArmState& state(Arm arm) const override {
+    ArmState& s = state_[static_cast<int>(arm)];
+    s = inner.state(arm);
+    s.gripper_opening = s.gripper_command <= 0.0 ? 0.07 : (s.grasp_point > 0.0 ? 0.04 : 0.0);
+    s.grasp_point = std::numeric_limits<double>::quiet_NaN();
+    if (arm == Arm::Left && inner.time() >= nan_wrench_at - 1e-9) s.wrench[2] = std::nan("");
+    return s;
+  }
+  Vector7 testbed_pose_estimate() const override { return inner.testbed_pose_estimate(); }
+  Status command_pose(Arm arm, const Eigen::Ref<const Vector7>& pose) override { return inner.command_pose(arm, pose); }
+  Status command_gripper(Arm arm, double force) override { return inner.command_gripper(arm, force); }
+  Status step() override { return inner.step(); }
+  const std::string& fault() const override { return inner.fault(); }
+
+  FakeRobot inner;
+  double nan_wrench_at = 1e9;
+
+ private:
+  mutable std::array<ArmState, 2> state_;
+};
+
+RunReason run_with_target(TaskRunner& runner) {
+  RunReason r = runner.run(1000000);
+  while (r == RunReason::NeedGraspTarget) {
+    runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, 0.05));
+    r = runner.run(1000000);
+  }
+  return r;
+}
+
+TEST(TaskRunner, WithoutAGraspPointTheGraspIsVerifiedByTheGripperOpening) {
+  NoContactSensing robot;
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  EXPECT_EQ(run_with_target(runner), RunReason::Done) << runner.message();
+  EXPECT_TRUE(std::isnan(runner.block(5)(runner.block_size() - 1, 0)));  // recorded as not measured
+
+  NoContactSensing empty;
+  empty.inner.tube_present = false;  // the fingers close fully
+  TaskRunner failing(empty, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  ASSERT_EQ(run_with_target(failing), RunReason::GraspFailed);
+  EXPECT_EQ(failing.message(),
+            "left grasp failed: no grasp point sensed and the gripper opening 0.0000 m is not the "
+            "tube's 0.0400 m +- 0.0100 m after 1.00 s (closed on nothing, or still open)");
+}
+
+TEST(SupportPrimitive, WithoutAGraspPointALossIsSeenInTheGripperOpening) {
+  SupportPrimitive support;
+  ArmState s;
+  s.pose = pose_at(0.5, 0.1, 0.2);
+  s.grasp_point = std::numeric_limits<double>::quiet_NaN();
+  s.gripper_opening = 0.038;  // on the tube, squeezed a little
+  ASSERT_EQ(support.reset(s), Status::Ok);
+  ArmCommand c;
+  for (int i = 0; i < 500; ++i) ASSERT_EQ(support.step(s, 0.001, c), Status::Ok);
+  EXPECT_FALSE(support.lost());
+  s.gripper_opening = 0.0;  // slipped out: the fingers closed fully
+  for (int i = 0; i < 100; ++i) support.step(s, 0.001, c);
+  EXPECT_FALSE(support.lost());  // not yet loss_time = 0.1 s
+  for (int i = 0; i < 2; ++i) support.step(s, 0.001, c);
+  EXPECT_TRUE(support.lost());
+  s.grasp_point = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(support.step(s, 0.001, c), Status::InvalidInput);
+}
+
+TEST(GripCheck, ToldHoldingFromClosedAndOpenAndRejectsAToleranceThatPassesAClosedGripper) {
+  const GripCheck check;
+  EXPECT_TRUE(check.holding(0.04));
+  EXPECT_TRUE(check.holding(0.031));
+  EXPECT_FALSE(check.holding(0.0));
+  EXPECT_FALSE(check.holding(0.07));
+  EXPECT_FALSE(check.holding(std::nan("")));
+  GripCheck loose;
+  loose.opening_tolerance = 0.04;
+  EXPECT_THROW(loose.validate("X"), ParameterError);
+  TaskRunnerParams params;
+  params.grip_check.tube_diameter = -1.0;
+  try {
+    params.validate();
+    FAIL();
+  } catch (const ParameterError& e) {
+    EXPECT_STREQ(e.what(), "TaskRunnerParams.grip_check.tube_diameter must be finite and > 0 m, got -1");
+  }
+}
+
+TEST(TaskRunner, ANonFiniteStateIsARobotFaultAndThatCycleIsNotRecorded) {
+  NoContactSensing robot;
+  robot.nan_wrench_at = 0.5;
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  ASSERT_EQ(run_with_target(runner), RunReason::RobotFault);
+  EXPECT_EQ(runner.message(),
+            "non-finite state: the left arm's wrench is not finite at t = 0.500 s (that cycle is "
+            "not recorded)");
+  EXPECT_EQ(runner.block_size(), runner.cycles() - 1);
+  EXPECT_NEAR(runner.last_time(), 0.499, 1e-12);
+  EXPECT_EQ(runner.run(10), RunReason::RobotFault);  // sticky
+}
+
+// A robot whose step() throws (outside the contract: a Python robot's exception).
+class ThrowingRobot : public FakeRobot {
+ public:
+  Status step() override {
+    if (time() >= 0.2 - 1e-9) throw RobotError("RobotInterface.step() raised RuntimeError: boom");
+    return FakeRobot::step();
+  }
+};
+
+TEST(TaskRunner, AnExceptionOfTheRobotLeavesRunAndStopsTheRunner) {
+  ThrowingRobot robot;
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.3, -0.3, 0.4)), params);
+  EXPECT_THROW(runner.run(1000000), RobotError);
+  EXPECT_NEAR(runner.last_time(), 0.2, 1e-12);
+  EXPECT_EQ(runner.run(10), RunReason::RobotFault);
+}
+
+TEST(CyclePacer, PacesToTheWallClockAndReportsAnOverrun) {
+  using Clock = std::chrono::steady_clock;
+  // max_overrun far above a loaded machine's scheduling delays, far below the hiccup below.
+  CyclePacer pacer(0.002, 0.1);
+  const auto t0 = Clock::now();
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(pacer.finish_cycle());
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_GE(wall, 50 * 0.002 - 1e-4);  // it cannot run ahead of the clock
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // ~298 ms late > max_overrun
+  EXPECT_FALSE(pacer.finish_cycle());
+  const CycleTiming t = pacer.timing();
+  EXPECT_EQ(t.cycles, 51);
+  EXPECT_GE(t.overruns, 1);
+  EXPECT_GE(t.max_cycle, 0.3);
+  EXPECT_GE(t.max_overrun, 0.29);
+  EXPECT_LE(t.p99_cycle, t.max_cycle);
+  EXPECT_THROW(CyclePacer(0.0, 0.01), ParameterError);
+  EXPECT_THROW(CyclePacer(0.001, -1.0), ParameterError);
+}
+
+TEST(PerCycleAllocation, ThePacedRunnerWithoutGraspPointAndItsFaultPathNeverAllocate) {
+  NoContactSensing robot;
+  robot.nan_wrench_at = 6.0;  // after the grasp verified by the opening, while going to rest
+  TaskRunnerParams params;
+  params.block_capacity = 100000;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  CyclePacer pacer(1e-5, 1.0);  // 10 us period: paced, but quick
+  RunReason r = RunReason::CyclesDone;
+  std::int64_t allocations = 0;
+  for (int pauses = 0; pauses < 3; ++pauses) {
+    {
+      dlomimic::testing::CountAllocations counter;
+      r = runner.run(1000000, &pacer);
+      allocations += counter.count();
+    }
+    if (r != RunReason::NeedGraspTarget) break;
+    runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, 0.05));
+    pacer.start();
+  }
+  EXPECT_EQ(r, RunReason::RobotFault) << runner.message();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(pacer.timing().cycles, 2000);
+}
+
+}  // namespace
+}  // namespace dlomimic

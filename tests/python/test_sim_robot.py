@@ -64,7 +64,7 @@ def test_grasp_lifts_the_tube_and_holds_it(robot):
         held = point_at_arc_length(simulator.tube_centerline("base"), grasp_point)
         assert abs(np.linalg.norm(held - state.pose[:3]) - start_offset) < 0.005
         assert abs(state.grasp_point - grasp_point) < 0.005
-    assert robot.time > 9.0
+    assert robot.time() > 9.0
 
 
 def test_contact_force_raises_safety_error_naming_arm_force_time(robot):
@@ -81,7 +81,7 @@ def test_contact_force_raises_safety_error_naming_arm_force_time(robot):
     assert force > robot.limits.contact_force
     assert str(info.value) == (
         f"safety stop: left arm contact force {force:.1f} N exceeds the limit "
-        f"{robot.limits.contact_force:.1f} N at t = {robot.time:.3f} s"
+        f"{robot.limits.contact_force:.1f} N at t = {robot.time():.3f} s"
     )
     assert robot.state("left").wrench[2] > 0  # pushing down: +z on the end effector
     assert robot.stopped("left") and not robot.stopped("right")
@@ -92,7 +92,7 @@ def test_contact_force_raises_safety_error_naming_arm_force_time(robot):
     with pytest.raises(dlomimic.SafetyError):
         robot.command_pose("left", robot.state("left").pose)
     robot.clear_safety_stop("left")
-    assert robot.fault == ""
+    assert robot.fault() == ""
     # Released while still pressing: it may move out of the contact, and stops again if pushed
     # harder than at the release.
     robot.command_pose("left", np.concatenate([above, start[3:]]))
@@ -106,9 +106,9 @@ def test_run_holds_the_last_command_and_reaches_it(robot):
     rotation = Rotation.from_rotvec([0.0, 0.0, 0.3]) * Rotation.from_quat(np.roll(start[3:], -1))
     target = pose(start[:3] + [0.05, -0.05, 0.05], rotation)
     robot.command_pose("right", target)
-    t0 = robot.time
+    t0 = robot.time()
     robot.run(1500)
-    assert robot.time == pytest.approx(t0 + 1500 * robot.period)
+    assert robot.time() == pytest.approx(t0 + 1500 * robot.period())
     state = robot.state("right")
     assert np.linalg.norm(state.pose[:3] - target[:3]) < 1e-3
     q_err = Rotation.from_quat(np.roll(state.pose[3:], -1)) * rotation.inv()

@@ -40,6 +40,14 @@ class SimulationError : public Error {
   using Error::Error;
 };
 
+//! A robot backend failed outside its per-cycle contract: a Python RobotInterface method raised or
+//! returned the wrong type (the message names the call and the exception). It leaves the C++ loop;
+//! run_plan stops the robot and reports `robot_fault`. Python: dlomimic.RobotError (a RuntimeError).
+class RobotError : public Error {
+ public:
+  using Error::Error;
+};
+
 //! Result of a per-cycle call. Ok means the output is fresh; anything else means the caller got
 //! the last safe output and should look at why.
 enum class Status {

@@ -42,7 +42,11 @@ void GraspMotionParams::validate() const {
   motion.validate("GraspMotionParams.motion");
 }
 
-GraspMotion::GraspMotion(const GraspMotionParams& params) : params_(params) { params_.validate(); }
+GraspMotion::GraspMotion(const GraspMotionParams& params, const GripCheck& grip_check)
+    : params_(params), grip_check_(grip_check) {
+  params_.validate();
+  grip_check_.validate("GraspMotion.grip_check");
+}
 
 void GraspMotion::move(Phase phase, const Vector7& from, const Vector7& to) {
   phase_ = phase;
@@ -126,14 +130,23 @@ Status GraspMotion::step(const ArmState& state, double dt, ArmCommand& command) 
       command.pose = target_;
       command.gripper = gripper_;
       measured_ = state.grasp_point;
-      const bool holding = std::isfinite(measured_) && measured_ > 0.0;
-      if (holding && std::abs(measured_ - arc_length_) <= params_.tolerance) {
+      // No contact sensing (NaN): the opening tells a grip on the tube, not where along it.
+      const bool sensed = !std::isnan(measured_);
+      const bool holding = sensed ? (std::isfinite(measured_) && measured_ > 0.0)
+                                  : grip_check_.holding(state.gripper_opening);
+      if (holding && (!sensed || std::abs(measured_ - arc_length_) <= params_.tolerance)) {
         if (!carried_.isApprox(target_, 1e-9)) move(Phase::Lift, target_, carried_); else phase_ = Phase::Done;
         return phase_ == Phase::Done ? Status::Finished : Status::Ok;
       }
       if (phase_time_ >= params_.verify_time) {
         phase_ = Phase::Failed;
-        if (holding) {
+        if (!sensed) {
+          std::snprintf(failure_text_, sizeof failure_text_,
+                        "no grasp point sensed and the gripper opening %.4f m is not the tube's "
+                        "%.4f m +- %.4f m after %.2f s (closed on nothing, or still open)",
+                        state.gripper_opening, grip_check_.tube_diameter,
+                        grip_check_.opening_tolerance, params_.close_time + params_.verify_time);
+        } else if (holding) {
           std::snprintf(failure_text_, sizeof failure_text_,
                         "grasped the tube at arc length %.4f m, expected %.4f m +- %.4f m",
                         measured_, arc_length_, params_.tolerance);

@@ -18,8 +18,10 @@ void SupportParams::validate() const {
   }
 }
 
-SupportPrimitive::SupportPrimitive(const SupportParams& params) : params_(params) {
+SupportPrimitive::SupportPrimitive(const SupportParams& params, const GripCheck& grip_check)
+    : params_(params), grip_check_(grip_check) {
   params_.validate();
+  grip_check_.validate("SupportPrimitive.grip_check");
 }
 
 Status SupportPrimitive::reset(const ArmState& state) {
@@ -51,12 +53,14 @@ Status SupportPrimitive::reset(const ArmState& state, const Vector7& reference,
 }
 
 Status SupportPrimitive::step(const ArmState& state, double dt, ArmCommand& command) {
-  if (!std::isfinite(state.grasp_point) || !std::isfinite(dt)) return Status::InvalidInput;
+  if (std::isinf(state.grasp_point) || !std::isfinite(dt)) return Status::InvalidInput;
   time_ += dt;
   setpoint_ = motion_.sample(time_);
   command.pose = setpoint_;
   command.gripper = params_.grip_force;
-  empty_time_ = state.grasp_point > 0.0 ? 0.0 : empty_time_ + dt;
+  const bool holding = std::isnan(state.grasp_point) ? grip_check_.holding(state.gripper_opening)
+                                                     : state.grasp_point > 0.0;
+  empty_time_ = holding ? 0.0 : empty_time_ + dt;
   if (empty_time_ > params_.loss_time) lost_ = true;
   return Status::Ok;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -19,6 +20,7 @@ const char* to_string(RunReason reason) {
     case RunReason::InvalidInput: return "invalid_input";
     case RunReason::GraspFailed: return "grasp_failed";
     case RunReason::SupportLost: return "support_lost";
+    case RunReason::RobotFault: return "robot_fault";
   }
   return "?";
 }
@@ -33,6 +35,7 @@ void TaskRunnerParams::validate() const {
   grasp.validate();
   support.validate();
   idle.validate();
+  grip_check.validate("TaskRunnerParams.grip_check");
   if (!(std::isfinite(manipulate_grip_force) && manipulate_grip_force > 0.0)) {
     s << "TaskRunnerParams.manipulate_grip_force must be finite and > 0 N, got "
       << manipulate_grip_force;
@@ -84,9 +87,10 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
     : robot_(robot),
       plan_(std::move(plan)),
       params_(params),
-      support_{SupportPrimitive(params.support), SupportPrimitive(params.support)},
+      support_{SupportPrimitive(params.support, params.grip_check),
+               SupportPrimitive(params.support, params.grip_check)},
       idle_{IdlePrimitive(params.idle), IdlePrimitive(params.idle)},
-      grasp_{GraspMotion(params.grasp), GraspMotion(params.grasp)} {
+      grasp_{GraspMotion(params.grasp, params.grip_check), GraspMotion(params.grasp, params.grip_check)} {
   params_.validate();
   plan_.validate();
   const TimeWarp warp(params_.delta_tau, params_.delta_tau_min, params_.p_tau);
@@ -232,9 +236,28 @@ bool TaskRunner::step_finished() const {
   return true;
 }
 
+bool TaskRunner::state_finite() {
+  for (Arm arm : kArms) {
+    const ArmState& s = robot_.state(arm);
+    const char* field = !s.pose.allFinite()                  ? "pose"
+                        : !s.wrench.allFinite()              ? "wrench"
+                        : !std::isfinite(s.gripper_opening)  ? "gripper_opening"
+                        : !std::isfinite(s.gripper_command)  ? "gripper_command"
+                                                             : nullptr;
+    if (field != nullptr) {
+      std::snprintf(fault_text_, sizeof fault_text_,
+                    "non-finite state: the %s arm's %s is not finite at t = %.3f s (that cycle is "
+                    "not recorded)", to_string(arm), field, robot_.time());
+      return false;
+    }
+  }
+  return true;
+}
+
 void TaskRunner::record() {
   const int r = block_size_;
-  blocks_[0](r, 0) = robot_.time();
+  last_time_ = robot_.time();
+  blocks_[0](r, 0) = last_time_;
   int s = 1;
   for (Arm arm : kArms) {
     const ArmState& st = robot_.state(arm);
@@ -251,11 +274,24 @@ void TaskRunner::record() {
   ++block_size_;
 }
 
-RunReason TaskRunner::run(std::int64_t max_cycles) {
+RunReason TaskRunner::run(std::int64_t max_cycles, CyclePacer* pacer) {
+  try {
+    return run_cycles(max_cycles, pacer);
+  } catch (...) {
+    // A robot method threw (outside its contract; e.g. a Python robot): stop for good.
+    terminal_ = true;
+    terminal_reason_ = RunReason::RobotFault;
+    message_.assign("the robot raised an exception; the runner is stopped");
+    throw;
+  }
+}
+
+RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
   if (terminal_) return terminal_reason_;
   if (!started_) {
     started_ = true;
     t0_ = robot_.time();
+    last_time_ = t0_;
   }
   const double dt = robot_.period();
   for (std::int64_t n = 0; n < max_cycles; ++n) {
@@ -329,12 +365,20 @@ RunReason TaskRunner::run(std::int64_t max_cycles) {
     }
     const Status status = robot_.step();
     ++cycles_;
-    record();
+    const bool finite = state_finite();
+    if (finite) record();
     if (status == Status::SafetyStop || status == Status::PhysicsError) {
       message_.assign(robot_.fault());
       terminal_ = true;
       terminal_reason_ = status == Status::SafetyStop ? RunReason::SafetyStop : RunReason::PhysicsError;
       return terminal_reason_;
+    }
+    if (!finite) return fail(RunReason::RobotFault, fault_text_);
+    if (pacer != nullptr && !pacer->finish_cycle()) {
+      std::snprintf(fault_text_, sizeof fault_text_,
+                    "deadline overrun of %.1f ms (max_overrun %.1f ms) in the cycle ending at "
+                    "t = %.3f s", 1e3 * pacer->last_overrun(), 1e3 * pacer->max_overrun(), last_time_);
+      return fail(RunReason::RobotFault, fault_text_);
     }
     if (presenting_) {
       bool done = (!looking_[0] || idle_[0].finished()) && (!looking_[1] || idle_[1].finished());

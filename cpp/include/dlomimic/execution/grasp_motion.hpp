@@ -6,7 +6,10 @@
 // `lift` (base +z) and/or carry the tube as the demonstration did until the end of the grasp state. Position control through RobotInterface::command_pose.
 // Phases: Approach (gripper open) -> Descend -> Close (wait `close_time`) -> Verify -> Lift -> Done,
 // or Failed (finished() stays false, failure() says why): the gripper closed on nothing (grasp point
-// 0 after `verify_time`), or on the tube at the wrong place (|y - y_target| > tolerance).
+// 0 after `verify_time`), or on the tube at the wrong place (|y - y_target| > tolerance). A robot
+// without contact sensing reports grasp point NaN: the grasp is then verified by the gripper opening
+// (GripCheck: closed on something about the tube's diameter), the place along the tube is not.
+#include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/min_jerk_motion.hpp"
 #include "dlomimic/execution/support_primitive.hpp"
 
@@ -29,7 +32,8 @@ class GraspMotion {
  public:
   enum class Phase { Approach = 0, Descend, Close, Verify, Lift, Done, Failed };
 
-  explicit GraspMotion(const GraspMotionParams& params = GraspMotionParams());
+  explicit GraspMotion(const GraspMotionParams& params = GraspMotionParams(),
+                       const GripCheck& grip_check = GripCheck());
   //! Starts from `state` towards `target` (grasp pose, base frame) expecting the tube at arc
   //! length `arc_length` [m] between the fingers. InvalidInput for non-finite inputs (-> Failed).
   Status reset(const ArmState& state, const Vector7& target, double arc_length);
@@ -52,6 +56,7 @@ class GraspMotion {
   void move(Phase phase, const Vector7& from, const Vector7& to);
 
   GraspMotionParams params_;
+  GripCheck grip_check_;
   Phase phase_ = Phase::Failed;
   Vector7 target_ = Vector7::Zero();
   Vector7 pregrasp_ = Vector7::Zero();

@@ -7,8 +7,10 @@
 // its end, applied to the current pose, as a minimum-jerk motion. It is finished once that motion
 // is done (at once without it); the combined state ends when the other arm's grasp is done. It watches the grasp: if the tube slips out of
 // the fingers (grasp point 0 for longer than `loss_time`), lost() becomes true and the runner
-// reports it.
+// reports it. With grasp point NaN (no contact sensing) the tube counts as lost when the gripper
+// opening leaves the tube's diameter (GripCheck) for longer than `loss_time`.
 #include "dlomimic/error.hpp"
+#include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/min_jerk_motion.hpp"
 #include "dlomimic/robot/robot_interface.hpp"
 
@@ -31,12 +33,14 @@ struct SupportParams {
 
 class SupportPrimitive {
  public:
-  explicit SupportPrimitive(const SupportParams& params = SupportParams());
+  explicit SupportPrimitive(const SupportParams& params = SupportParams(),
+                            const GripCheck& grip_check = GripCheck());
   //! Holds the current pose from now on.
   Status reset(const ArmState& state);
   //! Moves by the displacement reference -> reference_end (position + R_end R^T), then holds.
   Status reset(const ArmState& state, const Vector7& reference, const Vector7& reference_end);
-  //! One cycle: the held pose and the grip force. InvalidInput if the state is not finite.
+  //! One cycle: the held pose and the grip force. InvalidInput if dt or the grasp point is
+  //! infinite (NaN = not measured is allowed).
   Status step(const ArmState& state, double dt, ArmCommand& command);
   bool finished() const { return time_ >= motion_.duration(); }
   bool lost() const { return lost_; }
@@ -44,6 +48,7 @@ class SupportPrimitive {
 
  private:
   SupportParams params_;
+  GripCheck grip_check_;
   Vector7 setpoint_ = Vector7::Zero();
   double empty_time_ = 0.0;
   double time_ = 0.0;

@@ -15,9 +15,14 @@
 //   Timeout          the execution took longer than params.timeout;
 //   SafetyStop / PhysicsError / InvalidInput  from the robot (message());
 //   GraspFailed      a grasp verification failed (message() names arm, measured grasp point);
-//   SupportLost      a supporting arm lost the tube.
-// The terminal reasons are sticky: run() returns them again without stepping. Never throws and
-// never allocates after construction (the message buffer is fixed).
+//   SupportLost      a supporting arm lost the tube;
+//   RobotFault       the robot reported a non-finite state (pose, wrench, gripper opening or
+//                    command; that cycle is not recorded), or, paced by a CyclePacer, a cycle
+//                    overran its deadline by more than the pacer's max_overrun.
+// The terminal reasons are sticky: run() returns them again without stepping. Never throws itself
+// and never allocates after construction (the message buffer is fixed). An exception raised by the
+// robot's methods (a Python robot's RobotError) leaves run(); the runner is then stopped
+// (RobotFault, sticky) and the caller holds the arms (run_plan does).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -27,7 +32,9 @@
 #include "dlomimic/control/admittance_params.hpp"
 #include "dlomimic/control/haptic_primitive.hpp"
 #include "dlomimic/control/time_warp.hpp"
+#include "dlomimic/execution/cycle_pacer.hpp"
 #include "dlomimic/execution/grasp_motion.hpp"
+#include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/idle_primitive.hpp"
 #include "dlomimic/execution/min_jerk_motion.hpp"
 #include "dlomimic/execution/support_primitive.hpp"
@@ -45,6 +52,9 @@ struct TaskRunnerParams {
   GraspMotionParams grasp;
   SupportParams support;
   IdleParams idle;
+  //! Grasp verification and Support loss detection by the gripper opening, for a robot that reports
+  //! grasp_point = NaN (no contact sensing); unused while the grasp point is measured.
+  GripCheck grip_check;
   double timeout = 600.0;            //!< give up after this long [s] of robot time
   int block_capacity = 1000;         //!< recorded cycles per block [-]
   //! Baseline "pure position replay" (paper Sec. III-A: "a direct position replay ... is likely to
@@ -74,7 +84,7 @@ struct TaskRunnerParams {
 
 enum class RunReason {
   NeedGraspTarget = 0, BlockFull, CyclesDone, Done, Timeout, SafetyStop, PhysicsError,
-  InvalidInput, GraspFailed, SupportLost
+  InvalidInput, GraspFailed, SupportLost, RobotFault
 };
 const char* to_string(RunReason reason);
 
@@ -87,7 +97,8 @@ class TaskRunner {
   //! recording block. The robot must outlive the runner. Starts at state 0 on the first run().
   TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerParams& params);
 
-  RunReason run(std::int64_t max_cycles);
+  //! Runs up to max_cycles control cycles; with a pacer, each cycle is paced to the wall clock.
+  RunReason run(std::int64_t max_cycles, CyclePacer* pacer = nullptr);
   //! The grasp pose for the pending Grasp (base frame). InvalidInput if no grasp is pending for
   //! that arm or the pose is not finite / not unit.
   Status set_grasp_target(Arm arm, const Vector7& pose);
@@ -100,6 +111,9 @@ class TaskRunner {
   int current_step() const { return step_; }            //!< index into plan().steps
   std::int64_t cycles() const { return cycles_; }       //!< control cycles run
   double start_time() const { return t0_; }             //!< robot time at the first cycle [s]
+  //! Robot time of the last recorded cycle [s] (start_time() before any); known without asking
+  //! the robot, so also after the robot failed.
+  double last_time() const { return last_time_; }
   double elapsed() const;                               //!< robot time since the first cycle [s]
   const std::string& message() const { return message_; }
   const TaskPlan& plan() const { return plan_; }
@@ -122,7 +136,10 @@ class TaskRunner {
   const Block& block(int stream) const { return blocks_[static_cast<std::size_t>(stream)]; }
 
  private:
+  RunReason run_cycles(std::int64_t max_cycles, CyclePacer* pacer);
   RunReason enter_step();
+  //! Names the first non-finite field of the arms' states in fault_text_; false if there is one.
+  bool state_finite();
   bool step_finished() const;
   RunReason fail(RunReason reason, const char* what);
   void record();
@@ -147,6 +164,8 @@ class TaskRunner {
   Arm pending_arm_ = Arm::Left;
   std::int64_t cycles_ = 0;
   double t0_ = 0.0;
+  double last_time_ = 0.0;
+  char fault_text_[200] = {0};
   bool terminal_ = false;
   RunReason terminal_reason_ = RunReason::Done;
   std::string message_;

@@ -24,17 +24,21 @@ Arm arm_from_name(const std::string& name);
 
 using Vector7d = Eigen::Matrix<double, 7, 1>;
 
-//! What the robot senses of one arm at the current control cycle.
+//! What the robot senses of one arm at the current control cycle. A robot that cannot measure a
+//! field reports NaN where allowed: grasp_point (no contact sensing: the Grasp and Support checks
+//! use the gripper opening, GripCheck), q and qd (only recorded). pose, wrench, gripper_opening and
+//! gripper_command must be finite: a non-finite one stops the TaskRunner (robot_fault).
 struct ArmState {
   Vector7 pose = Vector7::Zero();      //!< end-effector pose [x y z qw qx qy qz], base frame [m]
   Vector6 wrench = Vector6::Zero();    //!< external wrench ON the end-effector, base frame, the
                                        //!< gripper's own weight compensated [N, Nm]
-  Vector7d q = Vector7d::Zero();       //!< joint positions [rad]
-  Vector7d qd = Vector7d::Zero();      //!< joint velocities [rad/s]
+  Vector7d q = Vector7d::Zero();       //!< joint positions [rad] (NaN: not measured)
+  Vector7d qd = Vector7d::Zero();      //!< joint velocities [rad/s] (NaN: not measured)
   double gripper_opening = 0.0;        //!< distance between the fingers [m]
   double gripper_command = 0.0;        //!< last gripper command: 0 = open, > 0 = close with [N]
   double grasp_point = 0.0;            //!< arc length of the tube held by the fingers [m];
-                                       //!< 0 = not holding (derived from contacts)
+                                       //!< 0 = not holding (derived from contacts);
+                                       //!< NaN = not measured
 };
 
 //! A robot driven at a fixed control period.
