@@ -1,8 +1,9 @@
 """dlomimic: deformable linear object manipulation from one teleoperated demonstration.
 
 The compiled core (`dlomimic._core`, C++ with pybind11) holds the variable admittance, the time
-warping, the references and the segmentation; this package re-exports it and adds the Python
-orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command).
+warping, the references, the segmentation, the robot interface and the task runner; this package
+re-exports it and adds the Python orchestration (demonstrations, plans, the session loop
+`run_plan`, perception, experiments, plots, the `dlomimic` command).
 """
 from ._core import (
     AdmittanceParams,
@@ -16,11 +17,25 @@ from ._core import (
     grasp_orientation,
     time_haptic_primitive_steps,
     ArmState,
+    RobotInterface,
+    CyclePacer,
+    CycleTiming,
+    GraspMotionParams,
+    GripCheck,
+    IdleParams,
+    MinJerkParams,
+    PrimitiveSpec,
+    SupportParams,
+    TaskPlan,
+    TaskRunner,
+    TaskRunnerParams,
+    TaskStep,
     DifferentialIkParams,
     SafetyLimits,
     Error,
     InvalidSample,
     ParameterError,
+    RobotError,
     SafetyError,
     SimulationError,
     Status,
@@ -37,7 +52,9 @@ from .demonstration import (
     DemonstrationWriter,
 )
 from .plan import Plan, PlanStep, extract_plan
-from .execution import ExecutionResult, Perturbation, execute
+from .session import ExecutionResult, run_plan
+from .task_plan import to_task_plan
+from .execution import Perturbation, execute
 
 __all__ = [
     "AdmittanceParams",
@@ -51,11 +68,25 @@ __all__ = [
     "grasp_orientation",
     "time_haptic_primitive_steps",
     "ArmState",
+    "RobotInterface",
+    "CyclePacer",
+    "CycleTiming",
+    "GraspMotionParams",
+    "GripCheck",
+    "IdleParams",
+    "MinJerkParams",
+    "PrimitiveSpec",
+    "SupportParams",
+    "TaskPlan",
+    "TaskRunner",
+    "TaskRunnerParams",
+    "TaskStep",
     "DifferentialIkParams",
     "SafetyLimits",
     "Error",
     "InvalidSample",
     "ParameterError",
+    "RobotError",
     "SafetyError",
     "SimulationError",
     "Status",
@@ -72,6 +103,8 @@ __all__ = [
     "PlanStep",
     "extract_plan",
     "ExecutionResult",
+    "run_plan",
+    "to_task_plan",
     "Perturbation",
     "execute",
 ]

@@ -50,6 +50,9 @@ ARM_DATASETS: dict[str, int | None] = {
     "grasp_point": None,
     "joint_positions": 7,
 }
+#: Streams a robot may report as NaN = not measured (docs/robots.md): the grasp point of a robot
+#: without contact sensing, the joints of one that does not expose them. Every other value is finite.
+NOT_MEASURED = frozenset(f"{arm}/{name}" for arm in ("left", "right") for name in ("grasp_point", "joint_positions"))
 #: Root datasets besides `t`.
 ROOT_DATASETS: dict[str, int | None] = {"base_pose": 7, "testbed_pose": 7}
 ARMS = ("left", "right")
@@ -249,7 +252,8 @@ class Demonstration:
                     f"{_shape_text(_expected_shape(n, cols))} (T = {n} samples of 't')")
         _check_increasing("t", self.t)
         for path, _ in STREAMS:
-            _check_finite(path, self.stream(path))
+            if path not in NOT_MEASURED:
+                _check_finite(path, self.stream(path))
         if self.camera is not None:
             c = self.camera
             _check_increasing("camera/t", c.t)
@@ -595,7 +599,7 @@ class DemonstrationWriter:
         if n == 0:
             return
         for p, a in arrays.items():
-            if p != "t":
+            if p != "t" and p not in NOT_MEASURED:
                 _check_finite(p, a, offset=self.samples_written)
         steps_ok = bool(t[0] > self._t_last) and bool((np.diff(t) > 0).all())
         if not steps_ok:
@@ -683,6 +687,8 @@ class DemonstrationWriter:
         m = arrays["t"].shape[0]
         first_bad, bad_path = m, None
         for p, _ in STREAMS:
+            if p in NOT_MEASURED:
+                continue
             finite = np.isfinite(arrays[p]).reshape(m, -1).all(axis=1)
             if not finite.all() and int(np.argmin(finite)) < first_bad:
                 first_bad, bad_path = int(np.argmin(finite)), p

@@ -1,13 +1,14 @@
 """Autonomous execution of a task plan in the simulator (paper Sec. III, IV-B, IV-C).
 
 `execute(demo_or_plan, condition, seed)` builds the scene of the demonstration, perturbs the robot
-base (Sec. IV-B), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`, and runs
-the C++ `TaskRunner` (`dlomimic.sim.SimExecution`: 1 kHz loop, GIL released) which pauses at the
-start of every Grasp for the look-and-move vision done here: render RGB-D from the head camera,
-add seeded depth noise, detect the target ring marker (`dlomimic.vision.detect_marker`), and
-grasp at the marker with the orientation `grasp_orientation(R_ref, n)` closest to the
-demonstration's grasp (Sec. IV-A-5). Success per constraint is the simulator's geometric
-criterion at the end (`Simulator.constraint_status`).
+base (Sec. IV-B), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`
+(`dlomimic.task_plan.to_task_plan`) and hands it to the session loop every robot shares,
+`dlomimic.run_plan` (session.py), with the simulated robot `SimRobot` and the look-and-move
+perception `VisionLocator(SimCamera(...))` (dlomimic.perception: render RGB-D from the head camera,
+add seeded depth noise, detect the target ring marker, grasp at the marker with the orientation
+`grasp_orientation(R_ref, n)` closest to the demonstration's grasp, Sec. IV-A-5) or
+`OracleLocator(simulator)`. Success per constraint is the simulator's geometric criterion at the
+end (`Simulator.constraint_status`, run_plan's judge).
 
 What re-localises and what does not (documented choice, following the paper): every pose of the
 plan is in the robot base frame of the demonstration. After the base is perturbed by
@@ -32,23 +33,23 @@ same seed gives the same perturbation in every condition.
 """
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
-import time
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ._core import AdmittanceParams, ParameterError, TimeWarp, grasp_orientation
+from ._core import AdmittanceParams, ParameterError, TaskPlan, TaskRunnerParams, TimeWarp
 from . import sim as _sim
-from ._core import sim as _csim
-from .demonstration import Demonstration, DemonstrationWriter
-from .vision import MarkerNotFound, detect_marker, pose_matrix
+from .demonstration import Demonstration
+from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
+from .session import ExecutionResult, run_plan
+from .task_plan import to_task_plan
 
-__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "execute", "to_task_plan",
-           "locate_grasp", "locate_grasp_oracle", "add_parser"]
+__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "GRASP_OFFSET",
+           "execute", "to_task_plan", "add_parser"]
 
 #: The admittance conditions of Table I.
 CONDITIONS = ("zero", "normal", "high")
@@ -63,8 +64,6 @@ CARRY_MODES = ("relative", "absolute")
 TRACKING_ERROR = 0.005  # [m]
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
-#: Distance of the end-effector point behind the tube axis at a grasp, along -approach [m].
-GRASP_OFFSET = 0.02
 
 
 @dataclass(frozen=True)
@@ -118,144 +117,6 @@ class Perturbation:
         return cls(int(seed), 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@dataclass
-class ExecutionResult:
-    """Outcome of one execution."""
-
-    condition: str
-    seed: int
-    constraint_1: bool  #: the tube passes through constraint 1 at the end
-    constraint_2: bool  #: ... through constraint 2
-    time_s: float  #: execution time (robot time from the first to the last cycle) [s]
-    perturbation: dict  #: Perturbation as a dict
-    peak_force: float  #: max |f| measured during Manipulate, both arms [N]
-    reason: str  #: why the runner stopped: "done", "grasp_failed", "timeout", ...
-    message: str  #: the runner's message ("plan done", or what went wrong)
-    states_reached: int  #: combined states entered (of states_total)
-    states_total: int
-    wall_time_s: float  #: wall-clock time of the execution [s]
-    path: str | None = None  #: the recorded execution (demonstration schema), if recorded
-    grasps: list = field(default_factory=list)  #: per grasp: arm, arc length, detected position, error
-    #: Every change of constraint_status() seen during the run (checked every 2 s of robot time):
-    #: t [s], the combined-state index `step` and both flags; tells which primitive inserted what.
-    constraint_events: list = field(default_factory=list)
-
-    @property
-    def success(self) -> bool:
-        return self.constraint_1 and self.constraint_2
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-
-# ---- plan conversion ----------------------------------------------------------------------------
-def _step_at(steps, start: float, end: float):
-    for s in steps:
-        if s.start <= start + 1e-9 and end <= s.end + 1e-9:
-            return s
-    raise ParameterError(f"no primitive of the plan covers the segment [{start}, {end}] s")
-
-
-def to_task_plan(plan, demo: Demonstration | None = None) -> "_csim.TaskPlan":
-    """The C++ TaskPlan of a `dlomimic.plan.Plan`: one TaskStep per combined state; per arm G
-    (reference grasp pose, arc length; with `demo`, the carry to the pose at the end of the grasp
-    state), S, M (the chunk of the segment's own samples), I (rest)."""
-    task = _csim.TaskPlan()
-    for seg in plan.segments:
-        specs = {}
-        for arm in ("left", "right"):
-            letter = getattr(seg, arm)
-            step = _step_at(getattr(plan, arm), seg.start, seg.end)
-            if letter == "M":
-                ref = step.reference
-                k0 = int(round((seg.start - step.start) * plan.rate_hz))
-                k1 = int(round((seg.end - step.start) * plan.rate_hz)) + 1
-                k0, k1 = max(0, k0), min(len(ref), max(k1, k0 + 2))
-                chunk = ref if (k0 == 0 and k1 == len(ref)) else ref.slice(k0, k1)
-                specs[arm] = _csim.PrimitiveSpec("M", chunk=task.add_chunk(chunk))
-            elif letter == "G":
-                # The pose at the end of the grasp state (a hand-over: carried while the other arm
-                # still supports), repeated relative to the vision-based grasp.
-                end_pose = (None if demo is None
-                            else demo.arm(arm).pose[min(step.end_index, demo.n_samples - 1)].copy())
-                specs[arm] = _csim.PrimitiveSpec("G", setpoint=np.asarray(step.grasp_pose, float),
-                                                 arc_length=float(step.grasp_point), carry_to=end_pose)
-            elif letter == "S" and demo is not None:
-                # The demonstrated support motion (presenting the tube), repeated relative to the
-                # current pose before the other arm looks and grasps.
-                k0 = min(int(np.searchsorted(demo.t, seg.start)), demo.n_samples - 1)
-                k1 = min(int(np.searchsorted(demo.t, seg.end)), demo.n_samples - 1)
-                poses = demo.arm(arm).pose
-                specs[arm] = _csim.PrimitiveSpec("S", setpoint=poses[k0].copy(), carry_to=poses[k1].copy())
-            else:
-                specs[arm] = _csim.PrimitiveSpec(letter, setpoint=np.asarray(step.setpoint, float))
-        task.add_step(float(seg.start), float(seg.end), specs["left"], specs["right"])
-    task.validate()
-    return task
-
-
-# ---- vision-guided grasp ------------------------------------------------------------------------
-def _quat_of(rotation: np.ndarray) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
-    q = np.array([w, x, y, z])
-    return q / np.linalg.norm(q)
-
-
-def _pose_of(transform: np.ndarray) -> np.ndarray:
-    return np.concatenate([transform[:3, 3], _quat_of(transform[:3, :3])])
-
-
-def locate_grasp(simulator, renderer, arc_length: float, reference_pose, *, depth_noise: float = 0.0,
-                 seed: int = 0, grasp_offset: float = None) -> tuple[np.ndarray, Any]:
-    """Look-and-move: the grasp pose (7,) in the base frame for the marker at `arc_length`.
-
-    Renders the head camera, adds Gaussian depth noise (std `depth_noise` [m], seeded), detects the
-    marker whose arc length is closest to `arc_length` (markers may share colours: of several
-    candidates the one nearest the demonstrated grasp position is taken), and returns (pose, detection): position =
-    the marker's axis point, rotation = grasp_orientation(R_ref, n) with R_ref the rotation of
-    `reference_pose` (7,) (the demonstrated grasp) and n the detected axis, the end-effector
-    point (the pad centre) held `grasp_offset` [m] behind the axis along -a (default
-    GRASP_OFFSET: the pads reach 0.03 m beyond it; at 0.02 m their tips stay 1 cm below the tube
-    axis and clear of the table under a tube lying on it). Raises
-    dlomimic.vision.MarkerNotFound when the marker is not visible (a grasp never proceeds on a
-    guess)."""
-    params = simulator.params
-    markers = list(params.markers)
-    if not markers:
-        raise ParameterError("the scene has no tube markers to grasp")
-    k = int(np.argmin([abs(m.arc_length - arc_length) for m in markers]))
-    frame = renderer.render(simulator, "head")
-    if depth_noise > 0:
-        frame.add_depth_noise(depth_noise, int(seed))
-    # The head camera is on the robot: its pose in the base frame is known exactly.
-    base_T_camera = np.linalg.inv(pose_matrix(simulator.base_pose())) @ pose_matrix(frame.camera_pose)
-    detection = detect_marker(frame, markers[k].color_a, markers[k].color_b, params.tube_radius + 0.002,
-                              name=f"marker{k}", camera_pose=_pose_of(base_T_camera),
-                              near=np.asarray(reference_pose, float)[:3])
-    R_ref = pose_matrix(reference_pose)[:3, :3]
-    R = np.asarray(grasp_orientation(R_ref, detection.axis))
-    offset = GRASP_OFFSET if grasp_offset is None else grasp_offset
-    return np.concatenate([detection.position - offset * R[:, 2], _quat_of(R)]), detection
-
-
-def locate_grasp_oracle(simulator, arc_length: float, reference_pose, *, grasp_offset: float | None = None):
-    """Perfect perception (an oracle for ablations and for scenes whose camera cannot see the
-    marker): the same grasp pose as `locate_grasp` but from the simulator's true tube centerline
-    at `arc_length` (position and axis n), in the base frame. Returns (pose, axis)."""
-    c = simulator.tube_centerline()
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
-    world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])
-    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
-    p = T[:3, :3] @ world(arc_length) + T[:3, 3]
-    n = T[:3, :3] @ (world(arc_length + 0.01) - world(arc_length - 0.01))
-    n /= np.linalg.norm(n)
-    R = np.asarray(grasp_orientation(pose_matrix(reference_pose)[:3, :3], n))
-    offset = GRASP_OFFSET if grasp_offset is None else grasp_offset
-    return np.concatenate([p - offset * R[:, 2], _quat_of(R)]), n
-
-
 # ---- execution ----------------------------------------------------------------------------------
 def _scene_of(demo: Demonstration | None, scene):
     if scene is not None:
@@ -265,45 +126,16 @@ def _scene_of(demo: Demonstration | None, scene):
     return _sim.SceneParams()
 
 
-def _write_extras(path: str, steps: np.ndarray, ex, task, result: ExecutionResult) -> None:
-    import h5py
-
-    with h5py.File(path, "r+") as f:
-        g = f.require_group("execution")
-        g.create_dataset("step", data=steps)
-        g.attrs["result"] = json.dumps(result.to_dict())
-        g.attrs["states"] = json.dumps([f"{s.left.kind}_l {s.right.kind}_r" for s in task.steps])
-        f["sim"].attrs["constraint_1"] = bool(result.constraint_1)
-        f["sim"].attrs["constraint_2"] = bool(result.constraint_2)
-        # The haptic primitives' logs (Fig. 7): /primitives/<i:04d>, time on the recorded clock.
-        chunk_arm = {}
-        starts = ex.step_start_times
-        chunk_start = {}
-        for i, s in enumerate(task.steps):
-            for arm in ("left", "right"):
-                spec = getattr(s, arm)
-                if spec.kind == "M":
-                    chunk_arm[spec.chunk] = arm
-                    chunk_start[spec.chunk] = starts[i]
-        for i in range(task.n_chunks):
-            if i not in chunk_start or not math.isfinite(chunk_start[i]):
-                continue
-            log = ex.haptic_log(i)
-            p = f.require_group("primitives").create_group(f"{i:04d}")
-            p.attrs["arm"] = chunk_arm[i]
-            for key, value in log.items():
-                p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))
-
-
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: AdmittanceParams | None = None,
             time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
             error_direction: str = "box", carry: str = "relative", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
             timeout: float | None = None, progress: bool = False, replay: bool = False,
             runner_params=None, perception: str = "vision") -> ExecutionResult:
-    """Executes a plan autonomously in the simulator.
+    """Executes a plan autonomously in the simulator: builds and perturbs the scene, then
+    `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
-        `dlomimic.sim.TaskPlan` (for the last two pass `scene`, default SceneParams()).
+        `dlomimic.TaskPlan` (for the last two pass `scene`, default SceneParams()).
     condition: "zero" | "normal" | "high" (Table I); `params` overrides the admittance parameters
         and `time_warp` eq. (4) (defaults: the paper's 1.2, 0.2, 10).
     seed: the perturbation (Perturbation.from_seed); perturb=False runs the demonstration's base
@@ -318,8 +150,9 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     timeout: robot-time limit [s] (default: 2.5 x the demonstration + 60 s).
     replay: the baseline of a pure position replay: each Manipulate commands its demonstrated
         poses at the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay).
+    runner_params: TaskRunnerParams to start from (copied; the fields above override it).
     perception: "vision" (the paper's look-and-move with the head camera, default) or "oracle"
-        (the simulator's true marker pose: perfect perception, `locate_grasp_oracle`).
+        (the simulator's true marker pose: perfect perception, `OracleLocator`).
     """
     from .plan import Plan, extract_plan
 
@@ -338,7 +171,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         plan = extract_plan(demo)
     elif isinstance(demo_or_plan, Plan):
         plan = demo_or_plan
-    elif isinstance(demo_or_plan, _csim.TaskPlan):
+    elif isinstance(demo_or_plan, TaskPlan):
         plan = None
     else:
         raise ParameterError(f"execute: expected a Demonstration, a path or a Plan, got "
@@ -353,7 +186,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     simulator = _sim.Simulator(scene_params)
     simulator.set_base_offset(perturbation.dx, perturbation.dy, perturbation.dyaw)
     simulator.reset()
-    rp = runner_params if runner_params is not None else _csim.TaskRunnerParams()
+    rp = copy.copy(runner_params) if runner_params is not None else TaskRunnerParams()
     rp.admittance = params if params is not None else AdmittanceParams.paper(condition)
     if time_warp is not None:
         rp.delta_tau, rp.delta_tau_min, rp.p_tau = time_warp.delta_tau, time_warp.delta_tau_min, time_warp.p_tau
@@ -362,79 +195,19 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     rp.block_capacity = 2000
     rp.replay = bool(replay)
     rp.absolute_carry = carry == "absolute"
-    ex = _csim.SimExecution(simulator, task, rp, testbed_noise=perturbation.tracking_error,
-                            seed=perturbation.seed)
-    renderer = _sim.Renderer(simulator, scene_params.camera_width, scene_params.camera_height)
-
-    writer = (DemonstrationWriter(record, json.dumps(scene_params.to_dict(), sort_keys=True))
-              if record is not None else None)
-    steps: list[np.ndarray] = []
-    grasps: list[dict] = []
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=round(demo_duration, 1), unit="s", desc=f"execute {condition}", leave=False,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s(demo) [{elapsed}]")
-    wall0 = time.perf_counter()
-    reason, message = "", None
-    constraint_events, last_status = [], (False, False)
-    try:
-        while True:
-            reason = ex.run(2000)
-            status_now = tuple(bool(c) for c in simulator.constraint_status())
-            if status_now != last_status:
-                constraint_events.append({"t": float(simulator.time), "step": int(ex.current_step),
-                                          "constraint_1": status_now[0], "constraint_2": status_now[1]})
-                last_status = status_now
-            if ex.block_size:
-                block = ex.block()
-                steps.append(block.pop("step").astype(np.int32))
-                if writer is not None:
-                    writer.append_block(block)
-                ex.clear_block()
-            if bar is not None:
-                i = ex.current_step
-                bar.n = round(min(task.steps[i].start - task.steps[0].start, demo_duration), 1)
-                bar.refresh()
-            if reason == "need_grasp_target":
-                arm, spec = ex.pending_grasp_arm, ex.pending_grasp
-                try:
-                    if perception == "oracle":
-                        pose, axis = locate_grasp_oracle(simulator, spec.arc_length, spec.setpoint)
-                    else:
-                        pose, det = locate_grasp(simulator, renderer, spec.arc_length, spec.setpoint,
-                                                 depth_noise=perturbation.depth_noise,
-                                                 seed=perturbation.seed * 1000 + len(grasps))
-                        axis = det.axis
-                except MarkerNotFound as error:
-                    reason, message = "marker_not_found", f"{arm} grasp at arc length {spec.arc_length:.3f} m: {error}"
-                    break
-                grasps.append({"arm": arm, "arc_length": spec.arc_length, "time": simulator.time,
-                               "position": pose[:3].tolist(), "axis": np.asarray(axis).tolist(),
-                               "perception": perception})
-                ex.set_grasp_target(arm, pose)
-                continue
-            if reason in ("block_full", "cycles_done"):
-                continue
-            break
-    finally:
-        if bar is not None:
-            bar.close()
-    wall = time.perf_counter() - wall0
-    status = list(simulator.constraint_status())
-    reached = int(sum(1 for t in ex.step_start_times if math.isfinite(t)))
-    result = ExecutionResult(
-        condition=condition, seed=int(seed), constraint_1=bool(status[0]), constraint_2=bool(status[1]),
-        time_s=float(ex.elapsed), perturbation=asdict(perturbation), peak_force=float(max(ex.peak_force)),
-        reason=reason, message=message if message is not None else ex.message, states_reached=reached, states_total=len(task.steps),
-        wall_time_s=wall, path=os.fspath(record) if record is not None else None, grasps=grasps,
-        constraint_events=constraint_events)
-    if writer is not None:
-        writer.close()
-        _write_extras(os.fspath(record), np.concatenate(steps) if steps else np.zeros(0, np.int32), ex, task,
-                      result)
-    return result
+    rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
+    rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius
+    robot = _sim.SimRobot(simulator, testbed_noise=perturbation.tracking_error, seed=perturbation.seed)
+    if perception == "oracle":
+        locator = OracleLocator(simulator)
+    else:
+        camera = _sim.SimCamera(simulator, scene_params.camera_width, scene_params.camera_height,
+                                depth_noise=perturbation.depth_noise, seed=perturbation.seed)
+        locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
+    annotate = lambda result: replace(result, condition=condition, seed=int(seed), perturbation=asdict(perturbation))
+    return run_plan(task, robot, locator, params=rp, record=record, progress=progress,
+                    judge=simulator.constraint_status, scene=json.dumps(scene_params.to_dict(), sort_keys=True),
+                    progress_label=f"execute {condition}", annotate=annotate)
 
 
 # ---- `dlomimic execute` -------------------------------------------------------------------------

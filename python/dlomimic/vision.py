@@ -140,14 +140,18 @@ def _components(mask: np.ndarray, min_pixels: int) -> list[np.ndarray]:
     return out
 
 
-def _points(frame, pixels: np.ndarray, transform: np.ndarray) -> np.ndarray:
+def _points(frame, pixels: np.ndarray, transform: np.ndarray, optical_frame: str = "opengl") -> np.ndarray:
     """(N, 3) points in the target frame of pixels (N, 2) [u, v] with their depth."""
     fx, fy, cx, cy = (frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy)
     depth = np.asarray(frame.depth)[pixels[:, 1], pixels[:, 0]].astype(float)
-    # MuJoCo camera: x right, y up, looking along -z; depth is along the optical axis.
-    camera_points = np.stack(
-        [(pixels[:, 0] - cx) / fx * depth, -(pixels[:, 1] - cy) / fy * depth, -depth], axis=1
-    )
+    if optical_frame == "opencv":  # x right, y down, looking along +z (ROS / OpenCV drivers)
+        camera_points = np.stack(
+            [(pixels[:, 0] - cx) / fx * depth, (pixels[:, 1] - cy) / fy * depth, depth], axis=1
+        )
+    else:  # MuJoCo / OpenGL camera: x right, y up, looking along -z; depth along the optical axis
+        camera_points = np.stack(
+            [(pixels[:, 0] - cx) / fx * depth, -(pixels[:, 1] - cy) / fy * depth, -depth], axis=1
+        )
     return camera_points @ transform[:3, :3].T + transform[:3, 3]
 
 
@@ -196,6 +200,7 @@ def detect_marker(
     tube_radius: Optional[float] = None,
     tube_window: float = 0.08,
     tube_max_saturation: Optional[int] = 60,
+    optical_frame: str = "opengl",
 ) -> MarkerDetection:
     """Detects a two-coloured ring marker in an RGB-D ``frame``.
 
@@ -212,7 +217,11 @@ def detect_marker(
         the marker along its axis refines the axis direction (recommended: the marker alone is short).
     tube_max_saturation: HSV saturation (0..255) above which a pixel is not bare tube (the tube is
         white/grey; marker colours need >= 60, see :func:`color_mask`); None: no colour test.
+    optical_frame: the convention of the camera pose: "opengl" (x right, y up, looking along -z:
+        MuJoCo's cameras, ``render_rgbd``, the default) or "opencv" (x right, y down, z forward).
     """
+    if optical_frame not in ("opengl", "opencv"):
+        raise ValueError(f"optical_frame must be 'opengl' or 'opencv', got {optical_frame!r}")
     if not radius > 0:
         raise ValueError(f"marker radius must be > 0 m, got {radius}")
     transform = pose_matrix(frame.camera_pose if camera_pose is None else camera_pose)
@@ -228,8 +237,8 @@ def detect_marker(
     if not blobs_a or not blobs_b:
         raise not_found
     camera_position = transform[:3, 3]
-    clouds_a = [_reject_depth_outliers(_points(frame, b, transform), camera_position, radius) for b in blobs_a]
-    clouds_b = [_reject_depth_outliers(_points(frame, b, transform), camera_position, radius) for b in blobs_b]
+    clouds_a = [_reject_depth_outliers(_points(frame, b, transform, optical_frame), camera_position, radius) for b in blobs_a]
+    clouds_b = [_reject_depth_outliers(_points(frame, b, transform, optical_frame), camera_position, radius) for b in blobs_b]
     # Pair the halves: adjacent rings have centroids a few radii apart at most.
     pairs = []
     for ia, pa in enumerate(clouds_a):
@@ -277,7 +286,7 @@ def detect_marker(
         if tube_max_saturation is not None:
             saturation = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)[..., 1]
             marker_pixel |= saturation[window[:, 1], window[:, 0]] > tube_max_saturation
-        around = _points(frame, window[~marker_pixel], transform)
+        around = _points(frame, window[~marker_pixel], transform, optical_frame)
         # Coarse to fine: the marker-only axis is a few degrees off under depth noise (its 30 mm
         # are a short baseline), i.e. several mm off at the ends of the window. A tight gate around
         # it would keep only the tube points that agree with that wrong axis (a selection bias that

@@ -1,4 +1,4 @@
-"""Autonomous execution (dlomimic.execution, dlomimic.sim.SimExecution): the perturbation, plan
+"""Autonomous execution (dlomimic.execution: run_plan on a SimRobot): the perturbation, plan
 checks, a short real task in the scene (vision-guided grasp of a marker, a haptic lift, release),
 on the demonstration's base and on a perturbed one, and the full task on the real demonstration.
 """
@@ -10,7 +10,6 @@ import pytest
 
 import dlomimic
 from dlomimic import sim
-from dlomimic._core import sim as csim
 from dlomimic.execution import GRASP_OFFSET, Perturbation, execute
 from dlomimic.vision import pose_matrix
 
@@ -41,13 +40,13 @@ def grasp_and_lift_plan():
     n = 2001
     poses = np.tile(grasp, (n, 1))
     poses[:, 2] += np.linspace(0.0, LIFT, n)
-    plan = csim.TaskPlan()
+    plan = dlomimic.TaskPlan()
     chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), 0.001))
-    rest_l = csim.PrimitiveSpec("I", setpoint=simulator.ee_pose("left"))
-    rest_r = csim.PrimitiveSpec("I", setpoint=simulator.ee_pose("right"))
+    rest_l = dlomimic.PrimitiveSpec("I", setpoint=simulator.ee_pose("left"))
+    rest_r = dlomimic.PrimitiveSpec("I", setpoint=simulator.ee_pose("right"))
     plan.add_step(0, 1, rest_l, rest_r)
-    plan.add_step(1, 2, csim.PrimitiveSpec("G", setpoint=grasp, arc_length=ARC), rest_r)
-    plan.add_step(2, 4, csim.PrimitiveSpec("M", chunk=chunk), rest_r)
+    plan.add_step(1, 2, dlomimic.PrimitiveSpec("G", setpoint=grasp, arc_length=ARC), rest_r)
+    plan.add_step(2, 4, dlomimic.PrimitiveSpec("M", chunk=chunk), rest_r)
     plan.add_step(4, 5, rest_l, rest_r)
     return plan, grasp
 
@@ -108,33 +107,33 @@ def test_bad_input_errors():
         execute(plan, carry="both")
     with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'up'"):
         execute(plan, error_direction="up")
-    bad = csim.TaskPlan()
-    idle = csim.PrimitiveSpec("I")
-    bad.add_step(0, 1, csim.PrimitiveSpec("M", chunk=0), idle)
+    bad = dlomimic.TaskPlan()
+    idle = dlomimic.PrimitiveSpec("I")
+    bad.add_step(0, 1, dlomimic.PrimitiveSpec("M", chunk=0), idle)
     with pytest.raises(dlomimic.ParameterError, match=r"step 0 \(left, M\): chunk index 0 is not in \[0, 0\)"):
         bad.validate()
-    both = csim.TaskPlan()
+    both = dlomimic.TaskPlan()
     both.add_chunk(dlomimic.Trajectory(np.tile([0.5, 0, 0.8, 1, 0, 0, 0], (3, 1)), np.zeros((3, 6)), 0.001))
-    both.add_step(0, 1, csim.PrimitiveSpec("M", chunk=0), csim.PrimitiveSpec("M", chunk=0))
+    both.add_step(0, 1, dlomimic.PrimitiveSpec("M", chunk=0), dlomimic.PrimitiveSpec("M", chunk=0))
     with pytest.raises(dlomimic.ParameterError, match="step 0: inadmissible combined state M_l M_r"):
         both.validate()
-    jump = csim.TaskPlan()
+    jump = dlomimic.TaskPlan()
     jump.add_step(0, 1, idle, idle)
-    jump.add_step(1, 2, csim.PrimitiveSpec("S"), csim.PrimitiveSpec("G", setpoint=Q_POSE, arc_length=0.5))
+    jump.add_step(1, 2, dlomimic.PrimitiveSpec("S"), dlomimic.PrimitiveSpec("G", setpoint=Q_POSE, arc_length=0.5))
     with pytest.raises(dlomimic.ParameterError, match="step 1: inadmissible transition I_l I_r -> S_l G_r"):
         jump.validate()
     with pytest.raises(dlomimic.ParameterError, match="valid letters|G"):
-        csim.PrimitiveSpec("X")
+        dlomimic.PrimitiveSpec("X")
     simulator = sim.Simulator()
-    ex = csim.SimExecution(simulator, plan, csim.TaskRunnerParams())
+    ex = dlomimic.TaskRunner(sim.SimRobot(simulator), plan, dlomimic.TaskRunnerParams())
     with pytest.raises(dlomimic.ParameterError, match="no grasp of the right arm is pending"):
         ex.set_grasp_target("right", np.r_[0.5, 0, 0.8, 1, 0, 0, 0])
     with pytest.raises(dlomimic.ParameterError, match=r"pose must have shape \(7,\), got \(3,\)"):
         ex.set_grasp_target("left", np.zeros(3))
-    params = csim.TaskRunnerParams()
+    params = dlomimic.TaskRunnerParams()
     params.timeout = -1.0
     with pytest.raises(dlomimic.ParameterError, match="timeout must be finite and > 0 s, got -1"):
-        csim.SimExecution(simulator, plan, params)
+        dlomimic.TaskRunner(sim.SimRobot(simulator), plan, params)
 
 
 def _check_grasp_and_lift(result, path, grasp_truth):
@@ -207,3 +206,78 @@ def test_cli_reports_a_missing_demonstration(tmp_path, capsys):
     missing = tmp_path / "missing.h5"
     assert main(["execute", str(missing), "--condition", "normal", "--json"]) == 2
     assert capsys.readouterr().err.strip() == f"dlomimic execute: {missing}: no such file"
+
+
+def _execute_as_before(demo, condition, seed, timeout):
+    """The execution loop as it was before run_plan and the perception objects (issue 11),
+    re-implemented here on the TaskRunner, the SimRobot and the renderer directly: the look renders
+    the head camera, adds the seeded depth noise, detects the marker nearest the plan's arc length
+    and grasps GRASP_OFFSET behind its axis with grasp_orientation(R_ref, n). Returns the recorded
+    streams, the grasps, the reason and the runner."""
+    from scipy.spatial.transform import Rotation
+
+    from dlomimic.task_plan import to_task_plan
+    from dlomimic.vision import MarkerNotFound, detect_marker
+
+    def quat(R):
+        x, y, z, w = Rotation.from_matrix(R).as_quat()
+        q = np.array([w, x, y, z])
+        return q / np.linalg.norm(q)
+
+    task = to_task_plan(dlomimic.extract_plan(demo), demo)
+    scene = sim.SceneParams.from_dict(demo.scene)
+    p = Perturbation.from_seed(seed)
+    simulator = sim.Simulator(scene)
+    simulator.set_base_offset(p.dx, p.dy, p.dyaw)
+    simulator.reset()
+    rp = dlomimic.TaskRunnerParams()
+    rp.admittance = dlomimic.AdmittanceParams.paper(condition)
+    rp.timeout, rp.block_capacity, rp.base_pose = timeout, 2000, simulator.base_pose()
+    runner = dlomimic.TaskRunner(sim.SimRobot(simulator, testbed_noise=p.tracking_error, seed=p.seed), task, rp)
+    renderer = sim.Renderer(simulator, scene.camera_width, scene.camera_height)
+    streams, grasps = [], []
+    while True:
+        reason = runner.run(2000)
+        if runner.block_size:
+            streams.append(runner.block())
+            runner.clear_block()
+        if reason == "need_grasp_target":
+            arm, spec = runner.pending_grasp_arm, runner.pending_grasp
+            markers = list(simulator.params.markers)
+            k = int(np.argmin([abs(m.arc_length - spec.arc_length) for m in markers]))
+            frame = renderer.render(simulator, "head")
+            frame.add_depth_noise(p.depth_noise, p.seed * 1000 + len(grasps))
+            T = np.linalg.inv(pose_matrix(simulator.base_pose())) @ pose_matrix(frame.camera_pose)
+            try:
+                d = detect_marker(frame, markers[k].color_a, markers[k].color_b, simulator.params.tube_radius + 0.002,
+                                  name=f"marker{k}", camera_pose=np.r_[T[:3, 3], quat(T[:3, :3])],
+                                  near=spec.setpoint[:3])
+            except MarkerNotFound:
+                return streams, grasps, "marker_not_found", runner
+            R = np.asarray(dlomimic.grasp_orientation(pose_matrix(spec.setpoint)[:3, :3], d.axis))
+            pose = np.r_[d.position - GRASP_OFFSET * R[:, 2], quat(R)]
+            grasps.append({"arm": arm, "position": pose[:3].tolist(), "axis": d.axis.tolist()})
+            runner.set_grasp_target(arm, pose)
+        elif reason not in ("block_full", "cycles_done"):
+            return streams, grasps, reason, runner
+
+
+def test_execute_is_unchanged_on_seed_0(demo_path, tmp_path):
+    """execute() (run_plan + SimRobot + VisionLocator(SimCamera)) reproduces the loop it replaced
+    bit for bit on seed 0: every recorded sample, the grasps and the result (first 25 s of robot
+    time, which hold the first look-and-move grasps and haptic motions)."""
+    demo = dlomimic.Demonstration.load(demo_path)
+    streams, grasps, reason, runner = _execute_as_before(demo, "normal", 0, timeout=25.0)
+    path = tmp_path / "now.h5"
+    result = execute(demo, "normal", 0, timeout=25.0, record=path)
+    assert result.reason == reason == "timeout"
+    assert len(result.grasps) == len(grasps) >= 1
+    for now, before in zip(result.grasps, grasps):
+        assert (now["arm"], now["position"], now["axis"]) == (before["arm"], before["position"], before["axis"])
+    assert result.time_s == runner.elapsed and result.peak_force == max(runner.peak_force)
+    assert result.states_reached == sum(1 for t in runner.step_start_times if np.isfinite(t))
+    with h5py.File(path, "r") as f:
+        for name in streams[0]:
+            before = np.concatenate([s[name] for s in streams])
+            now = f["execution/step"][:] if name == "step" else f[name][:]
+            assert now.shape == before.shape and np.array_equal(now, before), name

@@ -1,0 +1,359 @@
+"""One session loop for any robot: ``run_plan(plan, robot, locator) -> ExecutionResult``.
+
+`run_plan` drives a task plan on a `dlomimic.RobotInterface` (the simulator's `SimRobot`, a C++
+hardware backend, or a Python subclass wrapping a vendor SDK) through the C++ `TaskRunner` (1 kHz
+loop, GIL released while it runs C++ code). It handles:
+
+- the look-and-move pauses: at the start of every Grasp the runner returns and the `locator`
+  (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (reason `marker_not_found`);
+- the recording (`record=PATH`) in the demonstration schema, with `/execution/step` (the combined
+  state of every sample), `/execution` attrs `result` and `states`, and `/primitives/<i:04d>` (the
+  haptic primitives' logs: time on the recorded clock, tau, e, e_norm, m, d, k);
+- an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
+  between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
+- the progress bar and the result;
+- real-time pacing (`realtime=True`): every cycle is paced to the wall clock at `robot.period()`
+  (C++ CyclePacer); `result.timing` gives cycles, deadline overruns, max and p99 cycle time;
+- fault containment: on an exception raised by the robot's methods, a non-finite state (pose,
+  wrench, gripper opening or command), an overrun longer than `max_overrun` (realtime only) or
+  Ctrl-C, both arms are commanded to hold their current pose (the last finite recorded pose if the
+  state is not finite; grippers unchanged: no gripper command is sent), the recording is closed
+  (it loads with every cycle up to the fault) and the result says `robot_fault` (or `interrupted`)
+  with a message naming the call, the robot time and the exception. Any other exception (from the
+  locator, the judge, the writer) gets the same stop and closed recording and is then re-raised.
+  The hold is commanded, not stepped: the robot's driver holds it (as it holds every command
+  between cycles) once `run_plan` has returned.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
+
+__all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
+
+ARMS = ("left", "right")
+#: Default bound on a deadline overrun with realtime=True [s] (documented choice: 10 control
+#: periods at 1 kHz; a real arm's own controller rides through a few lost cycles, not tens).
+DEFAULT_MAX_OVERRUN = 0.01
+#: Cycles per `TaskRunner.run` call: the judge and the progress bar are updated between calls;
+#: realtime uses short chunks so that Ctrl-C stops the robot within 50 ms.
+_CHUNK_CYCLES = 2000
+_REALTIME_CHUNK_S = 0.05
+#: Every reason an ExecutionResult can carry.
+REASONS = ("done", "grasp_failed", "marker_not_found", "safety_stop", "physics_error", "timeout",
+           "support_lost", "invalid_input", "robot_fault", "interrupted")
+
+
+@dataclass
+class ExecutionResult:
+    """Outcome of one execution (`run_plan`; `dlomimic.execute` fills the simulation's fields)."""
+
+    condition: str  #: Table I condition ("zero", "normal", "high"); "" for run_plan on its own
+    seed: int | None  #: the perturbation seed (execute); None otherwise
+    constraint_1: bool | None  #: the judge's first flag at the end (tube through constraint 1); None: no judge
+    constraint_2: bool | None  #: ... its second flag
+    time_s: float  #: execution time (robot time from the first to the last cycle) [s]
+    perturbation: dict  #: Perturbation as a dict (execute); {} otherwise
+    peak_force: float  #: max |f| measured during Manipulate, both arms [N]
+    reason: str  #: why the session stopped: one of REASONS
+    message: str  #: the runner's message ("plan done", or what went wrong, with the robot time)
+    states_reached: int  #: combined states entered (of states_total)
+    states_total: int
+    wall_time_s: float  #: wall-clock time of the execution [s]
+    path: str | None = None  #: the recorded execution (demonstration schema), if recorded
+    grasps: list = field(default_factory=list)  #: per grasp: arm, arc length, time, position, axis, perception
+    #: Every change of the judge's flags seen during the run: t [s], the combined-state index
+    #: `step` and both flags; tells which primitive inserted what.
+    constraint_events: list = field(default_factory=list)
+    #: realtime=True: cycles, overruns, max_cycle_s, p99_cycle_s, max_overrun_s; None otherwise.
+    timing: dict | None = None
+
+    @property
+    def success(self) -> bool:
+        return bool(self.constraint_1) and bool(self.constraint_2)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class _RobotFault(Exception):
+    """A robot call failed (raised by the robot or by the C++ loop on its behalf)."""
+
+    def __init__(self, call: str, error: BaseException):
+        super().__init__(call)
+        self.call, self.error = call, error
+
+    def describe(self) -> str:
+        if isinstance(self.error, RobotError):  # names the call already
+            return str(self.error)
+        return f"{self.call} raised {type(self.error).__name__}: {self.error}"
+
+
+def _robot(call: str, fn: Callable, *args):
+    """Calls into the robot (directly or through the runner); any exception becomes _RobotFault."""
+    try:
+        return fn(*args)
+    except KeyboardInterrupt:
+        raise
+    except Exception as error:
+        raise _RobotFault(call, error) from error
+
+
+def _as_task_plan(plan) -> TaskPlan:
+    if isinstance(plan, TaskPlan):
+        return plan
+    from .plan import Plan
+
+    if isinstance(plan, Plan):
+        from .task_plan import to_task_plan
+
+        return to_task_plan(plan)
+    raise ParameterError(f"run_plan: plan must be a dlomimic.TaskPlan or a dlomimic.Plan, got {type(plan).__name__}")
+
+
+class _Recording:
+    """The drained recording blocks: the writer (if recording), the step index per sample and the
+    last finite pose per arm (the hold pose of a non-finite state)."""
+
+    def __init__(self, record, scene):
+        self.writer = None
+        if record is not None:
+            from .demonstration import DemonstrationWriter
+
+            self.writer = DemonstrationWriter(record, scene if scene is not None else "{}")
+        self.steps: list[np.ndarray] = []
+        self.last_pose: dict[str, np.ndarray] = {}
+
+    def drain(self, runner) -> None:
+        if not runner.block_size:
+            return
+        block = runner.block()
+        self.steps.append(block.pop("step").astype(np.int32))
+        for arm in ARMS:
+            self.last_pose[arm] = block[f"{arm}/pose"][-1].copy()
+        if self.writer is not None:
+            self.writer.append_block(block)
+        runner.clear_block()
+
+    def step_array(self) -> np.ndarray:
+        return np.concatenate(self.steps) if self.steps else np.zeros(0, np.int32)
+
+
+def _hold(robot, recording: _Recording) -> list[str]:
+    """Commands both arms to hold their current pose; returns what could not be done."""
+    problems = []
+    for arm in ARMS:
+        try:
+            pose = np.asarray(robot.state(arm).pose, float)
+        except Exception as error:
+            pose, reason = None, f"state('{arm}') raised {type(error).__name__}: {error}"
+        else:
+            reason = f"the {arm} arm's pose is not finite"
+        if pose is None or not np.all(np.isfinite(pose)):
+            pose = recording.last_pose.get(arm)
+            if pose is None:
+                problems.append(f"{reason} and no pose was recorded: not held")
+                continue
+        try:
+            robot.command_pose(arm, pose)
+        except Exception as error:
+            problems.append(f"command_pose('{arm}') of the hold raised {type(error).__name__}: {error}")
+    return problems
+
+
+def _timing(pacer) -> dict | None:
+    if pacer is None:
+        return None
+    t = pacer.timing()
+    return {"cycles": int(t.cycles), "overruns": int(t.overruns), "max_cycle_s": float(t.max_cycle),
+            "p99_cycle_s": float(t.p99_cycle), "max_overrun_s": float(t.max_overrun)}
+
+
+def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
+             record: str | os.PathLike | None = None, realtime: bool = False, progress: bool = False,
+             timeout: float | None = None, judge: Callable[[], Sequence[bool]] | None = None,
+             scene: Mapping[str, Any] | str | None = None, max_overrun: float = DEFAULT_MAX_OVERRUN,
+             progress_label: str = "run_plan",
+             annotate: Callable[[ExecutionResult], ExecutionResult] | None = None) -> ExecutionResult:
+    """Runs `plan` on `robot` to the end (or to the first failure) and returns the result.
+
+    plan: a `dlomimic.TaskPlan` or a `dlomimic.Plan` (converted with `to_task_plan`).
+    robot: a `dlomimic.RobotInterface` (C++ backend or Python subclass); its poses are in its base
+        frame, and so are the plan's and the locator's.
+    locator: ``locate(arm, grasp_spec) -> (7,)`` (dlomimic.perception.VisionLocator / OracleLocator).
+    params: TaskRunnerParams (copied; default TaskRunnerParams()). timeout [s] of robot time
+        overrides params.timeout.
+    record: path of an HDF5 file for the execution in the demonstration schema; `scene` (dict or
+        JSON text) is stored as its scene attribute.
+    realtime: pace the cycles to the wall clock; `max_overrun` [s] bounds a deadline overrun.
+    judge: optional task judge ``judge() -> (bool, bool)`` (e.g. `Simulator.constraint_status`).
+    annotate: optional ``annotate(result) -> result``, applied before the result is stored in the
+        recording (`dlomimic.execute` adds the condition, the seed and the perturbation).
+    """
+    task = _as_task_plan(plan)
+    if not callable(getattr(locator, "locate", None)):
+        raise ParameterError(f"run_plan: locator must have a locate(arm, grasp_spec) method, got "
+                             f"{type(locator).__name__}")
+    if judge is not None and not callable(judge):
+        raise ParameterError(f"run_plan: judge must be callable, got {type(judge).__name__}")
+    if not (isinstance(max_overrun, (int, float)) and math.isfinite(max_overrun) and max_overrun >= 0):
+        raise ParameterError(f"run_plan: max_overrun must be finite and >= 0 s, got {max_overrun!r}")
+    rp = copy.copy(params) if params is not None else TaskRunnerParams()
+    if timeout is not None:
+        rp.timeout = timeout
+    runner = TaskRunner(robot, task, rp)
+    recording = _Recording(record, scene)
+    grasps: list[dict] = []
+    constraint_events: list[dict] = []
+    pacer = None
+    bar = None
+    demo_duration = task.steps[-1].end - task.steps[0].start
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(demo_duration, 1), unit="s", desc=progress_label, leave=False,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s(demo) [{elapsed}]")
+    wall0 = time.perf_counter()
+    reason, message, stop = "", None, None
+    try:
+        chunk = _CHUNK_CYCLES
+        if realtime:
+            period = _robot("RobotInterface.period()", robot.period)
+            pacer = CyclePacer(period, max_overrun)
+            chunk = max(1, int(round(_REALTIME_CHUNK_S / period)))
+        last_status = (False, False)
+        while True:
+            reason = _robot("TaskRunner.run (the robot's per-cycle calls)", runner.run, chunk, pacer)
+            if judge is not None:
+                status_now = tuple(bool(c) for c in judge())
+                if status_now != last_status:
+                    constraint_events.append({"t": float(_robot("RobotInterface.time()", robot.time)),
+                                              "step": int(runner.current_step),
+                                              "constraint_1": status_now[0], "constraint_2": status_now[1]})
+                    last_status = status_now
+            recording.drain(runner)
+            if bar is not None:
+                i = runner.current_step
+                bar.n = round(min(task.steps[i].start - task.steps[0].start, demo_duration), 1)
+                bar.refresh()
+            if reason == "need_grasp_target":
+                from .vision import MarkerNotFound
+
+                arm, spec = runner.pending_grasp_arm, runner.pending_grasp
+                try:
+                    pose = np.asarray(locator.locate(arm, spec), float)
+                except MarkerNotFound as error:
+                    reason, message = "marker_not_found", f"{arm} grasp at arc length {spec.arc_length:.3f} m: {error}"
+                    break
+                axis = getattr(locator, "last_axis", None)
+                grasps.append({"arm": arm, "arc_length": spec.arc_length,
+                               "time": _robot("RobotInterface.time()", robot.time),
+                               "position": pose[:3].tolist(),
+                               "axis": None if axis is None else np.asarray(axis).tolist(),
+                               "perception": getattr(locator, "name", type(locator).__name__)})
+                runner.set_grasp_target(arm, pose)
+                if pacer is not None:
+                    pacer.start()  # the look was a pause, not a late cycle
+                continue
+            if reason in ("block_full", "cycles_done"):
+                continue
+            if reason == "robot_fault":  # non-finite state or an overrun, found by the C++ loop
+                stop = "robot_fault"
+                message = f"robot fault: {runner.message}"
+            break
+    except _RobotFault as fault:
+        reason, stop = "robot_fault", "robot_fault"
+        message = f"robot fault at t = {_fault_time(robot, runner):.3f} s: {fault.describe()}"
+    except KeyboardInterrupt:
+        reason, stop = "interrupted", "interrupted"
+        message = f"interrupted (Ctrl-C) at t = {_fault_time(robot, runner):.3f} s"
+    except BaseException:
+        _stop_and_close(robot, runner, recording)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    if stop is not None:
+        problems = _stop_and_close(robot, runner, recording, close=False)
+        message += "; both arms commanded to hold their poses" + ("" if not problems else
+                                                                  " except: " + "; ".join(problems))
+    else:
+        recording.drain(runner)
+    wall = time.perf_counter() - wall0
+    status = [None, None] if judge is None else [bool(c) for c in judge()]
+    reached = int(sum(1 for t in runner.step_start_times if math.isfinite(t)))
+    elapsed = runner.last_time - runner.start_time if runner.cycles else 0.0
+    result = ExecutionResult(
+        condition="", seed=None, constraint_1=status[0], constraint_2=status[1], time_s=float(elapsed),
+        perturbation={}, peak_force=float(max(runner.peak_force)), reason=reason,
+        message=message if message is not None else runner.message, states_reached=reached,
+        states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
+        grasps=grasps, constraint_events=constraint_events, timing=_timing(pacer))
+    if annotate is not None:
+        result = annotate(result)
+    if recording.writer is not None:
+        recording.writer.close()
+        write_execution_extras(os.fspath(record), recording.step_array(), runner, task, result)
+    return result
+
+
+def _stop_and_close(robot, runner, recording: _Recording, close: bool = True) -> list[str]:
+    """The stop: keep every recorded cycle (drained to the writer, which also gives the last
+    recorded poses), hold both arms; close the writer if `close` (an exception is about to leave
+    run_plan)."""
+    try:
+        recording.drain(runner)
+    finally:
+        problems = _hold(robot, recording)
+        if close and recording.writer is not None:
+            recording.writer.close()
+    return problems
+
+
+def _fault_time(robot, runner) -> float:
+    """The robot's time at a fault, or that of the last recorded cycle if it cannot tell."""
+    try:
+        t = float(robot.time())
+    except Exception:
+        return runner.last_time
+    return t if math.isfinite(t) else runner.last_time
+
+
+def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan, result: ExecutionResult) -> None:
+    """Adds to a closed recording: /execution/step, attrs result and states, /primitives/<i:04d>."""
+    import h5py
+
+    with h5py.File(path, "r+") as f:
+        g = f.require_group("execution")
+        g.create_dataset("step", data=steps)
+        g.attrs["result"] = json.dumps(result.to_dict())
+        g.attrs["states"] = json.dumps([f"{s.left.kind}_l {s.right.kind}_r" for s in task.steps])
+        if result.constraint_1 is not None:  # the judge's verdict, where the simulator's is stored
+            f["sim"].attrs["constraint_1"] = bool(result.constraint_1)
+            f["sim"].attrs["constraint_2"] = bool(result.constraint_2)
+        # The haptic primitives' logs (Fig. 7): /primitives/<i:04d>, time on the recorded clock.
+        chunk_arm, chunk_start = {}, {}
+        starts = runner.step_start_times
+        for i, s in enumerate(task.steps):
+            for arm in ARMS:
+                spec = getattr(s, arm)
+                if spec.kind == "M":
+                    chunk_arm[spec.chunk] = arm
+                    chunk_start[spec.chunk] = starts[i]
+        for i in range(task.n_chunks):
+            if i not in chunk_start or not math.isfinite(chunk_start[i]):
+                continue
+            log = runner.haptic_log(i)
+            p = f.require_group("primitives").create_group(f"{i:04d}")
+            p.attrs["arm"] = chunk_arm[i]
+            for key, value in log.items():
+                p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))

@@ -1,0 +1,376 @@
+"""Robot sessions (dlomimic.session.run_plan, dlomimic.RobotInterface subclassed in Python): a
+Python robot runs a plan to the end; an exception in step(), an overrunning robot and a NaN state
+end the session with `robot_fault`, the arms held and a loadable recording; a robot without
+contact sensing (grasp point NaN) grasps by the gripper opening.
+
+The robot here is kinematic: the end-effector is where it was commanded, the closed gripper holds
+the tube (opening = the tube's diameter) when it closed within 5 mm of TUBE_POSITION, else it closes
+fully (opening 0); the grasp point is ARC when holding (or NaN with `sense_grasp_point=False`)."""
+import math
+import time
+
+import numpy as np
+import pytest
+
+import dlomimic
+from dlomimic import ArmState, RobotInterface, TaskPlan, PrimitiveSpec, TaskRunnerParams, run_plan
+
+PERIOD = 0.001
+TUBE_POSITION = np.array([0.5, 0.1, 0.05])
+ARC = 0.25
+DIAMETER = 0.04
+OPEN = 0.07
+Q = np.array([1.0, 0.0, 0.0, 0.0])
+START = {"left": np.r_[0.4, 0.0, 0.3, Q], "right": np.r_[0.4, -0.3, 0.3, Q]}
+
+
+class KinematicRobot(RobotInterface):
+    """Pose follows the command at once; time = cycles x PERIOD (exact)."""
+
+    def __init__(self, sense_grasp_point=True):
+        super().__init__()
+        self.k = 0
+        self.sense_grasp_point = sense_grasp_point
+        self.pose = {arm: START[arm].copy() for arm in START}
+        self.command = {arm: START[arm].copy() for arm in START}
+        self.grip = {"left": 0.0, "right": 0.0}
+        self.holding = {"left": False, "right": False}
+        self.calls = {"command_pose": 0, "command_gripper": 0, "step": 0}
+        self.log = []  # (call, arm, value) after the first fault
+
+    def time(self):
+        return self.k * PERIOD
+
+    def period(self):
+        return PERIOD
+
+    def opening(self, arm):
+        if self.grip[arm] <= 0.0:
+            return OPEN
+        return DIAMETER if self.holding[arm] else 0.0
+
+    def state(self, arm):
+        grasp_point = (ARC if self.holding[arm] else 0.0) if self.sense_grasp_point else math.nan
+        return ArmState(pose=self.pose[arm], wrench=np.zeros(6), q=np.zeros(7), qd=np.zeros(7),
+                        gripper_opening=self.opening(arm), gripper_command=self.grip[arm],
+                        grasp_point=grasp_point)
+
+    def testbed_pose_estimate(self):
+        return [0.7, 0.0, 0.72, 1.0, 0.0, 0.0, 0.0]
+
+    def command_pose(self, arm, pose):
+        self.calls["command_pose"] += 1
+        self.command[arm] = np.array(pose, float)
+
+    def command_gripper(self, arm, force):
+        self.calls["command_gripper"] += 1
+        self.grip[arm] = force
+
+    def step(self):
+        self.calls["step"] += 1
+        self.k += 1
+        for arm in START:
+            self.pose[arm] = self.command[arm].copy()
+            near = np.linalg.norm(self.pose[arm][:3] - TUBE_POSITION) < 0.005
+            # A closed gripper keeps what it closed on until it opens.
+            self.holding[arm] = self.grip[arm] > 0.0 and (self.holding[arm] or near)
+
+    def fault(self):
+        return ""
+
+
+class TruthLocator:
+    """Perfect perception of the fake tube: the grasp pose at TUBE_POSITION, reference rotation."""
+
+    name = "truth"
+    last_axis = np.array([0.0, 1.0, 0.0])
+
+    def locate(self, arm, spec):
+        return np.r_[TUBE_POSITION, spec.setpoint[3:]]
+
+
+def grasp_plan(manipulate_seconds=0.5):
+    """Left: Grasp the tube, Manipulate (carry +2 cm along x over `manipulate_seconds` of
+    demonstration), Idle back to its start; right: Idle at its start throughout."""
+    plan = TaskPlan()
+    n = int(manipulate_seconds / PERIOD) + 1
+    poses = np.tile(np.r_[TUBE_POSITION, Q], (n, 1))
+    poses[:, 0] += np.linspace(0.0, 0.02, n)
+    chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), PERIOD))
+    rest_l, rest_r = PrimitiveSpec("I", setpoint=START["left"]), PrimitiveSpec("I", setpoint=START["right"])
+    plan.add_step(0.0, 1.0, PrimitiveSpec("G", setpoint=np.r_[TUBE_POSITION, Q], arc_length=ARC), rest_r)
+    plan.add_step(1.0, 1.0 + manipulate_seconds, PrimitiveSpec("M", chunk=chunk), rest_r)
+    plan.add_step(1.0 + manipulate_seconds, 2.0 + manipulate_seconds, rest_l, rest_r)
+    return plan
+
+
+def params():
+    p = TaskRunnerParams()
+    p.look_offset = np.zeros(3)
+    return p
+
+
+def test_arm_state_is_built_with_keywords_and_checks_shapes():
+    s = ArmState(pose=[1, 2, 3, 1, 0, 0, 0], wrench=np.arange(6.0), gripper_opening=0.04, gripper_command=60.0)
+    assert s.pose.tolist() == [1, 2, 3, 1, 0, 0, 0] and s.wrench.tolist() == list(range(6))
+    assert s.gripper_opening == 0.04 and s.gripper_command == 60.0
+    # Not measured unless given: joints and the grasp point.
+    assert np.isnan(s.grasp_point) and np.isnan(s.q).all() and np.isnan(s.qd).all()
+    with pytest.raises(dlomimic.ParameterError, match=r"^ArmState: pose must have shape \(7,\), got \(6,\)$"):
+        ArmState(pose=np.zeros(6))
+    with pytest.raises(TypeError):
+        ArmState(np.zeros(7))  # keywords only
+
+
+def test_a_python_robot_runs_a_plan_to_the_end(tmp_path):
+    robot = KinematicRobot()
+    path = tmp_path / "session.h5"
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
+    assert result.reason == "done", result.message
+    assert result.states_reached == result.states_total == 3
+    assert result.constraint_1 is None and result.timing is None  # no judge, not realtime
+    assert result.grasps[0]["arm"] == "left" and result.grasps[0]["perception"] == "truth"
+    # The Grasp closed at the tube: the robot held it, and the Idle released it at the start pose.
+    assert not robot.holding["left"] and robot.grip["left"] == 0.0
+    np.testing.assert_allclose(robot.pose["left"], START["left"], atol=1e-9)
+    np.testing.assert_allclose(robot.pose["right"], START["right"], atol=1e-9)
+    demo = dlomimic.Demonstration.load(path)
+    # One recorded sample per step() of the robot, on the robot's clock.
+    assert demo.n_samples == robot.calls["step"]
+    np.testing.assert_allclose(demo.t, PERIOD * np.arange(1, robot.calls["step"] + 1), atol=1e-12)
+    assert result.time_s == pytest.approx(demo.t[-1] - 0.0)
+    # The Manipulate carried the tube towards the reference's end (+2 cm in x); with no force the
+    # admittance lags the moving reference (eq. 1), so the arm moves forward but not beyond it.
+    held = demo.arm("left").grasp_point == ARC
+    x = demo.arm("left").pose[held, 0]
+    assert held.any() and np.all(np.diff(x) >= -1e-12) and TUBE_POSITION[0] + 1e-3 < x[-1] <= TUBE_POSITION[0] + 0.02
+
+
+class FailingStepRobot(KinematicRobot):
+    """step() raises once the robot's clock reaches FAIL_AT_CYCLE x PERIOD."""
+
+    FAIL_AT_CYCLE = 20000
+
+    def step(self):
+        if self.k >= self.FAIL_AT_CYCLE:
+            self.faulted = True
+            raise RuntimeError("driver connection lost")
+        super().step()
+
+    def command_pose(self, arm, pose):
+        if getattr(self, "faulted", False):
+            self.log.append(("command_pose", arm, np.array(pose, float)))
+        super().command_pose(arm, pose)
+
+    def command_gripper(self, arm, force):
+        if getattr(self, "faulted", False):
+            self.log.append(("command_gripper", arm, force))
+        super().command_gripper(arm, force)
+
+
+def test_a_robot_whose_step_raises_at_20_s_is_held_and_the_recording_loads(tmp_path):
+    robot = FailingStepRobot()
+    path = tmp_path / "fault.h5"
+    result = run_plan(grasp_plan(manipulate_seconds=30.0), robot, TruthLocator(), params=params(), record=path)
+    assert result.reason == "robot_fault"
+    assert result.message.startswith(
+        "robot fault at t = 20.000 s: RobotInterface.step() raised RuntimeError: driver connection lost")
+    assert result.message.endswith("both arms commanded to hold their poses")
+    # The hold: each arm commanded once to the pose it had at the fault; grippers unchanged.
+    assert [(c, a) for c, a, _ in robot.log] == [("command_pose", "left"), ("command_pose", "right")]
+    for _, arm, pose in robot.log:
+        np.testing.assert_array_equal(pose, robot.pose[arm])
+    assert robot.grip["left"] == TaskRunnerParams().manipulate_grip_force
+    demo = dlomimic.Demonstration.load(path)  # closed, complete up to the fault
+    assert demo.n_samples == 20000 and demo.t[-1] == pytest.approx(20.0, abs=1e-12)
+    assert result.time_s == pytest.approx(20.0 - 0.0)
+
+
+class NanWrenchRobot(KinematicRobot):
+    def state(self, arm):
+        s = super().state(arm)
+        if arm == "left" and self.k >= 1000:
+            s.wrench = np.array([0.0, 0.0, math.nan, 0.0, 0.0, 0.0])
+        return s
+
+
+def test_a_nan_state_stops_the_session_before_it_is_recorded(tmp_path):
+    robot = NanWrenchRobot()
+    path = tmp_path / "nan.h5"
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
+    assert result.reason == "robot_fault"
+    assert result.message.startswith(
+        "robot fault: non-finite state: the left arm's wrench is not finite at t = 1.000 s")
+    assert "hold their poses" in result.message
+    # Held where it was (the pose is finite), commanded exactly once more per arm after the fault.
+    demo = dlomimic.Demonstration.load(path)
+    assert demo.n_samples == 999 and demo.t[-1] == pytest.approx(0.999, abs=1e-12)
+    assert np.isfinite(demo.arm("left").wrench).all()
+    np.testing.assert_array_equal(robot.command["left"], robot.pose["left"])
+
+
+class SlowStepRobot(KinematicRobot):
+    """step() blocks for 300 ms once, at cycle 200 (a driver hiccup)."""
+
+    def step(self):
+        if self.k == 200:
+            time.sleep(0.3)
+        super().step()
+
+
+def test_realtime_paces_to_the_wall_clock_and_an_overrun_is_a_fault(tmp_path):
+    robot = KinematicRobot()
+    wall0 = time.perf_counter()
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), realtime=True, max_overrun=1.0)
+    wall = time.perf_counter() - wall0
+    assert result.reason == "done", result.message
+    t = result.timing
+    # Every cycle is paced.
+    assert t["cycles"] == robot.calls["step"]
+    # Paced: the session cannot take less wall time than its robot time (cycles x period).
+    assert wall >= t["cycles"] * PERIOD
+    assert 0.0 < t["p99_cycle_s"] <= t["max_cycle_s"]
+
+    slow = SlowStepRobot()
+    path = tmp_path / "overrun.h5"
+    # (A bound far above this loaded machine's scheduling delays, far below the hiccup.)
+    result = run_plan(grasp_plan(), slow, TruthLocator(), params=params(), realtime=True,
+                      max_overrun=0.1, record=path)
+    assert result.reason == "robot_fault"
+    assert result.message.startswith("robot fault: deadline overrun of ")
+    assert "(max_overrun 100.0 ms) in the cycle ending at t = 0.201 s" in result.message
+    assert result.timing["overruns"] >= 1 and result.timing["max_cycle_s"] >= 0.3
+    assert result.timing["max_overrun_s"] > 0.1
+    assert dlomimic.Demonstration.load(path).t[-1] == pytest.approx(0.201, abs=1e-12)
+
+
+def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening():
+    robot = KinematicRobot(sense_grasp_point=False)
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params())
+    assert result.reason == "done", result.message
+
+    class Elsewhere(TruthLocator):  # perception off by 2 cm: the fingers close on nothing
+        def locate(self, arm, spec):
+            return np.r_[TUBE_POSITION + [0.02, 0.0, 0.0], spec.setpoint[3:]]
+
+    result = run_plan(grasp_plan(), KinematicRobot(sense_grasp_point=False), Elsewhere(), params=params())
+    assert result.reason == "grasp_failed"
+    g = TaskRunnerParams().grasp
+    assert result.message == (
+        "left grasp failed: no grasp point sensed and the gripper opening 0.0000 m is not the tube's "
+        f"0.0400 m +- 0.0100 m after {g.close_time + g.verify_time:.2f} s (closed on nothing, or still open)")
+
+
+class RaisingStateRobot(KinematicRobot):
+    def state(self, arm):
+        if self.k >= 500:
+            raise ValueError("encoder read failed")
+        return super().state(arm)
+
+
+def test_an_exception_in_state_and_a_wrong_return_type_name_the_call():
+    result = run_plan(grasp_plan(), RaisingStateRobot(), TruthLocator(), params=params())
+    assert result.reason == "robot_fault"
+    assert result.message.startswith(
+        "robot fault at t = 0.500 s: RobotInterface.state() raised ValueError: encoder read failed")
+    # The hold could not read the state: it used the last recorded poses.
+    assert "hold their poses" in result.message and "not held" not in result.message
+
+    class WrongType(KinematicRobot):
+        def testbed_pose_estimate(self):
+            return [0.0, 1.0]
+
+    result = run_plan(grasp_plan(), WrongType(), TruthLocator(), params=params())
+    assert result.reason == "robot_fault"
+    assert "RobotInterface.testbed_pose_estimate() must return a (7,) pose, got [0.0, 1.0]" in result.message
+
+
+def test_a_subclass_missing_a_method_is_reported():
+    class Incomplete(RobotInterface):
+        def __init__(self):
+            super().__init__()
+
+    with pytest.raises(dlomimic.RobotError, match=r"^RobotInterface.period\(\) is not implemented by the Python subclass$"):
+        Incomplete().period()
+
+
+def test_bad_arguments_of_run_plan():
+    with pytest.raises(dlomimic.ParameterError, match="run_plan: plan must be a dlomimic.TaskPlan or a dlomimic.Plan, got str"):
+        run_plan("plan.h5", KinematicRobot(), TruthLocator())
+    with pytest.raises(dlomimic.ParameterError, match="run_plan: locator must have a locate"):
+        run_plan(grasp_plan(), KinematicRobot(), object())
+    with pytest.raises(dlomimic.ParameterError, match=r"run_plan: max_overrun must be finite and >= 0 s, got -1"):
+        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), max_overrun=-1)
+
+
+class InterruptedRobot(KinematicRobot):
+    def step(self):
+        if self.k == 300:
+            raise KeyboardInterrupt  # what Ctrl-C raises in Python code
+        super().step()
+
+
+def test_ctrl_c_ends_the_session_as_interrupted_with_the_arms_held(tmp_path):
+    robot = InterruptedRobot()
+    path = tmp_path / "interrupted.h5"
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
+    assert result.reason == "interrupted"
+    assert result.message == "interrupted (Ctrl-C) at t = 0.300 s; both arms commanded to hold their poses"
+    np.testing.assert_array_equal(robot.command["left"], robot.pose["left"])
+    assert dlomimic.Demonstration.load(path).n_samples == 300
+
+
+def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
+    """A SIGINT while the C++ loop runs a C++ robot (GIL released): TaskRunner.run checks the
+    signals when it returns, run_plan stops the robot."""
+    import os
+    import signal
+    import threading
+
+    from dlomimic import sim
+    from dlomimic.perception import OracleLocator
+
+    simulator = sim.Simulator()
+    simulator.reset()
+    rest = [PrimitiveSpec("I", setpoint=np.r_[simulator.ee_pose(arm)[:3] + [0.0, 0.0, 0.15], simulator.ee_pose(arm)[3:]])
+            for arm in ("left", "right")]
+    plan = TaskPlan()
+    plan.add_step(0.0, 10.0, rest[0], rest[1])
+    robot = sim.SimRobot(simulator)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    result = run_plan(plan, robot, OracleLocator(simulator), params=params())
+    timer.join()
+    assert result.reason == "interrupted", result.message
+    assert result.message.startswith("interrupted (Ctrl-C) at t = ")
+    for arm in ("left", "right"):
+        np.testing.assert_allclose(robot.commanded_pose(arm), robot.state(arm).pose, atol=1e-12)
+
+
+def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_path, tmp_path):
+    """examples/02_drive_a_robot.py: a Python RobotInterface wrapping a SimRobot (one cycle of sensor
+    latency, F/T noise) runs the whole plan of the session's demonstration and reaches both
+    constraints."""
+    import json
+    import subprocess
+    import sys
+
+    from conftest import REPO_ROOT
+
+    run = subprocess.run([sys.executable, str(REPO_ROOT / "examples" / "02_drive_a_robot.py"), "--out", str(tmp_path),
+                          "--demo", str(demo_path)], capture_output=True, text=True, timeout=1200, cwd=tmp_path)
+    assert run.returncode == 0, run.stdout + run.stderr
+    summary = json.loads((tmp_path / "drive_a_robot.json").read_text())
+    assert summary["reason"] == "done", summary["message"]
+    assert summary["constraint_1"] is True and summary["constraint_2"] is True
+    assert summary["states_reached"] == summary["states_total"]
+    assert dlomimic.Demonstration.load(tmp_path / "drive_a_robot.h5").n_samples > 0
+
+
+def test_robot_bench_figures_are_consistent():
+    from dlomimic.bench import robot_figures
+
+    f = robot_figures(cycles=500, sim_cycles=100)
+    assert f["python_robot_us_per_cycle"] > 0 and f["sim_robot_direct_us_per_cycle"] > 0
+    assert f["python_wrapper_cost_us_per_cycle"] == pytest.approx(
+        f["sim_robot_wrapped_us_per_cycle"] - f["sim_robot_direct_us_per_cycle"])
