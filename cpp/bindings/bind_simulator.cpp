@@ -66,6 +66,14 @@ void bind_simulator(py::module_& m) {
           },
           py::arg("mjcf"), py::arg("params") = sim::SceneParams(),
           "From MJCF text; arms/tube/testbed are looked up by name if present.")
+      .def_static("from_mjcf_path", &Simulator::from_mjcf_path, py::arg("path"),
+                  py::arg("params") = sim::SceneParams(),
+                  "From an MJCF file: <include>, meshes and textures resolved relative to it. The "
+                  "model must have every name of required_names(params) (docs/scene_names.md); one "
+                  "ParameterError lists every missing name. params: the numbers the file cannot "
+                  "give (marker colours, tube segments, walls).")
+      .def_static("required_names", &Simulator::required_names, py::arg("params") = sim::SceneParams(),
+                  "The names ('type:name') a full scene of params must have.")
       .def_property_readonly("time", &Simulator::time, "simulated time [s]")
       .def_property_readonly("timestep", &Simulator::timestep, "[s]")
       .def_property_readonly("params", &Simulator::params)

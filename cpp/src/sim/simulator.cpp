@@ -6,6 +6,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 
@@ -132,6 +133,94 @@ void Simulator::load(const std::string& mjcf) {
     throw SimulationError(std::string("MuJoCo cannot compile the scene: ") + error +
                           (t_error[0] ? std::string(" (") + t_error + ")" : std::string()));
   }
+  finish_load();
+}
+
+Simulator::Simulator(FromFile, const std::string& path, const SceneParams& params) : params_(params) {
+  validate(params_);
+  load_file(path);
+}
+
+std::unique_ptr<Simulator> Simulator::from_mjcf_path(const std::string& path, const SceneParams& params) {
+  return std::unique_ptr<Simulator>(new Simulator(FromFile{}, path, params));
+}
+
+void Simulator::load_file(const std::string& path) {
+  install_handlers();
+  fault_.reserve(kFaultCapacity);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParameterError("Simulator.from_mjcf_path: cannot read '" + path + "'");
+  mjcf_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  // MuJoCo's own file loading (no VFS): includes, meshes and textures relative to the file.
+  char error[1000] = "";
+  t_error[0] = '\0';
+  model_ = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+  if (model_ == nullptr) {
+    throw SimulationError("MuJoCo cannot compile '" + path + "': " + error +
+                          (t_error[0] ? std::string(" (") + t_error + ")" : std::string()));
+  }
+  const std::vector<std::string> missing = missing_names(model_, params_);
+  if (!missing.empty()) {
+    mj_deleteModel(model_);
+    model_ = nullptr;
+    std::string list;
+    for (const auto& n : missing) list += (list.empty() ? "" : ", ") + n;
+    throw ParameterError("'" + path + "' lacks " + std::to_string(missing.size()) +
+                         " of the names the simulator needs (docs/scene_names.md): " + list);
+  }
+  finish_load();
+}
+
+std::vector<std::string> Simulator::required_names(const SceneParams& params) {
+  std::vector<std::string> names;
+  for (Arm arm : kArms) {
+    const std::string a = to_string(arm);
+    for (int i = 1; i <= 7; ++i) names.push_back("joint:" + a + "/joint" + std::to_string(i));
+    for (int i = 1; i <= 7; ++i) names.push_back("actuator:" + a + "/joint" + std::to_string(i));
+    names.push_back("actuator:" + a + "/gripper");
+    for (const char* f : {"finger_a", "finger_b"}) names.push_back("joint:" + a + "/" + f);
+    for (const char* f : {"finger_a", "finger_b"}) names.push_back("geom:" + a + "/" + f);
+    names.push_back("site:" + a + "/ee");
+    names.push_back("site:" + a + "/ft");
+    names.push_back("sensor:" + a + "/ft_force");
+    names.push_back("sensor:" + a + "/ft_torque");
+  }
+  names.push_back("body:base");
+  for (int i = 0; i < params.tube_segments; ++i) names.push_back("body:tube/seg" + std::to_string(i));
+  for (std::size_t k = 0; k < params.markers.size(); ++k) {
+    for (const char* h : {"_a", "_b"}) names.push_back("geom:tube/marker" + std::to_string(k) + h);
+  }
+  names.push_back("body:testbed");
+  for (std::size_t c = 1; c <= params.constraints.size(); ++c) {
+    const std::string cn = "testbed/c" + std::to_string(c);
+    names.push_back("body:" + cn);
+    names.push_back("geom:" + cn + "_wall_a");
+    names.push_back("geom:" + cn + "_wall_b");
+  }
+  names.push_back("camera:head");
+  return names;
+}
+
+std::vector<std::string> Simulator::missing_names(const mjModel* model, const SceneParams& params) {
+  const std::pair<const char*, mjtObj> types[] = {
+      {"joint", mjOBJ_JOINT}, {"actuator", mjOBJ_ACTUATOR}, {"geom", mjOBJ_GEOM}, {"site", mjOBJ_SITE},
+      {"sensor", mjOBJ_SENSOR}, {"body", mjOBJ_BODY}, {"camera", mjOBJ_CAMERA}};
+  std::vector<std::string> missing;
+  for (const std::string& typed : required_names(params)) {
+    const std::size_t colon = typed.find(':');
+    const std::string type = typed.substr(0, colon), name = typed.substr(colon + 1);
+    for (const auto& [label, obj] : types) {
+      if (type == label && mj_name2id(model, obj, name.c_str()) < 0) missing.push_back(typed);
+    }
+  }
+  const int seg0 = mj_name2id(model, mjOBJ_BODY, "tube/seg0");
+  if (seg0 >= 0 && !(model->body_jntnum[seg0] == 1 && model->jnt_type[model->body_jntadr[seg0]] == mjJNT_FREE)) {
+    missing.push_back("joint:tube/root (free joint of tube/seg0)");
+  }
+  return missing;
+}
+
+void Simulator::finish_load() {
   data_ = mj_makeData(model_);
   if (data_ == nullptr) throw SimulationError("MuJoCo cannot allocate mjData for the scene");
   resolve_names();

@@ -7,7 +7,7 @@
 // Frames: the world frame has its origin on the floor below the table centre, z up. The testbed
 // frame is the world frame moved up to the table-top centre (x towards the far side of the table,
 // y to the robot's left). The robot base frame (body `base`) sits on the floor at
-// (base_x, base_y) with yaw base_yaw; the robot faces its +x axis. Names follow /tmp/naming.md
+// (base_x, base_y) with yaw base_yaw; the robot faces its +x axis. Names follow docs/scene_names.md
 // (left/joint1..7, left/ee, left/ft, tube/seg0.., testbed/c1_wall_a, ...).
 #include <array>
 #include <string>

@@ -57,6 +57,20 @@ class Simulator {
   //! `params` only supplies the numbers the text cannot (tube segments, walls); pass the ones the
   //! text was generated from.
   explicit Simulator(const std::string& mjcf, const SceneParams& params = SceneParams());
+  //! Loads an MJCF file with MuJoCo's own file loading: <include> files, meshes and textures are
+  //! resolved relative to it. The model must have every name the simulator needs (docs/scene_names.md,
+  //! required_names()); one ParameterError lists every missing name. `params` supplies what the
+  //! file cannot (the markers' colours for vision, tube segments, wall sizes): pass the numbers the
+  //! scene was built for. SimulationError if MuJoCo cannot compile it.
+  static std::unique_ptr<Simulator> from_mjcf_path(const std::string& path,
+                                                   const SceneParams& params = SceneParams());
+  //! The names (type:name) a full scene of `params` must have: both arms' joints, actuators,
+  //! finger joints and geoms, sites and F/T sensors; the base; the tube bodies tube/seg0..N-1 and
+  //! the marker geoms; the testbed, its constraint bodies and walls; the head camera.
+  static std::vector<std::string> required_names(const SceneParams& params);
+  //! Those of required_names(params) that `model` lacks, plus "joint:tube/root (free joint of
+  //! tube/seg0)" when the tube's first body does not float.
+  static std::vector<std::string> missing_names(const mjModel* model, const SceneParams& params);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
@@ -169,7 +183,11 @@ class Simulator {
     int force_adr = -1, torque_adr = -1;
     double payload_mass = 0.0;  //!< mass beyond the F/T sensor [kg]
   };
+  struct FromFile {};
+  Simulator(FromFile, const std::string& path, const SceneParams& params);
   void load(const std::string& mjcf);
+  void load_file(const std::string& path);
+  void finish_load();
   void resolve_names();
   const ArmIds& arm_ids(Arm arm) const;
   void sample_noise();
