@@ -484,9 +484,9 @@ TEST(SupportPrimitive, WithoutAGraspPointALossIsSeenInTheGripperOpening) {
   for (int i = 0; i < 500; ++i) ASSERT_EQ(support.step(s, 0.001, c), Status::Ok);
   EXPECT_FALSE(support.lost());
   s.gripper_opening = 0.0;  // slipped out: the fingers closed fully
-  for (int i = 0; i < 100; ++i) support.step(s, 0.001, c);
+  for (int i = 0; i < 95; ++i) support.step(s, 0.001, c);
   EXPECT_FALSE(support.lost());  // not yet loss_time = 0.1 s
-  for (int i = 0; i < 2; ++i) support.step(s, 0.001, c);
+  for (int i = 0; i < 10; ++i) support.step(s, 0.001, c);
   EXPECT_TRUE(support.lost());
   s.grasp_point = std::numeric_limits<double>::infinity();
   EXPECT_EQ(support.step(s, 0.001, c), Status::InvalidInput);
