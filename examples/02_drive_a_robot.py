@@ -1,0 +1,126 @@
+"""Drive a robot from Python: a `dlomimic.RobotInterface` subclass runs a whole plan.
+
+`LaggyNoisyRobot` is what a wrapper around a vendor SDK looks like. Here the "SDK" is the simulated
+robot (`dlomimic.sim.SimRobot`), and the wrapper adds two things a real driver brings: the state it
+reports is one control cycle old (sensor latency), and the force/torque reading has Gaussian noise
+(0.3 N, 0.01 Nm). `dlomimic.run_plan` runs the plan extracted from a demonstration on it:
+C++ TaskRunner at 1 kHz, look-and-move vision with the simulated head camera, the recording, and the
+simulator's constraint check as the judge. At the end it prints the result and the Python cost per
+control cycle of the wrapper (the same run without the wrapper is not repeated; the cost is measured
+on its own in `dlomimic bench robot`).
+
+    python examples/02_drive_a_robot.py [--out DIR] [--quick] [--demo demo.h5]
+
+--demo: the demonstration to execute (default: record one with the virtual operator, seed 0, into
+DIR/demo.h5, about two minutes). --quick: a short grasp-and-lift plan on the default scene instead.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+import dlomimic
+from dlomimic import sim
+from dlomimic.perception import VisionLocator
+
+ARMS = ("left", "right")
+FORCE_NOISE = 0.3    # std of the force noise [N]
+TORQUE_NOISE = 0.01  # std of the torque noise [Nm]
+
+
+class LaggyNoisyRobot(dlomimic.RobotInterface):
+    """Another robot with one cycle of sensor latency and force/torque noise added."""
+
+    def __init__(self, inner, seed: int = 0):
+        super().__init__()  # required: it creates the C++ side of the interface
+        self.inner = inner
+        self.rng = np.random.default_rng(seed)
+        self.noise = np.r_[np.full(3, FORCE_NOISE), np.full(3, TORQUE_NOISE)]
+        self.delayed = {arm: self.read(arm) for arm in ARMS}  # what the robot reports this cycle
+
+    def read(self, arm: str) -> dlomimic.ArmState:
+        s = self.inner.state(arm)
+        return dlomimic.ArmState(pose=s.pose, wrench=s.wrench + self.rng.normal(0.0, self.noise),
+                                 q=s.q, qd=s.qd, gripper_opening=s.gripper_opening,
+                                 gripper_command=s.gripper_command, grasp_point=s.grasp_point)
+
+    # ---- the RobotInterface: each call must return within the 1 ms cycle
+    def time(self) -> float:
+        return self.inner.time()
+
+    def period(self) -> float:
+        return self.inner.period()
+
+    def state(self, arm: str) -> dlomimic.ArmState:
+        return self.delayed[arm]
+
+    def testbed_pose_estimate(self):
+        return self.inner.testbed_pose_estimate()
+
+    def command_pose(self, arm: str, pose) -> None:
+        self.inner.command_pose(arm, pose)  # raises on a bad pose: run_plan stops the robot
+
+    def command_gripper(self, arm: str, force: float) -> None:
+        self.inner.command_gripper(arm, force)
+
+    def step(self):
+        sensed = {arm: self.read(arm) for arm in ARMS}  # sensed now, delivered after this step
+        try:
+            self.inner.step()
+        except dlomimic.SafetyError:
+            return dlomimic.Status.SafetyStop  # fault() says why
+        finally:
+            self.delayed = sensed
+        return None
+
+    def fault(self) -> str:
+        return self.inner.fault()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("out"))
+    parser.add_argument("--quick", action="store_true", help="a short grasp-and-lift plan")
+    parser.add_argument("--demo", type=Path, help="demonstration to execute (default: record one)")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    if args.quick:
+        scene, demo = sim.SceneParams(), None
+    else:
+        if args.demo is None:
+            from dlomimic.operator import record_demonstration
+
+            args.demo = args.out / "demo.h5"
+            record_demonstration(args.demo, seed=0)
+        demo = dlomimic.Demonstration.load(args.demo)
+        scene = sim.SceneParams.from_dict(demo.scene)
+    simulator = sim.Simulator(scene)
+    simulator.reset()
+    plan = sim.grasp_and_lift_plan(simulator) if demo is None else dlomimic.to_task_plan(dlomimic.extract_plan(demo), demo)
+
+    robot = LaggyNoisyRobot(sim.SimRobot(simulator, seed=0), seed=0)
+    camera = sim.SimCamera(simulator, depth_noise=0.002, seed=0)
+    locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
+    params = dlomimic.TaskRunnerParams()
+    params.base_pose = simulator.base_pose()
+    params.grip_check.tube_diameter = 2 * simulator.params.tube_radius
+    duration = plan.steps[-1].end - plan.steps[0].start
+    result = dlomimic.run_plan(plan, robot, locator, params=params, record=args.out / "drive_a_robot.h5",
+                               judge=simulator.constraint_status, timeout=2.5 * duration + 60.0,
+                               scene=scene.to_dict())
+    summary = {key: value for key, value in result.to_dict().items() if key not in ("grasps", "constraint_events")}
+    summary["wall_us_per_cycle"] = 1e6 * result.wall_time_s / max(result.time_s / robot.period(), 1.0)
+    (args.out / "drive_a_robot.json").write_text(json.dumps(summary, indent=2))
+    print(f"reason: {result.reason} ({result.message})")
+    print(f"constraint_1: {result.constraint_1}")
+    print(f"constraint_2: {result.constraint_2}")
+    print(f"time_s: {result.time_s:.1f} robot, {result.wall_time_s:.1f} wall "
+          f"({summary['wall_us_per_cycle']:.0f} us wall per 1 ms cycle, simulation included)")
+
+
+if __name__ == "__main__":
+    main()
