@@ -213,10 +213,13 @@ std::vector<std::string> Simulator::missing_names(const mjModel* model, const Sc
       if (type == label && mj_name2id(model, obj, name.c_str()) < 0) missing.push_back(typed);
     }
   }
-  const int seg0 = mj_name2id(model, mjOBJ_BODY, "tube/seg0");
-  if (seg0 >= 0 && !(model->body_jntnum[seg0] == 1 && model->jnt_type[model->body_jntadr[seg0]] == mjJNT_FREE)) {
-    missing.push_back("joint:tube/root (free joint of tube/seg0)");
+  // The tube floats: one of its segments (SceneParams.tube_root_segment) carries a free joint.
+  bool floats = false;
+  for (int i = 0; i < params.tube_segments; ++i) {
+    const int b = mj_name2id(model, mjOBJ_BODY, ("tube/seg" + std::to_string(i)).c_str());
+    floats = floats || (b >= 0 && model->body_jntnum[b] == 1 && model->jnt_type[model->body_jntadr[b]] == mjJNT_FREE);
   }
+  if (!floats) missing.push_back("joint:tube/root (a free joint on one of the tube's segments)");
   return missing;
 }
 

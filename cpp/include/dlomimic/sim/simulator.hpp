@@ -68,8 +68,8 @@ class Simulator {
   //! finger joints and geoms, sites and F/T sensors; the base; the tube bodies tube/seg0..N-1 and
   //! the marker geoms; the testbed, its constraint bodies and walls; the head camera.
   static std::vector<std::string> required_names(const SceneParams& params);
-  //! Those of required_names(params) that `model` lacks, plus "joint:tube/root (free joint of
-  //! tube/seg0)" when the tube's first body does not float.
+  //! Those of required_names(params) that `model` lacks, plus "joint:tube/root (...)" when no
+  //! segment of the tube carries a free joint.
   static std::vector<std::string> missing_names(const mjModel* model, const SceneParams& params);
   ~Simulator();
   Simulator(const Simulator&) = delete;
