@@ -132,7 +132,8 @@ def _expected_shape(n: int, cols: int | None) -> tuple[int, ...]:
 
 
 def _check_finite(name: str, array: np.ndarray, offset: int = 0) -> None:
-    finite = np.isfinite(array)
+    # NaN = not measured is allowed in NOT_MEASURED streams; an infinity never is.
+    finite = np.isfinite(array) | (np.isnan(array) if name in NOT_MEASURED else False)
     if not finite.all():
         bad = np.argwhere(~finite)[0]
         where = f"sample {bad[0] + offset}" + (f", column {bad[1]}" if len(bad) > 1 else "")
@@ -252,8 +253,7 @@ class Demonstration:
                     f"{_shape_text(_expected_shape(n, cols))} (T = {n} samples of 't')")
         _check_increasing("t", self.t)
         for path, _ in STREAMS:
-            if path not in NOT_MEASURED:
-                _check_finite(path, self.stream(path))
+            _check_finite(path, self.stream(path))
         if self.camera is not None:
             c = self.camera
             _check_increasing("camera/t", c.t)
@@ -599,7 +599,7 @@ class DemonstrationWriter:
         if n == 0:
             return
         for p, a in arrays.items():
-            if p != "t" and p not in NOT_MEASURED:
+            if p != "t":
                 _check_finite(p, a, offset=self.samples_written)
         steps_ok = bool(t[0] > self._t_last) and bool((np.diff(t) > 0).all())
         if not steps_ok:
@@ -687,9 +687,8 @@ class DemonstrationWriter:
         m = arrays["t"].shape[0]
         first_bad, bad_path = m, None
         for p, _ in STREAMS:
-            if p in NOT_MEASURED:
-                continue
-            finite = np.isfinite(arrays[p]).reshape(m, -1).all(axis=1)
+            finite = (np.isfinite(arrays[p]) | (np.isnan(arrays[p]) if p in NOT_MEASURED else False))
+            finite = finite.reshape(m, -1).all(axis=1)
             if not finite.all() and int(np.argmin(finite)) < first_bad:
                 first_bad, bad_path = int(np.argmin(finite)), p
         if bad_path is not None:

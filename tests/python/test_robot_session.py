@@ -244,10 +244,13 @@ def test_realtime_paces_to_the_wall_clock_and_an_overrun_is_a_fault(tmp_path):
     assert dlomimic.Demonstration.load(path).t[-1] == pytest.approx(0.201, abs=1e-12)
 
 
-def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening():
+def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening(tmp_path):
     robot = KinematicRobot(sense_grasp_point=False)
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params())
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=tmp_path / "nan.h5")
     assert result.reason == "done", result.message
+    # Recorded as not measured, and the recording loads.
+    demo = dlomimic.Demonstration.load(tmp_path / "nan.h5")
+    assert np.isnan(demo.arm("left").grasp_point).all() and np.isfinite(demo.arm("left").gripper).all()
 
     class Elsewhere(TruthLocator):  # perception off by 2 cm: the fingers close on nothing
         def locate(self, arm, spec):
