@@ -15,6 +15,7 @@ def test_version_matches_the_version_file(repo_root):
     ("InvalidSample", ValueError),
     ("SafetyError", RuntimeError),
     ("SimulationError", RuntimeError),
+    ("RobotError", RuntimeError),
 ])
 def test_errors_are_dlomimic_errors_and_builtins(name, builtin):
     cls = getattr(dlomimic, name)
