@@ -5,8 +5,9 @@ sliding it across towards the gap, gives the same tube centreline for the tree r
 import numpy as np
 import pytest
 
+import dlomimic
 from dlomimic import sim
-from dlomimic.execution import locate_grasp_oracle
+from dlomimic.perception import OracleLocator
 
 #: The equivalence bound of the throughput issue [m].
 CENTERLINE_TOLERANCE = 0.002
@@ -30,7 +31,8 @@ def scripted_motion(root: int) -> list[np.ndarray]:
     simulator = sim.Simulator(sim.SceneParams(tube_root_segment=root))
     robot = sim.SimRobot(simulator)
     arm, p = "left", simulator.params
-    grasp, _ = locate_grasp_oracle(simulator, 0.875, np.asarray(robot.state(arm).pose, float))
+    spec = dlomimic.PrimitiveSpec("G", setpoint=np.asarray(robot.state(arm).pose, float), arc_length=0.875)
+    grasp = OracleLocator(simulator).locate(arm, spec)
     centerlines = []
     _move(robot, arm, grasp + np.r_[0, 0, 0.07, 0, 0, 0, 0], 1.5)
     _move(robot, arm, grasp, 1.0)
