@@ -1,8 +1,9 @@
 """dlomimic: deformable linear object manipulation from one teleoperated demonstration.
 
 The compiled core (`dlomimic._core`, C++ with pybind11) holds the variable admittance, the time
-warping, the references and the segmentation; this package re-exports it and adds the Python
-orchestration (demonstrations, plans, experiments, plots, the `dlomimic` command)::
+warping, the references, the segmentation, the robot interface and the task runner; this package
+re-exports it and adds the Python orchestration (demonstrations, plans, the session loop
+`run_plan`, perception, experiments, plots, the `dlomimic` command)::
 
     import dlomimic
 
@@ -23,11 +24,25 @@ from ._core import (
     grasp_orientation,
     time_haptic_primitive_steps,
     ArmState,
+    RobotInterface,
+    CyclePacer,
+    CycleTiming,
+    GraspMotionParams,
+    GripCheck,
+    IdleParams,
+    MinJerkParams,
+    PrimitiveSpec,
+    SupportParams,
+    TaskPlan,
+    TaskRunner,
+    TaskRunnerParams,
+    TaskStep,
     DifferentialIkParams,
     SafetyLimits,
     Error,
     InvalidSample,
     ParameterError,
+    RobotError,
     SafetyError,
     SimulationError,
     Status,
@@ -49,13 +64,16 @@ _LAZY = {
     "Plan": "plan",
     "PlanStep": "plan",
     "extract_plan": "plan",
-    "ExecutionResult": "execution",
+    "ExecutionResult": "session",
+    "run_plan": "session",
+    "to_task_plan": "task_plan",
     "Perturbation": "execution",
     "execute": "execution",
 }
 #: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
 #: after a bare `import dlomimic`.
-_SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments")
+_SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
+               "task_plan")
 
 
 def __getattr__(name: str):
@@ -87,11 +105,25 @@ __all__ = [
     "grasp_orientation",
     "time_haptic_primitive_steps",
     "ArmState",
+    "RobotInterface",
+    "CyclePacer",
+    "CycleTiming",
+    "GraspMotionParams",
+    "GripCheck",
+    "IdleParams",
+    "MinJerkParams",
+    "PrimitiveSpec",
+    "SupportParams",
+    "TaskPlan",
+    "TaskRunner",
+    "TaskRunnerParams",
+    "TaskStep",
     "DifferentialIkParams",
     "SafetyLimits",
     "Error",
     "InvalidSample",
     "ParameterError",
+    "RobotError",
     "SafetyError",
     "SimulationError",
     "Status",
@@ -108,6 +140,8 @@ __all__ = [
     "PlanStep",
     "extract_plan",
     "ExecutionResult",
+    "run_plan",
+    "to_task_plan",
     "Perturbation",
     "execute",
 ]

@@ -54,6 +54,9 @@ ARM_DATASETS: dict[str, int | None] = {
     "grasp_point": None,
     "joint_positions": 7,
 }
+#: Streams a robot may report as NaN = not measured (docs/robots.md): the grasp point of a robot
+#: without contact sensing, the joints of one that does not expose them. Every other value is finite.
+NOT_MEASURED = frozenset(f"{arm}/{name}" for arm in ("left", "right") for name in ("grasp_point", "joint_positions"))
 #: Root datasets besides `t`.
 ROOT_DATASETS: dict[str, int | None] = {"base_pose": 7, "testbed_pose": 7}
 ARMS = ("left", "right")
@@ -137,7 +140,8 @@ def _expected_shape(n: int, cols: int | None) -> tuple[int, ...]:
 
 
 def _check_finite(name: str, array: np.ndarray, offset: int = 0) -> None:
-    finite = np.isfinite(array)
+    # NaN = not measured is allowed in NOT_MEASURED streams; an infinity never is.
+    finite = np.isfinite(array) | (np.isnan(array) if name in NOT_MEASURED else False)
     if not finite.all():
         bad = np.argwhere(~finite)[0]
         where = f"sample {bad[0] + offset}" + (f", column {bad[1]}" if len(bad) > 1 else "")
@@ -871,7 +875,8 @@ class DemonstrationWriter:
         m = arrays["t"].shape[0]
         first_bad, bad_path = m, None
         for p, _ in STREAMS:
-            finite = np.isfinite(arrays[p]).reshape(m, -1).all(axis=1)
+            finite = (np.isfinite(arrays[p]) | (np.isnan(arrays[p]) if p in NOT_MEASURED else False))
+            finite = finite.reshape(m, -1).all(axis=1)
             if not finite.all() and int(np.argmin(finite)) < first_bad:
                 first_bad, bad_path = int(np.argmin(finite)), p
         if bad_path is not None:
