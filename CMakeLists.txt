@@ -32,6 +32,7 @@ add_library(dlomimic_core STATIC
   cpp/src/control/admittance_params.cpp
   cpp/src/control/adapted_gains.cpp
   cpp/src/control/variable_admittance.cpp
+  cpp/src/control/passivity.cpp
   cpp/src/control/time_warp.cpp
   cpp/src/control/trajectory.cpp
   cpp/src/control/haptic_primitive.cpp
@@ -91,6 +92,7 @@ if(DLOMIMIC_BUILD_PYTHON)
     cpp/bindings/bind_admittance_params.cpp
     cpp/bindings/bind_adapted_gains.cpp
     cpp/bindings/bind_variable_admittance.cpp
+    cpp/bindings/bind_passivity.cpp
     cpp/bindings/bind_time_warp.cpp
     cpp/bindings/bind_trajectory.cpp
     cpp/bindings/bind_haptic_primitive.cpp
@@ -133,6 +135,7 @@ if(DLOMIMIC_BUILD_TESTS)
     tests/cpp/test_admittance_params.cpp
     tests/cpp/test_adapted_gains.cpp
     tests/cpp/test_variable_admittance.cpp
+    tests/cpp/test_passivity.cpp
     tests/cpp/test_time_warp.cpp
     tests/cpp/test_trajectory.cpp
     tests/cpp/test_haptic_primitive.cpp

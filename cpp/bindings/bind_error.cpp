@@ -7,6 +7,12 @@ namespace py = pybind11;
 
 namespace dlomimic::bindings {
 
+py::handle passivity_warning_type() {
+  static py::object type = py::reinterpret_steal<py::object>(
+      PyErr_NewException("dlomimic.PassivityWarning", PyExc_UserWarning, nullptr));
+  return type;
+}
+
 void bind_error(py::module_& m) {
   // Python bases are tuples so that e.g. ParameterError is both a dlomimic.Error and a ValueError.
   static py::exception<Error> error(m, "Error", PyExc_Exception);
@@ -23,6 +29,8 @@ void bind_error(py::module_& m) {
   m.attr("InvalidSample") = invalid_sample;
   m.attr("SafetyError") = safety_error;
   m.attr("SimulationError") = simulation_error;
+  // A warning, not an error: the gains are valid, only their passivity is not guaranteed.
+  m.attr("PassivityWarning") = passivity_warning_type();
   error.attr("__module__") = "dlomimic";
 
   py::register_exception_translator([](std::exception_ptr p) {

@@ -24,6 +24,13 @@ py::dict haptic_log_dict(const HapticPrimitive& primitive) {
   out["m"] = column(HapticPrimitive::kMe);
   out["d"] = column(HapticPrimitive::kDe);
   out["k"] = column(HapticPrimitive::kKe);
+  out["storage"] = column(HapticPrimitive::kStorage);
+  out["power_port"] = column(HapticPrimitive::kPowerPort);
+  out["power_reference"] = column(HapticPrimitive::kPowerReference);
+  out["power_dissipated"] = column(HapticPrimitive::kPowerDissipated);
+  out["power_gain"] = column(HapticPrimitive::kPowerGain);
+  out["power_numerical"] = column(HapticPrimitive::kPowerNumerical);
+  out["tank"] = column(HapticPrimitive::kTank);
   return out;
 }
 
@@ -83,7 +90,10 @@ void bind_haptic_primitive(py::module_& m) {
           "log",
           [](const HapticPrimitive& self) { return haptic_log_dict(self); },
           "dict of arrays, one row per logged step: time (n,) [s], tau (n,) [samples] after the "
-          "step, e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m]");
+          "step, e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m]; the energy "
+          "account (VariableAdmittance.energy, docs/control.md): storage (n,) [J], power_port, "
+          "power_reference, power_dissipated, power_gain, power_numerical (n,) [W], tank (n,) [J] "
+          "(NaN when passivity is 'off')");
 
   m.def(
       "time_haptic_primitive_steps",

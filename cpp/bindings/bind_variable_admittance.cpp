@@ -10,6 +10,20 @@ namespace py = pybind11;
 
 namespace dlomimic::bindings {
 
+py::dict energy_dict(const EnergyAccount& energy) {
+  py::dict out;
+  out["storage"] = energy.storage;
+  out["storage_previous"] = energy.storage_previous;
+  out["power_port"] = energy.power_port;
+  out["power_reference"] = energy.power_reference;
+  out["power_dissipated"] = energy.power_dissipated;
+  out["power_gain"] = energy.power_gain;
+  out["power_numerical"] = energy.power_numerical;
+  out["tank"] = energy.tank;
+  out["withheld"] = energy.withheld;
+  return out;
+}
+
 void bind_variable_admittance(py::module_& m) {
   py::class_<VariableAdmittance>(m, "VariableAdmittance",
                                  "The variable admittance of eq. (1): wrench error -> pose command.")
@@ -62,7 +76,15 @@ void bind_variable_admittance(py::module_& m) {
             return py::make_tuple(g.M(), g.D(), g.K());
           },
           "(M, D, K), each (3, 3), of the last step")
-      .def_property_readonly("params", &VariableAdmittance::params);
+      .def_property_readonly("params", &VariableAdmittance::params)
+      .def_property_readonly(
+          "energy", [](const VariableAdmittance& self) { return energy_dict(self.energy()); },
+          "energy account of the last step (docs/control.md): storage, storage_previous, withheld "
+          "[J], power_port, power_reference, power_dissipated, power_gain, power_numerical [W], "
+          "tank [J] (NaN when passivity is 'off')")
+      .def_property_readonly("mass", &VariableAdmittance::mass,
+                             "translational mass (3, 3) the last step rendered [kg]");
+
 }
 
 }  // namespace dlomimic::bindings

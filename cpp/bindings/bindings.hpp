@@ -8,15 +8,20 @@ class HapticPrimitive;
 
 namespace dlomimic::bindings {
 
-//! The log of a haptic primitive as a dict of arrays (time, tau, e, e_norm, m, d, k); shared by
+//! The log of a haptic primitive as a dict of arrays (time, tau, e, e_norm, m, d, k and the energy
+//! account: storage, power_*, tank); shared by
 //! HapticPrimitive.log and SimExecution.haptic_log (defined in bind_haptic_primitive.cpp).
 pybind11::dict haptic_log_dict(const HapticPrimitive& primitive);
+
+//! dlomimic.PassivityWarning (a UserWarning; created once, bound by bind_error).
+pybind11::handle passivity_warning_type();
 
 void bind_error(pybind11::module_& m);
 void bind_segmentation(pybind11::module_& m);
 void bind_admittance_params(pybind11::module_& m);
 void bind_adapted_gains(pybind11::module_& m);
 void bind_variable_admittance(pybind11::module_& m);
+void bind_passivity(pybind11::module_& m);
 void bind_time_warp(pybind11::module_& m);
 void bind_trajectory(pybind11::module_& m);
 void bind_haptic_primitive(pybind11::module_& m);

@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_admittance_params(m);
   dlomimic::bindings::bind_adapted_gains(m);
   dlomimic::bindings::bind_variable_admittance(m);
+  dlomimic::bindings::bind_passivity(m);
   dlomimic::bindings::bind_time_warp(m);
   dlomimic::bindings::bind_trajectory(m);
   dlomimic::bindings::bind_haptic_primitive(m);

@@ -19,6 +19,8 @@ class ParameterError(Error, ValueError): ...
 class InvalidSample(Error, ValueError): ...
 class SafetyError(Error, RuntimeError): ...
 class SimulationError(Error, RuntimeError): ...
+class PassivityWarning(UserWarning):
+    """AdmittanceParams(passivity="off") whose passivity_bound is below SafetyLimits().linear_speed."""
 
 class Status(enum.Enum):
     Ok: int
@@ -33,7 +35,9 @@ class AdmittanceParams:
     def __init__(self, *, m: float = 8.0, d: float = 600.0, k: float = 400.0, p_m: float = 100.0,
                  p_d: float = 500.0, p_k: float = 1000.0, k_min: Optional[float] = None,
                  d_min: Optional[float] = None, M_o: ArrayLike = ..., D_o: ArrayLike = ...,
-                 K_o: ArrayLike = ..., form: Literal["paper", "tracking"] = "paper") -> None: ...
+                 K_o: ArrayLike = ..., form: Literal["paper", "tracking"] = "paper",
+                 passivity: Literal["off", "tank"] = "off", tank_initial: float = 0.5,
+                 tank_max: float = 1.0, tank_min: float = 0.01, tank_share: float = 1.0) -> None: ...
     @staticmethod
     def paper(condition: Literal["zero", "normal", "high"]) -> AdmittanceParams: ...
     @property
@@ -60,6 +64,21 @@ class AdmittanceParams:
     def K_o(self) -> FloatArray: ... # (3,) [Nm/rad]
     @property
     def form(self) -> str: ...
+    @property
+    def passivity(self) -> str: ...     # "off" | "tank"
+    @property
+    def tank_initial(self) -> float: ...  # [J]
+    @property
+    def tank_max(self) -> float: ...      # [J]
+    @property
+    def tank_min(self) -> float: ...      # [J]
+    @property
+    def tank_share(self) -> float: ...    # [-]
+
+def stiffness_potential(params: AdmittanceParams, s: float) -> float:
+    """V(s) [J] of the stiffness force for |e| = s [m]."""
+def passivity_bound(params: AdmittanceParams) -> float:
+    """Speed [m/s] relative to the reference below which eqs. (1)-(3) are passive; inf for p_m = 0."""
 
 def adapted_gains(params: AdmittanceParams, e: ArrayLike) -> Tuple[FloatArray, FloatArray, FloatArray]:
     """(M, D, K), each (3, 3), for the translational error e (3,) [m]."""
@@ -79,6 +98,10 @@ class VariableAdmittance:
     def gains(self) -> Tuple[FloatArray, FloatArray, FloatArray]: ...  # 3 x (3, 3)
     @property
     def params(self) -> AdmittanceParams: ...
+    @property
+    def energy(self) -> dict[str, float]: ...  # storage, storage_previous, withheld [J], power_* [W], tank [J]
+    @property
+    def mass(self) -> FloatArray: ...  # (3, 3) [kg] rendered by the last step
 
 class TimeWarp:
     def __init__(self, delta_tau: float = 1.2, delta_tau_min: float = 0.2, p_tau: float = 10.0) -> None: ...
@@ -134,7 +157,7 @@ class HapticPrimitive:
     @property
     def log_dropped(self) -> int: ...
     @property
-    def log(self) -> dict[str, FloatArray]: ...  # time, tau, e (n, 3), e_norm, m, d, k
+    def log(self) -> dict[str, FloatArray]: ...  # time, tau, e (n, 3), e_norm, m, d, k, storage, power_*, tank
 
 def time_haptic_primitive_steps(primitive: HapticPrimitive, wrench: ArrayLike, dt: float, n: int) -> int:
     """Elapsed [ns] for n C++ steps (GIL released)."""

@@ -53,6 +53,21 @@ AdmittanceForm admittance_form_from_name(const std::string& name) {
                        "'");
 }
 
+const char* to_string(PassivityMode mode) {
+  switch (mode) {
+    case PassivityMode::Off: return "off";
+    case PassivityMode::Tank: return "tank";
+  }
+  return "unknown";
+}
+
+PassivityMode passivity_mode_from_name(const std::string& name) {
+  if (name == "off") return PassivityMode::Off;
+  if (name == "tank") return PassivityMode::Tank;
+  throw ParameterError("AdmittanceParams.passivity must be one of 'off', 'tank', got '" + name +
+                       "'");
+}
+
 void AdmittanceParams::validate() const {
   require_positive("m", m);
   require_positive("d", d);
@@ -71,6 +86,20 @@ void AdmittanceParams::validate() const {
   require_positive("K_o", K_o);
   if (form != AdmittanceForm::Paper && form != AdmittanceForm::Tracking) {
     throw ParameterError("AdmittanceParams.form must be 'paper' or 'tracking'");
+  }
+  if (passivity != PassivityMode::Off && passivity != PassivityMode::Tank) {
+    throw ParameterError("AdmittanceParams.passivity must be 'off' or 'tank'");
+  }
+  require_non_negative("tank_min", tank_min);
+  if (!std::isfinite(tank_max) || tank_max <= tank_min) {
+    fail("tank_max", "finite and > tank_min = " + number(tank_min), tank_max);
+  }
+  if (!std::isfinite(tank_initial) || tank_initial < tank_min || tank_initial > tank_max) {
+    fail("tank_initial", "in [tank_min, tank_max] = [" + number(tank_min) + ", " +
+         number(tank_max) + "]", tank_initial);
+  }
+  if (!std::isfinite(tank_share) || tank_share <= 0.0 || tank_share > 1.0) {
+    fail("tank_share", "in (0, 1]", tank_share);
   }
 }
 

@@ -68,6 +68,14 @@ Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd
     row[kMe] = gains.m_e;
     row[kDe] = gains.d_e;
     row[kKe] = gains.k_e;
+    const EnergyAccount& energy = admittance_.energy();
+    row[kStorage] = energy.storage;
+    row[kPowerPort] = energy.power_port;
+    row[kPowerReference] = energy.power_reference;
+    row[kPowerDissipated] = energy.power_dissipated;
+    row[kPowerGain] = energy.power_gain;
+    row[kPowerNumerical] = energy.power_numerical;
+    row[kTank] = energy.tank;
   } else {
     ++log_dropped_;
   }

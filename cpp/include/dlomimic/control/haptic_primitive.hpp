@@ -13,8 +13,13 @@ namespace dlomimic {
 
 class HapticPrimitive {
  public:
-  //! Log columns, one row per step.
-  enum LogColumn { kTime = 0, kTau, kEx, kEy, kEz, kENorm, kMe, kDe, kKe, kLogColumns };
+  //! Log columns, one row per step; the energy columns are the admittance's EnergyAccount
+  //! (storage [J], powers [W], tank [J], NaN when passivity is off).
+  enum LogColumn {
+    kTime = 0, kTau, kEx, kEy, kEz, kENorm, kMe, kDe, kKe,
+    kStorage, kPowerPort, kPowerReference, kPowerDissipated, kPowerGain, kPowerNumerical, kTank,
+    kLogColumns
+  };
 
   //! Copies its inputs, allocates the log (log_capacity rows; 0 = the most steps the reference
   //! can take at the trajectory's own period: ceil((T-1)/delta_tau_min) + 1) and resets to the

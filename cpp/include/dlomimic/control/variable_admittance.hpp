@@ -14,7 +14,14 @@
 // numerical damping is negligible (omega dt ~ 0.007). M, D, K share the eigenbasis of e, so the
 // 3x3 solve is closed form. Rotation: the same per axis with the constant diagonal M_o, D_o, K_o on
 // the orientation error e_r = log(q q_d^-1) (base frame), q+ = exp(dt w+) q.
+//
+// Energy (passivity.hpp, docs/control.md): every step keeps an EnergyAccount whose terms close
+// the discrete balance. The rendered mass M is switched to M(e) at the start of each step; with
+// passivity = Tank the tank pays for the switch, and a switch it cannot pay is withheld in part
+// (M moves towards M(e) only as far as paid; the 3x3 solve is then a general one).
+// passivity = Off computes exactly what it computed before the account existed.
 #include "dlomimic/control/adapted_gains.hpp"
+#include "dlomimic/control/passivity.hpp"
 #include "dlomimic/error.hpp"
 
 namespace dlomimic {
@@ -44,6 +51,10 @@ class VariableAdmittance {
   const Vector6& error() const { return error_; }
   //! Translational gains of the last step (eqs. 2-3 at error().head<3>()).
   const AdaptedGains& gains() const { return gains_; }
+  //! Energy account of the last step (all zero after reset except tank).
+  const EnergyAccount& energy() const { return energy_; }
+  //! Translational mass the last step rendered [kg] (M(e) unless the tank withheld a change).
+  const Matrix3& mass() const { return mass_; }
   //! Name of the offending argument of the last InvalidInput ("" after Ok).
   const char* fault() const { return fault_; }
 
@@ -60,6 +71,13 @@ class VariableAdmittance {
   Vector6 twist_ = Vector6::Zero();
   Vector6 error_ = Vector6::Zero();
   AdaptedGains gains_;
+  // Energy account state.
+  Matrix3 mass_ = Matrix3::Identity();  // rendered translational mass [kg]
+  bool first_step_ = true;              // the next step starts the storage at its own error
+  double tank_ = 0.0;                   // tank energy [J] (NaN when passivity is off)
+  double storage_ = 0.0;                // S after the last step [J]
+  double potential_end_ = 0.0;          // V + rotational spring after the last step [J]
+  EnergyAccount energy_;
   const char* fault_ = "";
 };
 
