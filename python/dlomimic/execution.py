@@ -62,6 +62,8 @@ BASE_YAW_ERROR = 0.001  # [rad]
 ERROR_DIRECTIONS = ("box", "radial", "x", "y")
 #: Where a Grasp's carry and a moving Support go (`execute(carry=...)`, TaskRunnerParams.absolute_carry).
 CARRY_MODES = ("relative", "absolute")
+#: `AdmittanceParams.passivity`: the paper's law, or the energy tank (docs/control.md).
+PASSIVITY_MODES = ("off", "tank")
 TRACKING_ERROR = 0.005  # [m]
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
@@ -341,7 +343,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
             time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
             error_direction: str = "box", carry: str = "relative", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
             timeout: float | None = None, progress: bool = False, replay: bool = False,
-            runner_params=None, perception: str = "vision", overwrite: bool = False) -> ExecutionResult:
+            runner_params=None, perception: str = "vision", overwrite: bool = False,
+            passivity: str | None = None) -> ExecutionResult:
     """Executes a plan autonomously in the simulator.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
@@ -363,6 +366,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         poses at the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay).
     perception: "vision" (the paper's look-and-move with the head camera, default) or "oracle"
         (the simulator's true marker pose: perfect perception, `locate_grasp_oracle`).
+    passivity: "off" | "tank" replaces the admittance's `AdmittanceParams.passivity` (tank: the
+        energy tank of docs/control.md with its default sizes); None keeps the params' own.
     """
     from .plan import Plan, extract_plan
     from .vision import MarkerNotFound
@@ -371,6 +376,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
     if perception not in ("vision", "oracle"):
         raise ParameterError(f"perception must be 'vision' or 'oracle'; got {perception!r}")
+    if passivity is not None and passivity not in PASSIVITY_MODES:
+        raise ParameterError(f"passivity must be one of {', '.join(PASSIVITY_MODES)}; got {passivity!r}")
     if carry not in CARRY_MODES:
         raise ParameterError(f"carry must be one of {', '.join(CARRY_MODES)}; got {carry!r}")
     if record is not None:
@@ -400,7 +407,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     simulator.set_base_offset(perturbation.dx, perturbation.dy, perturbation.dyaw)
     simulator.reset()
     rp = runner_params if runner_params is not None else _csim.TaskRunnerParams()
-    rp.admittance = params if params is not None else AdmittanceParams.paper(condition)
+    rp.admittance = with_passivity(params if params is not None else AdmittanceParams.paper(condition),
+                                   passivity)
     if time_warp is not None:
         rp.delta_tau, rp.delta_tau_min, rp.p_tau = time_warp.delta_tau, time_warp.delta_tau_min, time_warp.p_tau
     demo_duration = task.steps[-1].end - task.steps[0].start
@@ -493,6 +501,15 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     return result
 
 
+def with_passivity(params: AdmittanceParams, passivity: str | None) -> AdmittanceParams:
+    """params with `passivity` ("off" | "tank", the tank at its default sizes); None: params itself."""
+    if passivity is None or passivity == params.passivity:
+        return params
+    fields = {name: getattr(params, name) for name in
+              ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min", "M_o", "D_o", "K_o", "form")}
+    return AdmittanceParams(**fields, passivity=passivity)
+
+
 # ---- `dlomimic execute` -------------------------------------------------------------------------
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("execute", help="execute a demonstration's plan autonomously in the simulator")
@@ -512,6 +529,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
+                        help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -525,7 +544,7 @@ def _run(args) -> int:
         result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
                          base_error=args.base_error, error_direction=args.error_direction, carry=args.carry,
                          record=args.record, progress=not args.json, perception=args.perception,
-                         overwrite=args.overwrite)
+                         overwrite=args.overwrite, passivity=args.passivity)
     except Error as error:
         print(f"dlomimic execute: {error}", file=sys.stderr)
         return 2

@@ -711,3 +711,46 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path):
     assert process.returncode == 0, stderr
     assert stdout.strip() == f"wrote {png}" and png.read_bytes()[:4] == b"\x89PNG"
     assert len(read_robustness_csv(committed)) == 24  # 4 conditions x 6 magnitudes
+
+
+def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
+    from dlomimic import execution
+    from dlomimic.experiments import trials
+
+    assert trials.PASSIVITY_MODES == execution.PASSIVITY_MODES
+    plain = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA)
+    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="off")
+    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="tank")
+    # "off" computes what runs before the option did, so it shares their key (their cache stays valid)
+    assert off.key == plain.key and off.passivity is None and "passivity" not in plain.key
+    assert tank.key != plain.key and '"passivity":"tank"' in tank.key
+    with pytest.raises(dlomimic.ParameterError, match=r"passivity must be one of off, tank or None; got 'on'"):
+        TrialSpec(demo="d", condition="zero", seed=0, passivity="on")
+    calls = []
+
+    class Result:
+        def to_dict(self):
+            return {"constraint_1": True, "constraint_2": True, "time_s": 1.0, "peak_force": 2.0, "reason": "done"}
+
+    def fake_execute(demo, condition, seed, **options):
+        calls.append(options)
+        return Result()
+
+    monkeypatch.setattr(execution, "execute", fake_execute)
+    trials.run_execution_trial(tank)
+    assert calls[-1]["passivity"] == "tank"
+    trials.run_execution_trial(plain)
+    assert "passivity" not in calls[-1]
+    # with overrides the rebuilt params carry the mode too
+    swept = TrialSpec(demo="a.h5", condition="high", seed=3, params={"p_m": 2500.0}, passivity="tank")
+    assert trials.admittance_params(swept).passivity == "tank"
+
+
+def test_with_passivity_keeps_every_other_field():
+    from dlomimic.execution import with_passivity
+
+    base = dlomimic.AdmittanceParams(p_m=50.0, k=300.0, d_min=250.0, K_o=[40.0, 30.0, 20.0], form="tracking")
+    tank = with_passivity(base, "tank")
+    assert tank.passivity == "tank" and with_passivity(base, None) is base
+    assert repr(tank) == repr(base).replace("passivity='off')", "passivity='tank', tank_initial=0.5, "
+                                            "tank_max=1, tank_min=0.01, tank_share=1)")

@@ -6,7 +6,8 @@ from pathlib import Path
 
 from .._core import ParameterError
 from ..cli_values import json_text, positive_int, seed
-from .trials import CARRY_MODES, ERROR_DIRECTIONS, TABLE2_CONDITIONS, load_trial_function, run_execution_trial
+from .trials import (CARRY_MODES, ERROR_DIRECTIONS, PASSIVITY_MODES, TABLE2_CONDITIONS, load_trial_function,
+                     run_execution_trial)
 
 __all__ = ["add_parser"]
 
@@ -52,6 +53,19 @@ def _carry(parser: argparse.ArgumentParser) -> None:
                              "position in the base frame (absolute)")
 
 
+def _passivity_modes(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names or any(n not in PASSIVITY_MODES for n in names):
+        raise argparse.ArgumentTypeError(f"passivity modes must be among {','.join(PASSIVITY_MODES)}; got {text!r}")
+    return names
+
+
+def _passivity(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
+                        help="what keeps the variable admittance passive: off (the paper's law, default) or "
+                             "tank (energy tank, docs/control.md)")
+
+
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("experiment", help="Table II, robustness study, parameter sweeps, figures")
     commands = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT")
@@ -61,12 +75,14 @@ def add_parser(subparsers) -> None:
     _common(table2, "results/table2", 20)
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
     _carry(table2)
+    _passivity(table2)
     table2.set_defaults(func=_run_table2)
 
     robustness = commands.add_parser("robustness", help="success against the base positioning error")
     _common(robustness, "results/robustness", 10)
     robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
     _carry(robustness)
+    _passivity(robustness)
     robustness.add_argument("--magnitudes", type=_floats, default=None,
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
     robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
@@ -101,6 +117,10 @@ def add_parser(subparsers) -> None:
     fig7.add_argument("--out", default="results/fig7")
     fig7.add_argument("--conditions", type=_conditions, default=["normal", "zero"])
     fig7.add_argument("--perception", choices=["vision", "oracle"], default=None)
+    fig7.add_argument("--passivity", type=_passivity_modes, default=[None], metavar="MODES",
+                      help="comma-separated off,tank: one column per condition and mode (default: off)")
+    fig7.add_argument("--energy", action="store_true",
+                      help="add the storage, the tank and the gain-variation power (docs/control.md)")
     fig7.set_defaults(func=_run_fig7)
 
     bench = commands.add_parser("benchmark", help="trials per hour with 1 and 2 workers (prints figures)")
@@ -116,7 +136,7 @@ def _run_table2(args) -> int:
     summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                           perception=args.perception, carry=args.carry)
+                           perception=args.perception, carry=args.carry, passivity=args.passivity)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -129,7 +149,8 @@ def _run_robustness(args) -> int:
                                conditions=args.conditions, trials=args.trials, workers=args.workers,
                                scheduler=args.scheduler, first_seed=args.seed,
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                               perception=args.perception, direction=args.direction, carry=args.carry)
+                               perception=args.perception, direction=args.direction, carry=args.carry,
+                               passivity=args.passivity)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
@@ -184,13 +205,17 @@ def _run_fig7(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     records = {}
     for condition in args.conditions:
-        record = out / f"execution_{condition}_seed{args.seed}.h5"
-        if not record.exists():  # the recording is renamed into place only when complete
-            result = run_execution_trial(TrialSpec(demo=str(args.demo), condition=condition, seed=args.seed,
-                                                   record=str(record), perception=args.perception))
-            print(f"{condition}: {json_text(result)}")
-        records[condition] = record
-    plot_fig7(records, out / "fig7.png", demo=args.demo)
+        for passivity in args.passivity:
+            tank = passivity == "tank"
+            record = out / f"execution_{condition}_seed{args.seed}{'_tank' if tank else ''}.h5"
+            if not record.exists():  # the recording is renamed into place only when complete
+                result = run_execution_trial(TrialSpec(demo=str(args.demo), condition=condition, seed=args.seed,
+                                                       record=str(record), perception=args.perception,
+                                                       passivity=passivity))
+                print(f"{condition} {passivity or 'off'}: {json_text(result)}")
+            label = f"{condition}, {passivity}" if len(args.passivity) > 1 or tank else condition
+            records[label] = record
+    plot_fig7(records, out / "fig7.png", demo=args.demo, energy=args.energy)
     print(f"wrote {out / 'fig7.png'}")
     return 0
 

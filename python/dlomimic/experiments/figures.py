@@ -19,6 +19,8 @@ __all__ = ["pyplot", "read_primitive_log", "plot_fig7", "plot_benchmark"]
 
 _SIGNALS = ("time", "pose_d", "pose", "wrench_d", "wrench")
 _LOG = ("time", "tau", "e", "e_norm", "m", "d", "k")
+#: The energy account's columns (docs/control.md), in records made since the account exists.
+_ENERGY = ("storage", "power_port", "power_reference", "power_dissipated", "power_gain", "power_numerical", "tank")
 
 
 def pyplot():
@@ -60,6 +62,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
         if missing:
             raise ParameterError(f"{path}: /{name} lacks the log columns {missing}; has {sorted(source.keys())}")
         log = {s: np.asarray(source[s] if s in source else group[s]) for s in _LOG}
+        log |= {s: np.asarray(source[s]) for s in _ENERGY if s in source}
         arm = str(group.attrs.get("arm", "?"))
         out: dict = {"log": log, "arm": arm}
         if all(s in group for s in _SIGNALS):
@@ -92,14 +95,19 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
     return out
 
 
-def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 0, demo=None) -> None:
+def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 0, demo=None,
+              energy: bool = False) -> None:
     """Fig. 7 for each condition (columns, e.g. {"normal": file, "zero": file}): (a) y and (b) z
-    position, desired dashed vs actual solid; (c) y and (d) z force; (e) m, d, k along the error."""
+    position, desired dashed vs actual solid; (c) y and (d) z force; (e) m, d, k along the error.
+    energy=True adds (f) the storage S and the tank [J] and (g) the power of the gain variation
+    [W] beside the dissipated power (docs/control.md); the records must hold those log columns."""
     plt = pyplot()
     columns = list(records.items())
     if not columns:
         raise ParameterError("plot_fig7 needs at least one recorded execution")
-    figure, axes = plt.subplots(5, len(columns), figsize=(5.5 * len(columns), 12), sharex="col", squeeze=False)
+    rows = 7 if energy else 5
+    figure, axes = plt.subplots(rows, len(columns), figsize=(5.5 * len(columns), 2.4 * rows), sharex="col",
+                                squeeze=False)
     for column, (condition, record) in enumerate(columns):
         data = read_primitive_log(record, index, demo)
         t = data["time"] - data["time"][0]
@@ -124,11 +132,38 @@ def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 
         mass.set_ylabel("m [kg]")
         handles = gains.get_legend_handles_labels()[0] + mass.get_legend_handles_labels()[0]
         gains.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="upper left")
-        gains.set_xlabel("time since the primitive started [s]")
         gains.grid(alpha=0.3)
+        if energy:
+            _plot_energy(axes[5, column], axes[6, column], tl, log, record)
+        axes[rows - 1, column].set_xlabel("time since the primitive started [s]")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
+
+
+def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
+    missing = [s for s in _ENERGY if s not in log]
+    if missing:
+        raise ParameterError(f"{record}: the haptic log lacks the energy columns {missing} (recorded before the "
+                             "energy account existed?)")
+    storage_axis.plot(t, log["storage"], label="storage S [J]")
+    if np.all(np.isfinite(log["tank"])):
+        storage_axis.plot(t, log["tank"], label="tank T [J]")
+        storage_axis.plot(t, log["storage"] + log["tank"], ":", label="S + T [J]")
+    dt = np.diff(t, prepend=t[0] - (t[1] - t[0] if len(t) > 1 else 0.001))
+    supplied = np.cumsum(dt * (log["power_port"] + log["power_reference"]))
+    storage_axis.plot(t, log["storage"][0] + supplied, "--", lw=0.8, label="S(0) + supplied work [J]")
+    storage_axis.set_ylabel("energy [J]")
+    storage_axis.legend(fontsize=7, loc="upper left")
+    storage_axis.grid(alpha=0.3)
+    power_axis.plot(t, log["power_gain"], color="C3", label="gain variation 1/2 u'M'u [W]")
+    power_axis.set_ylabel("gain power [W]")
+    dissipated = power_axis.twinx()
+    dissipated.plot(t, log["power_dissipated"], color="C2", lw=0.8, alpha=0.7, label="dissipated u'Du [W]")
+    dissipated.set_ylabel("dissipated [W]")
+    handles = power_axis.get_legend_handles_labels()[0] + dissipated.get_legend_handles_labels()[0]
+    power_axis.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper left")
+    power_axis.grid(alpha=0.3)
 
 
 def plot_benchmark(rates: Mapping[int, float], path: str | Path, label: str) -> None:

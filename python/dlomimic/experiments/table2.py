@@ -100,13 +100,13 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                conditions: Sequence[str] = TABLE2_CONDITIONS,
                trial_function: TrialFunction = run_execution_trial, progress: bool = True,
                demo_sha256: str | None = None, perception: str | None = None,
-               carry: str | None = None) -> list[GroupSummary]:
+               carry: str | None = None, passivity: str | None = None) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
-    perception, carry: execute's options (None: its defaults, vision and relative)."""
+    perception, carry, passivity: execute's options (None: its defaults, vision, relative, off)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,
-                         perception=perception, carry=carry)
+                         perception=perception, carry=carry, passivity=passivity)
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="table2")
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
@@ -114,7 +114,7 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                  for condition in conditions]
     info = provenance(demo, trials, first_seed, workers, scheduler) | {
         "demo_sha256": specs[0].demo_sha256, "perception": perception or "vision",
-        "carry": carry or "relative"}
+        "carry": carry or "relative", "passivity": passivity or "off"}
     paired = paired_comparisons(records, "normal", conditions)
     text = format_table2(summaries, info)
     if paired:

@@ -38,6 +38,7 @@ __all__ = [
     "resolve_value",
     "run_execution_trial",
     "load_trial_function",
+    "PASSIVITY_MODES",
 ]
 
 #: Table I conditions understood by `AdmittanceParams.paper`.
@@ -48,6 +49,7 @@ TABLE2_CONDITIONS = ("zero", "normal", "high", "replay")
 #: which would load the simulator and OpenCV into every process that only reads results).
 ERROR_DIRECTIONS = ("box", "radial", "x", "y")
 CARRY_MODES = ("relative", "absolute")  #: `dlomimic.execution.CARRY_MODES`, likewise
+PASSIVITY_MODES = ("off", "tank")  #: `AdmittanceParams.passivity` (docs/control.md)
 #: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
 ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
 #: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
@@ -77,6 +79,9 @@ class TrialSpec:
     carry: str | None = None  #: execute's carry ("relative" | "absolute"); None: its default, relative
     record: str | None = None  #: path where the execution HDF5 is saved (not part of the key)
     perception: str | None = None  #: execute's grasp perception ("vision" | "oracle"); None: its default
+    #: execute's passivity ("tank"); None or "off": the paper's law. "off" is stored as None, since it
+    #: computes exactly what runs before the option existed did (their cached results stay valid).
+    passivity: str | None = None
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -103,6 +108,11 @@ class TrialSpec:
         if self.carry is not None and self.carry not in CARRY_MODES:
             raise ParameterError(f"TrialSpec.carry must be one of {', '.join(CARRY_MODES)} or None; "
                                  f"got {self.carry!r}")
+        if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
+            raise ParameterError(f"TrialSpec.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
+                                 f"got {self.passivity!r}")
+        if self.passivity == "off":
+            object.__setattr__(self, "passivity", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         # Canonical, hashable and picklable: plain sorted dicts of floats.
@@ -123,7 +133,7 @@ class TrialSpec:
         }
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
-        for name in ("error_direction", "carry"):  # likewise
+        for name in ("error_direction", "carry", "passivity"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
@@ -205,7 +215,8 @@ def admittance_params(spec: TrialSpec):
     paper = AdmittanceParams.paper("normal" if spec.condition == "replay" else spec.condition)
     values = {name: float(getattr(paper, name)) for name in _TABLE1_FIELDS}
     values.update(spec.params)
-    return AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form)
+    return AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form,
+                            passivity=spec.passivity or "off")
 
 
 def time_warp(spec: TrialSpec):
@@ -225,7 +236,7 @@ def run_execution_trial(spec: TrialSpec) -> dict:
 
     replay = spec.condition == "replay"
     options = {} if spec.perception is None else {"perception": spec.perception}
-    for name in ("error_direction", "carry"):
+    for name in ("error_direction", "carry", "passivity"):
         if getattr(spec, name) is not None:
             options[name] = getattr(spec, name)
     result = execute(spec.demo, "normal" if replay else spec.condition, spec.seed,
