@@ -387,7 +387,10 @@ def test_robustness_and_sweep_write_their_figures(tmp_path):
 
 # --- Fig. 7 ---------------------------------------------------------------------------------------
 
-def _write_record(path, params):
+LOG_COLUMNS = ("time", "tau", "e", "e_norm", "m", "d", "k")
+
+
+def _write_record(path, params, names=None):
     """An execution record in the documented layout from a real HapticPrimitive run."""
     T = 400
     poses = np.tile([0.5, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], (T, 1))
@@ -403,6 +406,7 @@ def _write_record(path, params):
         desired.append(primitive.pose_d)
         wrench.append(force)
     log = primitive.log
+    names = LOG_COLUMNS if names is None else names
     with h5py.File(path, "w") as f:
         g = f.create_group("primitives/0000")
         g.attrs["arm"] = "right"
@@ -410,9 +414,26 @@ def _write_record(path, params):
         g["time"] = np.arange(n) * 0.001
         g["pose"], g["pose_d"] = np.array(actual), np.array(desired)
         g["wrench"], g["wrench_d"] = np.array(wrench), np.zeros((n, 6))
-        for name in ("time", "tau", "e", "e_norm", "m", "d", "k"):
+        for name in names:
             g[f"log/{name}"] = log[name]
     return log
+
+
+ENERGY_COLUMNS = ("storage", "power_port", "power_reference", "power_dissipated", "power_gain",
+                  "power_numerical", "tank")
+
+
+def test_fig7_energy_rows_read_the_energy_columns_and_say_when_they_are_missing(tmp_path):
+    tank = dlomimic.AdmittanceParams(p_m=500.0, p_d=2500.0, p_k=5000.0, passivity="tank")
+    log = _write_record(tmp_path / "tank.h5", tank, names=LOG_COLUMNS + ENERGY_COLUMNS)
+    data = read_primitive_log(tmp_path / "tank.h5")
+    for name in ENERGY_COLUMNS:
+        np.testing.assert_array_equal(data["log"][name], log[name])
+    plot_fig7({"high, tank": tmp_path / "tank.h5"}, tmp_path / "fig7.png", energy=True)
+    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    _write_record(tmp_path / "old.h5", dlomimic.AdmittanceParams.paper("normal"))
+    with pytest.raises(dlomimic.ParameterError, match=r"the haptic log lacks the energy columns \['storage'"):
+        plot_fig7({"normal": tmp_path / "old.h5"}, tmp_path / "fig7.png", energy=True)
 
 
 def test_fig7_from_recorded_executions(tmp_path):
