@@ -147,12 +147,15 @@ def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
         raise ParameterError(f"{record}: the haptic log lacks the energy columns {missing} (recorded before the "
                              "energy account existed?)")
     storage_axis.plot(t, log["storage"], label="storage S [J]")
+    start = log["storage"][0]
     if np.all(np.isfinite(log["tank"])):
         storage_axis.plot(t, log["tank"], label="tank T [J]")
         storage_axis.plot(t, log["storage"] + log["tank"], ":", label="S + T [J]")
+        start += log["tank"][0]
     dt = np.diff(t, prepend=t[0] - (t[1] - t[0] if len(t) > 1 else 0.001))
     supplied = np.cumsum(dt * (log["power_port"] + log["power_reference"]))
-    storage_axis.plot(t, log["storage"][0] + supplied, "--", lw=0.8, label="S(0) + supplied work [J]")
+    label = "S(0) + T(0) + supplied work [J]" if np.all(np.isfinite(log["tank"])) else "S(0) + supplied work [J]"
+    storage_axis.plot(t, start + supplied, "--", lw=0.8, label=label)
     storage_axis.set_ylabel("energy [J]")
     storage_axis.legend(fontsize=7, loc="upper left")
     storage_axis.grid(alpha=0.3)
