@@ -387,7 +387,10 @@ def test_robustness_and_sweep_write_their_figures(tmp_path):
 
 # --- Fig. 7 ---------------------------------------------------------------------------------------
 
-def _write_record(path, params):
+LOG_COLUMNS = ("time", "tau", "e", "e_norm", "m", "d", "k")
+
+
+def _write_record(path, params, names=None):
     """An execution record in the documented layout from a real HapticPrimitive run."""
     T = 400
     poses = np.tile([0.5, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], (T, 1))
@@ -403,6 +406,7 @@ def _write_record(path, params):
         desired.append(primitive.pose_d)
         wrench.append(force)
     log = primitive.log
+    names = LOG_COLUMNS if names is None else names
     with h5py.File(path, "w") as f:
         g = f.create_group("primitives/0000")
         g.attrs["arm"] = "right"
@@ -410,9 +414,26 @@ def _write_record(path, params):
         g["time"] = np.arange(n) * 0.001
         g["pose"], g["pose_d"] = np.array(actual), np.array(desired)
         g["wrench"], g["wrench_d"] = np.array(wrench), np.zeros((n, 6))
-        for name in ("time", "tau", "e", "e_norm", "m", "d", "k"):
+        for name in names:
             g[f"log/{name}"] = log[name]
     return log
+
+
+ENERGY_COLUMNS = ("storage", "power_port", "power_reference", "power_dissipated", "power_gain",
+                  "power_numerical", "tank")
+
+
+def test_fig7_energy_rows_read_the_energy_columns_and_say_when_they_are_missing(tmp_path):
+    tank = dlomimic.AdmittanceParams(p_m=500.0, p_d=2500.0, p_k=5000.0, passivity="tank")
+    log = _write_record(tmp_path / "tank.h5", tank, names=LOG_COLUMNS + ENERGY_COLUMNS)
+    data = read_primitive_log(tmp_path / "tank.h5")
+    for name in ENERGY_COLUMNS:
+        np.testing.assert_array_equal(data["log"][name], log[name])
+    plot_fig7({"high, tank": tmp_path / "tank.h5"}, tmp_path / "fig7.png", energy=True)
+    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    _write_record(tmp_path / "old.h5", dlomimic.AdmittanceParams.paper("normal"))
+    with pytest.raises(dlomimic.ParameterError, match=r"the haptic log lacks the energy columns \['storage'"):
+        plot_fig7({"normal": tmp_path / "old.h5"}, tmp_path / "fig7.png", energy=True)
 
 
 def test_fig7_from_recorded_executions(tmp_path):
@@ -711,3 +732,46 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path):
     assert process.returncode == 0, stderr
     assert stdout.strip() == f"wrote {png}" and png.read_bytes()[:4] == b"\x89PNG"
     assert len(read_robustness_csv(committed)) == 24  # 4 conditions x 6 magnitudes
+
+
+def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
+    from dlomimic import execution
+    from dlomimic.experiments import trials
+
+    assert trials.PASSIVITY_MODES == execution.PASSIVITY_MODES
+    plain = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA)
+    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="off")
+    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="tank")
+    # "off" computes what runs before the option did, so it shares their key (their cache stays valid)
+    assert off.key == plain.key and off.passivity is None and "passivity" not in plain.key
+    assert tank.key != plain.key and '"passivity":"tank"' in tank.key
+    with pytest.raises(dlomimic.ParameterError, match=r"passivity must be one of off, tank or None; got 'on'"):
+        TrialSpec(demo="d", condition="zero", seed=0, passivity="on")
+    calls = []
+
+    class Result:
+        def to_dict(self):
+            return {"constraint_1": True, "constraint_2": True, "time_s": 1.0, "peak_force": 2.0, "reason": "done"}
+
+    def fake_execute(demo, condition, seed, **options):
+        calls.append(options)
+        return Result()
+
+    monkeypatch.setattr(execution, "execute", fake_execute)
+    trials.run_execution_trial(tank)
+    assert calls[-1]["passivity"] == "tank"
+    trials.run_execution_trial(plain)
+    assert "passivity" not in calls[-1]
+    # with overrides the rebuilt params carry the mode too
+    swept = TrialSpec(demo="a.h5", condition="high", seed=3, params={"p_m": 2500.0}, passivity="tank")
+    assert trials.admittance_params(swept).passivity == "tank"
+
+
+def test_with_passivity_keeps_every_other_field():
+    from dlomimic.execution import with_passivity
+
+    base = dlomimic.AdmittanceParams(p_m=50.0, k=300.0, d_min=250.0, K_o=[40.0, 30.0, 20.0], form="tracking")
+    tank = with_passivity(base, "tank")
+    assert tank.passivity == "tank" and with_passivity(base, None) is base
+    assert repr(tank) == repr(base).replace("passivity='off')", "passivity='tank', tank_initial=0.5, "
+                                            "tank_max=1, tank_min=0.01, tank_share=1)")
