@@ -45,6 +45,7 @@ from ._core import AdmittanceParams, ParameterError, TimeWarp, grasp_orientation
 from . import sim as _sim
 from ._core import sim as _csim
 from .demonstration import Demonstration, DemonstrationWriter
+from .insertions import insertion_fields
 from .vision import MarkerNotFound, detect_marker, pose_matrix
 
 __all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "execute", "to_task_plan",
@@ -144,9 +145,19 @@ class ExecutionResult:
     #: runner (primitives, recording block); vision (render, detect per grasp); recording (HDF5);
     #: python (the rest); mean contacts, constraint rows and solver iterations per step.
     timing: dict = field(default_factory=dict)
+    #: Each insertion on its own (`dlomimic.insertions`, from constraint_events, so to 2 s): robot
+    #: time constraint 1 / 2 first held the tube [s] (None: never), the combined-state index then,
+    #: and whether it let the tube go again afterwards.
+    constraint_1_time_s: float | None = None
+    constraint_1_step: int | None = None
+    constraint_1_lost: bool = False
+    constraint_2_time_s: float | None = None
+    constraint_2_step: int | None = None
+    constraint_2_lost: bool = False
 
     @property
     def success(self) -> bool:
+        """The final configuration: the tube lies in both constraints at the end."""
         return self.constraint_1 and self.constraint_2
 
     def to_dict(self) -> dict:
@@ -469,7 +480,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
         time_s=float(ex.elapsed), perturbation=asdict(perturbation), peak_force=float(max(ex.peak_force)),
         reason=reason, message=message if message is not None else ex.message, states_reached=reached, states_total=len(task.steps),
         wall_time_s=wall, path=os.fspath(record) if record is not None else None, grasps=grasps,
-        constraint_events=constraint_events, timing=timing)
+        constraint_events=constraint_events, timing=timing, **insertion_fields(constraint_events))
     if writer is not None:
         writer.close()
         _write_extras(os.fspath(record), np.concatenate(steps) if steps else np.zeros(0, np.int32), ex, task,
@@ -518,8 +529,12 @@ def _run(args) -> int:
         p = result.perturbation
         print(f"condition {result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "
               f"dy = {p['dy'] * 1000:+.2f} mm, dyaw = {p['dyaw'] * 1000:+.3f} mrad")
-        print(f"constraint_1: {result.constraint_1}")
-        print(f"constraint_2: {result.constraint_2}")
+        for i in (1, 2):
+            first = getattr(result, f"constraint_{i}_time_s")
+            how = ("never held the tube" if first is None else
+                   f"first held at t = {first:.1f} s (state {getattr(result, f'constraint_{i}_step')})"
+                   + (", lost again" if getattr(result, f"constraint_{i}_lost") else ", kept"))
+            print(f"constraint_{i}: {getattr(result, f'constraint_{i}')}  ({how})")
         print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason}: "
               f"{result.message})")
     return 0

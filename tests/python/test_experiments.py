@@ -530,6 +530,51 @@ def test_execution_results_are_normalized_for_the_statistics():
     assert summarize("replay", [out]).peak_force_max_n == 12.5
 
 
+def _events_trial(spec):
+    """A stand-in trial whose constraint events depend on the seed: c1 in state 3 at 20 + seed s,
+    c2 in state 8 at 60 s for even seeds only, c1 lost again at 70 s for seed 1."""
+    events = [{"t": 20.0 + spec.seed, "step": 3, "constraint_1": True, "constraint_2": False}]
+    if spec.seed % 2 == 0:
+        events.append({"t": 60.0, "step": 8, "constraint_1": True, "constraint_2": True})
+    if spec.seed == 1:
+        events.append({"t": 70.0, "step": 8, "constraint_1": False, "constraint_2": False})
+    last = events[-1]
+    return {"constraint_1": last["constraint_1"], "constraint_2": last["constraint_2"], "time_s": 80.0,
+            "peak_force": 10.0, "reason": "done", "constraint_events": events}
+
+
+def test_table2_reports_each_insertion_on_its_own(tmp_path):
+    from dlomimic.experiments.trials import normalize_result
+
+    demo = tmp_path / "demo.h5"
+    demo.write_bytes(b"demo")
+
+    def trial(spec):
+        return normalize_result(_events_trial(spec), spec)
+
+    summaries = run_table2(demo, tmp_path, trials=4, workers=1, conditions=("normal",), trial_function=trial,
+                           progress=False)
+    # Seeds 0..3: c1 first at 20, 21, 22, 23 s, lost in seed 1; c2 at 60 s in seeds 0 and 2.
+    c1, c2 = summaries[0].insertions
+    assert (c1.trials, c1.inserted, c1.lost) == (4, 4, 1)
+    assert c1.first_time_mean_s == pytest.approx(21.5) and c1.first_time_std_s == pytest.approx(np.std([20, 21, 22, 23], ddof=1))
+    assert (c2.trials, c2.inserted, c2.lost, c2.first_time_mean_s) == (4, 2, 0, pytest.approx(60.0))
+    assert summaries[0].constraint_1.successes == 3  # the final configuration: seed 1 lost it
+    records = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
+    one = next(r["result"] for r in records if r["seed"] == 1)
+    assert (one["constraint_1_time_s"], one["constraint_1_step"], one["constraint_1_lost"]) == (21.0, 3, True)
+    assert one["constraint_2_time_s"] is None
+    row = next(csv.DictReader((tmp_path / "table2.csv").open()))
+    assert (row["constraint_1_inserted"], row["constraint_1_lost"], row["constraint_2_inserted"]) == ("4", "1", "2")
+    assert float(row["constraint_2_first_time_mean_s"]) == pytest.approx(60.0)
+    markdown = (tmp_path / "table2.md").read_text()
+    assert "| normal | 4/4 | 21.5 ± 1.3 | 1/4 | 2/4 | 60.0 ± 0.0 | 0/2 |" in markdown
+    # Results cached before the fields existed are summarised from their events.
+    old = [{k: v for k, v in r["result"].items() if not k.startswith(("constraint_1_", "constraint_2_"))}
+           | {"seed": r["seed"]} for r in records]
+    assert summarize("normal", old).insertions == summaries[0].insertions
+
+
 def thread_environment(spec):
     """A 'trial' that reports the thread caps its worker process sees."""
     return {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "LP_NUM_THREADS")}

@@ -10,7 +10,7 @@
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
 from .executors import run_trials
 from .robustness import DEFAULT_MAGNITUDES, plot_robustness, run_robustness
-from .stats import GroupSummary, RateSummary, summarize, wilson_interval
+from .stats import GroupSummary, InsertionSummary, RateSummary, summarize, wilson_interval
 from .sweep import plot_sweep, resolve_grid, run_sweep
 from .table2 import format_table2, run_table2
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialSpec,
@@ -25,6 +25,7 @@ __all__ = [
     "plot_robustness",
     "run_robustness",
     "GroupSummary",
+    "InsertionSummary",
     "RateSummary",
     "summarize",
     "wilson_interval",

@@ -8,7 +8,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
 
-__all__ = ["wilson_interval", "mcnemar_exact", "RateSummary", "GroupSummary", "summarize"]
+__all__ = ["wilson_interval", "mcnemar_exact", "RateSummary", "InsertionSummary", "GroupSummary", "summarize"]
 
 
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -74,6 +74,34 @@ class RateSummary:
 
 
 @dataclass(frozen=True)
+class InsertionSummary:
+    """How often one constraint was reached during the trials of a group, each insertion on its
+    own (`dlomimic.insertions`), over the trials that report it (`constraint_<i>_time_s` present)."""
+
+    constraint: int  #: 1 or 2
+    trials: int  #: trials that report when the constraint first held the tube
+    inserted: int  #: of those, trials in which it held the tube at some time
+    lost: int  #: of those, trials in which it let the tube go again afterwards
+    first_time_mean_s: float  #: mean time it first held the tube, over `inserted` [s]; NaN if none
+    first_time_std_s: float  #: sample standard deviation (ddof = 1) [s]; NaN for fewer than two
+
+    @classmethod
+    def of(cls, constraint: int, results: Sequence[Mapping[str, Any]]) -> "InsertionSummary":
+        from ..insertions import insertion_fields
+
+        key = f"constraint_{constraint}"
+        # Results cached before the fields existed still carry the events they come from.
+        results = [r if f"{key}_time_s" in r or "constraint_events" not in r
+                   else dict(r) | insertion_fields(r["constraint_events"]) for r in results]
+        known = [r for r in results if f"{key}_time_s" in r]
+        times = [float(r[f"{key}_time_s"]) for r in known if r[f"{key}_time_s"] is not None]
+        return cls(constraint=constraint, trials=len(known), inserted=len(times),
+                   lost=sum(1 for r in known if r.get(f"{key}_lost")),
+                   first_time_mean_s=statistics.fmean(times) if times else math.nan,
+                   first_time_std_s=statistics.stdev(times) if len(times) > 1 else math.nan)
+
+
+@dataclass(frozen=True)
 class GroupSummary:
     """Summary of the trials of one group (a condition, a grid point)."""
 
@@ -88,6 +116,8 @@ class GroupSummary:
     peak_force_mean_n: float  #: mean over trials of the per-trial peak contact force [N]
     peak_force_max_n: float  #: largest peak contact force of the group [N]
     statuses: Mapping[str, int]  #: count of each execution status
+    #: constraints 1 and 2, each insertion on its own (empty trials count when not reported)
+    insertions: tuple = ()
 
     def row(self) -> dict[str, Any]:
         """A flat dict (CSV row)."""
@@ -100,6 +130,11 @@ class GroupSummary:
                 "peak_force_mean_n": self.peak_force_mean_n, "peak_force_max_n": self.peak_force_max_n,
                 "statuses": ";".join(f"{k}:{v}" for k, v in sorted(self.statuses.items())),
                 "seeds": " ".join(map(str, self.seeds))}
+        for ins in self.insertions:
+            name = f"constraint_{ins.constraint}"
+            row |= {f"{name}_reported": ins.trials, f"{name}_inserted": ins.inserted, f"{name}_lost": ins.lost,
+                    f"{name}_first_time_mean_s": ins.first_time_mean_s,
+                    f"{name}_first_time_std_s": ins.first_time_std_s}
         return row
 
 
@@ -131,4 +166,5 @@ def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
         peak_force_mean_n=statistics.fmean(forces),
         peak_force_max_n=max(forces),
         statuses=statuses,
+        insertions=tuple(InsertionSummary.of(i, results) for i in (1, 2)),
     )

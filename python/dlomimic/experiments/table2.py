@@ -52,6 +52,19 @@ def format_table2(summaries: Sequence[GroupSummary], info: dict | None = None) -
         lines.append(f"| {s.label} | {s.trials} | {s.constraint_1} | {s.constraint_2} | {s.success} "
                      f"| {_fmt(s.time_mean_s)} ± {_fmt(s.time_std_s)} "
                      f"| {_fmt(s.peak_force_mean_n)} / {_fmt(s.peak_force_max_n)} | {statuses} |")
+    if any(ins.trials for s in summaries for ins in s.insertions):
+        lines += ["", "Each insertion on its own (success above is the final configuration): in how many "
+                  "trials the constraint held the tube at some time, when it first did (mean ± std over "
+                  "those trials, robot time [s]) and in how many it let the tube go again afterwards.", "",
+                  "| condition | constraint 1 inserted | first at [s] | lost again "
+                  "| constraint 2 inserted | first at [s] | lost again |",
+                  "|---|---|---|---|---|---|---|"]
+        for s in summaries:
+            cells = []
+            for ins in s.insertions:
+                cells += [f"{ins.inserted}/{ins.trials}", f"{_fmt(ins.first_time_mean_s)} ± {_fmt(ins.first_time_std_s)}",
+                          f"{ins.lost}/{ins.inserted}"]
+            lines.append(f"| {s.label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -226,10 +226,16 @@ def run_execution_trial(spec: TrialSpec) -> dict:
 
 
 def normalize_result(result: Mapping[str, Any], spec: TrialSpec) -> dict:
-    """ExecutionResult.to_dict() plus the names the statistics read: `success` (both constraints),
-    `peak_force_n` (from `peak_force` [N]) and `status` (the runner's stop `reason`); the condition
-    is the Table II row (the replay baseline runs execute with condition "normal")."""
+    """ExecutionResult.to_dict() plus the names the statistics read: `success` (both constraints
+    at the end), `peak_force_n` (from `peak_force` [N]), `status` (the runner's stop `reason`) and,
+    for results that have `constraint_events` but predate them, each insertion on its own
+    (`constraint_<i>_time_s`, `_step`, `_lost`, `dlomimic.insertions`); the condition is the
+    Table II row (the replay baseline runs execute with condition "normal")."""
+    from ..insertions import insertion_fields
+
     out = dict(result)
+    if "constraint_events" in out and "constraint_1_time_s" not in out:
+        out |= insertion_fields(out["constraint_events"])
     out["condition"] = spec.condition
     out.setdefault("success", bool(out["constraint_1"]) and bool(out["constraint_2"]))
     if "peak_force_n" not in out and "peak_force" in out:
