@@ -9,6 +9,8 @@ import time
 
 import numpy as np
 
+from .scene import LAYOUTS
+
 
 def add_parser(subparsers) -> None:
     demo = subparsers.add_parser(
@@ -19,6 +21,9 @@ def add_parser(subparsers) -> None:
                       help="what to do (only 'record')")
     demo.add_argument("--out", default="demo.h5", help="HDF5 file to write (default %(default)s)")
     demo.add_argument("--seed", type=int, default=0, help="operator seed (default %(default)s)")
+    demo.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
+                      help="testbed layout of the constraints (docs/simulation.md): offset (default, each "
+                      "constraint needs its own insertion) or inline (the layout before issue 14)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
     demo.set_defaults(func=run_demo)
@@ -51,7 +56,7 @@ def run_demo(args) -> int:
 
     try:
         result = record_demonstration(args.out, seed=args.seed, progress=progress,
-                                      verbose=args.verbose)
+                                      verbose=args.verbose, layout=args.layout)
     finally:
         if bar is not None:
             bar.close()

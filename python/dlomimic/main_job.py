@@ -16,13 +16,17 @@ import os
 import time
 from pathlib import Path
 
+from .scene import LAYOUTS
+
 __all__ = ["add_parser", "main_job"]
 
 
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
              demo_seed: int = 0, conditions=("zero", "normal", "high"), progress: bool = True,
-             perception: str = "vision") -> dict:
-    """Runs the main job (see the module docstring); returns the summary written to table2.json."""
+             perception: str = "vision", layout: str = "offset") -> dict:
+    """Runs the main job (see the module docstring); returns the summary written to table2.json.
+    layout: the testbed layout of the recorded demonstration ("offset" or "inline"; ignored with
+    `demo`, whose file holds its scene)."""
     from tqdm import tqdm
 
     from .demonstration import Demonstration
@@ -45,7 +49,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
             bar.n = round(t, 1)
             bar.refresh()
 
-        recorded = record_demonstration(demo, seed=demo_seed, progress=tick)
+        recorded = record_demonstration(demo, seed=demo_seed, progress=tick, layout=layout)
         bar.close()
         print(f"demonstration: {recorded.duration:.1f} s recorded in {recorded.wall_time:.1f} s wall, "
               f"constraints {recorded.constraints} -> {demo}")
@@ -102,6 +106,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--demo-seed", type=int, default=0, help="virtual operator seed (default 0)")
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
+                        help="testbed layout of the recorded demonstration: offset (default) or inline "
+                        "(the layout before issue 14); a --demo file keeps its own")
     parser.set_defaults(func=_run)
 
 
@@ -111,7 +118,8 @@ def _run(args: argparse.Namespace) -> int:
     from ._core import Error
 
     try:
-        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception)
+        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception,
+                 layout=args.layout)
     except Error as error:
         print(f"dlomimic run: {error}", file=sys.stderr)
         return 2

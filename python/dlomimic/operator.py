@@ -10,7 +10,10 @@ where to put its hands, and corrects a waypoint when the tube is not where it ex
 The grasp sequence is the paper's (Sec. IV-C, Fig. 6): left grasps; right grasps; left releases and
 right manipulates the tube into constraint 1; right releases; right grasps again; left grasps;
 right releases and re-grasps; left releases and right manipulates the tube into constraint 2;
-right releases. One arm at a time grasps or manipulates. During an insertion the hand lowers the
+right releases. One arm at a time grasps or manipulates. On the default "offset" testbed layout
+(docs/simulation.md) the first insertion lays the tube straight along constraint 1's line, which
+passes beside constraint 2; the second carries the tube across to constraint 2 and inserts it there
+while it stays in constraint 1. During an insertion the hand lowers the
 tube onto a wall top of the constraint, pushes it down (the recorded wrench shows the contact) and
 slides it sideways in steps of at most 4 mm until it slips into the gap (up to three attempts, the
 later ones aimed at the gap centre). A reflex of the hand model (HandParams.reflex_force) makes it
@@ -18,7 +21,10 @@ give way when the felt force rises sharply.
 
 Where the operator grasps defines the markers (the paper applies them afterwards at the grasp
 positions): `demo_scene(seed)` puts the SceneParams markers at the planned grasp arc lengths, and
-the scene JSON goes into the recorded file.
+the scene JSON goes into the recorded file. Every change of `constraint_status()` (checked every
+0.25 s) is recorded too (`DemonstrationResult.constraint_events`, the `sim` attribute
+`constraint_events` of the file), and the true tube centerline every 0.25 s (`sim/t`,
+`sim/tube_centerline`), so which Manipulate inserted what can be read from the recording.
 
 Units: metres, seconds, newtons; poses (7,) [x y z qw qx qy qz] in the robot base frame.
 """
@@ -80,6 +86,9 @@ class DemonstrationResult:
     samples: int
     constraints: list[bool]  #: constraint_status() at the end
     events: list[GraspEvent] = field(default_factory=list)
+    #: Every change of constraint_status() during the recording (checked every 0.25 s): t [s] and
+    #: both flags, {"t", "constraint_1", "constraint_2"}; the first entry is the status at t = 0.
+    constraint_events: list[dict] = field(default_factory=list)
     file_size: int = 0  #: [bytes]
 
     @property
@@ -87,10 +96,12 @@ class DemonstrationResult:
         return len(self.constraints) == 2 and all(self.constraints)
 
 
-def demo_scene(params: OperatorParams | None = None) -> "_sim.SceneParams":
-    """The default scene with its markers at the operator's planned grasp arc lengths."""
+def demo_scene(params: OperatorParams | None = None, layout: str = "offset") -> "_sim.SceneParams":
+    """The default scene on the testbed layout `layout` (`dlomimic.sim.CONSTRAINT_LAYOUTS`: "offset",
+    the default, or "inline", the layout before issue 14) with its markers at the operator's planned
+    grasp arc lengths."""
     params = params or OperatorParams()
-    scene = _sim.SceneParams()
+    scene = _sim.SceneParams(constraints=_sim.constraint_layout(layout))
     default = list(scene.markers)
     arcs = sorted({round(params.s_right_1, 4), round(params.s_right_2, 4), round(params.s_right_3, 4),
                    round(params.s_left, 4)})
@@ -116,17 +127,20 @@ def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
 
 class VirtualOperator:
     """Performs the whole task on `simulator` through a `TeleopSession`; every recorded block goes
-    to `sink(block)` (e.g. DemonstrationWriter.append_block)."""
+    to `sink(block)` (e.g. DemonstrationWriter.append_block), and every 0.25 s the true tube
+    centerline (N+1, 3), world frame [m], to `truth_sink(t, centerline)` (DemonstrationWriter.append_sim)."""
 
     def __init__(self, simulator: "_sim.Simulator", session: "_sim.TeleopSession",
                  params: OperatorParams | None = None,
                  sink: Callable[[dict], None] | None = None,
-                 progress: Callable[[float], None] | None = None, verbose: bool = False):
+                 progress: Callable[[float], None] | None = None, verbose: bool = False,
+                 truth_sink: Callable[[float, np.ndarray], None] | None = None):
         self.sim = simulator
         self.session = session
         self.params = params or OperatorParams()
         self.rng = np.random.default_rng(self.params.seed)
         self.sink = sink
+        self.truth_sink = truth_sink
         self.progress = progress
         self.verbose = verbose
         self.events: list[GraspEvent] = []
@@ -137,6 +151,19 @@ class VirtualOperator:
         self.gap = scene.wall_gap
         self.wall_thickness = scene.wall_thickness
         self.constraint = [np.asarray(simulator.constraint_pose(i, "base"))[:3] for i in range(2)]
+        for i in range(2):
+            # insert() holds the tube along the base y axis: the walls must run along it.
+            qw, qz = np.asarray(simulator.constraint_pose(i, "base"))[[3, 6]]
+            yaw = 2.0 * float(np.arctan2(qz, qw))
+            if abs(yaw) > 0.05:
+                from . import ParameterError
+
+                raise ParameterError(f"the virtual operator inserts into constraints whose walls run along "
+                                     f"the robot's y axis (|yaw| <= 0.05 rad); constraint {i + 1} has yaw "
+                                     f"{yaw:.3f} rad")
+        status = [bool(v) for v in simulator.constraint_status()]
+        self.constraint_events: list[dict] = [{"t": float(simulator.time), "constraint_1": status[0],
+                                               "constraint_2": status[1]}]
         self._quat = {arm: np.asarray(session.pose(arm))[3:] for arm in ("left", "right")}
         self._held = {"left": 0.0, "right": 0.0}
 
@@ -165,16 +192,30 @@ class VirtualOperator:
     def _run(self, seconds: float) -> None:
         n = int(round(seconds * 1000.0))
         while n > 0:
-            block = self.session.run(min(n, 1000), raise_on_fault=False)
+            # Blocks of 0.25 s: the resolution of the recorded constraint events.
+            block = self.session.run(min(n, 250), raise_on_fault=False)
             n -= len(block["t"])
             if self.sink is not None and len(block["t"]):
                 self.sink(block)
+            if len(block["t"]):
+                t = float(block["t"][-1])  # the recording's clock
+                self._note_constraints(t)
+                if self.truth_sink is not None:
+                    self.truth_sink(t, np.asarray(self.sim.tube_centerline("world")))
             if self.progress is not None and len(block["t"]):
                 self.progress(float(block["t"][-1]))
             if str(self.session.status) != "Status.Ok":
                 from . import SafetyError, SimulationError
                 cls = SafetyError if "SafetyStop" in str(self.session.status) else SimulationError
                 raise cls(self.session.fault)
+
+    def _note_constraints(self, t: float) -> None:
+        status = [bool(v) for v in self.sim.constraint_status()]
+        last = self.constraint_events[-1]
+        if status != [last["constraint_1"], last["constraint_2"]]:
+            self.constraint_events.append({"t": t, "constraint_1": status[0],
+                                           "constraint_2": status[1]})
+            self._log(f"constraints now {status}")
 
     def _jitter(self, scale: float = 1.0) -> np.ndarray:
         return self.rng.normal(0.0, self.params.variation * scale, 3)
@@ -194,6 +235,10 @@ class VirtualOperator:
         duration *= float(np.exp(self.rng.normal(0.0, self.params.timing_variation)))
         self.session.move_to(arm, np.concatenate([position, self._quat[arm]]), duration)
         self._run(duration + settle)
+
+    def _hand(self, arm: str) -> np.ndarray:
+        """Where the hand of `arm` intends to be, base frame (3,) [m]."""
+        return np.asarray(self.session.intended_pose(arm))[:3]
 
     def _log(self, text: str) -> None:
         if self.verbose:
@@ -292,29 +337,51 @@ class VirtualOperator:
         c1, c2 = self.constraint
         y1 = c1[1] - p.side_offset  # right hand beside c1, outer side
         y2 = c2[1] + p.side_offset  # left hand beside c2, outer side
+        # Offset layout: the carries lift the tube first, so that it does not drag across the walls
+        # of constraint 2 (which stands between the start line and constraint 1's line) and stay
+        # hooked there. The inline layout keeps the direct paths of the demonstrations recorded
+        # before issue 14, so that they are reproduced.
+        lift_first = abs(c2[0] - c1[0]) > self.gap
         self._run(0.5)
-        # 1. left grasps at its outer marker and brings that end over constraint 2's outer side.
+        # 1. left grasps at its outer marker and holds that end on constraint 1's line (x = c1's),
+        #    beyond constraint 2: the first insertion lays the tube straight along that line, which
+        #    passes beside constraint 2 on the offset layout (on the inline one it threads c2 too).
         self.grasp("left", p.s_left)
-        self.move("left", [c2[0], y2, carry_z])
+        if lift_first:
+            self.move("left", self._hand("left") * [1.0, 1.0, 0.0] + [0.0, 0.0, carry_z])
+        self.move("left", [c1[0], y2, carry_z])
         # 2. right grasps at its outer marker and brings it over constraint 1's outer side.
         self.grasp("right", p.s_right_1)
+        if lift_first:
+            self.move("right", self._hand("right") * [1.0, 1.0, 0.0] + [0.0, 0.0, carry_z])
         self.move("right", [c1[0], y1, carry_z])
         # 3. left releases; right manipulates the tube into constraint 1.
         self.release("left")
-        self.move("left", [c2[0] - 0.15, y2, carry_z + 0.05])
+        self.move("left", [c1[0] - 0.15, y2, carry_z + 0.05])
         self.insert("right", 0, y1)
         # 4. right releases.
         self.release("right")
-        # 5. right grasps again (middle marker) and lifts the middle a little.
+        # 5. right grasps again (middle marker) and lifts the middle a little, on constraint 1's line
+        #    (on the offset layout the tube stays there, beside constraint 2, until both hands
+        #    hold it high: let go above constraint 2, it could fall into it before the second
+        #    Manipulate).
         self.grasp("right", p.s_right_2)
         here = np.asarray(self.session.intended_pose("right"))[:3]
-        self.move("right", [c2[0], here[1], self.wall_top + 0.03])
-        # 6. left grasps at its marker again and holds that end over constraint 2.
+        self.move("right", [c1[0], here[1], self.wall_top + 0.03])
+        # 6. left grasps at its marker again and holds that end above the wall tops.
         self.grasp("left", p.s_left)
-        self.move("left", [c2[0], y2, self.wall_top + 0.06])
+        self.move("left", [c1[0], y2, self.wall_top + 0.06])
         # 7. right releases and re-grasps closer to constraint 2.
         self.release("right", lift=0.05)
         self.grasp("right", p.s_right_3)
+        if lift_first:
+            # Both hands hold the tube: lift it clear of the walls, then carry it across to
+            # constraint 2's line, one hand after the other; it spans constraint 2's gap, above it.
+            clear_z = self.wall_top + self.radius + 0.03
+            self.move("right", self._hand("right") * [1.0, 1.0, 0.0] + [0.0, 0.0, clear_z], speed=0.1,
+                      jitter=False)
+            self.move("left", [c2[0], y2, self.wall_top + 0.06], speed=0.1)
+            self.move("right", [c2[0], self._hand("right")[1], clear_z], speed=0.1)
         # 8. left releases; right manipulates the tube into constraint 2.
         self.release("left")
         self.move("left", [c2[0] - 0.15, y2 + 0.05, carry_z + 0.05])
@@ -328,24 +395,28 @@ class VirtualOperator:
 
 def record_demonstration(path, seed: int = 0, params: OperatorParams | None = None,
                          progress: Callable[[float], None] | None = None,
-                         verbose: bool = False) -> DemonstrationResult:
-    """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter)."""
+                         verbose: bool = False, layout: str = "offset") -> DemonstrationResult:
+    """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter) on the
+    testbed layout `layout` ("offset", the default, or "inline": `dlomimic.sim.CONSTRAINT_LAYOUTS`)."""
     import os
 
     params = dataclasses.replace(params or OperatorParams(), seed=seed)
-    scene = demo_scene(params)
+    scene = demo_scene(params, layout)
     simulator = _sim.Simulator(scene)
     # A hand pushes moderately: at most 40 N (the robot's safety stop is at 80 N).
     session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)
     start = time.perf_counter()
-    with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True)) as writer:
+    nodes = len(np.asarray(simulator.tube_centerline("world")))
+    with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True), centerline_nodes=nodes) as writer:
         operator = VirtualOperator(simulator, session, params, sink=writer.append_block,
-                                   progress=progress, verbose=verbose)
+                                   progress=progress, verbose=verbose, truth_sink=writer.append_sim)
         status = operator.perform()
         writer.set_sim_attrs(constraint_1=bool(status[0]), constraint_2=bool(status[1]),
-                             events=json.dumps([dataclasses.asdict(e) for e in operator.events]))
+                             events=json.dumps([dataclasses.asdict(e) for e in operator.events]),
+                             constraint_events=json.dumps(operator.constraint_events))
         samples = writer.samples_written
     wall = time.perf_counter() - start
     return DemonstrationResult(path=str(path), duration=samples / 1000.0, wall_time=wall,
                                samples=samples, constraints=status, events=operator.events,
+                               constraint_events=operator.constraint_events,
                                file_size=os.path.getsize(path))

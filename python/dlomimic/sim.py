@@ -45,6 +45,10 @@ SimRobot = _sim.SimRobot
 camera_intrinsics = _sim.camera_intrinsics
 generate_mjcf = _sim.generate_mjcf
 home_posture = _sim.home_posture
+# Named testbed layouts (docs/simulation.md): `constraint_layout("offset" | "inline")` -> the list
+# for SceneParams.constraints; "offset" is SceneParams' default.
+constraint_layout = _sim.constraint_layout
+CONSTRAINT_LAYOUTS = tuple(_sim.CONSTRAINT_LAYOUTS)
 # Rendering (renderer.hpp, viewer.hpp): `Simulator.render_rgbd(camera="head", depth_noise=0.0,
 # seed=0) -> RgbdFrame` (rgb (H, W, 3) uint8, depth (H, W) float32 [m], intrinsics, camera_pose (7,)
 # world, backproject(u, v, depth), backproject_pixels(uv, depth)); `Renderer(sim, w, h)` for other

@@ -32,6 +32,8 @@ from typing import Optional
 
 import numpy as np
 
+from .scene import LAYOUTS
+
 KEY_MAP = __doc__[__doc__.index("Key map"):]
 
 LINEAR_SPEED = 0.08  #: hand speed per held key [m/s]
@@ -143,8 +145,9 @@ class SpaceMouseDevice:
 
 def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Optional[float] = None,
                 screenshot: Optional[str] = None, width: int = 1200, height: int = 800,
-                fps: float = 60.0) -> dict:
-    """Runs the window loop; returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}."""
+                fps: float = 60.0, layout: str = "offset") -> dict:
+    """Runs the window loop on the testbed layout `layout` ("offset" or "inline", docs/simulation.md);
+    returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}."""
     from . import ParameterError
     from . import sim as _sim
     from .demonstration import DemonstrationWriter
@@ -154,7 +157,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
         raise ParameterError(f"teleop: device must be 'keyboard' or 'spacemouse', got {device!r}")
     if seconds is not None and not seconds > 0:
         raise ParameterError(f"teleop: seconds must be > 0, got {seconds}")
-    scene = _sim.SceneParams()
+    scene = _sim.SceneParams(constraints=_sim.constraint_layout(layout))
     simulator = _sim.Simulator(scene)
     session = _sim.TeleopSession(simulator, block_capacity=1000)
     input_device = SpaceMouseDevice() if device == "spacemouse" else None
@@ -244,11 +247,14 @@ def add_parser(subparsers) -> None:
                         help="save the last frame as a PNG when the window closes")
     parser.add_argument("--width", type=int, default=1200)
     parser.add_argument("--height", type=int, default=800)
+    parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
+                        help="testbed layout of the constraints: offset (default) or inline (before issue 14)")
     parser.set_defaults(func=run)
 
 
 def run(args) -> int:
-    r = teleoperate(args.device, args.out, args.seconds, args.screenshot, args.width, args.height)
+    r = teleoperate(args.device, args.out, args.seconds, args.screenshot, args.width, args.height,
+                    layout=args.layout)
     print(f"teleop: simulated {r['sim_time_s']:.2f} s in {r['wall_time_s']:.2f} s wall, "
           f"{r['samples']} samples" + (f" recorded to {r['out']}" if r["out"] else ""))
     if args.screenshot:

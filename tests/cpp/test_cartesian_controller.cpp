@@ -340,7 +340,7 @@ TEST(CartesianController, UnreachablePoseDegradesGracefully) {
 }
 
 // Table top in the base frame, and a free spot on it for the left arm: beside the tube (x = 0.5)
-// and beyond the walls of constraint 2 (x = 0.7 +- 0.035, y = 0.25 +- 0.06).
+// and beyond the walls of constraint 2 (default offset layout: x = 0.6 +- 0.045, y = 0.25 +- 0.06).
 struct TableSpot {
   double z_top;
   Vector3 above;

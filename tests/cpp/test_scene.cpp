@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "allocation_counter.hpp"
 #include "dlomimic/sim/scene.hpp"
@@ -44,6 +45,30 @@ Vector3 lwr_tcp(const Vector7d& q) {
 }
 
 }  // namespace
+
+TEST(Scene, NamedLayoutsPlaceTheConstraints) {
+  ASSERT_EQ(constraint_layout_names(), (std::vector<std::string>{"offset", "inline"}));
+  const auto offset = constraint_layout("offset");
+  const auto defaults = SceneParams().constraints;
+  ASSERT_EQ(offset.size(), 2u);
+  ASSERT_EQ(defaults.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(defaults[i].x, offset[i].x);
+    EXPECT_EQ(defaults[i].y, offset[i].y);
+    EXPECT_EQ(defaults[i].yaw, offset[i].yaw);
+  }
+  // c2 across the tube's direction (walls along y) by more than the gap; inline: on c1's line.
+  EXPECT_GT(std::abs(offset[1].x - offset[0].x), SceneParams().wall_gap);
+  const auto in_line = constraint_layout("inline");
+  EXPECT_EQ(in_line[0].x, in_line[1].x);
+  EXPECT_EQ(in_line[1].y, 0.25);
+  try {
+    constraint_layout("straight");
+    FAIL() << "no error";
+  } catch (const ParameterError& e) {
+    EXPECT_STREQ(e.what(), "unknown constraint layout 'straight'; valid layouts are 'offset', 'inline'");
+  }
+}
 
 TEST(Scene, DefaultCompilesWithThePapersFacts) {
   Simulator sim;

@@ -211,6 +211,36 @@ def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
     result = execute(demo_path, "normal", seed=0, perturb=False)
     assert result.reason == "done", result.message
     assert result.constraint_1 and result.constraint_2
+    # Each insertion on its own (issue 14, offset layout): constraint 1 in the first Manipulate
+    # (combined state 3, I_l M_r), constraint 2 only in the second (state 8), neither lost again.
+    print(f"\nconstraint events {result.constraint_events}")
+    assert (result.constraint_1_step, result.constraint_2_step) == (3, 8)
+    assert result.constraint_1_time_s < result.constraint_2_time_s
+    assert not result.constraint_1_lost and not result.constraint_2_lost
+    assert result.to_dict()["constraint_2_step"] == 8
+
+
+def test_plan_truncated_after_the_first_manipulate_inserts_into_constraint_1_only(request):
+    """The guard of issue 14: on the offset layout the first insertion cannot thread constraint 2."""
+    from dlomimic.execution import to_task_plan
+    from dlomimic.plan import Plan, extract_plan
+
+    try:
+        demo_path = request.getfixturevalue("demo_path")
+    except pytest.FixtureLookupError:
+        pytest.skip("the session fixture demo_path (virtual-operator demonstration) is not available")
+    demo = dlomimic.Demonstration.load(demo_path)
+    plan = extract_plan(demo)
+    first_m = next(i for i, s in enumerate(plan.segments) if s.right == "M")
+    assert plan.states()[: first_m + 2] == ["I_l I_r", "G_l I_r", "S_l G_r", "I_l M_r", "I_l I_r"]
+    # The first insertion and the release after it (the right hand lets go of the tube).
+    truncated = Plan(segments=plan.segments[: first_m + 2], left=plan.left, right=plan.right, rate_hz=plan.rate_hz)
+    result = execute(to_task_plan(truncated, demo), "normal", seed=0, scene=demo.scene)
+    print(f"\ntruncated plan: {result.reason}, {result.constraint_events}")
+    assert result.reason == "done", result.message
+    assert result.states_reached == result.states_total == first_m + 2
+    assert (result.constraint_1, result.constraint_2) == (True, False)
+    assert result.constraint_2_time_s is None
 
 
 def test_cli_reports_a_missing_demonstration(tmp_path, capsys):

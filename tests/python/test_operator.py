@@ -66,6 +66,90 @@ def test_insertions_show_contact_force(demo_path):
         assert fz[a:b].max() - baseline > 5.0, (demo.t[a], demo.t[b])
 
 
+def test_each_manipulate_inserts_into_its_own_constraint(demo_recording, demo_path):
+    """Issue 14 on the default (offset) layout: constraint 1 first holds the tube during the first
+    Manipulate and constraint 2 only during the second, and neither lets it go again."""
+    from dlomimic.insertions import insertions
+    from dlomimic.plan import extract_plan
+
+    demo = dlomimic.Demonstration.load(demo_path)
+    assert [(c["x"], c["y"]) for c in demo.scene["constraints"]] == [(0.0, -0.25), (-0.10, 0.25)]
+    events = json.loads(demo.sim.attrs["constraint_events"])
+    assert events == demo_recording.constraint_events
+    assert events[0] == {"t": 0.0, "constraint_1": False, "constraint_2": False}
+    # The Manipulate windows from the recorded grasp points (plan extraction), not from the operator.
+    plan = extract_plan(demo)
+    manipulates = [s for s in plan.segments if "M" in (s.left, s.right)]
+    assert [(s.left, s.right) for s in manipulates] == [("I", "M"), ("I", "M")]
+    first, second = insertions(events)
+    print(f"\nManipulates {[(round(s.start, 2), round(s.end, 2)) for s in manipulates]}; "
+          f"constraint 1 first at {first.first_time_s} s, constraint 2 at {second.first_time_s} s")
+    period = 0.25  # the operator samples constraint_status() every 0.25 s
+    m1, m2 = manipulates
+    assert first.first_time_s is not None and m1.start <= first.first_time_s <= m1.end + period
+    assert second.first_time_s is not None and m2.start <= second.first_time_s <= m2.end + period
+    assert not first.lost and not second.lost
+    # At the end of the first Manipulate the tube lies in constraint 1 only.
+    status_after_m1 = [e for e in events if e["t"] <= m1.end + period][-1]
+    assert (status_after_m1["constraint_1"], status_after_m1["constraint_2"]) == (True, False)
+
+
+def numpy_constraint_status(centerline, scene):
+    """The README's constraint criterion, re-implemented: the centerline (N, 3), world frame, crosses
+    constraint i's mid cross-section strictly between its walls and below the wall tops."""
+    status = []
+    for c in scene["constraints"]:
+        cos, sin = np.cos(c["yaw"]), np.sin(c["yaw"])
+        d = centerline - [c["x"], c["y"], scene["table_height"]]
+        local = np.column_stack([cos * d[:, 0] + sin * d[:, 1], -sin * d[:, 0] + cos * d[:, 1], d[:, 2]])
+        inside = False
+        for p0, p1 in zip(local[:-1], local[1:]):
+            if (p0[1] > 0) != (p1[1] > 0):
+                p = p0 + p0[1] / (p0[1] - p1[1]) * (p1 - p0)
+                if abs(p[0]) < scene["wall_gap"] / 2 and 0 < p[2] < scene["wall_height"]:
+                    inside = True
+                    break
+        status.append(inside)
+    return status
+
+
+def test_recorded_constraint_events_match_the_recorded_tube(demo_path):
+    demo = dlomimic.Demonstration.load(demo_path)
+    events = json.loads(demo.sim.attrs["constraint_events"])
+    times = np.array([e["t"] for e in events])
+    # Ground truth every 0.25 s on the recording's clock, from start to end.
+    assert demo.sim.t[0] <= 0.25 + 1e-9 and demo.sim.t[-1] == pytest.approx(demo.t[-1], abs=1e-9)
+    assert np.diff(demo.sim.t).max() <= 0.25 + 1e-9
+    for t, centerline in zip(demo.sim.t, demo.sim.tube_centerline):
+        event = events[int(np.searchsorted(times, t, side="right")) - 1]
+        assert numpy_constraint_status(centerline, demo.scene) == [event["constraint_1"], event["constraint_2"]], t
+    # The final configuration bends the tube: where it crosses the two mid-planes it is 0.10 m apart
+    # across its direction (c2's offset), within the 5 mm clearance either side of each gap.
+    final = demo.sim.tube_centerline[-1]
+    crossing_x = [np.interp(c["y"], final[:, 1], final[:, 0]) for c in demo.scene["constraints"]]
+    assert crossing_x[0] - crossing_x[1] == pytest.approx(0.10, abs=0.011)
+
+
+def test_operator_refuses_turned_constraints():
+    from dlomimic import sim
+    from dlomimic.operator import VirtualOperator
+
+    scene = demo_scene()
+    scene.constraints = [sim.ConstraintPlacement(0.0, -0.25, 0.0), sim.ConstraintPlacement(-0.10, 0.25, 0.3)]
+    simulator = sim.Simulator(scene)
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^the virtual operator inserts into constraints whose walls run along the robot's "
+                             r"y axis \(\|yaw\| <= 0.05 rad\); constraint 2 has yaw 0.300 rad$"):
+        VirtualOperator(simulator, sim.TeleopSession(simulator))
+
+
+def test_demo_scene_layouts():
+    offset, inline = demo_scene(), demo_scene(layout="inline")
+    assert [(c.x, c.y) for c in offset.constraints] == [(0.0, -0.25), (-0.10, 0.25)]
+    assert [(c.x, c.y) for c in inline.constraints] == [(0.0, -0.25), (0.0, 0.25)]
+    assert [m.arc_length for m in offset.markers] == [m.arc_length for m in inline.markers]
+
+
 def test_demo_scene_puts_markers_at_the_grasp_arc_lengths():
     p = OperatorParams()
     arcs = sorted(m.arc_length for m in demo_scene(p).markers)

@@ -30,6 +30,34 @@ def test_defaults_are_the_papers_setup():
     assert len(p.constraints) == 2
 
 
+def test_the_default_layout_offsets_constraint_2_across_the_tube():
+    p = sim.SceneParams()
+    assert sim.CONSTRAINT_LAYOUTS == ("offset", "inline")
+    assert [(c.x, c.y, c.yaw) for c in p.constraints] == [(0.0, -0.25, 0.0), (-0.10, 0.25, 0.0)]
+    assert [(c.x, c.y, c.yaw) for c in sim.constraint_layout("offset")] == [(c.x, c.y, c.yaw) for c in p.constraints]
+    c1, c2 = p.constraints
+    # Across the tube's direction (walls along y) by twice the gap: more than one slot's width.
+    assert abs(c2.x - c1.x) == pytest.approx(2 * p.wall_gap)
+    inline = sim.constraint_layout("inline")
+    assert [(c.x, c.y, c.yaw) for c in inline] == [(0.0, -0.25, 0.0), (0.0, 0.25, 0.0)]
+    from dlomimic.scene import LAYOUTS
+
+    assert LAYOUTS == sim.CONSTRAINT_LAYOUTS
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^unknown constraint layout 'straight'; valid layouts are 'offset', 'inline'$"):
+        sim.constraint_layout("straight")
+
+
+def test_a_recording_of_the_inline_layout_keeps_it():
+    # A scene JSON as recordings before issue 14 stored it (every field, the constraints inline).
+    old = sim.SceneParams().to_dict()
+    old["constraints"] = [{"x": 0.0, "y": -0.25, "yaw": 0.0}, {"x": 0.0, "y": 0.25, "yaw": 0.0}]
+    scene = sim.SceneParams.from_dict(json.loads(json.dumps(old)))
+    assert scene == sim.SceneParams(constraints=sim.constraint_layout("inline"))
+    s = sim.Simulator(scene)
+    assert s.constraint_pose(1, "world")[:2] == pytest.approx([0.0, 0.25], abs=1e-12)
+
+
 def test_unknown_field_lists_the_valid_ones():
     with pytest.raises(dlomimic.ParameterError, match=r"^unknown SceneParams field 'tube_len'; valid fields are timestep, "):
         sim.SceneParams(tube_len=1.0)
@@ -81,6 +109,17 @@ def test_cli_scene_json_prints_the_built_facts():
     assert facts["arms"] == {"left": {"dof": 7}, "right": {"dof": 7}}
     assert facts["camera"]["width"] == 640 and facts["camera"]["height"] == 480
     assert facts["tube"]["marker_arc_lengths"] == pytest.approx([m.arc_length for m in sim.SceneParams().markers])
+
+
+def test_cli_scene_layout_option():
+    def c2_world(*options):
+        out = subprocess.run([sys.executable, "-m", "dlomimic.cli", "scene", "--json", *options], check=True,
+                             capture_output=True, text=True).stdout
+        return json.loads(out)["constraints"][1]["pose_world"][:2]
+
+    assert c2_world() == pytest.approx([-0.10, 0.25], abs=1e-12)
+    assert c2_world("--layout", "inline") == pytest.approx([0.0, 0.25], abs=1e-12)
+    assert c2_world("--layout", "offset") == pytest.approx([-0.10, 0.25], abs=1e-12)
 
 
 def test_cli_scene_xml_prints_the_mjcf():

@@ -120,8 +120,9 @@ def test_grasp_point_is_the_held_arc_length_and_zero_after_opening(marker):
 
 
 def test_constraint_status_follows_the_centerline():
-    s = sim.Simulator()
-    p = sim.SceneParams()
+    # The inline layout (c1, c2 on the line x = 0): the straight tube can lie in both.
+    p = sim.SceneParams(constraints=sim.constraint_layout("inline"))
+    s = sim.Simulator(p)
     assert s.constraint_status() == [False, False]  # start: lying on the table in front
     # Straight along +y through both gaps, resting on the table (world frame).
     s.set_tube_pose([0.0, -0.6, p.table_height + p.tube_radius, np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
@@ -135,6 +136,25 @@ def test_constraint_status_follows_the_centerline():
     # Only through c2: starts just after c1's mid-plane.
     s.set_tube_pose([0.0, -0.2, p.table_height + p.tube_radius, np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
     assert s.constraint_status() == [False, True]
+
+
+def test_on_the_offset_layout_a_straight_tube_lies_in_one_constraint_only():
+    s = sim.Simulator()  # the default layout: c2 0.10 m towards the robot from c1's line
+    p = sim.SceneParams()
+    c1, c2 = p.constraints
+    along_y = [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)]
+    z = p.table_height + p.tube_radius
+    s.set_tube_pose([c1.x, -0.6, z, *along_y])
+    assert s.constraint_status() == [True, False]
+    s.set_tube_pose([c2.x, -0.6, z, *along_y])
+    assert s.constraint_status() == [False, True]
+    # The steepest straight line that still fits between c1's walls (clearance gap/2 - R at both
+    # wall ends) misses c2's gap too: no straight tube lies in both.
+    clearance = p.wall_gap / 2 - p.tube_radius
+    yaw = np.pi / 2 + np.arctan2(-2 * clearance, p.wall_length)  # heading towards -x (c2's side)
+    start = np.array([c1.x, c1.y]) - 0.3 * np.array([np.cos(yaw), np.sin(yaw)])
+    s.set_tube_pose([start[0], start[1], z, np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)])
+    assert s.constraint_status() == [True, False]
 
 
 def test_save_restore_replays_bit_for_bit():

@@ -89,6 +89,19 @@ std::array<double, 7> home_posture(bool left) {
   return q;
 }
 
+std::vector<ConstraintPlacement> constraint_layout(const std::string& name) {
+  if (name == "offset") return {{0.0, -0.25, 0.0}, {-0.10, 0.25, 0.0}};
+  if (name == "inline") return {{0.0, -0.25, 0.0}, {0.0, 0.25, 0.0}};
+  std::string valid;
+  for (const auto& n : constraint_layout_names()) valid += (valid.empty() ? "'" : ", '") + n + "'";
+  throw ParameterError("unknown constraint layout '" + name + "'; valid layouts are " + valid);
+}
+
+const std::vector<std::string>& constraint_layout_names() {
+  static const std::vector<std::string> names = {"offset", "inline"};
+  return names;
+}
+
 CameraIntrinsics camera_intrinsics(int width, int height, double fovy_deg) {
   CameraIntrinsics k;
   k.width = width;

@@ -29,6 +29,18 @@ struct ConstraintPlacement {
   double yaw = 0.0;  //!< rotation about z; 0 = walls run along the testbed y axis [rad]
 };
 
+//! The named placements of the constraints c1, c2 (docs/simulation.md, "Testbed layout"):
+//! - "offset" (the default since issue 14): c1 at (0, -0.25), c2 at (-0.10, +0.25), both with walls
+//!   along y. c2 stands 0.10 m (twice the gap) towards the robot from c1's line, so a tube laid
+//!   straight through c1 passes beside c2, and the final configuration bends the tube (an S-bend
+//!   of 0.10 m over the 0.5 m between the gaps): each constraint needs its own insertion.
+//! - "inline" (before issue 14): c1 at (0, -0.25), c2 at (0, +0.25): one straight line, so the
+//!   first insertion threads both. Recordings store their constraints, so they replay on theirs.
+//! Throws ParameterError naming the valid names for any other name.
+std::vector<ConstraintPlacement> constraint_layout(const std::string& name);
+//! The names constraint_layout() accepts, the default first.
+const std::vector<std::string>& constraint_layout_names();
+
 //! Every number that defines the scene. Defaults = the paper's setup (Sec. IV-A/B) where the paper
 //! gives a value, and documented choices (README "Simulation") where it does not.
 struct SceneParams {
@@ -51,7 +63,7 @@ struct SceneParams {
   double wall_height = 0.10;     //!< height of each wall above the table top (paper) [m]
   double wall_gap = 0.05;        //!< clear distance between the two walls of a constraint (paper) [m]
   double wall_thickness = 0.02;  //!< thickness of each wall [m]
-  std::vector<ConstraintPlacement> constraints = {{0.0, -0.25, 0.0}, {0.0, 0.25, 0.0}};
+  std::vector<ConstraintPlacement> constraints = constraint_layout("offset");
   //!< the constraints c1, c2 (testbed frame); the final configuration threads the tube through both
 
   // ---- tube (the DLO): silicone tube, paper Sec. IV-B
