@@ -33,6 +33,9 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("verify_time", &GraspMotionParams::verify_time, "[s]")
       .def_readwrite("tolerance", &GraspMotionParams::tolerance, "grasp point tolerance [m]")
       .def_readwrite("lift", &GraspMotionParams::lift, "lift after the grasp [m]")
+      .def_readwrite("lift_first", &GraspMotionParams::lift_first,
+                     "a carry that ends higher rises straight up first, then moves across "
+                     "(false: one straight line, as before issue 14)")
       .def_readwrite("settle_time", &GraspMotionParams::settle_time, "[s]")
       .def_readwrite("motion", &GraspMotionParams::motion);
   py::class_<SupportParams>(m, "SupportParams", "The Support primitive.")

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "dlomimic/execution/grasp_motion.hpp"
 #include "dlomimic/execution/idle_primitive.hpp"
@@ -351,6 +352,47 @@ TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
   }
   ASSERT_TRUE(grasp.finished()) << grasp.failure();
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+}
+
+// The carry's path after the verified grasp: lift_first rises to the end height at the grasp's
+// x, y and then moves across; without it, x and z change together along one line.
+std::vector<Vector3> carry_path(bool lift_first) {
+  FakeRobot robot;
+  GraspMotionParams params;
+  params.lift_first = lift_first;
+  GraspMotion grasp(params);
+  const Vector7 target = pose_at(0.5, 0.1, 0.05);
+  EXPECT_EQ(grasp.reset(robot.state(Arm::Left), target, 0.25, pose_at(0.49, 0.12, 0.05),
+                        pose_at(0.59, 0.12, 0.15)),
+            Status::Ok);
+  ArmCommand c;
+  std::vector<Vector3> path;
+  for (int i = 0; i < 50000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    if (grasp.phase() == GraspMotion::Phase::Lift) path.push_back(c.pose.head<3>());
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  EXPECT_TRUE(grasp.finished()) << grasp.failure();
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+  return path;
+}
+
+TEST(GraspMotion, RisesBeforeItCarriesAcross) {
+  const auto rise = carry_path(true), line = carry_path(false);
+  ASSERT_FALSE(rise.empty());
+  ASSERT_FALSE(line.empty());
+  for (const auto& p : rise) {
+    // x leaves the grasp's 0.5 m only once z is at the carried 0.15 m.
+    if (p.z() < 0.15 - 1e-9) EXPECT_NEAR(p.x(), 0.5, 1e-9) << p.transpose();
+    EXPECT_NEAR(p.y(), 0.1, 1e-9);
+  }
+  for (const auto& p : line) {
+    // One straight line from (0.5, 0.1, 0.05) to (0.6, 0.1, 0.15): z - 0.05 = x - 0.5.
+    EXPECT_NEAR(p.z() - 0.05, p.x() - 0.5, 1e-9) << p.transpose();
+  }
+  EXPECT_GT(rise.size(), line.size());  // two moves take longer than one
 }
 
 }  // namespace

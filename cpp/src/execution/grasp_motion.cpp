@@ -54,6 +54,7 @@ void GraspMotion::move(Phase phase, const Vector7& from, const Vector7& to) {
 Status GraspMotion::reset(const ArmState& state, const Vector7& target, double arc_length) {
   measured_ = 0.0;
   gripper_ = 0.0;
+  carry_pending_ = false;
   if (!state.pose.allFinite() || !target.allFinite() || !std::isfinite(arc_length) ||
       std::abs(target.tail<4>().norm() - 1.0) > 1e-3) {
     phase_ = Phase::Failed;
@@ -105,6 +106,9 @@ Status GraspMotion::step(const ArmState& state, double dt, ArmCommand& command) 
       if (phase_time_ >= motion_.duration() + (phase_ == Phase::Lift ? 0.0 : settle)) {
         if (phase_ == Phase::Approach) {
           move(Phase::Descend, pregrasp_, target_);
+        } else if (phase_ == Phase::Lift && carry_pending_) {
+          carry_pending_ = false;
+          move(Phase::Lift, raised_, carried_);
         } else if (phase_ == Phase::Descend) {
           phase_ = Phase::Close;
           phase_time_ = 0.0;
@@ -128,7 +132,17 @@ Status GraspMotion::step(const ArmState& state, double dt, ArmCommand& command) 
       measured_ = state.grasp_point;
       const bool holding = std::isfinite(measured_) && measured_ > 0.0;
       if (holding && std::abs(measured_ - arc_length_) <= params_.tolerance) {
-        if (!carried_.isApprox(target_, 1e-9)) move(Phase::Lift, target_, carried_); else phase_ = Phase::Done;
+        const bool across = (carried_.head<2>() - target_.head<2>()).norm() > 1e-6;
+        carry_pending_ = params_.lift_first && across && carried_[2] > target_[2] + 1e-6;
+        if (carry_pending_) {
+          raised_ = target_;
+          raised_[2] = carried_[2];
+          move(Phase::Lift, target_, raised_);
+        } else if (!carried_.isApprox(target_, 1e-9)) {
+          move(Phase::Lift, target_, carried_);
+        } else {
+          phase_ = Phase::Done;
+        }
         return phase_ == Phase::Done ? Status::Finished : Status::Ok;
       }
       if (phase_time_ >= params_.verify_time) {

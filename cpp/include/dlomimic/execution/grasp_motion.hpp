@@ -19,6 +19,11 @@ struct GraspMotionParams {
   double verify_time = 0.4;    //!< further time allowed for the grasp point to appear [s]
   double tolerance = 0.05;     //!< admissible |grasp point - target arc length| [m]
   double lift = 0.0;           //!< lift after the grasp, base +z [m]
+  //! A carry that ends higher than the grasp rises straight up to its end height first and then
+  //! moves across (as a hand lifts a held tube clear of walls before carrying it over them), instead
+  //! of one straight line, on which the tube dragged over constraint 2's walls on the offset testbed
+  //! layout (issue 14). false: the straight line (results recorded before issue 14).
+  bool lift_first = true;
   double settle_time = 0.2;    //!< hold at the pre-grasp and the grasp pose before moving on [s]
   MinJerkParams motion = {0.12, 0.6, 0.4};  //!< speeds of approach, descent, lift
 
@@ -57,6 +62,8 @@ class GraspMotion {
   Vector7 pregrasp_ = Vector7::Zero();
   Vector7 hold_ = Vector7::Zero();
   Vector7 carried_ = Vector7::Zero();  // pose after the lift/carry
+  Vector7 raised_ = Vector7::Zero();   // lift_first: the grasp pose at the carried height
+  bool carry_pending_ = false;         // lift_first: the move across follows the rise
   double arc_length_ = 0.0;
   double measured_ = 0.0;
   MinJerkMotion motion_;
