@@ -166,6 +166,11 @@ class VirtualOperator:
                                                "constraint_2": status[1]}]
         self._quat = {arm: np.asarray(session.pose(arm))[3:] for arm in ("left", "right")}
         self._held = {"left": 0.0, "right": 0.0}
+        # Offset layout (c2 off c1's line by more than the gap): an insertion has no other
+        # constraint holding the tube on its line, and c2 stands in the way of the carries. The
+        # operator then lifts before carrying and aligns higher; on the inline layout it moves
+        # exactly as in the demonstrations recorded before issue 14.
+        self._free_ends = abs(self.constraint[1][0] - self.constraint[0][0]) > self.gap
 
     # ---- observing the scene (what a human sees) ---------------------------------------------
     def tube_point(self, s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -290,6 +295,11 @@ class VirtualOperator:
         # The gap runs along the base y axis: hold the tube along it.
         self._quat[arm] = grasp_quaternion(np.array([0.0, 1.0, 0.0]))
         clear_z = self.wall_top + self.radius + 0.03
+        if self._free_ends:
+            # Nothing else holds the tube on the constraint's line: aligned from the usual height,
+            # the tube sagged into the gap and the landing on a wall top dragged it out again.
+            # Align higher, so that it crosses the constraint above the wall tops.
+            clear_z += 0.04
         target_z = self.wall_top - p.insert_depth
         side = 1.0 if self.rng.random() < 0.5 else -1.0
         for attempt in range(3):
@@ -301,7 +311,9 @@ class VirtualOperator:
                 hand = np.asarray(self.session.intended_pose(arm))[:3]
             # A human lowers the tube roughly over the gap: the first time it lands on a wall top,
             # the hand feels the contact, keeps pushing and slides it sideways into the gap.
-            if attempt == 0:
+            if self._free_ends and self.sim.constraint_status()[constraint]:
+                miss = 0.0  # already in the gap: push it down where it is
+            elif attempt == 0:
                 miss = side * self.rng.uniform(0.95, 1.05) * (self.gap + self.wall_thickness) / 2
             else:
                 miss = float(self.rng.normal(0.0, 0.002))
@@ -341,7 +353,7 @@ class VirtualOperator:
         # of constraint 2 (which stands between the start line and constraint 1's line) and stay
         # hooked there. The inline layout keeps the direct paths of the demonstrations recorded
         # before issue 14, so that they are reproduced.
-        lift_first = abs(c2[0] - c1[0]) > self.gap
+        lift_first = self._free_ends
         self._run(0.5)
         # 1. left grasps at its outer marker and holds that end on constraint 1's line (x = c1's),
         #    beyond constraint 2: the first insertion lays the tube straight along that line, which
