@@ -41,7 +41,10 @@ void bind_task_runner(py::module_& m) {
   py::class_<SupportParams>(m, "SupportParams", "The Support primitive.")
       .def(py::init<>())
       .def_readwrite("grip_force", &SupportParams::grip_force, "[N]")
-      .def_readwrite("loss_time", &SupportParams::loss_time, "[s]");
+      .def_readwrite("loss_time", &SupportParams::loss_time, "[s]")
+      .def_readwrite("lift_first", &SupportParams::lift_first,
+                     "a support motion that ends higher rises straight up first, then moves across "
+                     "(false: one straight line, as before issue 14)");
   py::class_<IdleParams>(m, "IdleParams", "The Idle primitive.")
       .def(py::init<>())
       .def_readwrite("release_time", &IdleParams::release_time, "[s]")

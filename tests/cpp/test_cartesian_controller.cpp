@@ -411,6 +411,10 @@ TEST(SimRobot, PressingOnTheTableReadsTheCommandedStiffness) {
   const TableSpot spot = table_spot(simulator);
   const Quaternion down = Pose::from_vector(robot.state(Arm::Left).pose).orientation;
   const double z_surface_tcp = spot.z_top + 0.03;  // fingertips are 30 mm below the TCP
+  // Over the spot first: the straight line down from the home pose would cross constraint 2's
+  // walls (offset layout).
+  ASSERT_EQ(robot.command_pose(Arm::Left, pose_vector(spot.above, down)), Status::Ok);
+  ASSERT_EQ(robot.run(1000), Status::Ok) << robot.fault();
   ASSERT_EQ(robot.command_pose(Arm::Left, pose_vector(Vector3(spot.above.x(), spot.above.y(),
                                                               z_surface_tcp + 0.005),
                                                       down)),

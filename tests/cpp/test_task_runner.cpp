@@ -332,8 +332,17 @@ TEST(SupportPrimitive, RepeatsTheDemonstratedSupportMotionRelativeToItsPose) {
   }
   ASSERT_TRUE(support.finished());
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.71, 0.41, 0.89), 1e-9)) << c.pose.transpose();
-  // Minimum-jerk duration at the default 0.08 m/s: |d| = 0.2302 m -> 2.88 s.
-  EXPECT_NEAR(n * 0.001, std::hypot(0.19, 0.13) / SupportParams().motion.speed, 2e-3);
+  // Minimum-jerk durations at the default 0.08 m/s: the rise of 0.13 m, then 0.19 m across
+  // (lift_first); as one straight line (lift_first = false) |d| = 0.2302 m -> 2.88 s.
+  const double v = SupportParams().motion.speed;
+  EXPECT_NEAR(n * 0.001, 0.13 / v + 0.19 / v, 2e-3);
+  SupportParams straight;
+  straight.lift_first = false;
+  SupportPrimitive line(straight);
+  ASSERT_EQ(line.reset(s, pose_at(0.50, 0.40, 0.757), pose_at(0.69, 0.40, 0.887)), Status::Ok);
+  for (n = 0; !line.finished() && n < 100000; ++n) line.step(s, 0.001, c);
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.71, 0.41, 0.89), 1e-9)) << c.pose.transpose();
+  EXPECT_NEAR(n * 0.001, std::hypot(0.19, 0.13) / v, 2e-3);
 }
 
 TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
@@ -377,6 +386,30 @@ std::vector<Vector3> carry_path(bool lift_first) {
   EXPECT_TRUE(grasp.finished()) << grasp.failure();
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
   return path;
+}
+
+TEST(SupportPrimitive, RisesBeforeItMovesAcross) {
+  for (const bool lift_first : {true, false}) {
+    SupportParams params;
+    params.lift_first = lift_first;
+    SupportPrimitive support(params);
+    ArmState s;
+    s.pose = pose_at(0.5, 0.4, 0.05);
+    s.grasp_point = 1.0;
+    // Demonstrated: 0.18 m across and 0.13 m up; applied to the current pose.
+    ASSERT_EQ(support.reset(s, pose_at(0.5, 0.4, 0.04), pose_at(0.68, 0.4, 0.17)), Status::Ok);
+    ArmCommand c;
+    int steps = 0;
+    while (!support.finished() && steps < 20000) {
+      support.step(s, 0.001, c);
+      const Vector3 p = c.pose.head<3>();
+      if (lift_first && p.z() < 0.18 - 1e-9) EXPECT_NEAR(p.x(), 0.5, 1e-9) << p.transpose();
+      if (!lift_first) EXPECT_NEAR((p.z() - 0.05) / 0.13, (p.x() - 0.5) / 0.18, 1e-9) << p.transpose();
+      ++steps;
+    }
+    ASSERT_TRUE(support.finished());
+    EXPECT_TRUE(c.pose.isApprox(pose_at(0.68, 0.4, 0.18), 1e-9)) << c.pose.transpose();
+  }
 }
 
 TEST(GraspMotion, RisesBeforeItCarriesAcross) {

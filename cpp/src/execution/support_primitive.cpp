@@ -25,6 +25,7 @@ SupportPrimitive::SupportPrimitive(const SupportParams& params) : params_(params
 Status SupportPrimitive::reset(const ArmState& state) {
   empty_time_ = 0.0;
   lost_ = false;
+  two_moves_ = false;
   if (!state.pose.allFinite()) return Status::InvalidInput;
   setpoint_ = state.pose;
   time_ = 0.0;
@@ -45,7 +46,16 @@ Status SupportPrimitive::reset(const ArmState& state, const Vector7& reference,
   const Quaternion q = ((q1 * q0.conjugate()) * qs).normalized();
   Vector7 goal;
   goal << start.head<3>() + (r1.head<3>() - r0.head<3>()), q.w(), q.x(), q.y(), q.z();
-  motion_.plan(start, goal, params_.motion);
+  two_moves_ = params_.lift_first && (goal.head<2>() - start.head<2>()).norm() > 1e-6 &&
+               goal[2] > start[2] + 1e-6;
+  if (two_moves_) {
+    Vector7 raised = start;
+    raised[2] = goal[2];
+    motion_.plan(start, raised, params_.motion);
+    across_.plan(raised, goal, params_.motion);
+  } else {
+    motion_.plan(start, goal, params_.motion);
+  }
   time_ = 0.0;
   return Status::Ok;
 }
@@ -53,7 +63,8 @@ Status SupportPrimitive::reset(const ArmState& state, const Vector7& reference,
 Status SupportPrimitive::step(const ArmState& state, double dt, ArmCommand& command) {
   if (!std::isfinite(state.grasp_point) || !std::isfinite(dt)) return Status::InvalidInput;
   time_ += dt;
-  setpoint_ = motion_.sample(time_);
+  setpoint_ = two_moves_ && time_ > motion_.duration() ? across_.sample(time_ - motion_.duration())
+                                                       : motion_.sample(time_);
   command.pose = setpoint_;
   command.gripper = params_.grip_force;
   empty_time_ = state.grasp_point > 0.0 ? 0.0 : empty_time_ + dt;

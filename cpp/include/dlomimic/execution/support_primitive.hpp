@@ -24,6 +24,11 @@ struct SupportParams {
   double grip_force = 60.0;  //!< closing force held on the tube [N]
   double loss_time = 0.1;    //!< grasp point 0 for this long = the tube was lost [s]
   MinJerkParams motion = {0.08, 0.5, 0.5};  //!< speeds of the demonstrated support motion
+  //! A support motion that ends higher rises straight up to its end height first and then moves
+  //! across (the holding hand lifts the tube clear of the walls before carrying it over them; on the
+  //! offset testbed layout the straight line dragged it over constraint 2's walls, issue 14).
+  //! false: one straight line (results recorded before issue 14).
+  bool lift_first = true;
 
   //! Throws ParameterError naming the field and value unless grip_force > 0, loss_time >= 0.
   void validate() const;
@@ -38,7 +43,7 @@ class SupportPrimitive {
   Status reset(const ArmState& state, const Vector7& reference, const Vector7& reference_end);
   //! One cycle: the held pose and the grip force. InvalidInput if the state is not finite.
   Status step(const ArmState& state, double dt, ArmCommand& command);
-  bool finished() const { return time_ >= motion_.duration(); }
+  bool finished() const { return time_ >= motion_.duration() + (two_moves_ ? across_.duration() : 0.0); }
   bool lost() const { return lost_; }
   const Vector7& setpoint() const { return setpoint_; }
 
@@ -47,7 +52,9 @@ class SupportPrimitive {
   Vector7 setpoint_ = Vector7::Zero();
   double empty_time_ = 0.0;
   double time_ = 0.0;
-  MinJerkMotion motion_;
+  MinJerkMotion motion_;   // the motion, or with lift_first its rise
+  MinJerkMotion across_;   // lift_first: the move across after the rise
+  bool two_moves_ = false;
   bool lost_ = false;
 };
 
