@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from .cli_values import json_text, positive_seconds, seed
+from .scene import LAYOUTS
 
 
 def add_parser(subparsers) -> None:
@@ -24,6 +25,9 @@ def add_parser(subparsers) -> None:
                       "written as OUT.partial.h5 and renamed when complete")
     demo.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     demo.add_argument("--seed", type=seed, default=0, help="operator seed, 0..2^63-1 (default %(default)s)")
+    demo.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
+                      help="testbed layout of the constraints (docs/simulation.md): offset (default, each "
+                      "constraint needs its own insertion) or inline (the layout before issue 14)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
     demo.set_defaults(func=run_demo)
@@ -58,7 +62,7 @@ def run_demo(args) -> int:
 
     try:
         result = record_demonstration(args.out, seed=args.seed, progress=progress,
-                                      verbose=args.verbose, overwrite=args.overwrite)
+                                      verbose=args.verbose, overwrite=args.overwrite, layout=args.layout)
     finally:
         if bar is not None:
             bar.close()

@@ -300,8 +300,12 @@ def _run(args) -> int:
         p = result.perturbation
         print(f"condition {result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "
               f"dy = {p['dy'] * 1000:+.2f} mm, dyaw = {p['dyaw'] * 1000:+.3f} mrad")
-        print(f"constraint_1: {result.constraint_1}")
-        print(f"constraint_2: {result.constraint_2}")
+        for i in (1, 2):
+            first = getattr(result, f"constraint_{i}_time_s")
+            how = ("never held the tube" if first is None else
+                   f"first held at t = {first:.1f} s (state {getattr(result, f'constraint_{i}_step')})"
+                   + (", lost again" if getattr(result, f"constraint_{i}_lost") else ", kept"))
+            print(f"constraint_{i}: {getattr(result, f'constraint_{i}')}  ({how})")
         print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason}: "
               f"{result.message})")
     return 0

@@ -39,6 +39,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
+from .insertions import insertion_fields
 
 __all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
 
@@ -84,6 +85,15 @@ class ExecutionResult:
     timing: dict = field(default_factory=dict)
     #: realtime=True: cycles, overruns, max_cycle_s, p99_cycle_s, max_overrun_s; None otherwise.
     pacing: dict | None = None
+    #: Each insertion on its own (`dlomimic.insertions`, from constraint_events, so to the judge's
+    #: check interval): robot time constraint 1 / 2 first held the tube [s] (None: never), the
+    #: combined-state index then, and whether it let the tube go again afterwards.
+    constraint_1_time_s: float | None = None
+    constraint_1_step: int | None = None
+    constraint_1_lost: bool = False
+    constraint_2_time_s: float | None = None
+    constraint_2_step: int | None = None
+    constraint_2_lost: bool = False
 
     @property
     def success(self) -> bool:
@@ -336,7 +346,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         message=message if message is not None else runner.message, states_reached=reached,
         states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
         grasps=grasps, constraint_events=constraint_events, pacing=_pacing(pacer),
-        timing=_timing(wall, loop_s, vision, recording.seconds))
+        timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events))
     if annotate is not None:
         result = annotate(result)
     if recording.writer is not None:

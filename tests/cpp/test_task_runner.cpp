@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "dlomimic/execution/grasp_motion.hpp"
 #include "dlomimic/execution/idle_primitive.hpp"
@@ -331,8 +332,17 @@ TEST(SupportPrimitive, RepeatsTheDemonstratedSupportMotionRelativeToItsPose) {
   }
   ASSERT_TRUE(support.finished());
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.71, 0.41, 0.89), 1e-9)) << c.pose.transpose();
-  // Minimum-jerk duration at the default 0.08 m/s: |d| = 0.2302 m -> 2.88 s.
-  EXPECT_NEAR(n * 0.001, std::hypot(0.19, 0.13) / SupportParams().motion.speed, 2e-3);
+  // Minimum-jerk durations at the default 0.08 m/s: the rise of 0.13 m, then 0.19 m across
+  // (lift_first); as one straight line (lift_first = false) |d| = 0.2302 m -> 2.88 s.
+  const double v = SupportParams().motion.speed;
+  EXPECT_NEAR(n * 0.001, 0.13 / v + 0.19 / v, 2e-3);
+  SupportParams straight;
+  straight.lift_first = false;
+  SupportPrimitive line(straight);
+  ASSERT_EQ(line.reset(s, pose_at(0.50, 0.40, 0.757), pose_at(0.69, 0.40, 0.887)), Status::Ok);
+  for (n = 0; !line.finished() && n < 100000; ++n) line.step(s, 0.001, c);
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.71, 0.41, 0.89), 1e-9)) << c.pose.transpose();
+  EXPECT_NEAR(n * 0.001, std::hypot(0.19, 0.13) / v, 2e-3);
 }
 
 TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
@@ -351,6 +361,71 @@ TEST(GraspMotion, CarriesTheTubeAsDemonstratedAfterTheGrasp) {
   }
   ASSERT_TRUE(grasp.finished()) << grasp.failure();
   EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+}
+
+// The carry's path after the verified grasp: lift_first rises to the end height at the grasp's
+// x, y and then moves across; without it, x and z change together along one line.
+std::vector<Vector3> carry_path(bool lift_first) {
+  FakeRobot robot;
+  GraspMotionParams params;
+  params.lift_first = lift_first;
+  GraspMotion grasp(params);
+  const Vector7 target = pose_at(0.5, 0.1, 0.05);
+  EXPECT_EQ(grasp.reset(robot.state(Arm::Left), target, 0.25, pose_at(0.49, 0.12, 0.05),
+                        pose_at(0.59, 0.12, 0.15)),
+            Status::Ok);
+  ArmCommand c;
+  std::vector<Vector3> path;
+  for (int i = 0; i < 50000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    if (grasp.phase() == GraspMotion::Phase::Lift) path.push_back(c.pose.head<3>());
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  EXPECT_TRUE(grasp.finished()) << grasp.failure();
+  EXPECT_TRUE(c.pose.isApprox(pose_at(0.6, 0.1, 0.15), 1e-9)) << c.pose.transpose();
+  return path;
+}
+
+TEST(SupportPrimitive, RisesBeforeItMovesAcross) {
+  for (const bool lift_first : {true, false}) {
+    SupportParams params;
+    params.lift_first = lift_first;
+    SupportPrimitive support(params);
+    ArmState s;
+    s.pose = pose_at(0.5, 0.4, 0.05);
+    s.grasp_point = 1.0;
+    // Demonstrated: 0.18 m across and 0.13 m up; applied to the current pose.
+    ASSERT_EQ(support.reset(s, pose_at(0.5, 0.4, 0.04), pose_at(0.68, 0.4, 0.17)), Status::Ok);
+    ArmCommand c;
+    int steps = 0;
+    while (!support.finished() && steps < 20000) {
+      support.step(s, 0.001, c);
+      const Vector3 p = c.pose.head<3>();
+      if (lift_first && p.z() < 0.18 - 1e-9) EXPECT_NEAR(p.x(), 0.5, 1e-9) << p.transpose();
+      if (!lift_first) EXPECT_NEAR((p.z() - 0.05) / 0.13, (p.x() - 0.5) / 0.18, 1e-9) << p.transpose();
+      ++steps;
+    }
+    ASSERT_TRUE(support.finished());
+    EXPECT_TRUE(c.pose.isApprox(pose_at(0.68, 0.4, 0.18), 1e-9)) << c.pose.transpose();
+  }
+}
+
+TEST(GraspMotion, RisesBeforeItCarriesAcross) {
+  const auto rise = carry_path(true), line = carry_path(false);
+  ASSERT_FALSE(rise.empty());
+  ASSERT_FALSE(line.empty());
+  for (const auto& p : rise) {
+    // x leaves the grasp's 0.5 m only once z is at the carried 0.15 m.
+    if (p.z() < 0.15 - 1e-9) EXPECT_NEAR(p.x(), 0.5, 1e-9) << p.transpose();
+    EXPECT_NEAR(p.y(), 0.1, 1e-9);
+  }
+  for (const auto& p : line) {
+    // One straight line from (0.5, 0.1, 0.05) to (0.6, 0.1, 0.15): z - 0.05 = x - 0.5.
+    EXPECT_NEAR(p.z() - 0.05, p.x() - 0.5, 1e-9) << p.transpose();
+  }
+  EXPECT_GT(rise.size(), line.size());  // two moves take longer than one
 }
 
 }  // namespace
