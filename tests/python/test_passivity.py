@@ -240,7 +240,7 @@ def test_below_the_bound_the_paper_law_is_passive(gains, fraction, heading, push
     bound = dlomimic.passivity_bound(p)
     wrenches = push_wrenches(push_list)
     peak = np.abs(wrenches[:, :3]).max()
-    assume(peak > 0)
+    assume(peak >= 1.0)  # a push below 1 N is no push; a subnormal one would overflow the scaling
     wrenches *= fraction * bound * p.d_min / peak
     n = len(wrenches)
     velocity = 0.01 * np.array([math.cos(heading), math.sin(heading), 0.0])
