@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 import statistics
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
@@ -100,6 +100,22 @@ class InsertionSummary:
                    first_time_mean_s=statistics.fmean(times) if times else math.nan,
                    first_time_std_s=statistics.stdev(times) if len(times) > 1 else math.nan)
 
+    @classmethod
+    def from_row(cls, constraint: int, row: Mapping[str, str]) -> "InsertionSummary":
+        """The insertion columns of a `GroupSummary.row()` CSV row (values as text)."""
+        key = f"constraint_{constraint}"
+        return cls(constraint=constraint, trials=int(row[f"{key}_reported"]),
+                   inserted=int(row[f"{key}_inserted"]), lost=int(row[f"{key}_lost"]),
+                   first_time_mean_s=float(row[f"{key}_first_time_mean_s"]),
+                   first_time_std_s=float(row[f"{key}_first_time_std_s"]))
+
+    def __eq__(self, other: object) -> bool:
+        """Field by field, NaN equal to NaN (a summary read back from its CSV row equals itself)."""
+        if not isinstance(other, InsertionSummary):
+            return NotImplemented
+        return all(a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+                   for a, b in zip(astuple(self), astuple(other)))
+
 
 @dataclass(frozen=True)
 class GroupSummary:
@@ -157,7 +173,9 @@ class GroupSummary:
                        seeds=tuple(int(v) for v in str(row["seeds"]).split()), **rates,
                        time_mean_s=float(row["time_mean_s"]), time_std_s=float(row["time_std_s"]),
                        peak_force_mean_n=float(row["peak_force_mean_n"]),
-                       peak_force_max_n=float(row["peak_force_max_n"]), statuses=statuses)
+                       peak_force_max_n=float(row["peak_force_max_n"]), statuses=statuses,
+                       insertions=tuple(InsertionSummary.from_row(c, row) for c in (1, 2)
+                                        if f"constraint_{c}_reported" in row))
         except (KeyError, ValueError) as error:
             raise ParameterError(f"not a summary row ({type(error).__name__}: {error}): {dict(row)}") from None
 
