@@ -11,6 +11,9 @@ re-exports it and adds the Python orchestration (demonstrations, plans, the sess
     plan = dlomimic.extract_plan(demo)                  # G/S/M/I primitives per arm
     result = dlomimic.execute(demo, "normal", seed=0)   # one execution in the simulator
     print(plan, result, sep="\n")
+
+The command line (`dlomimic ...`, `python -m dlomimic ...`) lives in `dlomimic.cli` and only wires
+arguments to these functions.
 """
 from ._core import (
     AdmittanceParams,
@@ -76,7 +79,7 @@ _LAZY = {
 #: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
 #: after a bare `import dlomimic`.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
-               "task_plan")
+               "task_plan", "plots", "bench", "replay")
 
 
 def __getattr__(name: str):

@@ -1,67 +1,32 @@
-"""`dlomimic bench ...`: benchmarks that print figures (never asserted in tests)."""
+"""Every benchmark of the project, in one place: functions that measure and return figures (dicts),
+printed by `dlomimic bench <name>` and `dlomimic experiment benchmark` (dlomimic.cli); speed is
+never asserted in tests.
+
+- `core_figures`: ns per HapticPrimitive step (C++ loop, Python call, NumPy);
+- `recording_figures`: segmentation time and the HDF5 recording's size and throughput;
+- `render_figures`: offscreen RGB-D frames and marker detection;
+- `sim_figures`: the 1 kHz control cycle against the bare physics step;
+- `execution_figures`: one full profiled execution (optionally against another git revision);
+- `teleop_figures`: the teleoperation loop;
+- `robot_figures`: the Python cost per cycle of a Python RobotInterface;
+- `measure_throughput`: trials per hour of the experiment executors with 1, 2, ... workers.
+
+`BENCHMARKS` maps the names `dlomimic bench` accepts to these functions.
+"""
 from __future__ import annotations
 
-import argparse
-
-# Benchmark name -> function(args) -> dict of figures; later issues add "sim".
-_BENCHMARKS: dict = {}
-
-
-def register(name: str):
-    def wrap(func):
-        _BENCHMARKS[name] = func
-        return func
-
-    return wrap
-
-
-def add_parser(subparsers) -> None:
-    parser = subparsers.add_parser("bench", help="measure the speed of the core and the simulation")
-    parser.add_argument("target", choices=sorted(_BENCHMARKS) or ["core"], help="what to measure")
-    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
-    execution = parser.add_argument_group("execution", "options of `bench execution`")
-    execution.add_argument("--demo", help=f"demonstration to execute (default {DEFAULT_DEMO}, recorded "
-                                          "with seed 0 if missing)")
-    execution.add_argument("--condition", default="normal", choices=("zero", "normal", "high"))
-    execution.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
-    execution.add_argument("--perception", default="vision", choices=("vision", "oracle"))
-    execution.add_argument("--compare", metavar="REV",
-                           help="also time the build of git revision REV, interleaved in the same run")
-    execution.add_argument("--repeats", type=int, default=2,
-                           help="executions per build in --compare (default 2)")
-    parser.set_defaults(func=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    figures = _BENCHMARKS[args.target](args)
-    if args.json:
-        from .cli_values import json_text
-
-        print(json_text(figures, indent=2))
-    else:
-        flat = _flatten(figures)
-        width = max(map(len, flat))
-        for key, value in flat.items():
-            print(f"{key:<{width}}  {value:.4g}" if isinstance(value, float) else f"{key:<{width}}  {value}")
-    return 0
-
-
-def _flatten(figures: dict, prefix: str = "") -> dict:
-    """Nested figures as one level of dotted keys, for the text output."""
-    flat = {}
-    for key, value in figures.items():
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
+import json
+import os
+import platform
+import time
+from pathlib import Path
+from typing import Sequence
 
 
 def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_000) -> dict:
     """ns per HapticPrimitive.step: a C++ loop (GIL released), one Python call per step, and the
     same maths in NumPy (dlomimic.numpy_reference); the primitive tracks a helix with a rotating
     end-effector under a constant 5 N / 0.2 Nm external wrench (so the gains do adapt)."""
-    import time
 
     import numpy as np
 
@@ -110,18 +75,11 @@ def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_
     }
 
 
-@register("core")
-def bench_core(args: argparse.Namespace) -> dict:
-    return core_figures()
-
-
 def recording_figures(seconds: float = 60.0, repeats: int = 10) -> dict:
     """Segmentation time of a 120 s, 1 kHz demonstration with the paper's grasp sequence (target
     < 5 ms), and the demonstration file: size per minute at 1 kHz (no camera), write throughput of
     `append_block` and cost of one-sample `append`."""
-    import os
     import tempfile
-    import time
 
     import numpy as np
 
@@ -172,15 +130,9 @@ def recording_figures(seconds: float = 60.0, repeats: int = 10) -> dict:
     }
 
 
-@register("recording")
-def bench_recording(args: argparse.Namespace) -> dict:
-    return recording_figures()
-
-
 def render_figures(frames: int = 20) -> dict:
     """Offscreen RGB-D rendering of the default scene's head camera (OSMesa, software) and marker
     detection on it: milliseconds per frame, the first frame (GL context creation) apart."""
-    import time
 
     import numpy as np
 
@@ -215,18 +167,12 @@ def render_figures(frames: int = 20) -> dict:
     }
 
 
-@register("render")
-def bench_render(args: argparse.Namespace) -> dict:
-    return render_figures()
-
-
 def sim_figures(steps: int = 3000, frames: int = 5) -> dict:
     """The simulated robot against the bare physics of the default scene, both in C++ loops
     (dlomimic.sim.time_sim_robot): bare mj_step, the full 1 kHz control cycle (IK for both arms,
     servo targets, the physics step with gravity compensation, kinematics refresh, sensing, safety
     check), the overhead ratio (target <= 10 %) and the real-time factor; plus the render time per
     RGB-D frame of the head camera if the renderer is built."""
-    import time
 
     import numpy as np
 
@@ -259,12 +205,9 @@ def sim_figures(steps: int = 3000, frames: int = 5) -> dict:
     return figures
 
 
-@register("sim")
-def bench_sim(args: argparse.Namespace) -> dict:
-    return sim_figures()
-
-
 # ---- `dlomimic bench execution`: one FULL autonomous execution, profiled ------------------------
+
+
 #: The README's Results use this demonstration; `bench execution` records it there when missing.
 DEFAULT_DEMO = "results/demo.h5"
 
@@ -290,7 +233,6 @@ print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counte
 
 def ensure_demo(path: str | None) -> str:
     """The demonstration to execute: `path`, or DEFAULT_DEMO, recorded (seed 0) if it is missing."""
-    import os
     import sys
 
     demo = path or DEFAULT_DEMO
@@ -309,7 +251,6 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
     """One full execution of `demo` (the seed-0 virtual-operator demonstration by default), with
     MuJoCo's stage timers on: robot time, wall time, real-time factor, CPU seconds and the share of
     the wall time of each part (ExecutionResult.timing)."""
-    import time
 
     from . import sim
     from .execution import execute
@@ -356,13 +297,11 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
     }
 
 
-def build_revision(rev: str) -> "Path":
+def build_revision(rev: str) -> Path:
     """The python/ folder of `rev`'s checkout with its _core module built (cached under
     build/compare/<commit>): a detached git worktree, CMake in Release, the module target only."""
-    import os
     import subprocess
     import sys
-    from pathlib import Path
 
     top = Path(subprocess.run(["git", "rev-parse", "--show-toplevel"], capture_output=True, text=True,
                               check=True).stdout.strip())
@@ -387,8 +326,6 @@ def build_revision(rev: str) -> "Path":
 
 def timed_execution(python_dir, demo: str, condition: str, seed: int, perception: str) -> dict:
     """Times one execution in a fresh interpreter that imports dlomimic from `python_dir`."""
-    import json
-    import os
     import subprocess
     import sys
 
@@ -404,7 +341,6 @@ def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: 
     """This checkout against `rev`, interleaved (this, rev, this, rev, ...) in one run so the load
     of the machine hits both alike: best and median wall time, real-time factor, and the ratios."""
     import statistics
-    from pathlib import Path
 
     other = build_revision(rev)
     here = Path(__file__).resolve().parents[1]
@@ -427,15 +363,14 @@ def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: 
             "real_time_factor_ratio": this["real_time_factor_best"] / that["real_time_factor_best"]}
 
 
-@register("execution")
-def bench_execution(args: argparse.Namespace) -> dict:
-    demo = ensure_demo(getattr(args, "demo", None))
-    condition, seed = getattr(args, "condition", "normal"), getattr(args, "seed", 0)
-    perception = getattr(args, "perception", "vision")
+def execution_figures(demo: str | None = None, condition: str = "normal", seed: int = 0,
+                      perception: str = "vision", compare: str | None = None, repeats: int = 2) -> dict:
+    """`execution_profile` of `demo` (DEFAULT_DEMO, recorded if missing, for None); with `compare`
+    (a git revision) also `compare_figures` against that revision's build."""
+    demo = ensure_demo(demo)
     figures = execution_profile(demo, condition, seed, perception)
-    if getattr(args, "compare", None):
-        figures["compare"] = compare_figures(args.compare, demo, condition, seed, perception,
-                                             getattr(args, "repeats", 2))
+    if compare:
+        figures["compare"] = compare_figures(compare, demo, condition, seed, perception, repeats)
     return figures
 
 
@@ -443,7 +378,6 @@ def teleop_figures(steps: int = 3000) -> dict:
     """The teleoperation loop (TeleopSession: two hand models, two bilateral couplings, SimRobot,
     recording, C++ 1 kHz) against the bare physics of the same scene (Simulator.step), and the
     bilateral coupling step alone through one Python call."""
-    import time
 
     import numpy as np
 
@@ -479,11 +413,6 @@ def teleop_figures(steps: int = 3000) -> dict:
     }
 
 
-@register("teleop")
-def bench_teleop(args: argparse.Namespace) -> dict:
-    return teleop_figures()
-
-
 def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
     """The Python cost per control cycle of a Python `RobotInterface` (issue 11), two ways:
 
@@ -493,7 +422,6 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
     - the SimRobot driven directly vs through a pass-through Python wrapper (every call forwarded,
       a fresh ArmState per arm per cycle, like examples/02_drive_a_robot.py): the difference is
       what wrapping a vendor SDK in Python costs on top of the SDK itself."""
-    import time
 
     import numpy as np
 
@@ -598,6 +526,53 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
     }
 
 
-@register("robot")
-def bench_robot(args: argparse.Namespace) -> dict:
-    return robot_figures()
+def measure_throughput(demo: str | Path, out: str | Path, *, trials: int = 2, worker_counts: Sequence[int] = (1, 2),
+                       condition: str = "normal", first_seed: int = 0, trial_function=None,
+                       perception: str | None = None) -> dict:
+    """Run the same `trials` trials (no cache) once per worker count; the wall time includes starting
+    the worker processes. Also reports the mean CPU time per trial and the speed-up it implies on
+    idle cores (`cpu_bound_speedup_*`), and the load average (the wall-clock figures are only
+    meaningful on an otherwise idle machine). Writes benchmark.json and benchmark.png in `out`.
+    trial_function: the experiments' trial function (default: the simulation,
+    `dlomimic.experiments.run_execution_trial`)."""
+    from .experiments.executors import run_trials
+    from .experiments.trials import paired_specs, run_execution_trial
+    from .plots import plot_benchmark
+
+    trial_function = run_execution_trial if trial_function is None else trial_function
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = paired_specs(demo, [condition], trials, first_seed=first_seed, perception=perception)
+    figures: dict = {"trial_function": f"{trial_function.__module__}.{trial_function.__qualname__}",
+                     "trials": trials, "condition": condition, "cpus": os.cpu_count(),
+                     "machine": f"{platform.node()} {platform.machine()}"}
+    rates = {}
+    for workers in worker_counts:
+        start = time.perf_counter()
+        records = run_trials(specs, trial_function, workers=workers, progress=False)
+        wall = time.perf_counter() - start
+        rates[workers] = trials / wall * 3600.0
+        figures[f"wall_s_{workers}_workers"] = wall
+        figures[f"trials_per_hour_{workers}_workers"] = rates[workers]
+        figures[f"mean_trial_s_{workers}_workers"] = sum(r["wall_s"] for r in records) / len(records)
+        figures[f"mean_trial_cpu_s_{workers}_workers"] = sum(r["cpu_s"] for r in records) / len(records)
+    base = min(rates)
+    for workers in rates:
+        figures[f"speedup_{workers}_workers"] = rates[workers] / rates[base]
+        # What the speed-up would be on idle cores: W workers, each as fast as its CPU time allows
+        # (on a shared machine the wall clock also counts other users' processes).
+        figures[f"cpu_bound_speedup_{workers}_workers"] = (
+            workers * figures[f"mean_trial_cpu_s_{base}_workers"] / figures[f"mean_trial_cpu_s_{workers}_workers"])
+    try:
+        figures["load_average_1min"] = os.getloadavg()[0]
+    except OSError:
+        pass
+    (out / "benchmark.json").write_text(json.dumps(figures, indent=2))
+    plot_benchmark(rates, out / "benchmark.png", f"{figures['trial_function']}, {trials} trials")
+    return figures
+
+
+#: `dlomimic bench <name>`: name -> function() -> figures (execution_figures takes its options).
+BENCHMARKS = {"core": core_figures, "recording": recording_figures, "render": render_figures,
+              "sim": sim_figures, "execution": execution_figures, "teleop": teleop_figures,
+              "robot": robot_figures}

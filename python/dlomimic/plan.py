@@ -1,4 +1,4 @@
-"""The task plan extracted from one demonstration (paper Sec. III-B) and `dlomimic plan`.
+"""The task plan extracted from one demonstration (paper Sec. III-B).
 
 `extract_plan(demo)` segments the demonstration into combined states (`dlomimic.segment`, rule in
 docs/plan_extraction.md) and gives each arm its primitive sequence: for M the reference chunk P_i
@@ -7,13 +7,11 @@ and the reference grasp pose at closing; for S and I the set-point pose.
 """
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._core import SegmentationParams, Trajectory, segment
-from .cli_values import json_text, non_negative_float
 from .demonstration import Demonstration
 
 __all__ = ["PlanStep", "Plan", "extract_plan"]
@@ -145,36 +143,3 @@ def extract_plan(demo: Demonstration, params: SegmentationParams | None = None) 
                        params)
     return Plan(segments=segments, left=_arm_steps(demo, segments, "left"),
                 right=_arm_steps(demo, segments, "right"), rate_hz=demo.rate_hz)
-
-
-# ---- `dlomimic plan` --------------------------------------------------------------------------
-def add_parser(subparsers) -> None:
-    parser = subparsers.add_parser("plan", help="extract the task plan (G/S/M/I segments) from a demonstration")
-    parser.add_argument("demo", help="demonstration file (.h5)")
-    parser.add_argument("--json", action="store_true",
-                        help="print the segments as JSON: a list of {start, end, left, right}")
-    parser.add_argument("--plot", metavar="OUT.png", help="draw the grasp sequence and the states (Fig. 6)")
-    parser.add_argument("--min-duration", type=non_negative_float, default=SegmentationParams().min_duration,
-                        help="debouncing/folding time [s] (default %(default)s)")
-    parser.add_argument("--speed-threshold", type=non_negative_float, default=SegmentationParams().speed_threshold,
-                        help="speed above which an arm moves [m/s] (default %(default)s)")
-    parser.set_defaults(func=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    demo = Demonstration.load(args.demo)
-    params = SegmentationParams(min_duration=args.min_duration, speed_threshold=args.speed_threshold)
-    plan = extract_plan(demo, params)
-    if args.json:
-        print(json_text(segments_to_json(plan.segments), indent=2))
-    else:
-        print(f"{args.demo}: {demo.duration:.3f} s, {len(plan.segments)} segments")
-        for s in plan.segments:
-            print(f"  {s.start:9.3f} s - {s.end:9.3f} s   {s.left}_l {s.right}_r")
-    if args.plot:
-        from .plots import plot_plan
-
-        plot_plan(demo, plan.segments, args.plot)
-        if not args.json:
-            print(f"plot: {args.plot}")
-    return 0

@@ -1,11 +1,28 @@
-"""Figures of the paper drawn from recorded data (matplotlib, Agg backend: no display needed)."""
+"""Every figure of the project, in one place (matplotlib, Agg backend, PNG: no display needed).
+
+- `plot_plan`: paper Fig. 6 from a demonstration (grasp sequence and extracted states);
+- `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`);
+- `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`).
+
+Fig. 7 reads the first haptic primitive of an execution file written by
+`execute(..., record=path)`: group `/primitives/0000` (attr `arm`) with the
+HapticPrimitive log columns `time tau e e_norm m d k` (or under `/primitives/0000/log/`) and either
+`pose_d`/`pose` (n, 7) [m] and `wrench_d`/`wrench` (n, 6) [N, Nm] on the log's time axis, or
+nothing else: then they are rebuilt from the recorded arm streams and the demonstration's plan
+(`read_primitive_log`). The robustness and sweep studies draw their own figures next to their
+tables (`dlomimic.experiments.robustness`, `.sweep`).
+"""
 from __future__ import annotations
 
 import os
+from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
-__all__ = ["plot_plan"]
+from ._core import ParameterError
+
+__all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark"]
 
 #: Vertical order of the primitives in the state plot (paper Fig. 6, bottom).
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
@@ -39,3 +56,173 @@ def plot_plan(demo, segments, path: str | os.PathLike) -> None:
     bottom.set_xlim(float(np.min(t)), float(np.max(t)))
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+_SIGNALS = ("time", "pose_d", "pose", "wrench_d", "wrench")
+_LOG = ("time", "tau", "e", "e_norm", "m", "d", "k")
+#: The energy account's columns (docs/control.md), in records made since the account exists.
+_ENERGY = ("storage", "power_port", "power_reference", "power_dissipated", "power_gain", "power_numerical", "tank")
+
+
+def pyplot():
+    """matplotlib.pyplot, on the non-interactive Agg backend unless pyplot is already in use (a
+    notebook keeps its inline backend); figures are always written to files."""
+    import sys
+
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str, np.ndarray | str]:
+    """The signals of haptic primitive `index` of an execution file: time, pose_d, pose, wrench_d,
+    wrench, and `log` (a dict of the HapticPrimitive log columns), plus `arm`.
+
+    A record that stores only the log (and `arm`) is completed from the rest of the file and the
+    demonstration `demo` (path or Demonstration): desired = reference chunk `index` of the runner's
+    task plan (`dlomimic.task_plan.to_task_plan`) sampled at the log's tau; actual = the recorded
+    `<arm>/pose` and `<arm>/wrench` streams interpolated at the log's time."""
+    import h5py
+
+    name = f"primitives/{index:04d}"
+    try:
+        stream = h5py.File(path, "r")
+    except OSError as error:
+        raise ParameterError(f"cannot open the execution record {str(path)!r}: {error}") from None
+    with stream:
+        if name not in stream:
+            available = sorted(stream["primitives"].keys()) if "primitives" in stream else []
+            raise ParameterError(f"{path}: no group /{name} (haptic primitives recorded: {available or 'none'})")
+        group = stream[name]
+        source = group["log"] if "log" in group else group
+        missing = [s for s in _LOG if s not in source and not (s == "time" and "time" in group)]
+        if missing:
+            raise ParameterError(f"{path}: /{name} lacks the log columns {missing}; has {sorted(source.keys())}")
+        log = {s: np.asarray(source[s] if s in source else group[s]) for s in _LOG}
+        log |= {s: np.asarray(source[s]) for s in _ENERGY if s in source}
+        arm = str(group.attrs.get("arm", "?"))
+        out: dict = {"log": log, "arm": arm}
+        if all(s in group for s in _SIGNALS):
+            out |= {s: np.asarray(group[s]) for s in _SIGNALS}
+            return out
+        if arm not in ("left", "right") or "t" not in stream or f"{arm}/pose" not in stream:
+            raise ParameterError(f"{path}: /{name} has no {', '.join(_SIGNALS[1:])} and the file has no "
+                                 f"'t' and '{arm}/pose' streams to rebuild them from (attr arm={arm!r})")
+        t = np.asarray(stream["t"])
+        recorded = {s: np.asarray(stream[f"{arm}/{s}"]) for s in ("pose", "wrench")}
+    if demo is None:
+        raise ParameterError(f"{path}: /{name} stores only the log; pass the demonstration (demo=...) to rebuild "
+                             "the desired trajectory")
+    from .demonstration import Demonstration
+    from .plan import extract_plan
+    from .task_plan import to_task_plan
+
+    # The runner's own chunking (one chunk per Manipulate segment, in plan order): chunk `index` is
+    # exactly the reference the HapticPrimitive of /primitives/<index> tracked.
+    task = to_task_plan(extract_plan(demo if isinstance(demo, Demonstration) else Demonstration.load(demo)))
+    if index >= task.n_chunks:
+        raise ParameterError(f"the plan has {task.n_chunks} Manipulate chunks; asked for chunk {index}")
+    reference = task.chunk(index)
+    samples = [reference.sample(float(tau)) for tau in log["tau"]]
+    out["time"] = log["time"]
+    out["pose_d"] = np.array([pose for pose, _ in samples])
+    out["wrench_d"] = np.array([wrench for _, wrench in samples])
+    for signal, data in recorded.items():
+        out[signal] = np.column_stack([np.interp(log["time"], t, data[:, j]) for j in range(data.shape[1])])
+    return out
+
+
+def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 0, demo=None,
+              energy: bool = False) -> None:
+    """Fig. 7 for each condition (columns, e.g. {"normal": file, "zero": file}): (a) y and (b) z
+    position, desired dashed vs actual solid; (c) y and (d) z force; (e) m, d, k along the error.
+    energy=True adds (f) the storage S and the tank [J] and (g) the power of the gain variation
+    [W] beside the dissipated power (docs/control.md); the records must hold those log columns."""
+    plt = pyplot()
+    columns = list(records.items())
+    if not columns:
+        raise ParameterError("plot_fig7 needs at least one recorded execution")
+    rows = 7 if energy else 5
+    figure, axes = plt.subplots(rows, len(columns), figsize=(5.5 * len(columns), 2.4 * rows), sharex="col",
+                                squeeze=False)
+    for column, (condition, record) in enumerate(columns):
+        data = read_primitive_log(record, index, demo)
+        t = data["time"] - data["time"][0]
+        panels = ((0, "pose", 1, "y [m]"), (1, "pose", 2, "z [m]"),
+                  (2, "wrench", 1, "f_y [N]"), (3, "wrench", 2, "f_z [N]"))
+        for row, signal, axis_index, label in panels:
+            axis = axes[row, column]
+            axis.plot(t, data[f"{signal}_d"][:, axis_index], "--", label="desired (demonstration)")
+            axis.plot(t, data[signal][:, axis_index], "-", label="actual")
+            axis.set_ylabel(label)
+            axis.grid(alpha=0.3)
+        axes[0, column].set_title(f"{condition}: first haptic primitive ({data['arm']} arm)")
+        axes[0, column].legend(fontsize=8)
+        log = data["log"]
+        tl = log["time"] - data["time"][0]
+        gains = axes[4, column]
+        gains.plot(tl, log["d"], label="d [Ns/m]")
+        gains.plot(tl, log["k"], label="k [N/m]")
+        gains.set_ylabel("d, k along e")
+        mass = gains.twinx()
+        mass.plot(tl, log["m"], color="C3", label="m [kg]")
+        mass.set_ylabel("m [kg]")
+        handles = gains.get_legend_handles_labels()[0] + mass.get_legend_handles_labels()[0]
+        gains.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="upper left")
+        gains.grid(alpha=0.3)
+        if energy:
+            _plot_energy(axes[5, column], axes[6, column], tl, log, record)
+        axes[rows - 1, column].set_xlabel("time since the primitive started [s]")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
+    missing = [s for s in _ENERGY if s not in log]
+    if missing:
+        raise ParameterError(f"{record}: the haptic log lacks the energy columns {missing} (recorded before the "
+                             "energy account existed?)")
+    storage_axis.plot(t, log["storage"], label="storage S [J]")
+    start = log["storage"][0]
+    if np.all(np.isfinite(log["tank"])):
+        storage_axis.plot(t, log["tank"], label="tank T [J]")
+        storage_axis.plot(t, log["storage"] + log["tank"], ":", label="S + T [J]")
+        start += log["tank"][0]
+    dt = np.diff(t, prepend=t[0] - (t[1] - t[0] if len(t) > 1 else 0.001))
+    supplied = np.cumsum(dt * (log["power_port"] + log["power_reference"]))
+    label = "S(0) + T(0) + supplied work [J]" if np.all(np.isfinite(log["tank"])) else "S(0) + supplied work [J]"
+    storage_axis.plot(t, start + supplied, "--", lw=0.8, label=label)
+    storage_axis.set_ylabel("energy [J]")
+    storage_axis.legend(fontsize=7, loc="upper left")
+    storage_axis.grid(alpha=0.3)
+    power_axis.plot(t, log["power_gain"], color="C3", label="gain variation 1/2 u'M'u [W]")
+    power_axis.set_ylabel("gain power [W]")
+    dissipated = power_axis.twinx()
+    dissipated.plot(t, log["power_dissipated"], color="C2", lw=0.8, alpha=0.7, label="dissipated u'Du [W]")
+    dissipated.set_ylabel("dissipated [W]")
+    handles = power_axis.get_legend_handles_labels()[0] + dissipated.get_legend_handles_labels()[0]
+    power_axis.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper left")
+    power_axis.grid(alpha=0.3)
+
+
+def plot_benchmark(rates: Mapping[int, float], path: str | Path, label: str) -> None:
+    """Bar chart of trials per hour against the number of workers, with the speed-up over 1."""
+    plt = pyplot()
+    workers = sorted(rates)
+    figure, axis = plt.subplots(figsize=(5, 3.5))
+    bars = axis.bar([str(w) for w in workers], [rates[w] for w in workers])
+    for bar, w in zip(bars, workers):
+        axis.annotate(f"{rates[w]:.3g}/h (x{rates[w] / rates[workers[0]]:.2f})",
+                      (bar.get_x() + bar.get_width() / 2, bar.get_height()), ha="center", va="bottom")
+    axis.set_ylim(0, 1.18 * max(rates.values()))
+    axis.set_xlabel("local worker processes")
+    axis.set_ylabel("trials per hour")
+    axis.set_title(label, fontsize=9)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

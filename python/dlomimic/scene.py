@@ -1,4 +1,4 @@
-"""`dlomimic scene`: print the facts (`--json`) or the MJCF (`--xml`) of the simulated testbed.
+"""The simulated testbed's parameters as a user gives them (`dlomimic scene`, `dlomimic.sim.SceneParams`).
 
 Parameters start from the paper's defaults (`dlomimic.sim.SceneParams()`), then the named testbed
 layout (`--layout offset|inline`, `dlomimic.sim.constraint_layout`), then a JSON file
@@ -7,7 +7,6 @@ layout (`--layout offset|inline`, `dlomimic.sim.constraint_layout`), then a JSON
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 
@@ -100,30 +99,3 @@ def check_value(name: str, value, default) -> None:
             if key not in default:
                 raise ParameterError(f"SceneParams.{name} has no field '{key}'; valid: {', '.join(sorted(default))}")
             check_value(f"{name}.{key}", item, default[key])
-
-
-def add_parser(subparsers) -> None:
-    parser = subparsers.add_parser("scene", help="print the simulated scene's facts or MJCF")
-    what = parser.add_mutually_exclusive_group(required=True)
-    what.add_argument("--json", action="store_true", help="facts of the built model as JSON")
-    what.add_argument("--xml", action="store_true", help="the MJCF text that is loaded")
-    parser.add_argument("--layout", choices=LAYOUTS, default=None,
-                        help="testbed layout of the constraints: offset (the default) or inline (before issue 14)")
-    parser.add_argument("--params", metavar="FILE", help="SceneParams as JSON (SceneParams.to_dict())")
-    parser.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
-                        help="override one SceneParams field (value as JSON)")
-    parser.set_defaults(func=run)
-
-
-def run(args: argparse.Namespace) -> int:
-    from .cli_values import json_text
-    from .sim import Simulator, facts_to_dict, generate_mjcf
-
-    params = load_params(args.params, args.set, args.layout)
-    if args.xml:
-        print(generate_mjcf(params), end="")
-    else:
-        facts = facts_to_dict(Simulator(params).facts())
-        facts["params"] = params.to_dict()
-        print(json_text(facts, indent=2))
-    return 0

@@ -1,4 +1,4 @@
-"""`dlomimic teleop`: a person teleoperates the simulated robot from a window and records a
+"""A person teleoperates the simulated robot from a window and records a
 demonstration.
 
 The person moves the intended pose of the ACTIVE arm's hand in Cartesian space (robot base frame)
@@ -23,7 +23,6 @@ gripper, button 1 switches the arm.
 """
 from __future__ import annotations
 
-import argparse
 import ctypes
 import ctypes.util
 import json
@@ -31,9 +30,6 @@ import time
 from typing import Optional
 
 import numpy as np
-
-from .cli_values import positive_int, positive_seconds
-from .scene import LAYOUTS
 
 KEY_MAP = __doc__[__doc__.index("Key map"):]
 
@@ -233,34 +229,3 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     if screenshot:
         save_screenshot(pixels, screenshot, "teleop")
     return {"sim_time_s": simulator.time, "wall_time_s": wall, "samples": samples, "out": out}
-
-
-def add_parser(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "teleop", help="teleoperate the simulated robot from a window and record a demonstration",
-        description="Drive the active arm in Cartesian space through the bilateral teleoperation "
-        "coupling, see the measured forces as arrows, record to HDF5. Needs a display "
-        "(`xvfb-run -a dlomimic teleop ...` without one).",
-        epilog=KEY_MAP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--device", choices=["keyboard", "spacemouse"], default="keyboard")
-    parser.add_argument("--out", default=None, metavar="DEMO.h5", help="record to this HDF5 file")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
-    parser.add_argument("--seconds", type=positive_seconds, default=None,
-                        help="close after this many wall-clock seconds (default: stay open)")
-    parser.add_argument("--screenshot", default=None, metavar="OUT.png",
-                        help="save the last frame as a PNG when the window closes")
-    parser.add_argument("--width", type=positive_int, default=1200)
-    parser.add_argument("--height", type=positive_int, default=800)
-    parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
-                        help="testbed layout of the constraints: offset (default) or inline (before issue 14)")
-    parser.set_defaults(func=run)
-
-
-def run(args) -> int:
-    r = teleoperate(args.device, args.out, args.seconds, args.screenshot, args.width, args.height,
-                    overwrite=args.overwrite, layout=args.layout)
-    print(f"teleop: simulated {r['sim_time_s']:.2f} s in {r['wall_time_s']:.2f} s wall, "
-          f"{r['samples']} samples" + (f" recorded to {r['out']}" if r["out"] else ""))
-    if args.screenshot:
-        print(f"screenshot: {args.screenshot}")
-    return 0

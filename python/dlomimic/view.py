@@ -1,4 +1,4 @@
-"""`dlomimic view`: the default scene in an interactive window, simulated in real time.
+"""The default scene in an interactive window, simulated in real time (`dlomimic view`).
 
 The window is `dlomimic.sim.Viewer` (C++, GLFW); this module only paces the loop: each frame it
 steps the simulation by the wall-clock time elapsed (at most `MAX_LAG_S` of simulated time per frame,
@@ -7,37 +7,11 @@ sleeps to the frame rate. The achieved real-time factor is printed at the end.
 """
 from __future__ import annotations
 
-import argparse
 import time
 from typing import Optional
 
-from .cli_values import positive_float, positive_int, positive_seconds
-
 # Simulated time stepped per frame at most [s].
 MAX_LAG_S = 0.1
-
-
-def add_parser(subparsers) -> None:
-    from ._core import sim as _sim
-
-    parser = subparsers.add_parser(
-        "view",
-        help="show the default scene in an interactive window (real-time simulation)",
-        description="Opens a window with the default scene (the paper's testbed) and simulates it in "
-        "real time. Needs a display (use `xvfb-run -a dlomimic view ...` without one).",
-        epilog="window controls:\n" + _sim.VIEWER_CONTROLS,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    parser.add_argument("--seconds", type=positive_seconds, default=None,
-                        help="close the window after this many wall-clock seconds (default: stay open)")
-    parser.add_argument("--screenshot", metavar="OUT.png", default=None,
-                        help="save the last frame as a PNG when the window closes")
-    parser.add_argument("--width", type=positive_int, default=1200, help="window width [px] (default %(default)s)")
-    parser.add_argument("--height", type=positive_int, default=800, help="window height [px] (default %(default)s)")
-    parser.add_argument("--camera", default=None,
-                        help="start with this model camera (e.g. head) instead of the free camera")
-    parser.add_argument("--fps", type=positive_float, default=60.0, help="frame rate [1/s] (default %(default)s)")
-    parser.set_defaults(func=run)
 
 
 def sleep_rest_of_frame(frame_start: float, frame_period: float) -> None:
@@ -116,14 +90,3 @@ def view(
         "real_time_factor": simulated / wall if wall > 0 else 0.0,
         "frames": frames,
     }
-
-
-def run(args: argparse.Namespace) -> int:
-    figures = view(args.seconds, args.screenshot, args.width, args.height, args.camera, args.fps)
-    print(
-        f"simulated {figures['sim_time_s']:.2f} s in {figures['wall_time_s']:.2f} s "
-        f"(real-time factor {figures['real_time_factor']:.2f}, {figures['frames']} frames)"
-    )
-    if args.screenshot:
-        print(f"screenshot: {args.screenshot}")
-    return 0

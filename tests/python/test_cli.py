@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dlomimic.cli_values import SEED_MAX, json_safe, json_text
+from dlomimic.cli.values import SEED_MAX
+from dlomimic.strict_json import json_safe, json_text
 
 TESTS = Path(__file__).resolve().parent
 DLOMIMIC = [sys.executable, "-m", "dlomimic.cli"]

@@ -23,7 +23,7 @@ import dlomimic
 from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, TruncatedCacheWarning,
                                   admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
-from dlomimic.experiments.figures import plot_fig7, read_primitive_log
+from dlomimic.plots import plot_fig7, read_primitive_log
 from dlomimic.experiments.trials import resolve_value
 
 import experiment_trial_double

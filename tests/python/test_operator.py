@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic.demo_cli import replay_demonstration
+from dlomimic.replay import replay_demonstration
 from dlomimic.operator import OperatorParams, demo_scene
 
 PAPER_ORDER = [("left", "grasp"), ("right", "grasp"), ("left", "release"), ("right", "release"),

@@ -4,8 +4,10 @@
 - `cache`: `TrialCache`, the crash-safe `trials.jsonl` that makes every run resumable.
 - `executors`: `run_trials` in-process, on spawned local processes, or on a Dask cluster.
 - `stats`: Wilson intervals and per-group summaries.
-- `table2`, `robustness`, `sweep`: the studies (`dlomimic experiment ...`, see `cli`).
-- `figures`, `benchmark`: Fig. 7, plots, trials per hour.
+- `table2`, `robustness`, `sweep`: the studies (`dlomimic experiment ...`, `dlomimic.cli.experiment`).
+
+Fig. 7 and the throughput figure are drawn by `dlomimic.plots`; trials per hour are measured by
+`dlomimic.bench.measure_throughput`.
 """
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
 from .executors import TrialsInterrupted, WorkersReducedWarning, check_workers, run_trials

@@ -120,7 +120,7 @@ def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str 
                     direction: str = "radial") -> None:
     """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
     condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
-    from .figures import pyplot
+    from ..plots import pyplot
 
     plt = pyplot()
     conditions = list(dict.fromkeys(c for c, _ in summaries))

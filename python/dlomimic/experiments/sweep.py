@@ -91,7 +91,7 @@ def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
                summaries: dict[tuple[float, ...], GroupSummary], path: str | Path, condition: str = "normal") -> None:
     """One parameter: success rates (95% Wilson) and mean time against the value. Two: heat maps of
     the success rate (both constraints) and of the mean time (rows: the first parameter)."""
-    from .figures import pyplot
+    from ..plots import pyplot
 
     plt = pyplot()
     if len(names) == 1:

@@ -1,21 +1,15 @@
-"""The values a `dlomimic` command reads and prints.
-
-- argparse types that check a value's type and range before it reaches the library (and C++):
-  `seed` (an integer in 0..2^63-1, what every seeded generator takes), `positive_seconds` (finite,
-  > 0), `positive_float`, `positive_int`, `non_negative_float`, `finite_float`. A bad value is a one-line usage error naming the
-  option and the value (`dlomimic.cli`).
-- `json_text(value)`: JSON without NaN or Infinity (strict JSON, which `json.dumps` is not by
-  default): a non-finite float becomes null.
+"""The values a `dlomimic` command reads: argparse types that check a value's type and range
+before it reaches the library (and C++): `seed` (an integer in 0..2^63-1, what every seeded
+generator takes), `positive_seconds` (finite, > 0), `positive_float`, `positive_int`,
+`non_negative_float`, `finite_float`. A bad value is a one-line usage error naming the option and
+the value (`dlomimic.cli`). What the commands print as JSON is `dlomimic.strict_json.json_text`.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import math
-from typing import Any
 
-__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_float", "finite_float",
-           "json_safe", "json_text"]
+__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_float", "finite_float"]
 
 #: Largest seed: NumPy's generators take any integer >= 0, the C++ ones a uint64; 2^63 - 1 keeps
 #: every seed a signed 64-bit integer too (HDF5 attributes, JSON readers).
@@ -70,22 +64,3 @@ def non_negative_float(text: str) -> float:
 def finite_float(text: str) -> float:
     """Any finite number."""
     return _number(text, "a finite number")
-
-
-def json_safe(value: Any) -> Any:
-    """`value` with every non-finite float (NaN, +-Infinity) replaced by None, recursively through
-    dicts, lists and tuples; NumPy scalars and arrays become Python numbers and lists."""
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        value = value.tolist()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {key: json_safe(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(item) for item in value]
-    return value
-
-
-def json_text(value: Any, **options: Any) -> str:
-    """Strict JSON text of `value` (`json_safe`, then `json.dumps(..., allow_nan=False)`)."""
-    return json.dumps(json_safe(value), allow_nan=False, **options)

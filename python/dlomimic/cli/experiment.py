@@ -1,13 +1,14 @@
-"""`dlomimic experiment {table2,robustness,sweep,fig6,fig7,benchmark}`."""
+"""`dlomimic experiment {table2,robustness,sweep,fig6,fig7,benchmark}` (`dlomimic.experiments`)."""
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..cli_values import json_text, positive_int, seed
-from .trials import (CARRY_MODES, ERROR_DIRECTIONS, PASSIVITY_MODES, TABLE2_CONDITIONS, load_trial_function,
-                     run_execution_trial)
+from ..experiments.trials import (CARRY_MODES, ERROR_DIRECTIONS, PASSIVITY_MODES, TABLE2_CONDITIONS,
+                                  load_trial_function, run_execution_trial)
+from ..strict_json import json_text
+from .values import positive_int, seed
 
 __all__ = ["add_parser"]
 
@@ -131,7 +132,7 @@ def add_parser(subparsers) -> None:
 
 
 def _run_table2(args) -> int:
-    from .table2 import format_table2, run_table2
+    from ..experiments.table2 import format_table2, run_table2
 
     summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
@@ -143,7 +144,7 @@ def _run_table2(args) -> int:
 
 
 def _run_robustness(args) -> int:
-    from .robustness import DEFAULT_MAGNITUDES, run_robustness
+    from ..experiments.robustness import DEFAULT_MAGNITUDES, run_robustness
 
     summaries = run_robustness(args.demo, args.out, magnitudes=args.magnitudes or DEFAULT_MAGNITUDES,
                                conditions=args.conditions, trials=args.trials, workers=args.workers,
@@ -158,7 +159,7 @@ def _run_robustness(args) -> int:
 
 
 def _run_robustness_plot(args) -> int:
-    from .robustness import plot_robustness, read_robustness_csv
+    from ..experiments.robustness import plot_robustness, read_robustness_csv
 
     plot_robustness(read_robustness_csv(args.csv), args.out, direction=args.direction)
     print(f"wrote {args.out}")
@@ -166,7 +167,7 @@ def _run_robustness_plot(args) -> int:
 
 
 def _run_sweep(args) -> int:
-    from .sweep import run_sweep
+    from ..experiments.sweep import run_sweep
 
     if len(args.param) != len(args.values):
         raise ParameterError(f"every --param needs one --values; got {len(args.param)} --param and "
@@ -198,8 +199,8 @@ def _run_fig6(args) -> int:
 
 
 def _run_fig7(args) -> int:
-    from .figures import plot_fig7
-    from .trials import TrialSpec
+    from ..experiments.trials import TrialSpec
+    from ..plots import plot_fig7
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -221,7 +222,7 @@ def _run_fig7(args) -> int:
 
 
 def _run_benchmark(args) -> int:
-    from .benchmark import measure_throughput
+    from ..bench import measure_throughput
 
     figures = measure_throughput(args.demo, args.out, trials=args.trials, worker_counts=args.worker_counts,
                                  condition=args.condition, first_seed=args.seed,

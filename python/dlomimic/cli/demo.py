@@ -1,17 +1,12 @@
-"""`dlomimic demo [record]` (virtual-operator demonstration) and `dlomimic replay demo.h5`
-(open-loop replay of the recorded poses and gripper commands on the simulated robot)."""
+"""`dlomimic demo [record]` (virtual-operator demonstration, `dlomimic.operator.record_demonstration`)
+and `dlomimic replay demo.h5` (open-loop replay, `dlomimic.replay.replay_demonstration`)."""
 from __future__ import annotations
 
-import argparse
-import json
-import math
-import os
 import time
 
-import numpy as np
-
-from .cli_values import json_text, positive_seconds, seed
-from .scene import LAYOUTS
+from ..scene import LAYOUTS
+from ..strict_json import json_text
+from .values import positive_seconds, seed
 
 
 def add_parser(subparsers) -> None:
@@ -48,8 +43,8 @@ def add_parser(subparsers) -> None:
 def run_demo(args) -> int:
     from tqdm import tqdm
 
-    from .demonstration import check_target
-    from .operator import OperatorParams, record_demonstration
+    from ..demonstration import check_target
+    from ..operator import record_demonstration
 
     check_target(args.out, args.overwrite)  # before the simulator starts
     bar = None if args.quiet else tqdm(desc="demonstration", unit="s sim", total=None,
@@ -76,50 +71,11 @@ def run_demo(args) -> int:
     return 0 if result.success else 1
 
 
-def replay_demonstration(path, progress=None, seconds: float | None = None, demo=None) -> dict:
-    """Replays `path` (or `demo`, the Demonstration already loaded from it) open loop (the first `seconds` of it, default all); returns {'duration', 'constraints', 'deviation': {arm: {'mean',
-    'max'}} [m], 'fault'}."""
-    from . import Demonstration, Error, ParameterError
-    from . import sim as _sim
-
-    demo = Demonstration.load(path) if demo is None else demo
-    scene = _sim.SceneParams.from_dict(json.loads(demo.scene_json))
-    simulator = _sim.Simulator(scene)
-    session = _sim.TeleopSession(simulator)
-    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
-        raise ParameterError(f"replay: seconds must be finite and > 0, got {seconds!r}")
-    n = demo.n_samples if seconds is None else min(demo.n_samples, max(1, int(round(seconds * 1000.0))))
-    replayed = {arm: np.empty((n, 7)) for arm in ("left", "right")}
-    done, fault = 0, ""
-    while done < n:
-        stop = min(n, done + 1000)
-        try:
-            block = session.replay(demo.left.pose[done:stop], demo.right.pose[done:stop],
-                                   demo.left.gripper_command[done:stop],
-                                   demo.right.gripper_command[done:stop])
-        except Error as e:  # a safety stop or physics error ends the replay
-            fault = str(e)
-            break
-        k = len(block["t"])
-        for arm in replayed:
-            replayed[arm][done:done + k] = block[f"{arm}/pose"]
-        done += k
-        if progress is not None:
-            progress(done / 1000.0)
-    deviation = {}
-    for arm in replayed:
-        err = np.linalg.norm(replayed[arm][:done, :3] - demo.arm(arm).pose[:done, :3], axis=1)
-        deviation[arm] = {"mean": float(err.mean()) if done else float("nan"),
-                          "max": float(err.max()) if done else float("nan")}
-    return {"path": os.fspath(path), "duration": done / 1000.0,
-            "constraints": [bool(v) for v in simulator.constraint_status()],
-            "deviation": deviation, "fault": fault}
-
-
 def run_replay(args) -> int:
     from tqdm import tqdm
 
-    from . import Demonstration
+    from ..demonstration import Demonstration
+    from ..replay import replay_demonstration
 
     demo = Demonstration.load(args.path)  # a bad file is reported before the progress bar starts
     bar = None if args.quiet or args.json else tqdm(desc="replay", unit="s",

@@ -1,5 +1,7 @@
-"""The `dlomimic` command. Each subcommand lives in its own module with `add_parser(subparsers)`;
-the parser it registers carries the function to run as `func(args) -> int`.
+"""The `dlomimic` command. Each command group lives in its own module of this package
+(`dlomimic.cli.<group>`) with `add_parser(subparsers)`; the parser it registers carries the
+function to run as `func(args) -> int`. These modules only wire arguments to library calls and
+print: the library (`dlomimic.*`) holds no argparse.
 
 One error path for every command (`main`): a `dlomimic.Error` or an `OSError` (a user's path that
 cannot be read or written) becomes ONE line on stderr, `dlomimic <command>: <message>`, and exit
@@ -17,7 +19,7 @@ import sys
 import warnings
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
-_COMMANDS = ["dlomimic.bench", "dlomimic.scene", "dlomimic.view", "dlomimic.plan", "dlomimic.experiments.cli", "dlomimic.execution", "dlomimic.main_job", "dlomimic.demo_cli", "dlomimic.teleop"]
+_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "teleop"]
 
 #: Exit status of a command that failed on its input (as argparse's usage errors).
 EXIT_ERROR = 2
@@ -54,7 +56,7 @@ def _finish_tree(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from .. import __version__
 
     parser = ArgumentParser(
         prog="dlomimic",
@@ -66,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
     for name in _COMMANDS:
-        importlib.import_module(name).add_parser(subparsers)
+        importlib.import_module(f"{__name__}.{name}").add_parser(subparsers)
     _finish_tree(parser)
     return parser
 
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace, name: str) -> int:
-    from ._core import Error
+    from .._core import Error
 
     try:
         return int(args.func(args) or 0)
@@ -118,7 +120,3 @@ def _run(args: argparse.Namespace, name: str) -> int:
             message += f"; the unfinished recording is kept in {path}"
     print(f"{name}: {message}", file=sys.stderr)
     return EXIT_ERROR
-
-
-if __name__ == "__main__":
-    sys.exit(main())

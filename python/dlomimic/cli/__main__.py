@@ -1,0 +1,6 @@
+"""`python -m dlomimic.cli ...`: the `dlomimic` command."""
+import sys
+
+from . import main
+
+sys.exit(main())

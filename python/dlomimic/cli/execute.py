@@ -1,0 +1,62 @@
+"""`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
+from __future__ import annotations
+
+from ..experiments.trials import CARRY_MODES, CONDITIONS, ERROR_DIRECTIONS, PASSIVITY_MODES
+from ..strict_json import json_text
+from .values import non_negative_float, seed as seed_value
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("execute", help="execute a demonstration's plan autonomously in the simulator")
+    parser.add_argument("demo", help="demonstration file (.h5)")
+    parser.add_argument("--condition", choices=CONDITIONS, default="normal", help="Table I parameter set")
+    parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
+    parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
+    parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
+                        help=f"bound of the base position error [m] (default 0.01)")
+    parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
+                        help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
+                             "x (across the constraint walls) or y (along the tube)")
+    parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
+                        help="grasp carry / support motion: the demonstrated displacement from where the arm "
+                             "is (relative, default) or to the demonstrated end position (absolute)")
+    parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
+    parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
+                        help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
+                        help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    import sys
+
+    from .._core import Error
+    from ..execution import execute
+
+    try:
+        result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
+                         base_error=args.base_error, error_direction=args.error_direction, carry=args.carry,
+                         record=args.record, progress=not args.json, perception=args.perception,
+                         overwrite=args.overwrite, passivity=args.passivity)
+    except Error as error:
+        print(f"dlomimic execute: {error}", file=sys.stderr)
+        return 2
+    if args.json:
+        out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
+        print(json_text(out, indent=2))
+    else:
+        p = result.perturbation
+        print(f"condition {result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "
+              f"dy = {p['dy'] * 1000:+.2f} mm, dyaw = {p['dyaw'] * 1000:+.3f} mrad")
+        for i in (1, 2):
+            first = getattr(result, f"constraint_{i}_time_s")
+            how = ("never held the tube" if first is None else
+                   f"first held at t = {first:.1f} s (state {getattr(result, f'constraint_{i}_step')})"
+                   + (", lost again" if getattr(result, f"constraint_{i}_lost") else ", kept"))
+            print(f"constraint_{i}: {getattr(result, f'constraint_{i}')}  ({how})")
+        print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason}: "
+              f"{result.message})")
+    return 0

@@ -1,0 +1,39 @@
+"""`dlomimic run`: the main job (`dlomimic.main_job.main_job`)."""
+from __future__ import annotations
+
+import argparse
+
+from ..main_job import main_job
+from ..scene import LAYOUTS
+from .values import seed as seed_value
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("run", help="the main job: demonstrate, extract the plan, execute per "
+                                   "condition, print Table II, save Fig. 6")
+    parser.add_argument("--out", default="out", help="output directory (default out/)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
+    parser.add_argument("--demo", help="use this demonstration instead of recording one")
+    parser.add_argument("--demo-seed", type=seed_value, default=0, help="virtual operator seed (default 0)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the recordings of an earlier run in --out")
+    parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
+                        help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
+                        help="testbed layout of the recorded demonstration: offset (default) or inline "
+                        "(the layout before issue 14); a --demo file keeps its own")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import sys
+
+    from .._core import Error
+
+    try:
+        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception,
+                 overwrite=args.overwrite, layout=args.layout)
+    except Error as error:
+        print(f"dlomimic run: {error}", file=sys.stderr)
+        return 2
+    return 0
