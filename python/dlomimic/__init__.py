@@ -9,7 +9,8 @@ re-exports it and adds the Python orchestration (demonstrations, plans, the sess
 
     demo = dlomimic.Demonstration.load("demo.h5")      # dlomimic demo record --out demo.h5
     plan = dlomimic.extract_plan(demo)                  # G/S/M/I primitives per arm
-    result = dlomimic.execute(demo, "normal", seed=0)   # one execution in the simulator
+    result = dlomimic.execute(demo, "normal", seed=0,   # one execution in the simulator
+                              run=dlomimic.RunOptions(record="execution.h5"))
     print(plan, result, sep="\n")
 
 The command line (`dlomimic ...`, `python -m dlomimic ...`) lives in `dlomimic.cli` and only wires
@@ -60,8 +61,9 @@ from ._core import (
 )
 
 # The Python orchestration loads on first use (PEP 562): `import dlomimic` needs only the compiled
-# core and NumPy; h5py comes with the first Demonstration, OpenCV and SciPy with the first
-# execution (dlomimic.execution -> dlomimic.vision), the simulator wrappers with dlomimic.sim.
+# core and NumPy; h5py comes with the first Demonstration, the simulator wrappers with the first
+# execution (dlomimic.execution -> dlomimic.sim), OpenCV and SciPy with its first look
+# (dlomimic.vision). The options of an execution load no simulator.
 _LAZY = {
     "Demonstration": "demonstration",
     "DemonstrationError": "demonstration",
@@ -73,13 +75,17 @@ _LAZY = {
     "ExecutionResult": "session",
     "run_plan": "session",
     "to_task_plan": "task_plan",
-    "Perturbation": "execution",
+    "Perturbation": "perturbation",
+    "PerturbationModel": "perturbation",
+    "ControlOptions": "execution_options",
+    "RunOptions": "execution_options",
     "execute": "execution",
 }
 #: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
 #: after a bare `import dlomimic`.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
-               "task_plan", "plots", "bench", "replay")
+               "task_plan", "perturbation", "execution_options", "execution_recording", "plots",
+               "bench", "replay")
 
 
 def __getattr__(name: str):
@@ -152,5 +158,8 @@ __all__ = [
     "run_plan",
     "to_task_plan",
     "Perturbation",
+    "PerturbationModel",
+    "ControlOptions",
+    "RunOptions",
     "execute",
 ]

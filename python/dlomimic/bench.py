@@ -223,7 +223,10 @@ demo = dlomimic.Demonstration.load(demo)
 known = sim.SceneParams().to_dict()
 scene = sim.SceneParams.from_dict({k: v for k, v in demo.scene.items() if k in known})
 cpu0, wall0 = time.process_time(), time.perf_counter()
-result = dlomimic.execute(demo, condition, seed, perception=perception, scene=scene)
+if hasattr(dlomimic, "RunOptions"):  # the typed options (issue 12)
+    result = dlomimic.execute(demo, condition, seed, run=dlomimic.RunOptions(perception=perception), scene=scene)
+else:
+    result = dlomimic.execute(demo, condition, seed, perception=perception, scene=scene)
 print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
                   "cpu_s": time.process_time() - cpu0, "reason": result.reason,
                   "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
@@ -254,11 +257,12 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
 
     from . import sim
     from .execution import execute
+    from .execution_options import RunOptions
 
     sim.enable_stage_timers(True)
     try:
         cpu0 = time.process_time()
-        result = execute(demo, condition, seed, perception=perception)
+        result = execute(demo, condition, seed, run=RunOptions(perception=perception))
         cpu = time.process_time() - cpu0
     finally:
         sim.enable_stage_timers(False)

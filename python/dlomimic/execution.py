@@ -1,7 +1,7 @@
-"""Autonomous execution of a task plan in the simulator (paper Sec. III, IV-B, IV-C).
+"""The simulated execution: a task plan executed autonomously in the simulator (paper Sec. III, IV-B, IV-C).
 
 `execute(demo_or_plan, condition, seed)` builds the scene of the demonstration, perturbs the robot
-base (Sec. IV-B), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`
+base (Sec. IV-B, `dlomimic.perturbation`), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`
 (`dlomimic.task_plan.to_task_plan`) and hands it to the session loop every robot shares,
 `dlomimic.run_plan` (session.py), with the simulated robot `SimRobot` and the look-and-move
 perception `VisionLocator(SimCamera(...))` (dlomimic.perception: render RGB-D from the head camera,
@@ -21,105 +21,41 @@ experiment). The carry of a Grasp (the hand-over motion after closing) and the m
 Support repeat the demonstrated displacement from where the arm really is (`carry="relative"`,
 default), so the tube they place keeps its demonstrated placement relative to where it was grasped
 (and, as the tube starts where it lay in the demonstration, relative to the testbed);
-`carry="absolute"` sends them to the demonstrated end positions in the base frame instead, off by
+`ControlOptions(carry="absolute")` sends them to the demonstrated end positions in the base frame instead, off by
 the perturbation like the haptic references (the stricter reading of the paper's "position control
 based on a reference pose"). The tracked testbed pose (noise up to 0.005 m) is recorded in
 `testbed_pose` like in a demonstration but not used to shift the references.
 
-Uncertainty from one seed (`Perturbation.from_seed`): dx, dy ~ U(-0.01, 0.01) m,
-dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking error (uniform in a 0.005 m ball,
-SimRobot), Gaussian depth noise (std `depth_noise`, default 0.002 m) on every rendered frame. The
-same seed gives the same perturbation in every condition.
+Uncertainty from one seed (`PerturbationModel.draw`, `Perturbation.from_seed`): dx, dy ~
+U(-0.01, 0.01) m, dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking error (uniform in a
+0.005 m ball, SimRobot), Gaussian depth noise (std `depth_noise`, default 0.002 m) on every
+rendered frame. The same seed gives the same perturbation in every condition.
+
+The options come as three typed values: `PerturbationModel` (the error model),
+`ControlOptions` (the controller) and `RunOptions` (perception, recording, progress, time limit).
 """
 from __future__ import annotations
 
 import copy
 import json
-import math
 import os
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 
-import numpy as np
-
-from ._core import AdmittanceParams, ParameterError, TaskPlan, TaskRunnerParams, TimeWarp
+from ._core import ParameterError, TaskPlan, TaskRunnerParams
 from . import sim as _sim
 from .demonstration import Demonstration, check_target
+from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions,
+                                with_passivity)
 from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
+from .perturbation import ERROR_DIRECTIONS, Perturbation, PerturbationModel
 from .session import ExecutionResult, run_plan
 from .task_plan import to_task_plan
 
-__all__ = ["Perturbation", "ExecutionResult", "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "GRASP_OFFSET",
-           "execute", "to_task_plan"]
-
-#: The admittance conditions of Table I.
-CONDITIONS = ("zero", "normal", "high")
-#: Sec. IV-B: "The accuracy of positioning is +-0.01 m for the position and +-0.001 rad for the
-#: orientation. Furthermore, the tracking system has a variance of +-0.005 m."
-BASE_POSITION_ERROR = 0.01  # [m]
-BASE_YAW_ERROR = 0.001  # [rad]
-#: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.
-ERROR_DIRECTIONS = ("box", "radial", "x", "y")
-#: Where a Grasp's carry and a moving Support go (`execute(carry=...)`, TaskRunnerParams.absolute_carry).
-CARRY_MODES = ("relative", "absolute")
-#: `AdmittanceParams.passivity`: the paper's law, or the energy tank (docs/control.md).
-PASSIVITY_MODES = ("off", "tank")
-TRACKING_ERROR = 0.005  # [m]
-#: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
-DEPTH_NOISE = 0.002
+__all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "ControlOptions", "RunOptions",
+           "CONDITIONS", "ERROR_DIRECTIONS", "CARRY_MODES", "PASSIVITY_MODES", "GRASP_OFFSET", "with_passivity",
+           "to_task_plan"]
 
 
-@dataclass(frozen=True)
-class Perturbation:
-    """The uncertainty of one execution, all drawn from `seed`."""
-
-    seed: int
-    dx: float  #: base offset along world x [m]
-    dy: float  #: base offset along world y [m]
-    dyaw: float  #: base yaw offset [rad]
-    tracking_error: float  #: bound of the testbed estimate error [m]
-    depth_noise: float  #: std of the depth noise [m]
-
-    @classmethod
-    def from_seed(cls, seed: int, *, base_error: float | None = BASE_POSITION_ERROR,
-                  yaw_error: float = BASE_YAW_ERROR, tracking_error: float = TRACKING_ERROR,
-                  depth_noise: float = DEPTH_NOISE, direction: str = "box") -> "Perturbation":
-        """The base offset (dx, dy) of bound `base_error` r, shaped by `direction` (ERROR_DIRECTIONS):
-
-        - "box" (Sec. IV-B, the default): dx, dy ~ U(-r, r) independently;
-        - "radial": |(dx, dy)| = r exactly, heading ~ U(0, 2 pi) (a robustness study's magnitude axis);
-        - "x": dx = +-r, dy = 0: across the walls of the constraints (their gap is along x);
-        - "y": dy = +-r, dx = 0: along the tube, parallel to the walls;
-
-        and dyaw ~ U(-yaw_error, yaw_error). The draws for "box" and dyaw come first from the seed's
-        stream, so every direction sees the same dyaw and "box" is unchanged by the option."""
-        base_error = BASE_POSITION_ERROR if base_error is None else base_error
-        for name, value in (("base_error", base_error), ("yaw_error", yaw_error),
-                            ("tracking_error", tracking_error), ("depth_noise", depth_noise)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ParameterError(f"Perturbation.{name} must be finite and >= 0, got {value!r}")
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
-        if direction not in ERROR_DIRECTIONS:
-            raise ParameterError(
-                f"Perturbation.direction must be one of {', '.join(ERROR_DIRECTIONS)}; got {direction!r}")
-        rng = np.random.default_rng(int(seed))
-        dx, dy = rng.uniform(-base_error, base_error, size=2)
-        dyaw = rng.uniform(-yaw_error, yaw_error)
-        if direction == "radial":
-            heading = rng.uniform(0.0, 2.0 * math.pi)
-            dx, dy = base_error * math.cos(heading), base_error * math.sin(heading)
-        elif direction in ("x", "y"):
-            signed = base_error if rng.uniform() < 0.5 else -base_error
-            dx, dy = (signed, 0.0) if direction == "x" else (0.0, signed)
-        return cls(int(seed), float(dx), float(dy), float(dyaw), float(tracking_error), float(depth_noise))
-
-    @classmethod
-    def none(cls, seed: int = 0) -> "Perturbation":
-        """No base offset, no tracking error, no depth noise."""
-        return cls(int(seed), 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
-# ---- execution ----------------------------------------------------------------------------------
 def _scene_of(demo: Demonstration | None, scene):
     if scene is not None:
         return scene if isinstance(scene, _sim.SceneParams) else _sim.SceneParams.from_dict(dict(scene))
@@ -128,50 +64,42 @@ def _scene_of(demo: Demonstration | None, scene):
     return _sim.SceneParams()
 
 
-def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: AdmittanceParams | None = None,
-            time_warp: TimeWarp | None = None, perturb: bool = True, base_error: float | None = None,
-            error_direction: str = "box", carry: str = "relative", depth_noise: float = DEPTH_NOISE, scene=None, record: str | os.PathLike | None = None,
-            timeout: float | None = None, progress: bool = False, replay: bool = False,
-            runner_params=None, perception: str = "vision", overwrite: bool = False,
-            passivity: str | None = None) -> ExecutionResult:
+def _option(name: str, value, kind):
+    if value is None:
+        return kind()
+    if not isinstance(value, kind):
+        raise ParameterError(f"execute: {name} must be a dlomimic.{kind.__name__}, got {type(value).__name__}")
+    return value
+
+
+def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
+            perturbation: PerturbationModel | None = None, control: ControlOptions | None = None,
+            run: RunOptions | None = None, scene=None) -> ExecutionResult:
     """Executes a plan autonomously in the simulator: builds and perturbs the scene, then
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
         `dlomimic.TaskPlan` (for the last two pass `scene`, default SceneParams()).
-    condition: "zero" | "normal" | "high" (Table I); `params` overrides the admittance parameters
-        and `time_warp` eq. (4) (defaults: the paper's 1.2, 0.2, 10).
-    seed: the perturbation (Perturbation.from_seed); perturb=False runs the demonstration's base
-        pose without noise. base_error: bound of the base position error [m] (default 0.01);
-        error_direction: its shape, "box" (the paper's, default), "radial", "x" or "y"
-        (`Perturbation.from_seed`).
-    carry: where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry):
-        "relative" (default) repeats the demonstrated displacement from where the arm really is,
-        "absolute" goes to the demonstrated end position in the base frame (off by the base error).
-    record: path of an HDF5 file for the execution in the demonstration schema (+ /execution/step,
-        /primitives/<i:04d> haptic logs, sim attrs constraint_1/2); written under a temporary name
-        and renamed when complete; an existing file is refused unless `overwrite`.
-    timeout: robot-time limit [s] (default: 2.5 x the demonstration + 60 s).
-    replay: the baseline of a pure position replay: each Manipulate commands its demonstrated
-        poses at the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay).
-    runner_params: TaskRunnerParams to start from (copied; the fields above override it).
-    perception: "vision" (the paper's look-and-move with the head camera, default) or "oracle"
-        (the simulator's true marker pose: perfect perception, `OracleLocator`).
-    passivity: "off" | "tank" replaces the admittance's `AdmittanceParams.passivity` (tank: the
-        energy tank of docs/control.md with its default sizes); None keeps the params' own.
+    condition: "zero" | "normal" | "high" (Table I).
+    seed: the perturbation's seed (`perturbation.draw(seed)`).
+    perturbation: the error model (`PerturbationModel()`: the paper's Sec. IV-B; `enabled=False`
+        runs the demonstration's base pose without noise).
+    control: the controller (`ControlOptions()`: Table I's parameters for `condition`, the
+        paper's time warp, relative carry, no replay).
+    run: perception, recording, progress and time limit (`RunOptions()`: vision, not
+        recorded). A recording is written under a temporary name and renamed when complete; an
+        existing file is refused at once unless `run.overwrite`.
+    scene: SceneParams (or its dict) instead of the demonstration's scene.
     """
     from .plan import Plan, extract_plan
 
+    perturbation = _option("perturbation", perturbation, PerturbationModel)
+    control = _option("control", control, ControlOptions)
+    run = _option("run", run, RunOptions)
     if condition not in CONDITIONS:
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
-    if perception not in ("vision", "oracle"):
-        raise ParameterError(f"perception must be 'vision' or 'oracle'; got {perception!r}")
-    if passivity is not None and passivity not in PASSIVITY_MODES:
-        raise ParameterError(f"passivity must be one of {', '.join(PASSIVITY_MODES)}; got {passivity!r}")
-    if carry not in CARRY_MODES:
-        raise ParameterError(f"carry must be one of {', '.join(CARRY_MODES)}; got {carry!r}")
-    if record is not None:
-        check_target(record, overwrite)  # at once, not after the set-up
+    if run.record is not None:
+        check_target(run.record, run.overwrite)  # at once, not after the set-up
     demo = None
     if isinstance(demo_or_plan, (str, os.PathLike)):
         demo = Demonstration.load(demo_or_plan)
@@ -189,40 +117,39 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *, params: A
     task = to_task_plan(plan, demo) if plan is not None else demo_or_plan
     task.validate()
     scene_params = _scene_of(demo, scene)
-    perturbation = (Perturbation.from_seed(seed, base_error=base_error, depth_noise=depth_noise,
-                                           direction=error_direction) if perturb
-                    else Perturbation.none(seed))
+    drawn = perturbation.draw(seed)
 
     simulator = _sim.Simulator(scene_params)
-    simulator.set_base_offset(perturbation.dx, perturbation.dy, perturbation.dyaw)
+    simulator.set_base_offset(drawn.dx, drawn.dy, drawn.dyaw)
     simulator.reset()
-    rp = copy.copy(runner_params) if runner_params is not None else TaskRunnerParams()
-    rp.admittance = with_passivity(params if params is not None else AdmittanceParams.paper(condition),
-                                   passivity)
-    if time_warp is not None:
-        rp.delta_tau, rp.delta_tau_min, rp.p_tau = time_warp.delta_tau, time_warp.delta_tau_min, time_warp.p_tau
+    rp = copy.copy(control.runner_params) if control.runner_params is not None else TaskRunnerParams()
+    rp.admittance = control.admittance(condition)
+    if control.time_warp is not None:
+        tw = control.time_warp
+        rp.delta_tau, rp.delta_tau_min, rp.p_tau = tw.delta_tau, tw.delta_tau_min, tw.p_tau
     demo_duration = task.steps[-1].end - task.steps[0].start
-    rp.timeout = timeout if timeout is not None else 2.5 * demo_duration + 60.0
+    rp.timeout = run.timeout if run.timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000
-    rp.replay = bool(replay)
-    rp.absolute_carry = carry == "absolute"
+    rp.replay = control.replay
+    rp.absolute_carry = control.carry == "absolute"
     rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
     rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius
-    robot = _sim.SimRobot(simulator, testbed_noise=perturbation.tracking_error, seed=perturbation.seed)
-    if perception == "oracle":
+    robot = _sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
+    if run.perception == "oracle":
         locator = OracleLocator(simulator)
     else:
         camera = _sim.SimCamera(simulator, scene_params.camera_width, scene_params.camera_height,
-                                depth_noise=perturbation.depth_noise, seed=perturbation.seed)
+                                depth_noise=drawn.depth_noise, seed=drawn.seed)
         locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
 
     def annotate(result: ExecutionResult) -> ExecutionResult:
         timing = dict(result.timing, **_simulation_timing(robot, simulator, result.timing["loop_s"]))
-        return replace(result, condition=condition, seed=int(seed), perturbation=asdict(perturbation), timing=timing)
+        return replace(result, condition=condition, seed=int(seed), perturbation=asdict(drawn), timing=timing)
 
-    return run_plan(task, robot, locator, params=rp, record=record, progress=progress,
-                    judge=simulator.constraint_status, scene=json.dumps(scene_params.to_dict(), sort_keys=True),
-                    progress_label=f"execute {condition}", annotate=annotate, overwrite=overwrite)
+    return run_plan(task, robot, locator, params=rp, record=run.record, progress=run.progress,
+                    judge=simulator.constraint_status,
+                    scene=json.dumps(scene_params.to_dict(), sort_keys=True),
+                    progress_label=f"execute {condition}", annotate=annotate, overwrite=run.overwrite)
 
 
 def _simulation_timing(robot, simulator, loop_s: float) -> dict:
@@ -243,12 +170,3 @@ def _simulation_timing(robot, simulator, loop_s: float) -> dict:
     if stages:
         timing["mujoco_stages_s"] = stages
     return timing
-
-
-def with_passivity(params: AdmittanceParams, passivity: str | None) -> AdmittanceParams:
-    """params with `passivity` ("off" | "tank", the tank at its default sizes); None: params itself."""
-    if passivity is None or passivity == params.passivity:
-        return params
-    fields = {name: getattr(params, name) for name in
-              ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min", "M_o", "D_o", "K_o", "form")}
-    return AdmittanceParams(**fields, passivity=passivity)

@@ -31,7 +31,9 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     from tqdm import tqdm
 
     from .demonstration import Demonstration, check_target
-    from .execution import Perturbation, execute
+    from .execution import execute
+    from .execution_options import RunOptions
+    from .perturbation import PerturbationModel
     from .plan import extract_plan, segments_to_json
     from .plots import plot_plan
 
@@ -65,15 +67,16 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     plot_plan(demonstration, plan.segments, out / "fig6.png")
     wall["plan"] = time.perf_counter() - t1
 
-    perturbation = Perturbation.from_seed(seed)
+    perturbation = PerturbationModel().draw(seed)
     print(f"perturbation (seed {seed}): dx = {perturbation.dx * 1000:+.2f} mm, dy = {perturbation.dy * 1000:+.2f} mm, "
           f"dyaw = {perturbation.dyaw * 1000:+.3f} mrad, tracking error <= {perturbation.tracking_error * 1000:.0f} mm, "
           f"depth noise {perturbation.depth_noise * 1000:.0f} mm")
     results = []
     for condition in tqdm(conditions, desc="conditions", disable=not progress):
         t2 = time.perf_counter()
-        result = execute(demonstration, condition, seed, record=out / f"execution_{condition}.h5",
-                         progress=progress, perception=perception, overwrite=overwrite)
+        result = execute(demonstration, condition, seed,
+                         run=RunOptions(perception=perception, record=out / f"execution_{condition}.h5",
+                                        progress=progress, overwrite=overwrite))
         wall[f"execute_{condition}"] = time.perf_counter() - t2
         results.append(result)
 

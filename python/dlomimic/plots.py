@@ -5,7 +5,7 @@
 - `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`).
 
 Fig. 7 reads the first haptic primitive of an execution file written by
-`execute(..., record=path)`: group `/primitives/0000` (attr `arm`) with the
+`execute(..., run=RunOptions(record=path))`: group `/primitives/0000` (attr `arm`) with the
 HapticPrimitive log columns `time tau e e_norm m d k` (or under `/primitives/0000/log/`) and either
 `pose_d`/`pose` (n, 7) [m] and `wrench_d`/`wrench` (n, 6) [N, Nm] on the log's time axis, or
 nothing else: then they are rebuilt from the recorded arm streams and the demonstration's plan

@@ -6,9 +6,9 @@ loop, GIL released while it runs C++ code). It handles:
 
 - the look-and-move pauses: at the start of every Grasp the runner returns and the `locator`
   (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (reason `marker_not_found`);
-- the recording (`record=PATH`) in the demonstration schema, with `/execution/step` (the combined
-  state of every sample), `/execution` attrs `result` and `states`, and `/primitives/<i:04d>` (the
-  haptic primitives' logs: time on the recorded clock, tau, e, e_norm, m, d, k);
+- the recording (`record=PATH`) in the demonstration schema, with the execution's extras
+  (`dlomimic.execution_recording`: the combined state of every sample, the result, the haptic
+  primitives' logs);
 - an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
   between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
 - the progress bar and the result;
@@ -29,7 +29,6 @@ loop, GIL released while it runs C++ code). It handles:
 from __future__ import annotations
 
 import copy
-import json
 import math
 import os
 import time
@@ -351,6 +350,8 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         result = annotate(result)
     if recording.writer is not None:
         steps = recording.step_array()
+        from .execution_recording import write_execution_extras
+
         recording.writer.close(finish=lambda path: write_execution_extras(path, steps, runner, task, result))
     return result
 
@@ -382,34 +383,3 @@ def _fault_time(robot, runner) -> float:
     except Exception:
         return runner.last_time
     return t if math.isfinite(t) else runner.last_time
-
-
-def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan, result: ExecutionResult) -> None:
-    """Adds to a closed recording: /execution/step, attrs result and states, /primitives/<i:04d>."""
-    import h5py
-
-    with h5py.File(path, "r+") as f:
-        g = f.require_group("execution")
-        g.create_dataset("step", data=steps)
-        g.attrs["result"] = json.dumps(result.to_dict())
-        g.attrs["states"] = json.dumps([f"{s.left.kind}_l {s.right.kind}_r" for s in task.steps])
-        if result.constraint_1 is not None:  # the judge's verdict, where the simulator's is stored
-            f["sim"].attrs["constraint_1"] = bool(result.constraint_1)
-            f["sim"].attrs["constraint_2"] = bool(result.constraint_2)
-        # The haptic primitives' logs (Fig. 7): /primitives/<i:04d>, time on the recorded clock.
-        chunk_arm, chunk_start = {}, {}
-        starts = runner.step_start_times
-        for i, s in enumerate(task.steps):
-            for arm in ARMS:
-                spec = getattr(s, arm)
-                if spec.kind == "M":
-                    chunk_arm[spec.chunk] = arm
-                    chunk_start[spec.chunk] = starts[i]
-        for i in range(task.n_chunks):
-            if i not in chunk_start or not math.isfinite(chunk_start[i]):
-                continue
-            log = runner.haptic_log(i)
-            p = f.require_group("primitives").create_group(f"{i:04d}")
-            p.attrs["arm"] = chunk_arm[i]
-            for key, value in log.items():
-                p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))

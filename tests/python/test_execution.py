@@ -102,11 +102,11 @@ def test_bad_input_errors():
     with pytest.raises(dlomimic.ParameterError, match="expected a Demonstration, a path or a Plan, got int"):
         execute(42)
     with pytest.raises(dlomimic.ParameterError, match="perception must be 'vision' or 'oracle'; got 'sonar'"):
-        execute(plan, perception="sonar")
+        execute(plan, run=dlomimic.RunOptions(perception="sonar"))
     with pytest.raises(dlomimic.ParameterError, match="carry must be one of relative, absolute; got 'both'"):
-        execute(plan, carry="both")
+        execute(plan, control=dlomimic.ControlOptions(carry="both"))
     with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'up'"):
-        execute(plan, error_direction="up")
+        execute(plan, perturbation=dlomimic.PerturbationModel(direction="up"))
     bad = dlomimic.TaskPlan()
     idle = dlomimic.PrimitiveSpec("I")
     bad.add_step(0, 1, dlomimic.PrimitiveSpec("M", chunk=0), idle)
@@ -165,7 +165,8 @@ def _check_grasp_and_lift(result, path, grasp_truth):
 def test_short_task_on_the_demonstrations_base(tmp_path):
     plan, grasp = grasp_and_lift_plan()
     path = tmp_path / "exec.h5"
-    result = execute(plan, "normal", seed=0, perturb=False, record=path)
+    result = execute(plan, "normal", seed=0, perturbation=dlomimic.PerturbationModel(enabled=False),
+                     run=dlomimic.RunOptions(record=path))
     _check_grasp_and_lift(result, path, grasp)
     # Vision: the detected grasp position is the marker (+ the grasp offset) within 5 mm.
     assert np.linalg.norm(np.array(result.grasps[0]["position"]) - grasp[:3]) < 0.005
@@ -194,7 +195,7 @@ def test_plan_runs_on_a_perturbed_base(tmp_path):
     plan, grasp = grasp_and_lift_plan()
     perturbation = Perturbation.from_seed(7)
     path = tmp_path / "exec.h5"
-    result = execute(plan, "normal", seed=7, record=path, perception="oracle")
+    result = execute(plan, "normal", seed=7, run=dlomimic.RunOptions(record=path, perception="oracle"))
     assert result.perturbation["dx"] == perturbation.dx
     _check_grasp_and_lift(result, path, grasp)
     # The marker, seen from the moved base: world point fixed, base frame shifted by -(dx, dy).
@@ -207,7 +208,7 @@ def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
         demo_path = request.getfixturevalue("demo_path")
     except pytest.FixtureLookupError:
         pytest.skip("the session fixture demo_path (virtual-operator demonstration) is not available")
-    result = execute(demo_path, "normal", seed=0, perturb=False)
+    result = execute(demo_path, "normal", seed=0, perturbation=dlomimic.PerturbationModel(enabled=False))
     assert result.reason == "done", result.message
     assert result.constraint_1 and result.constraint_2
     # Each insertion on its own (issue 14, offset layout): constraint 1 in the first Manipulate
@@ -325,7 +326,7 @@ def test_execute_is_unchanged_on_seed_0(demo_path, tmp_path):
     demo = dlomimic.Demonstration.load(demo_path)
     streams, grasps, reason, runner = _execute_as_before(demo, "normal", 0, timeout=25.0)
     path = tmp_path / "now.h5"
-    result = execute(demo, "normal", 0, timeout=25.0, record=path)
+    result = execute(demo, "normal", 0, run=dlomimic.RunOptions(timeout=25.0, record=path))
     assert result.reason == reason == "timeout"
     assert len(result.grasps) == len(grasps) >= 1
     for now, before in zip(result.grasps, grasps):

@@ -159,10 +159,12 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
                                                error_direction="x", carry="absolute"))
     assert out["success"] is False and out["condition"] == "replay"
     condition, seed, options = calls[-1]
-    assert (condition, seed, options["base_error"], options["error_direction"], options["carry"],
-            options["replay"]) == ("normal", 4, 0.03, "x", "absolute", True)
+    assert (condition, seed, options["perturbation"].base_error, options["perturbation"].direction,
+            options["control"].carry, options["control"].replay) == ("normal", 4, 0.03, "x", "absolute", True)
     trials.run_execution_trial(plain)
-    assert "error_direction" not in calls[-1][2] and "carry" not in calls[-1][2]  # execute's own defaults
+    # execute's own defaults
+    assert calls[-1][2]["perturbation"] == dlomimic.PerturbationModel(base_error=0.02)
+    assert calls[-1][2]["control"] == dlomimic.ControlOptions()
 
     seen = []
 
@@ -804,9 +806,9 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
 
     monkeypatch.setattr(execution, "execute", fake_execute)
     trials.run_execution_trial(tank)
-    assert calls[-1]["passivity"] == "tank"
+    assert calls[-1]["control"].passivity == "tank"
     trials.run_execution_trial(plain)
-    assert "passivity" not in calls[-1]
+    assert calls[-1]["control"].passivity is None
     # with overrides the rebuilt params carry the mode too
     swept = TrialSpec(demo="a.h5", condition="high", seed=3, params={"p_m": 2500.0}, passivity="tank")
     assert trials.admittance_params(swept).passivity == "tank"

@@ -47,6 +47,26 @@ def test_import_dlomimic_loads_neither_opencv_nor_scipy_nor_the_simulator():
                                 "['dlomimic.sim']", "['cv2', 'scipy']"]
 
 
+def test_the_options_and_the_command_line_load_no_simulator():
+    """A fresh interpreter: the execution's typed options, the error model and the whole command
+    parser need neither the simulator (dlomimic.sim, mujoco), OpenCV, SciPy nor h5py; the
+    simulator loads with the first `dlomimic.sim` attribute (PEP 562)."""
+    code = ("import sys, dlomimic, dlomimic.cli\n"
+            "dlomimic.PerturbationModel().draw(0), dlomimic.ControlOptions(), dlomimic.RunOptions()\n"
+            "dlomimic.cli.build_parser()\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.sim', 'dlomimic.execution',"
+            " 'dlomimic.vision', 'dlomimic.demonstration') if m in sys.modules))\n"
+            "dlomimic.sim.Simulator\n"
+            "print(sorted(m for m in ('dlomimic.sim', 'cv2') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.splitlines() == ["[]", "['dlomimic.sim']"]
+
+
+def test_python_m_dlomimic_is_the_command():
+    out = subprocess.run([sys.executable, "-m", "dlomimic", "--help"], capture_output=True, text=True, check=True)
+    assert "execute" in out.stdout and out.stdout.startswith("usage: dlomimic ")
+
+
 def test_every_public_name_resolves():
     for name in dlomimic.__all__:
         assert getattr(dlomimic, name) is not None, name

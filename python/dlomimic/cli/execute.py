@@ -1,7 +1,8 @@
 """`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
 from __future__ import annotations
 
-from ..experiments.trials import CARRY_MODES, CONDITIONS, ERROR_DIRECTIONS, PASSIVITY_MODES
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, ControlOptions, RunOptions
+from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..strict_json import json_text
 from .values import non_negative_float, seed as seed_value
 
@@ -13,7 +14,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
     parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
     parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
-                        help=f"bound of the base position error [m] (default 0.01)")
+                        help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
     parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
                         help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
                              "x (across the constraint walls) or y (along the tube)")
@@ -22,12 +23,18 @@ def add_parser(subparsers) -> None:
                              "is (relative, default) or to the demonstrated end position (absolute)")
     parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
-    parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
+    parser.add_argument("--perception", choices=PERCEPTIONS, default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
                         help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
+
+
+def perturbation_model(args) -> PerturbationModel:
+    """The error model of `dlomimic execute`'s options."""
+    fields = {} if args.base_error is None else {"base_error": args.base_error}
+    return PerturbationModel(enabled=not args.no_perturbation, direction=args.error_direction, **fields)
 
 
 def _run(args) -> int:
@@ -37,10 +44,10 @@ def _run(args) -> int:
     from ..execution import execute
 
     try:
-        result = execute(args.demo, args.condition, args.seed, perturb=not args.no_perturbation,
-                         base_error=args.base_error, error_direction=args.error_direction, carry=args.carry,
-                         record=args.record, progress=not args.json, perception=args.perception,
-                         overwrite=args.overwrite, passivity=args.passivity)
+        result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
+                         control=ControlOptions(carry=args.carry, passivity=args.passivity),
+                         run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
+                                        progress=not args.json))
     except Error as error:
         print(f"dlomimic execute: {error}", file=sys.stderr)
         return 2

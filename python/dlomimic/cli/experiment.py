@@ -5,8 +5,9 @@ import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..experiments.trials import (CARRY_MODES, ERROR_DIRECTIONS, PASSIVITY_MODES, TABLE2_CONDITIONS,
-                                  load_trial_function, run_execution_trial)
+from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS
+from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
+from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
 from .values import positive_int, seed
 
@@ -41,7 +42,7 @@ def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
     parser.add_argument("--out", default=out, help=f"output directory (default {out})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--perception", choices=["vision", "oracle"], default=None,
+    parser.add_argument("--perception", choices=PERCEPTIONS, default=None,
                         help="grasp perception of the execution (default: execute's, vision)")
     parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
                         help="advanced: another trial function with execute's contract (default: the simulation)")
@@ -117,7 +118,7 @@ def add_parser(subparsers) -> None:
     fig7.add_argument("--seed", type=seed, default=0)
     fig7.add_argument("--out", default="results/fig7")
     fig7.add_argument("--conditions", type=_conditions, default=["normal", "zero"])
-    fig7.add_argument("--perception", choices=["vision", "oracle"], default=None)
+    fig7.add_argument("--perception", choices=PERCEPTIONS, default=None)
     fig7.add_argument("--passivity", type=_passivity_modes, default=[None], metavar="MODES",
                       help="comma-separated off,tank: one column per condition and mode (default: off)")
     fig7.add_argument("--energy", action="store_true",

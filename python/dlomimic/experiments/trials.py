@@ -1,8 +1,9 @@
 """Trial specifications: what one trial runs, a stable key for the cache, and the real trial function.
 
 A trial is one autonomous execution of the demonstrated task under one condition and one seeded
-perturbation. `TrialSpec` is a plain, picklable, JSON-able value; the trial function
-`run_execution_trial(spec) -> dict` turns it into a call of `dlomimic.execution.execute` in
+perturbation. `TrialSpec` is a plain, picklable, JSON-able value; it builds the typed options of
+its execution (`perturbation_model()`, `control_options()`, `run_options()`), and the trial
+function `run_execution_trial(spec) -> dict` calls `dlomimic.execution.execute` with them in
 whatever process runs it (a local worker process or a Dask worker) and returns the JSON-able
 outcome (`ExecutionResult.to_dict()`).
 
@@ -21,6 +22,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .._core import ParameterError
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
+from ..perturbation import ERROR_DIRECTIONS
 
 __all__ = [
     "CONDITIONS",
@@ -41,15 +44,8 @@ __all__ = [
     "PASSIVITY_MODES",
 ]
 
-#: Table I conditions understood by `AdmittanceParams.paper`.
-CONDITIONS = ("zero", "normal", "high")
-#: Table II rows: the three conditions and the pure position replay baseline.
-TABLE2_CONDITIONS = ("zero", "normal", "high", "replay")
-#: Shapes of the base position error: `dlomimic.execution.ERROR_DIRECTIONS` (not imported from there,
-#: which would load the simulator and OpenCV into every process that only reads results).
-ERROR_DIRECTIONS = ("box", "radial", "x", "y")
-CARRY_MODES = ("relative", "absolute")  #: `dlomimic.execution.CARRY_MODES`, likewise
-PASSIVITY_MODES = ("off", "tank")  #: `AdmittanceParams.passivity` (docs/control.md)
+#: Table II rows: the three conditions of Table I and the pure position replay baseline.
+TABLE2_CONDITIONS = CONDITIONS + ("replay",)
 #: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
 ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
 #: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
@@ -100,7 +96,7 @@ class TrialSpec:
         for name, value in {**self.params, **self.time_warp}.items():
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ParameterError(f"parameter {name} must be a finite number; got {value!r}")
-        if self.perception not in (None, "vision", "oracle"):
+        if self.perception is not None and self.perception not in PERCEPTIONS:
             raise ParameterError(f"TrialSpec.perception must be 'vision', 'oracle' or None; got {self.perception!r}")
         if self.error_direction is not None and self.error_direction not in ERROR_DIRECTIONS:
             raise ParameterError(f"TrialSpec.error_direction must be one of {', '.join(ERROR_DIRECTIONS)} "
@@ -154,6 +150,35 @@ class TrialSpec:
     def from_dict(cls, data: Mapping[str, Any]) -> "TrialSpec":
         names = {f.name for f in dataclasses.fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in names})
+
+    def perturbation_model(self):
+        """The error model of this trial (`dlomimic.PerturbationModel`; None fields: its defaults)."""
+        from ..perturbation import PerturbationModel
+
+        fields = {"base_error": self.base_error, "direction": self.error_direction}
+        return PerturbationModel(**{k: v for k, v in fields.items() if v is not None})
+
+    def control_options(self):
+        """The controller of this trial (`dlomimic.ControlOptions`): Table I with the overrides
+        (`admittance_params`, `time_warp`), the carry, the passivity; the replay baseline for the
+        "replay" row."""
+        from ..execution_options import ControlOptions
+
+        fields = {"carry": self.carry, "passivity": self.passivity}
+        return ControlOptions(params=admittance_params(self), time_warp=time_warp(self),
+                              replay=self.condition == "replay", **{k: v for k, v in fields.items() if v is not None})
+
+    def run_options(self):
+        """How this trial runs (`dlomimic.RunOptions`): its perception and recording."""
+        from ..execution_options import RunOptions
+
+        fields = {"perception": self.perception}
+        return RunOptions(record=self.record, **{k: v for k, v in fields.items() if v is not None})
+
+    @property
+    def execution_condition(self) -> str:
+        """The Table I condition the execution runs (the replay baseline runs "normal")."""
+        return "normal" if self.condition == "replay" else self.condition
 
 
 def demo_digest(path: str | Path) -> str:
@@ -232,16 +257,11 @@ def time_warp(spec: TrialSpec):
 
 def run_execution_trial(spec: TrialSpec) -> dict:
     """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict."""
-    from ..execution import execute
+    from .. import execution
 
-    replay = spec.condition == "replay"
-    options = {} if spec.perception is None else {"perception": spec.perception}
-    for name in ("error_direction", "carry", "passivity"):
-        if getattr(spec, name) is not None:
-            options[name] = getattr(spec, name)
-    result = execute(spec.demo, "normal" if replay else spec.condition, spec.seed,
-                     params=admittance_params(spec), time_warp=time_warp(spec),
-                     base_error=spec.base_error, replay=replay, record=spec.record, **options)
+    result = execution.execute(spec.demo, spec.execution_condition, spec.seed,
+                               perturbation=spec.perturbation_model(), control=spec.control_options(),
+                               run=spec.run_options())
     return normalize_result(result.to_dict(), spec)
 
 

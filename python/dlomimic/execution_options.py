@@ -1,0 +1,120 @@
+"""The options of an execution (`dlomimic.execute`), as two frozen values besides the error model
+(`dlomimic.perturbation.PerturbationModel`):
+
+- `ControlOptions`: what the robot's controller does: the admittance parameters (Table I's
+  condition unless given), the time warp of eq. (4), the carry of a Grasp, the replay baseline, the
+  passivity mode, the task runner's parameters;
+- `RunOptions`: how the run is carried out and kept: perception, recording, progress bar, time
+  limit. (No real-time pacing: the simulated robot runs as fast as it can, slower than real time
+  on a loaded machine, where pacing would only report overruns; `run_plan(realtime=True)` paces a
+  real robot.)
+
+Every field is checked when the value is made; a bad one raises ParameterError naming it. The
+names every caller shares (CONDITIONS, CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS) are defined
+here, once; this module loads no simulator (the experiments and the command line read it).
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
+
+__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "ControlOptions", "RunOptions",
+           "with_passivity"]
+
+#: The admittance conditions of Table I (`AdmittanceParams.paper`).
+CONDITIONS = ("zero", "normal", "high")
+#: Where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry).
+CARRY_MODES = ("relative", "absolute")
+#: `AdmittanceParams.passivity`: the paper's law, or the energy tank (docs/control.md).
+PASSIVITY_MODES = ("off", "tank")
+#: Grasp localisation: the head camera's look-and-move (the paper's) or the simulator's truth.
+PERCEPTIONS = ("vision", "oracle")
+
+
+def _check_type(owner: str, name: str, value, kind, what: str) -> None:
+    if value is not None and not isinstance(value, kind):
+        raise ParameterError(f"{owner}.{name} must be {what} or None, got {type(value).__name__}")
+
+
+def _check_flag(owner: str, name: str, value) -> None:
+    if not isinstance(value, bool):
+        raise ParameterError(f"{owner}.{name} must be True or False, got {value!r}")
+
+
+@dataclass(frozen=True)
+class ControlOptions:
+    """What the controller of an execution does (the defaults are the paper's)."""
+
+    #: the variable admittance's parameters; None: `AdmittanceParams.paper(condition)` (Table I)
+    params: AdmittanceParams | None = None
+    #: eq. (4)'s delta_tau, delta_tau_min, p_tau; None: the runner's (the paper's 1.2, 0.2, 10)
+    time_warp: TimeWarp | None = None
+    #: a Grasp's carry and a moving Support: "relative" repeats the demonstrated displacement from
+    #: where the arm really is; "absolute" goes to the demonstrated end pose in the base frame
+    carry: str = "relative"
+    #: the baseline of a pure position replay: each Manipulate commands its demonstrated poses at
+    #: the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay)
+    replay: bool = False
+    #: "off" | "tank" replaces `params.passivity` (tank: the energy tank at its default sizes,
+    #: docs/control.md); None keeps the params' own
+    passivity: str | None = None
+    #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
+    runner_params: TaskRunnerParams | None = None
+
+    def __post_init__(self) -> None:
+        _check_type("ControlOptions", "params", self.params, AdmittanceParams, "a dlomimic.AdmittanceParams")
+        _check_type("ControlOptions", "time_warp", self.time_warp, TimeWarp, "a dlomimic.TimeWarp")
+        _check_type("ControlOptions", "runner_params", self.runner_params, TaskRunnerParams,
+                    "a dlomimic.TaskRunnerParams")
+        if self.carry not in CARRY_MODES:
+            raise ParameterError(f"ControlOptions.carry must be one of {', '.join(CARRY_MODES)}; got {self.carry!r}")
+        _check_flag("ControlOptions", "replay", self.replay)
+        if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
+            raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
+                                 f"got {self.passivity!r}")
+
+    def admittance(self, condition: str) -> AdmittanceParams:
+        """The admittance parameters of an execution in `condition`, with the passivity mode."""
+        return with_passivity(self.params if self.params is not None else AdmittanceParams.paper(condition),
+                              self.passivity)
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How an execution is carried out and what it keeps."""
+
+    #: grasp localisation, one of PERCEPTIONS: "vision" (the paper's look-and-move with the head
+    #: camera) or "oracle" (the simulator's true marker pose: perfect perception)
+    perception: str = "vision"
+    #: HDF5 file for the execution in the demonstration schema (+ /execution, /primitives, sim
+    #: attrs constraint_1/2, `dlomimic.execution_recording`); None: not recorded
+    record: str | os.PathLike | None = None
+    #: replace an existing `record` file (refused otherwise, before anything runs)
+    overwrite: bool = False
+    #: show a progress bar (tqdm) on stderr
+    progress: bool = False
+    #: robot-time limit [s]; None: 2.5 x the demonstration + 60 s
+    timeout: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.perception not in PERCEPTIONS:
+            raise ParameterError(f"RunOptions.perception must be 'vision' or 'oracle'; got {self.perception!r}")
+        _check_type("RunOptions", "record", self.record, (str, os.PathLike), "a path")
+        for name in ("overwrite", "progress"):
+            _check_flag("RunOptions", name, getattr(self, name))
+        if self.timeout is not None and (isinstance(self.timeout, bool) or not isinstance(self.timeout, (int, float))
+                                         or not (math.isfinite(self.timeout) and self.timeout > 0)):
+            raise ParameterError(f"RunOptions.timeout must be a finite number of seconds > 0 or None, "
+                                 f"got {self.timeout!r}")
+
+
+def with_passivity(params: AdmittanceParams, passivity: str | None) -> AdmittanceParams:
+    """params with `passivity` ("off" | "tank", the tank at its default sizes); None: params itself."""
+    if passivity is None or passivity == params.passivity:
+        return params
+    fields = {name: getattr(params, name) for name in
+              ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min", "M_o", "D_o", "K_o", "form")}
+    return AdmittanceParams(**fields, passivity=passivity)

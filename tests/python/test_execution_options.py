@@ -1,0 +1,80 @@
+"""The typed options of `dlomimic.execute` (PerturbationModel, ControlOptions, RunOptions): every
+bad field is a ParameterError naming it, the error model draws what Perturbation.from_seed draws,
+and a TrialSpec builds the values its fields say."""
+from __future__ import annotations
+
+import pytest
+
+import dlomimic
+from dlomimic.experiments import TrialSpec
+from dlomimic.perturbation import Perturbation, PerturbationModel
+
+
+@pytest.mark.parametrize("make, text", [
+    (lambda: dlomimic.PerturbationModel(base_error=-0.01), "PerturbationModel.base_error must be finite and >= 0, got -0.01"),
+    (lambda: dlomimic.PerturbationModel(depth_noise=float("nan")), "PerturbationModel.depth_noise must be finite and >= 0, got nan"),
+    (lambda: dlomimic.PerturbationModel(yaw_error="1"), "PerturbationModel.yaw_error must be finite and >= 0, got '1'"),
+    (lambda: dlomimic.PerturbationModel(direction="up"), "PerturbationModel.direction must be one of box, radial, x, y; got 'up'"),
+    (lambda: dlomimic.PerturbationModel(enabled=1), "PerturbationModel.enabled must be True or False, got 1"),
+    (lambda: dlomimic.ControlOptions(carry="both"), "ControlOptions.carry must be one of relative, absolute; got 'both'"),
+    (lambda: dlomimic.ControlOptions(passivity="on"), "ControlOptions.passivity must be one of off, tank or None; got 'on'"),
+    (lambda: dlomimic.ControlOptions(replay="yes"), "ControlOptions.replay must be True or False, got 'yes'"),
+    (lambda: dlomimic.ControlOptions(params={"k": 400}), "ControlOptions.params must be a dlomimic.AdmittanceParams or None, got dict"),
+    (lambda: dlomimic.ControlOptions(time_warp=1.2), "ControlOptions.time_warp must be a dlomimic.TimeWarp or None, got float"),
+    (lambda: dlomimic.RunOptions(perception="sonar"), "RunOptions.perception must be 'vision' or 'oracle'; got 'sonar'"),
+    (lambda: dlomimic.RunOptions(record=3), "RunOptions.record must be a path or None, got int"),
+    (lambda: dlomimic.RunOptions(timeout=0.0), "RunOptions.timeout must be a finite number of seconds > 0 or None, got 0.0"),
+    (lambda: dlomimic.RunOptions(progress=None), "RunOptions.progress must be True or False, got None"),
+])
+def test_every_bad_field_is_named(make, text):
+    with pytest.raises(dlomimic.ParameterError) as error:
+        make()
+    assert str(error.value) == text
+
+
+def test_execute_takes_only_the_typed_values():
+    plan = dlomimic.TaskPlan()
+    with pytest.raises(dlomimic.ParameterError, match=r"^execute: run must be a dlomimic.RunOptions, got dict$"):
+        dlomimic.execute(plan, run={"perception": "oracle"})
+    with pytest.raises(dlomimic.ParameterError, match=r"^execute: perturbation must be a dlomimic.PerturbationModel, "
+                                                      r"got Perturbation$"):
+        dlomimic.execute(plan, perturbation=Perturbation.none())
+    with pytest.raises(TypeError, match="perception"):
+        dlomimic.execute(plan, perception="oracle")  # the keywords of before are gone
+
+
+def test_the_model_draws_what_from_seed_draws():
+    for seed in (0, 7, 123):
+        for direction in ("box", "radial", "x", "y"):
+            model = PerturbationModel(base_error=0.03, direction=direction, depth_noise=0.004)
+            assert model.draw(seed) == Perturbation.from_seed(seed, base_error=0.03, direction=direction,
+                                                              depth_noise=0.004)
+    assert PerturbationModel().draw(5) == Perturbation.from_seed(5)  # the paper's Sec. IV-B
+    assert PerturbationModel(enabled=False).draw(5) == Perturbation(5, 0.0, 0.0, 0.0, 0.0, 0.0)
+    # The paper's bounds, read back from the defaults
+    default = PerturbationModel()
+    assert (default.base_error, default.yaw_error, default.tracking_error) == (0.01, 0.001, 0.005)
+
+
+def test_the_admittance_of_a_condition():
+    paper = dlomimic.AdmittanceParams.paper("high")
+    assert repr(dlomimic.ControlOptions().admittance("high")) == repr(paper)
+    tank = dlomimic.ControlOptions(passivity="tank").admittance("high")
+    assert tank.passivity == "tank" and tank.k == paper.k and tank.p_k == paper.p_k
+    own = dlomimic.AdmittanceParams(k=250.0)
+    assert dlomimic.ControlOptions(params=own).admittance("zero") is own
+
+
+def test_a_trial_spec_builds_the_values_of_its_fields():
+    spec = TrialSpec(demo="d.h5", condition="replay", seed=2, base_error=0.04, error_direction="x",
+                     carry="absolute", perception="oracle", record="r.h5", passivity="tank", params={"k": 300.0},
+                     time_warp={"p_tau": 5.0})
+    assert spec.perturbation_model() == PerturbationModel(base_error=0.04, direction="x")
+    control = spec.control_options()
+    assert (control.carry, control.replay, control.passivity) == ("absolute", True, "tank")
+    assert control.params.k == 300.0 and control.params.passivity == "tank" and control.time_warp.p_tau == 5.0
+    assert spec.run_options() == dlomimic.RunOptions(perception="oracle", record="r.h5")
+    assert spec.execution_condition == "normal"  # the replay baseline runs Table I's normal
+    plain = TrialSpec(demo="d.h5", condition="high", seed=2)
+    assert plain.perturbation_model() == PerturbationModel() and plain.run_options() == dlomimic.RunOptions()
+    assert plain.control_options() == dlomimic.ControlOptions() and plain.execution_condition == "high"
