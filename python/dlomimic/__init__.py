@@ -11,7 +11,7 @@ re-exports it and adds the Python orchestration (demonstrations, plans, the sess
     plan = dlomimic.extract_plan(demo)                  # G/S/M/I primitives per arm
     result = dlomimic.execute(demo, "normal", seed=0,   # one execution in the simulator
                               run=dlomimic.RunOptions(record="execution.h5"))
-    print(plan, result, sep="\n")
+    print(plan, result, dlomimic.inspect_recording("execution.h5"), sep="\n")
 
 The command line (`dlomimic ...`, `python -m dlomimic ...`) lives in `dlomimic.cli` and only wires
 arguments to these functions.
@@ -80,11 +80,13 @@ _LAZY = {
     "ControlOptions": "execution_options",
     "RunOptions": "execution_options",
     "execute": "execution",
+    "RecordingSummary": "inspection",
+    "inspect_recording": "inspection",
 }
 #: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
 #: after a bare `import dlomimic`.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
-               "task_plan", "perturbation", "execution_options", "execution_recording", "plots",
+               "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
                "bench", "replay")
 
 
@@ -162,4 +164,6 @@ __all__ = [
     "ControlOptions",
     "RunOptions",
     "execute",
+    "RecordingSummary",
+    "inspect_recording",
 ]

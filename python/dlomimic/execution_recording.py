@@ -7,7 +7,8 @@
 - `/primitives/<i:04d>` (attr `arm`): the haptic primitive logs (Fig. 7) of chunk i, time on the
   recorded clock, then tau, e, e_norm, m, d, k and the energy account (docs/control.md).
 
-The demonstration reader (`dlomimic.Demonstration.load`) ignores these groups.
+The demonstration reader (`dlomimic.Demonstration.load`) ignores these groups; `read_execution`
+gives them back.
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import numpy as np
 
 from ._core import TaskPlan
 
-__all__ = ["write_execution_extras"]
+__all__ = ["write_execution_extras", "read_execution"]
 
 ARMS = ("left", "right")
 
@@ -55,3 +56,17 @@ def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan,
             p.attrs["arm"] = chunk_arm[i]
             for key, value in log.items():
                 p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))
+
+
+def read_execution(path: str) -> dict | None:
+    """The execution extras of a recording: {'result': dict, 'states': list[str], 'step': (T,)
+    int array}; None for a recording without them (a demonstration)."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        if "execution" not in f:
+            return None
+        group = f["execution"]
+        return {"result": json.loads(group.attrs["result"]) if "result" in group.attrs else None,
+                "states": json.loads(group.attrs["states"]) if "states" in group.attrs else [],
+                "step": np.asarray(group["step"]) if "step" in group else np.zeros(0, np.int32)}

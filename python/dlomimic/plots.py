@@ -2,7 +2,9 @@
 
 - `plot_plan`: paper Fig. 6 from a demonstration (grasp sequence and extracted states);
 - `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`);
-- `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`).
+- `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`);
+- `plot_grasp_sequence`: the grasped intervals per arm and the force of a recording
+  (`dlomimic inspect`, `dlomimic.inspection`).
 
 Fig. 7 reads the first haptic primitive of an execution file written by
 `execute(..., run=RunOptions(record=path))`: group `/primitives/0000` (attr `arm`) with the
@@ -22,7 +24,7 @@ import numpy as np
 
 from ._core import ParameterError
 
-__all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark"]
+__all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence"]
 
 #: Vertical order of the primitives in the state plot (paper Fig. 6, bottom).
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
@@ -225,4 +227,39 @@ def plot_benchmark(rates: Mapping[int, float], path: str | Path, label: str) -> 
     axis.set_title(label, fontsize=9)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray], path: str | Path) -> None:
+    """The grasping sequence of a recording (`dlomimic inspect --plot`): top, a Gantt row per arm
+    with a bar per holding run labelled with its arc length [m] (a run held to the end reaches the
+    last sample); bottom, |f| [N] per arm over time with each arm's peak marked.
+    summary: a `dlomimic.inspection.RecordingSummary`; t (T,) [s]; force {arm: (T,) |f| [N]}."""
+    plt = pyplot()
+    figure, (gantt, forces) = plt.subplots(2, 1, sharex=True, figsize=(9, 4.8), gridspec_kw={"height_ratios": [1, 1.4]},
+                                          constrained_layout=True)
+    end = float(t[-1]) if len(t) else 0.0
+    rows = {"left": 1, "right": 0}
+    for arm, row in rows.items():
+        color = "C0" if arm == "left" else "C1"
+        for start, stop, arc_length in summary.arms[arm].grasps:
+            stop = end if stop is None else stop
+            gantt.broken_barh([(start, stop - start)], (row - 0.35, 0.7), facecolors=color, alpha=0.8)
+            gantt.text(0.5 * (start + stop), row, f"s = {arc_length:.3f} m", ha="center", va="center", fontsize=8,
+                       color="white")
+        forces.plot(t, force[arm], color=color, lw=0.8, label=f"{arm} |f|")
+        peak = summary.arms[arm]
+        forces.plot([peak.peak_force_t], [peak.peak_force], "v", color=color,
+                    label=f"{arm} peak {peak.peak_force:.1f} N")
+    gantt.set_yticks(list(rows.values()), list(rows.keys()))
+    gantt.set_ylim(-0.6, 1.6)
+    gantt.set_title(f"grasping sequence: {Path(summary.path).name} ({summary.kind})")
+    gantt.grid(axis="x", alpha=0.3)
+    forces.set_ylabel("|f| [N]")
+    forces.set_xlabel("t [s]")
+    forces.legend(fontsize=8, loc="upper right")
+    forces.grid(alpha=0.3)
+    if len(t):
+        forces.set_xlim(float(t[0]), end)
+    figure.savefig(path, dpi=100)
     plt.close(figure)

@@ -19,7 +19,7 @@ import sys
 import warnings
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
-_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "teleop"]
+_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "inspect", "teleop"]
 
 #: Exit status of a command that failed on its input (as argparse's usage errors).
 EXIT_ERROR = 2
