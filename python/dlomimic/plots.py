@@ -4,27 +4,32 @@
 - `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`);
 - `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`);
 - `plot_grasp_sequence`: the grasped intervals per arm and the force of a recording
-  (`dlomimic inspect`, `dlomimic.inspection`).
+  (`dlomimic inspect`, `dlomimic.inspection`);
+- `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
+  (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`).
 
 Fig. 7 reads the first haptic primitive of an execution file written by
 `execute(..., run=RunOptions(record=path))`: group `/primitives/0000` (attr `arm`) with the
 HapticPrimitive log columns `time tau e e_norm m d k` (or under `/primitives/0000/log/`) and either
 `pose_d`/`pose` (n, 7) [m] and `wrench_d`/`wrench` (n, 6) [N, Nm] on the log's time axis, or
 nothing else: then they are rebuilt from the recorded arm streams and the demonstration's plan
-(`read_primitive_log`). The robustness and sweep studies draw their own figures next to their
-tables (`dlomimic.experiments.robustness`, `.sweep`).
+(`read_primitive_log`).
 """
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from ._core import ParameterError
 
-__all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence"]
+if TYPE_CHECKING:
+    from .experiments.stats import GroupSummary
+
+__all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence",
+           "plot_robustness", "plot_sweep"]
 
 #: Vertical order of the primitives in the state plot (paper Fig. 6, bottom).
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
@@ -262,4 +267,85 @@ def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray],
     if len(t):
         forces.set_xlim(float(t[0]), end)
     figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+#: The x axis of the robustness figure per error direction (`Perturbation.from_seed`).
+ROBUSTNESS_X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
+                       "x": "base position error across the constraint walls (x) [mm]",
+                       "y": "base position error along the tube (y) [mm]",
+                       "box": "bound r of the base error, dx, dy ~ U(-r, r) [mm]"}
+
+
+def plot_robustness(summaries: Mapping[tuple[str, float], GroupSummary], path: str | Path, *,
+                    direction: str = "radial") -> None:
+    """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
+    condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
+    plt = pyplot()
+    conditions = list(dict.fromkeys(c for c, _ in summaries))
+    magnitudes = sorted({m for _, m in summaries})
+    step = (magnitudes[-1] - magnitudes[0]) / max(len(magnitudes) - 1, 1) * 1000.0 or 1.0
+    figure, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for axis, name, title in zip(axes, ("constraint_1", "constraint_2"), ("constraint 1", "constraint 2")):
+        for index, condition in enumerate(conditions):
+            x = np.array(magnitudes) * 1000.0 + (index - (len(conditions) - 1) / 2) * 0.06 * step
+            rates = [getattr(summaries[(condition, m)], name) for m in magnitudes]
+            y = np.array([r.rate for r in rates])
+            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
+            axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=condition)
+        axis.set_title(f"{title} (n = {rates[0].trials} per point, 95% Wilson)")
+        axis.set_xlabel(ROBUSTNESS_X_LABELS.get(direction, "base positioning error [mm]"))
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(alpha=0.3)
+    axes[0].set_ylabel("success rate")
+    axes[1].legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
+               summaries: Mapping[tuple[float, ...], GroupSummary], path: str | Path, condition: str = "normal") -> None:
+    """One parameter: success rates (95% Wilson) and mean time against the value. Two: heat maps of
+    the success rate (both constraints) and of the mean time (rows: the first parameter)."""
+    plt = pyplot()
+    if len(names) == 1:
+        values = grids[0]
+        figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+        for name, label in (("constraint_1", "constraint 1"), ("constraint_2", "constraint 2"), ("success", "both")):
+            rates = [getattr(summaries[(v,)], name) for v in values]
+            y = np.array([r.rate for r in rates])
+            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
+            left.errorbar(values, y, yerr=errors, marker="o", capsize=3, label=label)
+        left.set_ylim(-0.05, 1.05)
+        left.set_ylabel("success rate (95% Wilson)")
+        left.legend()
+        times = [summaries[(v,)] for v in values]
+        right.errorbar(values, [s.time_mean_s for s in times],
+                       yerr=[0.0 if np.isnan(s.time_std_s) else s.time_std_s for s in times], marker="o", capsize=3)
+        right.set_ylabel("execution time [s] (mean ± std)")
+        for axis in (left, right):
+            axis.set_xlabel(f"{names[0]} (condition {condition})")
+            axis.grid(alpha=0.3)
+    else:
+        rows, cols = grids[0], grids[1]
+        success = np.array([[summaries[(r, c)].success.rate for c in cols] for r in rows])
+        times = np.array([[summaries[(r, c)].time_mean_s for c in cols] for r in rows])
+        figure, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+        for axis, data, title, fmt, cmap in ((axes[0], success, "success rate (both constraints)", "{:.0%}", "viridis"),
+                                             (axes[1], times, "mean execution time [s]", "{:.3g}", "magma")):
+            image = axis.imshow(data, origin="lower", cmap=cmap, aspect="auto")
+            figure.colorbar(image, ax=axis)
+            axis.set_xticks(range(len(cols)), [f"{c:g}" for c in cols])
+            axis.set_yticks(range(len(rows)), [f"{r:g}" for r in rows])
+            axis.set_xlabel(names[1])
+            axis.set_ylabel(names[0])
+            axis.set_title(title)
+            for i in range(len(rows)):
+                for j in range(len(cols)):
+                    bright = image.norm(data[i, j]) > 0.6  # dark text on the bright end of the map
+                    axis.text(j, i, fmt.format(data[i, j]), ha="center", va="center",
+                              color="k" if bright else "w", fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
     plt.close(figure)

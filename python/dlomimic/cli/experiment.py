@@ -160,7 +160,8 @@ def _run_robustness(args) -> int:
 
 
 def _run_robustness_plot(args) -> int:
-    from ..experiments.robustness import plot_robustness, read_robustness_csv
+    from ..experiments.robustness import read_robustness_csv
+    from ..plots import plot_robustness
 
     plot_robustness(read_robustness_csv(args.csv), args.out, direction=args.direction)
     print(f"wrote {args.out}")

@@ -22,15 +22,11 @@ import numpy as np
 from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
+from ..plots import plot_robustness
 from .table2 import provenance, write_csv
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
 __all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness", "read_robustness_csv"]
-
-_X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
-             "x": "base position error across the constraint walls (x) [mm]",
-             "y": "base position error along the tube (y) [mm]",
-             "box": "bound r of the base error, dx, dy ~ U(-r, r) [mm]"}
 
 #: Base positioning error magnitudes [m]: 0 to 0.03 m in 5 mm steps (the paper's placement error is 0.01 m).
 DEFAULT_MAGNITUDES = tuple(round(0.005 * i, 4) for i in range(7))
@@ -114,32 +110,3 @@ def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: di
                          + (f" ({other})" if other else ""))
         lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
-
-
-def plot_robustness(summaries: dict[tuple[str, float], GroupSummary], path: str | Path, *,
-                    direction: str = "radial") -> None:
-    """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
-    condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
-    from ..plots import pyplot
-
-    plt = pyplot()
-    conditions = list(dict.fromkeys(c for c, _ in summaries))
-    magnitudes = sorted({m for _, m in summaries})
-    step = (magnitudes[-1] - magnitudes[0]) / max(len(magnitudes) - 1, 1) * 1000.0 or 1.0
-    figure, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for axis, name, title in zip(axes, ("constraint_1", "constraint_2"), ("constraint 1", "constraint 2")):
-        for index, condition in enumerate(conditions):
-            x = np.array(magnitudes) * 1000.0 + (index - (len(conditions) - 1) / 2) * 0.06 * step
-            rates = [getattr(summaries[(condition, m)], name) for m in magnitudes]
-            y = np.array([r.rate for r in rates])
-            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
-            axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=condition)
-        axis.set_title(f"{title} (n = {rates[0].trials} per point, 95% Wilson)")
-        axis.set_xlabel(_X_LABELS.get(direction, "base positioning error [mm]"))
-        axis.set_ylim(-0.05, 1.05)
-        axis.grid(alpha=0.3)
-    axes[0].set_ylabel("success rate")
-    axes[1].legend()
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)

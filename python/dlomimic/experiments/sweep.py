@@ -11,11 +11,10 @@ import itertools
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
-
 from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
+from ..plots import plot_sweep
 from .table2 import write_csv
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialSpec,
                      admittance_params, base_value, demo_digest, paired_specs, resolve_value,
@@ -85,52 +84,3 @@ def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str,
               [dict(zip(names, point)) | {"condition": condition} for point in summaries])
     plot_sweep(names, grids, summaries, out / "sweep.png", condition)
     return names, grids, summaries
-
-
-def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
-               summaries: dict[tuple[float, ...], GroupSummary], path: str | Path, condition: str = "normal") -> None:
-    """One parameter: success rates (95% Wilson) and mean time against the value. Two: heat maps of
-    the success rate (both constraints) and of the mean time (rows: the first parameter)."""
-    from ..plots import pyplot
-
-    plt = pyplot()
-    if len(names) == 1:
-        values = grids[0]
-        figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
-        for name, label in (("constraint_1", "constraint 1"), ("constraint_2", "constraint 2"), ("success", "both")):
-            rates = [getattr(summaries[(v,)], name) for v in values]
-            y = np.array([r.rate for r in rates])
-            errors = np.array([[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]])
-            left.errorbar(values, y, yerr=errors, marker="o", capsize=3, label=label)
-        left.set_ylim(-0.05, 1.05)
-        left.set_ylabel("success rate (95% Wilson)")
-        left.legend()
-        times = [summaries[(v,)] for v in values]
-        right.errorbar(values, [s.time_mean_s for s in times],
-                       yerr=[0.0 if np.isnan(s.time_std_s) else s.time_std_s for s in times], marker="o", capsize=3)
-        right.set_ylabel("execution time [s] (mean ± std)")
-        for axis in (left, right):
-            axis.set_xlabel(f"{names[0]} (condition {condition})")
-            axis.grid(alpha=0.3)
-    else:
-        rows, cols = grids[0], grids[1]
-        success = np.array([[summaries[(r, c)].success.rate for c in cols] for r in rows])
-        times = np.array([[summaries[(r, c)].time_mean_s for c in cols] for r in rows])
-        figure, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        for axis, data, title, fmt, cmap in ((axes[0], success, "success rate (both constraints)", "{:.0%}", "viridis"),
-                                             (axes[1], times, "mean execution time [s]", "{:.3g}", "magma")):
-            image = axis.imshow(data, origin="lower", cmap=cmap, aspect="auto")
-            figure.colorbar(image, ax=axis)
-            axis.set_xticks(range(len(cols)), [f"{c:g}" for c in cols])
-            axis.set_yticks(range(len(rows)), [f"{r:g}" for r in rows])
-            axis.set_xlabel(names[1])
-            axis.set_ylabel(names[0])
-            axis.set_title(title)
-            for i in range(len(rows)):
-                for j in range(len(cols)):
-                    bright = image.norm(data[i, j]) > 0.6  # dark text on the bright end of the map
-                    axis.text(j, i, fmt.format(data[i, j]), ha="center", va="center",
-                              color="k" if bright else "w", fontsize=8)
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
