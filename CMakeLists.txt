@@ -55,6 +55,8 @@ add_library(dlomimic_core STATIC
 target_include_directories(dlomimic_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# cpp/src holds the internal headers (validate.hpp), never installed.
+target_include_directories(dlomimic_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(dlomimic_core PUBLIC Eigen3::Eigen)
 target_compile_options(dlomimic_core PRIVATE -Wall -Wextra -Wpedantic)
 
@@ -73,6 +75,7 @@ if(DLOMIMIC_WITH_SIM)
     cpp/src/sim/sim_benchmark.cpp
   )
   target_link_libraries(dlomimic_sim PUBLIC dlomimic_core mujoco::mujoco ${CMAKE_DL_LIBS})
+  target_include_directories(dlomimic_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
   # Rendering: libOSMesa is dlopen'ed at run time, not linked (renderer.hpp: MuJoCo picks the GL
   # platform once per process from the loaded libraries); only its header is needed here. GLFW for
   # the viewer window loads libGL itself.

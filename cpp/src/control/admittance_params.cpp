@@ -4,40 +4,9 @@
 #include <sstream>
 
 #include "dlomimic/error.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
-namespace {
-
-[[noreturn]] void fail(const std::string& field, const std::string& requirement, double value) {
-  std::ostringstream message;
-  message << "AdmittanceParams." << field << " must be " << requirement << ", got " << value;
-  throw ParameterError(message.str());
-}
-
-std::string number(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
-void require_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) fail(field, "> 0", value);
-}
-
-void require_non_negative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) fail(field, ">= 0", value);
-}
-
-void require_positive(const char* field, const Vector3& value) {
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(value[i]) || value[i] <= 0.0) {
-      fail(std::string(field) + "[" + std::to_string(i) + "]", "> 0", value[i]);
-    }
-  }
-}
-
-}  // namespace
-
 const char* to_string(AdmittanceForm form) {
   switch (form) {
     case AdmittanceForm::Paper: return "paper";
@@ -69,38 +38,40 @@ PassivityMode passivity_mode_from_name(const std::string& name) {
 }
 
 void AdmittanceParams::validate() const {
-  require_positive("m", m);
-  require_positive("d", d);
-  require_positive("k", k);
-  require_non_negative("p_m", p_m);
-  require_non_negative("p_d", p_d);
-  require_non_negative("p_k", p_k);
-  if (!std::isfinite(k_min) || k_min <= 0.0 || k_min > k) {
-    fail("k_min", "in (0, k] = (0, " + number(k) + "]", k_min);
+  // These messages say "must be > 0" (the tests fix that wording); NaN fails every check.
+  const auto finite = [](double v) { return std::isfinite(v); };
+  const auto field = [](const std::string& name) { return "AdmittanceParams." + name; };
+  require::that(finite(m) && m > 0.0, field("m"), m, "> 0");
+  require::that(finite(d) && d > 0.0, field("d"), d, "> 0");
+  require::that(finite(k) && k > 0.0, field("k"), k, "> 0");
+  require::that(finite(p_m) && p_m >= 0.0, field("p_m"), p_m, ">= 0");
+  require::that(finite(p_d) && p_d >= 0.0, field("p_d"), p_d, ">= 0");
+  require::that(finite(p_k) && p_k >= 0.0, field("p_k"), p_k, ">= 0");
+  require::that(finite(k_min) && k_min > 0.0 && k_min <= k, field("k_min"), k_min,
+                "in (0, k] = (0, " + require::format(k) + "]");
+  require::that(finite(d_min) && d_min > 0.0 && d_min <= d, field("d_min"), d_min,
+                "in (0, d] = (0, " + require::format(d) + "]");
+  for (const auto& [name, diagonal] : {std::pair<const char*, const Vector3&>{"M_o", M_o}, {"D_o", D_o}, {"K_o", K_o}}) {
+    for (int i = 0; i < 3; ++i) {
+      require::that(finite(diagonal[i]) && diagonal[i] > 0.0,
+                    field(std::string(name) + "[" + std::to_string(i) + "]"), diagonal[i], "> 0");
+    }
   }
-  if (!std::isfinite(d_min) || d_min <= 0.0 || d_min > d) {
-    fail("d_min", "in (0, d] = (0, " + number(d) + "]", d_min);
-  }
-  require_positive("M_o", M_o);
-  require_positive("D_o", D_o);
-  require_positive("K_o", K_o);
   if (form != AdmittanceForm::Paper && form != AdmittanceForm::Tracking) {
     throw ParameterError("AdmittanceParams.form must be 'paper' or 'tracking'");
   }
   if (passivity != PassivityMode::Off && passivity != PassivityMode::Tank) {
     throw ParameterError("AdmittanceParams.passivity must be 'off' or 'tank'");
   }
-  require_non_negative("tank_min", tank_min);
-  if (!std::isfinite(tank_max) || tank_max <= tank_min) {
-    fail("tank_max", "finite and > tank_min = " + number(tank_min), tank_max);
-  }
-  if (!std::isfinite(tank_initial) || tank_initial < tank_min || tank_initial > tank_max) {
-    fail("tank_initial", "in [tank_min, tank_max] = [" + number(tank_min) + ", " +
-         number(tank_max) + "]", tank_initial);
-  }
-  if (!std::isfinite(tank_share) || tank_share <= 0.0 || tank_share > 1.0) {
-    fail("tank_share", "in (0, 1]", tank_share);
-  }
+  require::that(finite(tank_min) && tank_min >= 0.0, field("tank_min"), tank_min, ">= 0");
+  require::that(finite(tank_max) && tank_max > tank_min, field("tank_max"), tank_max,
+                "finite and > tank_min = " + require::format(tank_min));
+  require::that(finite(tank_initial) && tank_initial >= tank_min && tank_initial <= tank_max,
+                field("tank_initial"), tank_initial,
+                "in [tank_min, tank_max] = [" + require::format(tank_min) + ", " +
+                    require::format(tank_max) + "]");
+  require::that(finite(tank_share) && tank_share > 0.0 && tank_share <= 1.0, field("tank_share"),
+                tank_share, "in (0, 1]");
 }
 
 AdmittanceParams AdmittanceParams::paper(const std::string& condition) {

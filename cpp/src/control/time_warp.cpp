@@ -2,27 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+
+#include "validate.hpp"
 
 namespace dlomimic {
-namespace {
-
-[[noreturn]] void fail(const char* field, const char* requirement, double value) {
-  std::ostringstream message;
-  message << "TimeWarp." << field << " must be " << requirement << ", got " << value;
-  throw ParameterError(message.str());
-}
-
-}  // namespace
-
 TimeWarp::TimeWarp(double delta_tau, double delta_tau_min, double p_tau)
     : delta_tau_(delta_tau), delta_tau_min_(delta_tau_min), p_tau_(p_tau) {
-  if (!std::isfinite(delta_tau) || delta_tau <= 0.0) fail("delta_tau", "> 0", delta_tau);
+  if (!std::isfinite(delta_tau) || delta_tau <= 0.0) require::fail("TimeWarp.delta_tau", "> 0", delta_tau);
   // delta_tau_min > 0: with 0 a large error would stop the reference for good.
   if (!std::isfinite(delta_tau_min) || delta_tau_min <= 0.0 || delta_tau_min > delta_tau) {
-    fail("delta_tau_min", "in (0, delta_tau]", delta_tau_min);
+    require::fail("TimeWarp.delta_tau_min", "in (0, delta_tau]", delta_tau_min);
   }
-  if (!std::isfinite(p_tau) || p_tau < 0.0) fail("p_tau", ">= 0", p_tau);
+  if (!std::isfinite(p_tau) || p_tau < 0.0) require::fail("TimeWarp.p_tau", ">= 0", p_tau);
 }
 
 double TimeWarp::increment(double e_norm) const {

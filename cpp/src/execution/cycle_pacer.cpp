@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "dlomimic/error.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 
@@ -16,15 +17,8 @@ constexpr double kBinWidth = 1e-6;     // [s]
 
 CyclePacer::CyclePacer(double period, double max_overrun)
     : period_(period), max_overrun_(max_overrun), histogram_(kBins, 0) {
-  std::ostringstream s;
-  if (!(std::isfinite(period) && period > 0.0)) {
-    s << "CyclePacer: period must be finite and > 0 s, got " << period;
-    throw ParameterError(s.str());
-  }
-  if (!(std::isfinite(max_overrun) && max_overrun >= 0.0)) {
-    s << "CyclePacer: max_overrun must be finite and >= 0 s, got " << max_overrun;
-    throw ParameterError(s.str());
-  }
+  require::positive("CyclePacer: period", period, " s");
+  require::non_negative("CyclePacer: max_overrun", max_overrun, " s");
   period_ticks_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period));
   start();
 }

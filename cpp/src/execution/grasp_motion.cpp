@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "validate.hpp"
+
 namespace dlomimic {
 
 const char* to_string(GraspMotion::Phase phase) {
@@ -25,19 +27,9 @@ void GraspMotionParams::validate() const {
   const std::pair<const char*, double> non_negative[] = {
       {"approach", approach}, {"verify_time", verify_time}, {"lift", lift},
       {"settle_time", settle_time}};
-  for (const auto& [name, value] : positive) {
-    if (!(std::isfinite(value) && value > 0.0)) {
-      std::ostringstream s;
-      s << "GraspMotionParams." << name << " must be finite and > 0, got " << value;
-      throw ParameterError(s.str());
-    }
-  }
+  for (const auto& [name, value] : positive) require::positive(std::string("GraspMotionParams.") + name, value);
   for (const auto& [name, value] : non_negative) {
-    if (!(std::isfinite(value) && value >= 0.0)) {
-      std::ostringstream s;
-      s << "GraspMotionParams." << name << " must be finite and >= 0, got " << value;
-      throw ParameterError(s.str());
-    }
+    require::non_negative(std::string("GraspMotionParams.") + name, value);
   }
   motion.validate("GraspMotionParams.motion");
 }

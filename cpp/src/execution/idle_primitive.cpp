@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+
+#include "validate.hpp"
 
 namespace dlomimic {
 
@@ -18,19 +19,9 @@ const char* to_string(IdlePrimitive::Phase phase) {
 }
 
 void IdleParams::validate() const {
-  std::ostringstream s;
-  if (!(std::isfinite(release_time) && release_time >= 0.0)) {
-    s << "IdleParams.release_time must be finite and >= 0 s, got " << release_time;
-    throw ParameterError(s.str());
-  }
-  if (!(std::isfinite(transfer_clearance) && transfer_clearance >= 0.0)) {
-    s << "IdleParams.transfer_clearance must be finite and >= 0 m, got " << transfer_clearance;
-    throw ParameterError(s.str());
-  }
-  if (!(std::isfinite(retreat) && retreat >= 0.0)) {
-    s << "IdleParams.retreat must be finite and >= 0 m, got " << retreat;
-    throw ParameterError(s.str());
-  }
+  require::non_negative("IdleParams.release_time", release_time, " s");
+  require::non_negative("IdleParams.transfer_clearance", transfer_clearance, " m");
+  require::non_negative("IdleParams.retreat", retreat, " m");
   motion.validate("IdleParams.motion");
 }
 

@@ -5,19 +5,14 @@
 #include <sstream>
 
 #include "dlomimic/math/so3.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 
 void MinJerkParams::validate(const char* owner) const {
   const std::pair<const char*, double> fields[] = {
       {"speed", speed}, {"angular_speed", angular_speed}, {"min_duration", min_duration}};
-  for (const auto& [name, value] : fields) {
-    if (!(std::isfinite(value) && value > 0.0)) {
-      std::ostringstream s;
-      s << owner << "." << name << " must be finite and > 0, got " << value;
-      throw ParameterError(s.str());
-    }
-  }
+  for (const auto& [name, value] : fields) require::positive(std::string(owner) + "." + name, value);
 }
 
 Vector7 normalized_pose(const Vector7& pose) {

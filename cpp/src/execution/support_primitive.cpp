@@ -1,21 +1,15 @@
 #include "dlomimic/execution/support_primitive.hpp"
 
 #include <cmath>
-#include <sstream>
+
+#include "validate.hpp"
 
 namespace dlomimic {
 
 void SupportParams::validate() const {
   motion.validate("SupportParams.motion");
-  std::ostringstream s;
-  if (!(std::isfinite(grip_force) && grip_force > 0.0)) {
-    s << "SupportParams.grip_force must be finite and > 0 N, got " << grip_force;
-    throw ParameterError(s.str());
-  }
-  if (!(std::isfinite(loss_time) && loss_time >= 0.0)) {
-    s << "SupportParams.loss_time must be finite and >= 0 s, got " << loss_time;
-    throw ParameterError(s.str());
-  }
+  require::positive("SupportParams.grip_force", grip_force, " N");
+  require::non_negative("SupportParams.loss_time", loss_time, " s");
 }
 
 SupportPrimitive::SupportPrimitive(const SupportParams& params, const GripCheck& grip_check)

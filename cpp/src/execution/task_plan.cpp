@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "validate.hpp"
+
 namespace dlomimic {
 
 namespace {
@@ -18,21 +20,12 @@ void check_spec(const PrimitiveSpec& spec, std::size_t step, const char* arm, st
     s << where.str() << "chunk index " << spec.chunk << " is not in [0, " << chunks << ")";
     throw ParameterError(s.str());
   }
-  if (spec.kind == Primitive::Grasp &&
-      !(std::isfinite(spec.arc_length) && spec.arc_length > 0.0)) {
-    std::ostringstream s;
-    s << where.str() << "arc length to grasp must be finite and > 0 m, got " << spec.arc_length;
-    throw ParameterError(s.str());
-  }
+  if (spec.kind == Primitive::Grasp) require::positive(where.str() + "arc length to grasp", spec.arc_length, " m");
   if (spec.carry && (!spec.carry_to.allFinite() ||
                      std::abs(spec.carry_to.tail<4>().norm() - 1.0) > 1e-3)) {
     throw ParameterError(where.str() + "carry_to must be a finite pose with a unit quaternion");
   }
-  if (!(std::isfinite(spec.lift) && spec.lift >= 0.0)) {
-    std::ostringstream s;
-    s << where.str() << "lift must be finite and >= 0 m, got " << spec.lift;
-    throw ParameterError(s.str());
-  }
+  require::non_negative(where.str() + "lift", spec.lift, " m");
 }
 }  // namespace
 

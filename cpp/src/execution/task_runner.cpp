@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <sstream>
+
+#include "validate.hpp"
 
 namespace dlomimic {
 
@@ -26,7 +27,6 @@ const char* to_string(RunReason reason) {
 }
 
 void TaskRunnerParams::validate() const {
-  std::ostringstream s;
   admittance.validate();
   if (!look_offset.allFinite()) {
     throw ParameterError("TaskRunnerParams.look_offset must be finite");
@@ -36,19 +36,9 @@ void TaskRunnerParams::validate() const {
   support.validate();
   idle.validate();
   grip_check.validate("TaskRunnerParams.grip_check");
-  if (!(std::isfinite(manipulate_grip_force) && manipulate_grip_force > 0.0)) {
-    s << "TaskRunnerParams.manipulate_grip_force must be finite and > 0 N, got "
-      << manipulate_grip_force;
-    throw ParameterError(s.str());
-  }
-  if (!(std::isfinite(timeout) && timeout > 0.0)) {
-    s << "TaskRunnerParams.timeout must be finite and > 0 s, got " << timeout;
-    throw ParameterError(s.str());
-  }
-  if (block_capacity < 1) {
-    s << "TaskRunnerParams.block_capacity must be >= 1, got " << block_capacity;
-    throw ParameterError(s.str());
-  }
+  require::positive("TaskRunnerParams.manipulate_grip_force", manipulate_grip_force, " N");
+  require::positive("TaskRunnerParams.timeout", timeout, " s");
+  require::that(block_capacity >= 1, "TaskRunnerParams.block_capacity", block_capacity, ">= 1");
   if (!base_pose.allFinite() || std::abs(base_pose.tail<4>().norm() - 1.0) > 1e-3) {
     throw ParameterError("TaskRunnerParams.base_pose must be a finite pose with a unit quaternion");
   }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "dlomimic/error.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 
@@ -164,14 +165,8 @@ std::string state_name(Primitive left, Primitive right) {
 }
 
 void SegmentationParams::validate() const {
-  if (!std::isfinite(min_duration) || min_duration < 0.0) {
-    throw ParameterError("SegmentationParams.min_duration must be finite and >= 0 [s], got " +
-                         format_value(min_duration));
-  }
-  if (!std::isfinite(speed_threshold) || speed_threshold <= 0.0) {
-    throw ParameterError("SegmentationParams.speed_threshold must be finite and > 0 [m/s], got " +
-                         format_value(speed_threshold));
-  }
+  require::non_negative("SegmentationParams.min_duration", min_duration, " [s]");
+  require::positive("SegmentationParams.speed_threshold", speed_threshold, " [m/s]");
 }
 
 bool is_admissible_state(Primitive left, Primitive right) {

@@ -2,33 +2,19 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <sstream>
 
 #include "dlomimic/error.hpp"
 #include "dlomimic/robot/safety.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 
-namespace {
-
-void require(const char* field, double value, bool strictly_positive) {
-  const bool ok = std::isfinite(value) && (strictly_positive ? value > 0.0 : value >= 0.0);
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "DifferentialIkParams." << field << " must be finite and "
-        << (strictly_positive ? "> 0" : ">= 0") << ", got " << value;
-    throw ParameterError(msg.str());
-  }
-}
-
-}  // namespace
-
 void validate(const DifferentialIkParams& p) {
-  require("damping_max", p.damping_max, false);
-  require("singular_threshold", p.singular_threshold, true);
-  require("posture_gain", p.posture_gain, false);
-  require("limit_margin", p.limit_margin, false);
-  require("limit_gain", p.limit_gain, false);
+  require::non_negative("DifferentialIkParams.damping_max", p.damping_max);
+  require::positive("DifferentialIkParams.singular_threshold", p.singular_threshold);
+  require::non_negative("DifferentialIkParams.posture_gain", p.posture_gain);
+  require::non_negative("DifferentialIkParams.limit_margin", p.limit_margin);
+  require::non_negative("DifferentialIkParams.limit_gain", p.limit_gain);
 }
 
 DifferentialIkResult differential_ik_step(const DifferentialIkParams& p, const Matrix67& J,

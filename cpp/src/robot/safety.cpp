@@ -3,35 +3,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include "dlomimic/error.hpp"
 #include "dlomimic/math/so3.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 
-namespace {
-
-void require_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    std::ostringstream msg;
-    msg << "SafetyLimits." << field << " must be finite and > 0, got " << value;
-    throw ParameterError(msg.str());
-  }
-}
-
-}  // namespace
-
 void validate(const SafetyLimits& limits) {
-  require_positive("linear_speed [m/s]", limits.linear_speed);
-  require_positive("angular_speed [rad/s]", limits.angular_speed);
-  require_positive("linear_acceleration [m/s^2]", limits.linear_acceleration);
-  require_positive("angular_acceleration [rad/s^2]", limits.angular_acceleration);
+  require::positive("SafetyLimits.linear_speed [m/s]", limits.linear_speed);
+  require::positive("SafetyLimits.angular_speed [rad/s]", limits.angular_speed);
+  require::positive("SafetyLimits.linear_acceleration [m/s^2]", limits.linear_acceleration);
+  require::positive("SafetyLimits.angular_acceleration [rad/s^2]", limits.angular_acceleration);
   for (int i = 0; i < 7; ++i) {
-    const std::string field = "joint_velocity[" + std::to_string(i) + "] [rad/s]";
-    require_positive(field.c_str(), limits.joint_velocity[i]);
+    require::positive("SafetyLimits.joint_velocity[" + std::to_string(i) + "] [rad/s]",
+                       limits.joint_velocity[i]);
   }
-  require_positive("contact_force [N]", limits.contact_force);
+  require::positive("SafetyLimits.contact_force [N]", limits.contact_force);
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dlomimic/math/so3.hpp"
+#include "validate.hpp"
 
 namespace dlomimic::sim {
 
@@ -23,23 +24,13 @@ int require_id(const mjModel* m, int type, const std::string& name, const char* 
   return id;
 }
 
-void require(const char* field, double value, bool strictly_positive) {
-  const bool ok = std::isfinite(value) && (strictly_positive ? value > 0.0 : value >= 0.0);
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "CartesianControllerParams." << field << " must be finite and "
-        << (strictly_positive ? "> 0" : ">= 0") << ", got " << value;
-    throw ParameterError(msg.str());
-  }
-}
-
 }  // namespace
 
 void validate(const CartesianControllerParams& p) {
   validate(p.ik);
-  require("tracking_gain [1/s]", p.tracking_gain, false);
-  require("max_joint_lead [rad]", p.max_joint_lead, true);
-  require("limit_clearance [rad]", p.limit_clearance, false);
+  require::non_negative("CartesianControllerParams.tracking_gain [1/s]", p.tracking_gain);
+  require::positive("CartesianControllerParams.max_joint_lead [rad]", p.max_joint_lead);
+  require::non_negative("CartesianControllerParams.limit_clearance [rad]", p.limit_clearance);
 }
 
 Pose site_pose_in_body(const mjModel* /*model*/, const mjData* d, int site_id, int body_id) {

@@ -12,6 +12,7 @@
 
 #include "dlomimic/error.hpp"
 #include "dlomimic/sim/gl_platform.hpp"
+#include "validate.hpp"
 
 namespace dlomimic::sim {
 namespace {
@@ -106,10 +107,7 @@ PointArray backproject_pixels(const RgbdFrame& frame, const Eigen::Ref<const Pix
 }
 
 void add_depth_noise(RgbdFrame& frame, double sigma, std::uint64_t seed) {
-  if (!(sigma >= 0.0) || !std::isfinite(sigma)) {
-    throw ParameterError("add_depth_noise: sigma must be finite and >= 0 m, got " +
-                         std::to_string(sigma));
-  }
+  require::non_negative("add_depth_noise: sigma", sigma, " m");
   if (sigma == 0.0) return;
   std::mt19937_64 generator(seed);
   std::normal_distribution<float> noise(0.0f, static_cast<float>(sigma));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dlomimic/error.hpp"
+#include "validate.hpp"
 
 namespace dlomimic::sim {
 namespace {
@@ -54,14 +55,6 @@ std::string vec(std::initializer_list<double> v) {
 
 std::string rgba(const std::array<double, 3>& c, double a = 1.0) {
   return vec({c[0], c[1], c[2], a});
-}
-
-void require(bool ok, const std::string& field, double value, const std::string& expected) {
-  if (!ok) {
-    std::ostringstream s;
-    s << "SceneParams." << field << " must be " << expected << ", got " << value;
-    throw ParameterError(s.str());
-  }
 }
 
 bool finite(double x) { return std::isfinite(x); }
@@ -115,80 +108,80 @@ CameraIntrinsics camera_intrinsics(int width, int height, double fovy_deg) {
 }
 
 void validate(const SceneParams& p) {
-  require(finite(p.timestep) && p.timestep > 0 && p.timestep <= 0.01, "timestep", p.timestep,
+  require::that(finite(p.timestep) && p.timestep > 0 && p.timestep <= 0.01, "SceneParams.timestep", p.timestep,
           "in (0, 0.01] s");
-  require(finite(p.impratio) && p.impratio >= 1, "impratio", p.impratio, ">= 1");
-  require(p.solver_iterations >= 1 && p.solver_iterations <= 1000, "solver_iterations",
+  require::that(finite(p.impratio) && p.impratio >= 1, "SceneParams.impratio", p.impratio, ">= 1");
+  require::that(p.solver_iterations >= 1 && p.solver_iterations <= 1000, "SceneParams.solver_iterations",
           p.solver_iterations, "in [1, 1000]");
-  require(finite(p.gravity) && p.gravity >= 0, "gravity", p.gravity, ">= 0 m/s^2");
-  require(finite(p.base_x), "base_x", p.base_x, "finite");
-  require(finite(p.base_y), "base_y", p.base_y, "finite");
-  require(finite(p.base_yaw), "base_yaw", p.base_yaw, "finite");
-  require(finite(p.table_height) && p.table_height > 0.1 && p.table_height < 1.5, "table_height",
+  require::that(finite(p.gravity) && p.gravity >= 0, "SceneParams.gravity", p.gravity, ">= 0 m/s^2");
+  require::that(finite(p.base_x), "SceneParams.base_x", p.base_x, "finite");
+  require::that(finite(p.base_y), "SceneParams.base_y", p.base_y, "finite");
+  require::that(finite(p.base_yaw), "SceneParams.base_yaw", p.base_yaw, "finite");
+  require::that(finite(p.table_height) && p.table_height > 0.1 && p.table_height < 1.5, "SceneParams.table_height",
           p.table_height, "in (0.1, 1.5) m");
-  require(finite(p.table_length) && p.table_length > 0.1, "table_length", p.table_length, "> 0.1 m");
-  require(finite(p.table_width) && p.table_width > 0.1, "table_width", p.table_width, "> 0.1 m");
-  require(finite(p.wall_length) && p.wall_length > 0, "wall_length", p.wall_length, "> 0 m");
-  require(finite(p.wall_height) && p.wall_height > 0, "wall_height", p.wall_height, "> 0 m");
-  require(finite(p.wall_gap) && p.wall_gap > 0, "wall_gap", p.wall_gap, "> 0 m");
-  require(finite(p.wall_thickness) && p.wall_thickness > 0, "wall_thickness", p.wall_thickness,
+  require::that(finite(p.table_length) && p.table_length > 0.1, "SceneParams.table_length", p.table_length, "> 0.1 m");
+  require::that(finite(p.table_width) && p.table_width > 0.1, "SceneParams.table_width", p.table_width, "> 0.1 m");
+  require::that(finite(p.wall_length) && p.wall_length > 0, "SceneParams.wall_length", p.wall_length, "> 0 m");
+  require::that(finite(p.wall_height) && p.wall_height > 0, "SceneParams.wall_height", p.wall_height, "> 0 m");
+  require::that(finite(p.wall_gap) && p.wall_gap > 0, "SceneParams.wall_gap", p.wall_gap, "> 0 m");
+  require::that(finite(p.wall_thickness) && p.wall_thickness > 0, "SceneParams.wall_thickness", p.wall_thickness,
           "> 0 m");
   for (size_t i = 0; i < p.constraints.size(); ++i) {
     const auto& c = p.constraints[i];
-    const std::string f = "constraints[" + std::to_string(i) + "]";
-    require(finite(c.x) && std::abs(c.x) <= 0.5 * p.table_length, f + ".x", c.x,
+    const std::string f = "SceneParams.constraints[" + std::to_string(i) + "]";
+    require::that(finite(c.x) && std::abs(c.x) <= 0.5 * p.table_length, f + ".x", c.x,
             "on the table (|x| <= table_length / 2)");
-    require(finite(c.y) && std::abs(c.y) <= 0.5 * p.table_width, f + ".y", c.y,
+    require::that(finite(c.y) && std::abs(c.y) <= 0.5 * p.table_width, f + ".y", c.y,
             "on the table (|y| <= table_width / 2)");
-    require(finite(c.yaw), f + ".yaw", c.yaw, "finite");
+    require::that(finite(c.yaw), f + ".yaw", c.yaw, "finite");
   }
-  require(finite(p.tube_length) && p.tube_length > 0.1 && p.tube_length <= 5, "tube_length",
+  require::that(finite(p.tube_length) && p.tube_length > 0.1 && p.tube_length <= 5, "SceneParams.tube_length",
           p.tube_length, "in (0.1, 5] m");
-  require(finite(p.tube_radius) && p.tube_radius > 0.001 && p.tube_radius < 0.1, "tube_radius",
+  require::that(finite(p.tube_radius) && p.tube_radius > 0.001 && p.tube_radius < 0.1, "SceneParams.tube_radius",
           p.tube_radius, "in (0.001, 0.1) m");
-  require(finite(p.tube_mass) && p.tube_mass > 0, "tube_mass", p.tube_mass, "> 0 kg");
-  require(p.tube_segments >= 20 && p.tube_segments <= 200, "tube_segments", p.tube_segments,
+  require::that(finite(p.tube_mass) && p.tube_mass > 0, "SceneParams.tube_mass", p.tube_mass, "> 0 kg");
+  require::that(p.tube_segments >= 20 && p.tube_segments <= 200, "SceneParams.tube_segments", p.tube_segments,
           "in [20, 200]");
-  require(p.tube_root_segment >= -1 && p.tube_root_segment < p.tube_segments, "tube_root_segment",
+  require::that(p.tube_root_segment >= -1 && p.tube_root_segment < p.tube_segments, "SceneParams.tube_root_segment",
           p.tube_root_segment, "-1 (the middle segment) or in [0, tube_segments)");
-  require(finite(p.tube_bending_stiffness) && p.tube_bending_stiffness > 0,
-          "tube_bending_stiffness", p.tube_bending_stiffness, "> 0 N m^2");
-  require(finite(p.tube_damping) && p.tube_damping >= 0, "tube_damping", p.tube_damping,
+  require::that(finite(p.tube_bending_stiffness) && p.tube_bending_stiffness > 0,
+          "SceneParams.tube_bending_stiffness", p.tube_bending_stiffness, "> 0 N m^2");
+  require::that(finite(p.tube_damping) && p.tube_damping >= 0, "SceneParams.tube_damping", p.tube_damping,
           ">= 0 N m s/rad");
-  require(finite(p.tube_friction) && p.tube_friction > 0, "tube_friction", p.tube_friction, "> 0");
-  require(finite(p.tube_start_x) && std::abs(p.tube_start_x) + p.tube_radius <= 0.5 * p.table_length,
-          "tube_start_x", p.tube_start_x, "on the table (|x| + radius <= table_length / 2)");
-  require(finite(p.tube_start_y), "tube_start_y", p.tube_start_y, "finite");
-  require(finite(p.marker_width) && p.marker_width > 0 && p.marker_width < p.tube_length,
-          "marker_width", p.marker_width, "in (0, tube_length) m");
+  require::that(finite(p.tube_friction) && p.tube_friction > 0, "SceneParams.tube_friction", p.tube_friction, "> 0");
+  require::that(finite(p.tube_start_x) && std::abs(p.tube_start_x) + p.tube_radius <= 0.5 * p.table_length,
+          "SceneParams.tube_start_x", p.tube_start_x, "on the table (|x| + radius <= table_length / 2)");
+  require::that(finite(p.tube_start_y), "SceneParams.tube_start_y", p.tube_start_y, "finite");
+  require::that(finite(p.marker_width) && p.marker_width > 0 && p.marker_width < p.tube_length,
+          "SceneParams.marker_width", p.marker_width, "in (0, tube_length) m");
   for (size_t i = 0; i < p.markers.size(); ++i) {
     const auto& mk = p.markers[i];
-    const std::string f = "markers[" + std::to_string(i) + "]";
-    require(finite(mk.arc_length) && mk.arc_length - 0.5 * p.marker_width >= 0 &&
+    const std::string f = "SceneParams.markers[" + std::to_string(i) + "]";
+    require::that(finite(mk.arc_length) && mk.arc_length - 0.5 * p.marker_width >= 0 &&
                 mk.arc_length + 0.5 * p.marker_width <= p.tube_length,
             f + ".arc_length", mk.arc_length,
             "in [marker_width / 2, tube_length - marker_width / 2] m");
     for (int k = 0; k < 3; ++k) {
-      require(finite(mk.color_a[k]) && mk.color_a[k] >= 0 && mk.color_a[k] <= 1,
+      require::that(finite(mk.color_a[k]) && mk.color_a[k] >= 0 && mk.color_a[k] <= 1,
               f + ".color_a[" + std::to_string(k) + "]", mk.color_a[k], "in [0, 1]");
-      require(finite(mk.color_b[k]) && mk.color_b[k] >= 0 && mk.color_b[k] <= 1,
+      require::that(finite(mk.color_b[k]) && mk.color_b[k] >= 0 && mk.color_b[k] <= 1,
               f + ".color_b[" + std::to_string(k) + "]", mk.color_b[k], "in [0, 1]");
     }
   }
-  require(finite(p.gripper_stroke) && p.gripper_stroke > p.tube_radius && p.gripper_stroke <= 0.1,
-          "gripper_stroke", p.gripper_stroke, "in (tube_radius, 0.1] m (the tube must fit)");
-  require(finite(p.gripper_max_force) && p.gripper_max_force > 0, "gripper_max_force",
+  require::that(finite(p.gripper_stroke) && p.gripper_stroke > p.tube_radius && p.gripper_stroke <= 0.1,
+          "SceneParams.gripper_stroke", p.gripper_stroke, "in (tube_radius, 0.1] m (the tube must fit)");
+  require::that(finite(p.gripper_max_force) && p.gripper_max_force > 0, "SceneParams.gripper_max_force",
           p.gripper_max_force, "> 0 N");
-  require(finite(p.gripper_open_force) && p.gripper_open_force > 0 &&
+  require::that(finite(p.gripper_open_force) && p.gripper_open_force > 0 &&
               p.gripper_open_force <= p.gripper_max_force,
-          "gripper_open_force", p.gripper_open_force, "in (0, gripper_max_force] N");
-  require(finite(p.finger_friction) && p.finger_friction > 0, "finger_friction", p.finger_friction,
+          "SceneParams.gripper_open_force", p.gripper_open_force, "in (0, gripper_max_force] N");
+  require::that(finite(p.finger_friction) && p.finger_friction > 0, "SceneParams.finger_friction", p.finger_friction,
           "> 0");
-  require(p.camera_width >= 16 && p.camera_width <= 4096, "camera_width", p.camera_width,
+  require::that(p.camera_width >= 16 && p.camera_width <= 4096, "SceneParams.camera_width", p.camera_width,
           "in [16, 4096] px");
-  require(p.camera_height >= 16 && p.camera_height <= 4096, "camera_height", p.camera_height,
+  require::that(p.camera_height >= 16 && p.camera_height <= 4096, "SceneParams.camera_height", p.camera_height,
           "in [16, 4096] px");
-  require(finite(p.camera_fovy) && p.camera_fovy > 1 && p.camera_fovy < 170, "camera_fovy",
+  require::that(finite(p.camera_fovy) && p.camera_fovy > 1 && p.camera_fovy < 170, "SceneParams.camera_fovy",
           p.camera_fovy, "in (1, 170) deg");
 }
 

@@ -5,16 +5,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "validate.hpp"
+
 namespace dlomimic::sim {
 
 void validate(const SimRobotParams& p) {
   validate(p.control);
   dlomimic::validate(p.limits);
-  if (!std::isfinite(p.testbed_noise) || p.testbed_noise < 0.0) {
-    std::ostringstream msg;
-    msg << "SimRobotParams.testbed_noise [m] must be finite and >= 0, got " << p.testbed_noise;
-    throw ParameterError(msg.str());
-  }
+  require::non_negative("SimRobotParams.testbed_noise [m]", p.testbed_noise);
 }
 
 namespace {

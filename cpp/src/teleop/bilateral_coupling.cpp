@@ -4,30 +4,20 @@
 #include <string>
 
 #include "dlomimic/math/so3.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
-namespace {
-
-void require_positive(const char* name, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw ParameterError(std::string("BilateralCouplingParams.") + name +
-                         " must be finite and > 0, got " + std::to_string(value));
-  }
-}
-
-}  // namespace
-
 void BilateralCouplingParams::validate() const {
-  require_positive("mass", mass);
-  require_positive("damping", damping);
-  require_positive("inertia", inertia);
-  require_positive("rotational_damping", rotational_damping);
-  require_positive("slave_mass", slave_mass);
-  require_positive("slave_damping", slave_damping);
-  require_positive("slave_stiffness", slave_stiffness);
-  require_positive("slave_inertia", slave_inertia);
-  require_positive("slave_rotational_damping", slave_rotational_damping);
-  require_positive("slave_rotational_stiffness", slave_rotational_stiffness);
+  require::positive("BilateralCouplingParams.mass", mass);
+  require::positive("BilateralCouplingParams.damping", damping);
+  require::positive("BilateralCouplingParams.inertia", inertia);
+  require::positive("BilateralCouplingParams.rotational_damping", rotational_damping);
+  require::positive("BilateralCouplingParams.slave_mass", slave_mass);
+  require::positive("BilateralCouplingParams.slave_damping", slave_damping);
+  require::positive("BilateralCouplingParams.slave_stiffness", slave_stiffness);
+  require::positive("BilateralCouplingParams.slave_inertia", slave_inertia);
+  require::positive("BilateralCouplingParams.slave_rotational_damping", slave_rotational_damping);
+  require::positive("BilateralCouplingParams.slave_rotational_stiffness", slave_rotational_stiffness);
 }
 
 BilateralCoupling::BilateralCoupling(const BilateralCouplingParams& params) : params_(params) {

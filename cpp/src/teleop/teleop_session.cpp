@@ -5,16 +5,10 @@
 #include <string>
 
 #include "dlomimic/math/so3.hpp"
+#include "validate.hpp"
 
 namespace dlomimic {
 namespace {
-
-void require_positive(const char* name, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw ParameterError(std::string("HandParams.") + name + " must be finite and > 0, got " +
-                         std::to_string(value));
-  }
-}
 
 // Minimum-jerk profile s(u), its derivative ds/du, u in [0, 1].
 void min_jerk(double u, double& s, double& ds) {
@@ -33,13 +27,13 @@ void clamp_norm(V& v, double bound) {
 }  // namespace
 
 void HandParams::validate() const {
-  require_positive("stiffness", stiffness);
-  require_positive("damping", damping);
-  require_positive("rotational_stiffness", rotational_stiffness);
-  require_positive("rotational_damping", rotational_damping);
-  require_positive("max_force", max_force);
-  require_positive("max_torque", max_torque);
-  require_positive("reflex_force", reflex_force);
+  require::positive("HandParams.stiffness", stiffness);
+  require::positive("HandParams.damping", damping);
+  require::positive("HandParams.rotational_stiffness", rotational_stiffness);
+  require::positive("HandParams.rotational_damping", rotational_damping);
+  require::positive("HandParams.max_force", max_force);
+  require::positive("HandParams.max_torque", max_torque);
+  require::positive("HandParams.reflex_force", reflex_force);
 }
 
 TeleopSession::TeleopSession(RobotInterface& robot, const TeleopSessionParams& params,
@@ -50,10 +44,7 @@ TeleopSession::TeleopSession(RobotInterface& robot, const TeleopSessionParams& p
       couplings_{BilateralCoupling(params.coupling), BilateralCoupling(params.coupling)},
       block_(params.block_capacity) {
   params_.hand.validate();
-  if (!std::isfinite(params.wrench_filter_hz) || params.wrench_filter_hz <= 0.0) {
-    throw ParameterError("TeleopSessionParams.wrench_filter_hz must be finite and > 0 Hz, got " +
-                         std::to_string(params.wrench_filter_hz));
-  }
+  require::positive("TeleopSessionParams.wrench_filter_hz", params.wrench_filter_hz, " Hz");
   if (!base_pose.allFinite()) {
     throw ParameterError("TeleopSession: base_pose must be finite");
   }
@@ -103,10 +94,7 @@ void TeleopSession::move_to(Arm arm, const Vector7& pose, double duration) {
     throw ParameterError(std::string("TeleopSession.move_to: pose of the ") + to_string(arm) +
                          " arm must be finite with a non-zero quaternion");
   }
-  if (!std::isfinite(duration) || duration < 0.0) {
-    throw ParameterError("TeleopSession.move_to: duration must be finite and >= 0 s, got " +
-                         std::to_string(duration));
-  }
+  require::non_negative("TeleopSession.move_to: duration", duration, " s");
   Path& path = paths_[index(arm)];
   Vector3 p, v, w;
   Quaternion q;
@@ -129,10 +117,7 @@ void TeleopSession::set_push(Arm arm, const Vector6& wrench) {
 }
 
 void TeleopSession::set_gripper(Arm arm, double force) {
-  if (!std::isfinite(force) || force < 0.0) {
-    throw ParameterError("TeleopSession.set_gripper: force must be finite and >= 0 N, got " +
-                         std::to_string(force));
-  }
+  require::non_negative("TeleopSession.set_gripper: force", force, " N");
   gripper_[index(arm)] = force;
 }
 
