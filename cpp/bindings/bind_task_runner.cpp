@@ -137,7 +137,7 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("admittance", &TaskRunnerParams::admittance)
       .def_readwrite("delta_tau", &TaskRunnerParams::delta_tau, "eq. (4) [samples/cycle]")
       .def_readwrite("delta_tau_min", &TaskRunnerParams::delta_tau_min, "eq. (4) [samples/cycle]")
-      .def_readwrite("p_tau", &TaskRunnerParams::p_tau, "eq. (4) [1/m]")
+      .def_readwrite("p_tau", &TaskRunnerParams::p_tau, "eq. (4) [samples/(cycle m)]")
       .def_readwrite("manipulate_grip_force", &TaskRunnerParams::manipulate_grip_force, "[N]")
       .def_readwrite("grasp", &TaskRunnerParams::grasp)
       .def_readwrite("support", &TaskRunnerParams::support)

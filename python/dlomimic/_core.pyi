@@ -346,7 +346,7 @@ class TaskRunnerParams:
     admittance: AdmittanceParams
     delta_tau: float
     delta_tau_min: float
-    p_tau: float  # [1/m]
+    p_tau: float  # [samples/(cycle m)]
     manipulate_grip_force: float  # [N]
     grasp: GraspMotionParams
     support: SupportParams

@@ -70,6 +70,18 @@ class FakeRobot : public RobotInterface {
   std::string fault_;
 };
 
+TEST(TaskRunnerParams, TimeWarpDefaultsAreThePapersEquation4Values) {
+  // Sec. IV-B: "dtau = 1.2, dtau_min = 0.2 and p_tau = 10 m^-1", the same as TimeWarp's defaults.
+  const TaskRunnerParams params;
+  const TimeWarp warp;
+  EXPECT_EQ(params.delta_tau, 1.2);
+  EXPECT_EQ(params.delta_tau_min, 0.2);
+  EXPECT_EQ(params.p_tau, 10.0);
+  EXPECT_EQ(warp.delta_tau(), params.delta_tau);
+  EXPECT_EQ(warp.delta_tau_min(), params.delta_tau_min);
+  EXPECT_EQ(warp.p_tau(), params.p_tau);
+}
+
 TEST(MinJerkMotion, ProfileMatchesThePolynomialAndEndsAtRest) {
   for (double u : {0.0, 0.1, 0.5, 0.9, 1.0}) {
     EXPECT_NEAR(MinJerkMotion::profile(u), 10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5), 1e-12);

@@ -26,6 +26,9 @@ inline constexpr AdaptationGains kNormal{"normal", 100.0, 500.0, 1000.0};
 inline constexpr AdaptationGains kHigh{"high", 500.0, 2500.0, 5000.0};
 
 // Sec. IV-B: "The parameters in (4) ... are set to dtau = 1.2, dtau_min = 0.2 and p_tau = 10 m^-1."
+// One unit for all three, the index of eq. (4) counted in samples of the demonstration and
+// advanced once per control cycle: the paper's m^-1 for p_tau is samples/(cycle m) here (p_tau |e|
+// is an increment in samples/cycle). TimeWarp and TaskRunnerParams take their defaults from here.
 inline constexpr double kDeltaTau = 1.2;     //!< nominal index increment [samples/cycle]
 inline constexpr double kDeltaTauMin = 0.2;  //!< minimal index increment [samples/cycle]
 inline constexpr double kPTau = 10.0;        //!< time-warp gain p_tau [samples/(cycle m)]

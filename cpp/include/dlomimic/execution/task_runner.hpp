@@ -31,6 +31,7 @@
 
 #include "dlomimic/control/admittance_params.hpp"
 #include "dlomimic/control/haptic_primitive.hpp"
+#include "dlomimic/control/paper_constants.hpp"
 #include "dlomimic/control/time_warp.hpp"
 #include "dlomimic/execution/cycle_pacer.hpp"
 #include "dlomimic/execution/grasp_motion.hpp"
@@ -45,9 +46,9 @@ namespace dlomimic {
 
 struct TaskRunnerParams {
   AdmittanceParams admittance;       //!< Manipulate: eqs. (1)-(3) (paper: condition of Table I)
-  double delta_tau = 1.2;            //!< eq. (4) nominal increment [samples/cycle]
-  double delta_tau_min = 0.2;        //!< eq. (4) minimal increment [samples/cycle]
-  double p_tau = 10.0;               //!< eq. (4) gain [1/m]
+  double delta_tau = paper::kDeltaTau;         //!< eq. (4) nominal increment [samples/cycle]
+  double delta_tau_min = paper::kDeltaTauMin;  //!< eq. (4) minimal increment [samples/cycle]
+  double p_tau = paper::kPTau;                 //!< eq. (4) gain [samples/(cycle m)]
   double manipulate_grip_force = 60.0;  //!< grip held during Manipulate [N]
   GraspMotionParams grasp;
   SupportParams support;
