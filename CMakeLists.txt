@@ -105,6 +105,7 @@ if(DLOMIMIC_BUILD_PYTHON)
     cpp/bindings/bind_bilateral_coupling.cpp
     cpp/bindings/bind_safety.cpp
     cpp/bindings/bind_robot_interface.cpp
+    cpp/bindings/bind_recording_block.cpp
     cpp/bindings/bind_task_runner.cpp
   )
   target_link_libraries(_core PRIVATE dlomimic_core)
@@ -150,6 +151,7 @@ if(DLOMIMIC_BUILD_TESTS)
     tests/cpp/test_bilateral_coupling.cpp
     tests/cpp/test_teleop_session.cpp
     tests/cpp/test_task_runner.cpp
+    tests/cpp/test_recording_block.cpp
   )
   if(TARGET dlomimic_sim)
     list(APPEND DLOMIMIC_TESTS tests/cpp/test_renderer.cpp)

@@ -240,20 +240,7 @@ void bind_task_runner(py::module_& m) {
       .def_property_readonly("block_size", &TaskRunner::block_size)
       .def(
           "block",
-          [](const TaskRunner& self) {
-            py::dict out;
-            const auto& names = TaskRunner::stream_names();
-            const Eigen::Index n = self.block_size();
-            for (std::size_t i = 0; i < names.size(); ++i) {
-              const auto& b = self.block(static_cast<int>(i));
-              if (b.cols() == 1) {
-                out[py::str(names[i])] = Eigen::VectorXd(b.col(0).head(n));
-              } else {
-                out[py::str(names[i])] = Eigen::MatrixXd(b.topRows(n));
-              }
-            }
-            return out;
-          },
+          [](const TaskRunner& self) { return block_dict(self.recording()); },
           "The recorded cycles since the last clear_block(): dict stream name -> (n, k) / (n,) "
           "array (the demonstration schema's streams plus 'step').")
       .def("clear_block", &TaskRunner::clear_block)

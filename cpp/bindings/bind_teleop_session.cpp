@@ -23,25 +23,6 @@ struct PyTeleopSession {
   Status last = Status::Ok;
 };
 
-py::dict block_dict(const RecordingBlock& b) {
-  const int n = b.size;
-  py::dict d;
-  d["t"] = Eigen::VectorXd(b.t.head(n));
-  for (Arm arm : kArms) {
-    const ArmRecord& a = b.arms[static_cast<int>(arm)];
-    const std::string p = std::string(to_string(arm)) + "/";
-    d[py::str(p + "pose")] = RowMatrix7(a.pose.topRows(n));
-    d[py::str(p + "wrench")] = RowMatrix6(a.wrench.topRows(n));
-    d[py::str(p + "gripper")] = Eigen::VectorXd(a.gripper.head(n));
-    d[py::str(p + "gripper_command")] = Eigen::VectorXd(a.gripper_command.head(n));
-    d[py::str(p + "grasp_point")] = Eigen::VectorXd(a.grasp_point.head(n));
-    d[py::str(p + "joint_positions")] = RowMatrix7(a.joint_positions.topRows(n));
-  }
-  d["base_pose"] = RowMatrix7(b.base_pose.topRows(n));
-  d["testbed_pose"] = RowMatrix7(b.testbed_pose.topRows(n));
-  return d;
-}
-
 void raise_for(const PyTeleopSession& s) {
   if (s.last == Status::SafetyStop) throw SafetyError(s.session->fault());
   if (s.last == Status::PhysicsError) throw SimulationError(s.session->fault());

@@ -4,6 +4,7 @@
 
 namespace dlomimic {
 class HapticPrimitive;
+class RecordingBlock;
 }  // namespace dlomimic
 
 namespace dlomimic::bindings {
@@ -12,6 +13,10 @@ namespace dlomimic::bindings {
 //! account: storage, power_*, tank); shared by HapticPrimitive.log and TaskRunner.haptic_log
 //! (defined in bind_haptic_primitive.cpp).
 pybind11::dict haptic_log_dict(const HapticPrimitive& primitive);
+
+//! The valid rows of a recording block as a dict stream name -> (n, k) / (n,) array (copies);
+//! shared by TeleopSession.run/replay and TaskRunner.block (defined in bind_recording_block.cpp).
+pybind11::dict block_dict(const RecordingBlock& block);
 
 //! dlomimic.PassivityWarning (a UserWarning; created once, bound by bind_error).
 pybind11::handle passivity_warning_type();
@@ -29,6 +34,7 @@ void bind_grasp_orientation(pybind11::module_& m);
 void bind_bilateral_coupling(pybind11::module_& m);
 void bind_safety(pybind11::module_& m);
 void bind_robot_interface(pybind11::module_& m);
+void bind_recording_block(pybind11::module_& m);  // recording_streams()
 void bind_task_runner(pybind11::module_& m);  // TaskPlan, TaskRunnerParams, CyclePacer, TaskRunner
 // The simulation (only built with DLOMIMIC_WITH_SIM); they bind into the submodule dlomimic._core.sim.
 void bind_scene(pybind11::module_& sim);

@@ -19,6 +19,7 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_bilateral_coupling(m);
   dlomimic::bindings::bind_safety(m);
   dlomimic::bindings::bind_robot_interface(m);
+  dlomimic::bindings::bind_recording_block(m);
   dlomimic::bindings::bind_task_runner(m);
 #ifdef DLOMIMIC_WITH_SIM
   auto sim = m.def_submodule("sim", "The MuJoCo simulation: scene, simulator, rendering.");

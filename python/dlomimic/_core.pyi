@@ -191,6 +191,11 @@ def segment(t: ArrayLike, y_left: ArrayLike, y_right: ArrayLike, pos_left: Array
     """t (T,) [s]; y_left, y_right (T,) grasp points [m], 0 = not grasped; pos_* (T, 3) [m]."""
 def admissible_transitions() -> list[Tuple[str, str]]: ...
 
+# ---- recorded streams (bind_recording_block.cpp) -----------------------------------------------
+def recording_streams(execution: bool = False) -> list[Tuple[str, Optional[int], str]]:
+    """(name, columns (None: a (T,) series), unit) of every recorded stream, `t` first; with
+    execution=True the execution's `step` last."""
+
 # ---- robot interface and safety (bind_robot_interface.cpp, bind_safety.cpp) -----------------
 class ArmState:
     """Sensed state of one arm at a control cycle, robot base frame. Keywords only; not measured:

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable, Mapping
 import h5py
 import numpy as np
 
-from ._core import Error, __version__
+from ._core import Error, __version__, recording_streams
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -45,27 +45,25 @@ __all__ = [
 #: Version of the file layout; a reader refuses files with a larger version (see the docs).
 SCHEMA_VERSION = 1
 
+#: The recorded streams as the C++ recorder defines them (robot/recorded_streams.hpp): a tuple of
+#: (HDF5 path, columns (None: a (T,) series), unit), `t` first; everything below is derived from it.
+RECORDED_STREAMS: tuple[tuple[str, int | None, str], ...] = tuple(recording_streams())
 #: Per-arm datasets: name -> number of columns (None: a (T,) series).
 ARM_DATASETS: dict[str, int | None] = {
-    "pose": 7,
-    "wrench": 6,
-    "gripper": None,
-    "gripper_command": None,
-    "grasp_point": None,
-    "joint_positions": 7,
+    path.split("/", 1)[1]: cols for path, cols, _ in RECORDED_STREAMS if path.startswith("left/")
 }
 #: Streams a robot may report as NaN = not measured (docs/robots.md): the grasp point of a robot
 #: without contact sensing, the joints of one that does not expose them. Every other value is finite.
 NOT_MEASURED = frozenset(f"{arm}/{name}" for arm in ("left", "right") for name in ("grasp_point", "joint_positions"))
 #: Root datasets besides `t`.
-ROOT_DATASETS: dict[str, int | None] = {"base_pose": 7, "testbed_pose": 7}
+ROOT_DATASETS: dict[str, int | None] = {
+    path: cols for path, cols, _ in RECORDED_STREAMS if "/" not in path and path != "t"
+}
 ARMS = ("left", "right")
 #: Every 1 kHz stream as (HDF5 path, columns); `t` comes last: it is written and flushed after the
 #: others, so its length is the number of committed samples.
 STREAMS: tuple[tuple[str, int | None], ...] = tuple(
-    [(f"{arm}/{name}", cols) for arm in ARMS for name, cols in ARM_DATASETS.items()]
-    + list(ROOT_DATASETS.items())
-    + [("t", None)]
+    [(path, cols) for path, cols, _ in RECORDED_STREAMS if path != "t"] + [("t", None)]
 )
 ROOT_ATTRIBUTES = ("schema_version", "rate_hz", "dlomimic_version", "scene", "created")
 

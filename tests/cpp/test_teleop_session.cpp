@@ -74,13 +74,13 @@ TEST(TeleopSession, FollowsTheMinimumJerkPathAndRecordsEveryCycle) {
   ASSERT_EQ(session.run(500), Status::Ok);
   EXPECT_NEAR(session.intended_pose(Arm::Left)[0], 0.55, 1e-3);
   const RecordingBlock& b = session.block();
-  ASSERT_EQ(b.size, 500);
-  for (int k = 1; k < b.size; ++k) EXPECT_NEAR(b.t[k] - b.t[k - 1], 1e-3, 1e-12);
+  ASSERT_EQ(b.size(), 500);
+  for (int k = 1; k < b.size(); ++k) EXPECT_NEAR(b.stream("t")(k, 0) - b.stream("t")(k - 1, 0), 1e-3, 1e-12);
   session.run(1000);
   session.run(1000);
   EXPECT_FALSE(session.moving(Arm::Left));
-  EXPECT_NEAR(session.block().arms[0].pose(b.size - 1, 0), 0.6, 1e-3);
-  EXPECT_NEAR(session.block().base_pose(0, 0), -0.7, 0.0);
+  EXPECT_NEAR(session.block().stream("left/pose")(b.size() - 1, 0), 0.6, 1e-3);
+  EXPECT_NEAR(session.block().stream("base_pose")(0, 0), -0.7, 0.0);
 }
 
 TEST(TeleopSession, TheHandFeelsTheWallAndStopsWhereTheForcesBalance) {

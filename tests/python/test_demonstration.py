@@ -462,3 +462,19 @@ def test_recover_of_a_complete_file_with_a_nan_keeps_the_prefix(tmp_path):
         Demonstration.load(path)
     with pytest.warns(DemonstrationRecoveredWarning, match=r"the file is damaged; recovered 1700 samples"):
         assert Demonstration.load(path, recover=True).n_samples == 1700
+
+
+def test_streams_are_the_cpp_recorders_table_with_t_last():
+    """STREAMS is derived from dlomimic._core.recording_streams() (robot/recorded_streams.hpp); the
+    expectation is the schema of docs/demonstration_format.md, written out."""
+    from dlomimic._core import recording_streams
+
+    arm = [("pose", 7), ("wrench", 6), ("gripper", None), ("gripper_command", None), ("grasp_point", None),
+           ("joint_positions", 7)]
+    expected = [(f"{side}/{name}", cols) for side in ("left", "right") for name, cols in arm]
+    expected += [("base_pose", 7), ("testbed_pose", 7), ("t", None)]
+    assert STREAMS == tuple(expected)
+    table = recording_streams()
+    assert [(name, cols) for name, cols, _ in table] == [("t", None)] + expected[:-1]
+    assert dict((name, unit) for name, _, unit in table)["left/wrench"] == "N, Nm"
+    assert [name for name, _, _ in recording_streams(execution=True)] == [name for name, _, _ in table] + ["step"]

@@ -45,18 +45,16 @@ void TaskRunnerParams::validate() const {
 }
 
 const std::vector<std::string>& TaskRunner::stream_names() {
-  static const std::vector<std::string> names = {
-      "t",
-      "left/pose", "left/wrench", "left/gripper", "left/gripper_command", "left/grasp_point",
-      "left/joint_positions",
-      "right/pose", "right/wrench", "right/gripper", "right/gripper_command", "right/grasp_point",
-      "right/joint_positions",
-      "base_pose", "testbed_pose", "step"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> all;
+    for (const StreamSpec& spec : kRecordedStreams) all.emplace_back(spec.name);
+    all.emplace_back(kStepStream.name);
+    return all;
+  }();
   return names;
 }
 
 namespace {
-constexpr int kColumns[] = {1, 7, 6, 1, 1, 1, 7, 7, 6, 1, 1, 1, 7, 7, 7, 1};
 int idx(Arm arm) { return static_cast<int>(arm); }
 const PrimitiveSpec& spec_of(const TaskStep& step, Arm arm) {
   return arm == Arm::Left ? step.left : step.right;
@@ -80,7 +78,8 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
       support_{SupportPrimitive(params.support, params.grip_check),
                SupportPrimitive(params.support, params.grip_check)},
       idle_{IdlePrimitive(params.idle), IdlePrimitive(params.idle)},
-      grasp_{GraspMotion(params.grasp, params.grip_check), GraspMotion(params.grasp, params.grip_check)} {
+      grasp_{GraspMotion(params.grasp, params.grip_check), GraspMotion(params.grasp, params.grip_check)},
+      block_(std::max(params.block_capacity, 1), /*with_step=*/true) {
   params_.validate();
   plan_.validate();
   const TimeWarp warp(params_.delta_tau, params_.delta_tau_min, params_.p_tau);
@@ -88,7 +87,6 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
     haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, warp));
   }
   step_times_.assign(plan_.steps.size(), std::numeric_limits<double>::quiet_NaN());
-  for (int cols : kColumns) blocks_.emplace_back(Block::Zero(params_.block_capacity, cols));
   message_.reserve(512);
   target_.fill(Vector7::Zero());
 }
@@ -245,23 +243,8 @@ bool TaskRunner::state_finite() {
 }
 
 void TaskRunner::record() {
-  const int r = block_size_;
   last_time_ = robot_.time();
-  blocks_[0](r, 0) = last_time_;
-  int s = 1;
-  for (Arm arm : kArms) {
-    const ArmState& st = robot_.state(arm);
-    blocks_[s++].row(r) = st.pose.transpose();
-    blocks_[s++].row(r) = st.wrench.transpose();
-    blocks_[s++](r, 0) = st.gripper_opening;
-    blocks_[s++](r, 0) = st.gripper_command;
-    blocks_[s++](r, 0) = st.grasp_point;
-    blocks_[s++].row(r) = st.q.transpose();
-  }
-  blocks_[s++].row(r) = params_.base_pose.transpose();
-  blocks_[s++].row(r) = robot_.testbed_pose_estimate().transpose();
-  blocks_[s](r, 0) = static_cast<double>(step_);
-  ++block_size_;
+  block_.record(robot_, params_.base_pose, step_);
 }
 
 RunReason TaskRunner::run(std::int64_t max_cycles, CyclePacer* pacer) {
@@ -285,7 +268,7 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
   }
   const double dt = robot_.period();
   for (std::int64_t n = 0; n < max_cycles; ++n) {
-    if (block_size_ >= params_.block_capacity) return RunReason::BlockFull;
+    if (block_.size() >= block_.capacity()) return RunReason::BlockFull;
     if (!entered_) {
       if (!support_started_ &&
           !(step_times_[static_cast<std::size_t>(step_)] == step_times_[static_cast<std::size_t>(step_)])) {

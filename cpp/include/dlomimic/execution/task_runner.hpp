@@ -41,6 +41,7 @@
 #include "dlomimic/execution/support_primitive.hpp"
 #include "dlomimic/execution/task_plan.hpp"
 #include "dlomimic/robot/robot_interface.hpp"
+#include "dlomimic/teleop/recording_block.hpp"
 
 namespace dlomimic {
 
@@ -91,8 +92,8 @@ const char* to_string(RunReason reason);
 
 class TaskRunner {
  public:
-  //! Recorded streams per cycle, in the schema's names (left/pose ...), each (capacity, cols).
-  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  //! One recorded stream's rows, (capacity, cols).
+  using Block = RecordingBlock::Stream;
 
   //! Validates plan and params (ParameterError), builds one HapticPrimitive per chunk and the
   //! recording block. The robot must outlive the runner. Starts at state 0 on the first run().
@@ -128,13 +129,14 @@ class TaskRunner {
   int n_haptic() const { return static_cast<int>(haptic_.size()); }
 
   // ---- the recording block (rows [0, block_size()) valid)
-  int block_size() const { return block_size_; }
-  void clear_block() { block_size_ = 0; }
-  //! Stream names in the order of block(i): t, left/pose, left/wrench, left/gripper,
-  //! left/gripper_command, left/grasp_point, left/joint_positions, right/..., base_pose,
-  //! testbed_pose, step (the index of the combined state, execution only).
+  int block_size() const { return block_.size(); }
+  void clear_block() { block_.clear(); }
+  //! Stream names in the order of block(i): kRecordedStreams (t, left/pose, ..., testbed_pose),
+  //! then step (the index of the combined state, execution only).
   static const std::vector<std::string>& stream_names();
-  const Block& block(int stream) const { return blocks_[static_cast<std::size_t>(stream)]; }
+  const Block& block(int stream) const { return block_.stream(stream); }
+  //! The whole block (its streams named by spec(i)).
+  const RecordingBlock& recording() const { return block_; }
 
  private:
   RunReason run_cycles(std::int64_t max_cycles, CyclePacer* pacer);
@@ -172,8 +174,7 @@ class TaskRunner {
   std::string message_;
   std::array<double, 2> peak_force_{};
   std::vector<double> step_times_;
-  std::vector<Block> blocks_;
-  int block_size_ = 0;
+  RecordingBlock block_;
 };
 
 }  // namespace dlomimic

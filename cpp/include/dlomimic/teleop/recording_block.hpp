@@ -1,43 +1,48 @@
 #pragma once
-// A preallocated block of recorded 1 kHz samples: every stream of the demonstration schema
-// (docs/demonstration_format.md, python/dlomimic/demonstration.py STREAMS). The teleoperation loop
-// and the open-loop replay fill one row per control cycle; Python hands a full block to
-// DemonstrationWriter.append_block, so no Python code runs per sample.
+// A preallocated block of recorded 1 kHz samples: every stream of robot/recorded_streams.hpp (the
+// demonstration schema), optionally followed by the execution's `step`. The teleoperation loop,
+// the open-loop replay and the TaskRunner fill one row per control cycle; Python hands a full
+// block to DemonstrationWriter.append_block, so no Python code runs per sample.
 #include <Eigen/Core>
-#include <array>
+#include <vector>
 
+#include "dlomimic/robot/recorded_streams.hpp"
 #include "dlomimic/robot/robot_interface.hpp"
 
 namespace dlomimic {
 
-using RowMatrix7 = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;
-using RowMatrix6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+using RowMatrix7 = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;  //!< (n, 7) poses
+using RowMatrix6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;  //!< (n, 6) wrenches
 
-//! The recorded streams of one arm, one row per sample.
-struct ArmRecord {
-  RowMatrix7 pose;                 //!< (n, 7) end-effector pose, base frame [m]
-  RowMatrix6 wrench;               //!< (n, 6) external wrench on the end-effector, base [N, Nm]
-  Eigen::VectorXd gripper;         //!< (n,) gripper opening [m]
-  Eigen::VectorXd gripper_command; //!< (n,) gripper command: 0 open, > 0 closing force [N]
-  Eigen::VectorXd grasp_point;     //!< (n,) arc length held [m], 0 = not grasped
-  RowMatrix7 joint_positions;      //!< (n, 7) joint positions [rad]
-};
+class RecordingBlock {
+ public:
+  //! One stream's rows: (capacity, columns), a (T,) series as one column.
+  using Stream = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-//! `capacity` rows of every stream; `size` rows are valid.
-struct RecordingBlock {
-  explicit RecordingBlock(int capacity = 1000);
+  //! `capacity` rows [samples] of every stream of kRecordedStreams, and of kStepStream if
+  //! `with_step`. ParameterError for capacity < 1.
+  explicit RecordingBlock(int capacity = 1000, bool with_step = false);
 
-  int capacity() const { return static_cast<int>(t.size()); }
-  //! Writes row `size` from the robot's current state and increments size. False (nothing
-  //! written) when the block is full. Never allocates.
-  bool record(const RobotInterface& robot, const Vector7& base_pose);
-  void clear() { size = 0; }
+  int capacity() const { return capacity_; }  //!< rows per stream [samples]
+  int size() const { return size_; }          //!< valid rows [samples]
+  void clear() { size_ = 0; }
+  //! Writes row size() from the robot's current state (and `step`, if the block has that stream)
+  //! and increments size(). False (nothing written) when the block is full. Never allocates.
+  bool record(const RobotInterface& robot, const Vector7& base_pose, int step = 0);
 
-  int size = 0;                     //!< valid rows [-]
-  Eigen::VectorXd t;                //!< (n,) time [s]
-  std::array<ArmRecord, 2> arms;    //!< indexed by Arm (left = 0, right = 1)
-  RowMatrix7 base_pose;             //!< (n, 7) robot base pose in the world [m]
-  RowMatrix7 testbed_pose;          //!< (n, 7) testbed pose as tracked, base frame [m]
+  //! Number of streams: kRecordedStreamCount, + 1 with the step stream.
+  int stream_count() const { return static_cast<int>(streams_.size()); }
+  //! The spec of stream i (kRecordedStreams[i], or kStepStream last).
+  const StreamSpec& spec(int i) const;
+  //! The rows of stream i, valid in [0, size()).
+  const Stream& stream(int i) const { return streams_[static_cast<std::size_t>(i)]; }
+  //! The rows of the stream named `name` ("left/pose"); ParameterError naming it if there is none.
+  const Stream& stream(const char* name) const;
+
+ private:
+  int capacity_;
+  int size_ = 0;
+  std::vector<Stream> streams_;
 };
 
 }  // namespace dlomimic
