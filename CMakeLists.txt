@@ -93,6 +93,7 @@ if(DLOMIMIC_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp
     cpp/bindings/bind_error.cpp
+    cpp/bindings/bind_so3.cpp
     cpp/bindings/bind_admittance_params.cpp
     cpp/bindings/bind_adapted_gains.cpp
     cpp/bindings/bind_variable_admittance.cpp

@@ -22,6 +22,7 @@ pybind11::dict block_dict(const RecordingBlock& block);
 pybind11::handle passivity_warning_type();
 
 void bind_error(pybind11::module_& m);
+void bind_so3(pybind11::module_& m);  // the submodule dlomimic._core.so3
 void bind_segmentation(pybind11::module_& m);
 void bind_admittance_params(pybind11::module_& m);
 void bind_adapted_gains(pybind11::module_& m);

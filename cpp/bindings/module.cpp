@@ -7,6 +7,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "dlomimic compiled core: variable admittance, time warping, segmentation, simulation.";
   m.attr("__version__") = dlomimic::kVersion;
   dlomimic::bindings::bind_error(m);
+  dlomimic::bindings::bind_so3(m);
   dlomimic::bindings::bind_segmentation(m);
   dlomimic::bindings::bind_admittance_params(m);
   dlomimic::bindings::bind_adapted_gains(m);

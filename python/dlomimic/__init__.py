@@ -87,7 +87,7 @@ _LAZY = {
 #: after a bare `import dlomimic`.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
                "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
-               "bench", "replay")
+               "bench", "replay", "so3")
 
 
 def __getattr__(name: str):

@@ -39,7 +39,7 @@ from typing import Callable
 import numpy as np
 
 from . import sim as _sim
-from ._rotation import quat_from_matrix
+from . import so3
 from .demonstration import DemonstrationWriter
 
 __all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
@@ -122,7 +122,7 @@ def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
         n = -n
     z = np.array([0.0, 0.0, -1.0])
     y = np.cross(z, n)
-    return quat_from_matrix(np.column_stack([n, y, z]))
+    return so3.from_matrix(np.column_stack([n, y, z]))
 
 
 class VirtualOperator:

@@ -22,6 +22,7 @@ from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
+from . import so3
 from ._core import ParameterError, grasp_orientation
 
 __all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "GRASP_OFFSET", "MARKER_THICKNESS"]
@@ -67,12 +68,8 @@ class GraspLocator(Protocol):
 
 
 def quat_of(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion [w x y z] of a rotation matrix (SciPy's conversion, imported here lazily)."""
-    from scipy.spatial.transform import Rotation
-
-    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
-    q = np.array([w, x, y, z])
-    return q / np.linalg.norm(q)
+    """Unit quaternion [w x y z] of a rotation matrix (so3.from_matrix)."""
+    return so3.from_matrix(rotation)
 
 
 def pose_of(transform: np.ndarray) -> np.ndarray:

@@ -31,6 +31,8 @@ from typing import Optional
 
 import numpy as np
 
+from . import so3
+
 KEY_MAP = __doc__[__doc__.index("Key map"):]
 
 LINEAR_SPEED = 0.08  #: hand speed per held key [m/s]
@@ -43,25 +45,6 @@ GLFW_KEY_LEFT_SHIFT, GLFW_KEY_RIGHT_SHIFT = 340, 344
 # key -> (index into the 6-vector [vx vy vz wz w_tube -], sign)
 _MOTION_KEYS = {"W": (0, 1), "S": (0, -1), "A": (1, 1), "D": (1, -1), "R": (2, 1), "F": (2, -1),
                 "Q": (3, 1), "E": (3, -1), "Z": (4, 1), "X": (4, -1)}
-
-
-def _quat_mul(a, b):
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
-
-
-def _quat_exp(rotvec):
-    angle = float(np.linalg.norm(rotvec))
-    if angle < 1e-12:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    axis = np.asarray(rotvec) / angle
-    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
-
-
-def _rotate(q, v):
-    return _quat_mul(_quat_mul(q, np.concatenate([[0.0], v])), q * [1, -1, -1, -1])[1:]
 
 
 class KeyboardDevice:
@@ -188,9 +171,9 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
                 pose = intent[active]
                 pose[:3] += LINEAR_SPEED * frame_dt * u[:3]
                 q = pose[3:]
-                tube_axis = _rotate(q, np.array([1.0, 0.0, 0.0]))
+                tube_axis = so3.rotate(q, np.array([1.0, 0.0, 0.0]))
                 rotvec = ANGULAR_SPEED * frame_dt * (u[3] * np.array([0.0, 0.0, 1.0]) + u[4] * tube_axis)
-                pose[3:] = _quat_mul(_quat_exp(rotvec), q)
+                pose[3:] = so3.multiply(so3.exp(rotvec), q)
                 pose[3:] /= np.linalg.norm(pose[3:])
                 session.move_to(active, pose, frame_dt)
                 block = session.run(max(1, int(round(frame_dt / simulator.timestep))))
@@ -201,9 +184,9 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
             for arm in ("left", "right"):
                 p = np.asarray(session.pose(arm))
                 f = np.asarray(session.wrench(arm))[:3]
-                tip = base[:3] + _rotate(base[3:], p[:3])
+                tip = base[:3] + so3.rotate(base[3:], p[:3])
                 if np.linalg.norm(f) > 0.5:
-                    viewer.add_arrow(tip, tip + ARROW_SCALE * _rotate(base[3:], f), 0.006,
+                    viewer.add_arrow(tip, tip + ARROW_SCALE * so3.rotate(base[3:], f), 0.006,
                                      [1.0, 0.15, 0.1, 1.0] if arm == active else [1.0, 0.6, 0.5, 0.7])
             f = np.asarray(session.wrench(active))[:3]
             viewer.set_overlay(

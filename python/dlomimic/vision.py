@@ -37,7 +37,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ._core import Error
-from ._rotation import quat_from_matrix
+from . import so3
 
 __all__ = [
     "MarkerNotFound",
@@ -71,14 +71,7 @@ def pose_matrix(pose: Sequence[float]) -> np.ndarray:
     pose = np.asarray(pose, dtype=float)
     if pose.shape != (7,) or not np.all(np.isfinite(pose)):
         raise ValueError(f"expected a finite pose of shape (7,), got shape {pose.shape}")
-    w, x, y, z = pose[3:] / np.linalg.norm(pose[3:])
-    rotation = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    rotation = so3.to_matrix(pose[3:])
     transform = np.eye(4)
     transform[:3, :3] = rotation
     transform[:3, 3] = pose[:3]
@@ -89,7 +82,7 @@ def pose_in_frame(pose: Sequence[float], frame_pose: Sequence[float]) -> np.ndar
     """``pose`` (7,) given in the world, expressed in the frame whose world pose is ``frame_pose``
     (7,): ``frame^-1 * pose``. E.g. the camera pose in the robot base frame from both world poses."""
     relative = np.linalg.inv(pose_matrix(frame_pose)) @ pose_matrix(pose)
-    q = quat_from_matrix(relative[:3, :3])
+    q = so3.from_matrix(relative[:3, :3])
     return np.concatenate([relative[:3, 3], q if q[0] >= 0 else -q])
 
 

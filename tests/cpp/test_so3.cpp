@@ -36,3 +36,33 @@ TEST(SO3, SlerpFollowsTheAnalyticRotation) {
   const Quaternion mid = slerp(q0, q1, 0.25);
   EXPECT_NEAR(mid.angularDistance(Quaternion(Eigen::AngleAxisd(0.5, Vector3::UnitY()))), 0.0, 1e-12);
 }
+
+namespace dlomimic {
+namespace {
+
+TEST(So3, QuaternionFromMatrixInvertsRotationMatrixOnEveryBranch) {
+  // One rotation per branch of Shepperd's method: trace largest, then R_00, R_11, R_22 largest.
+  const Vector3 axes[] = {Vector3(0.3, -0.2, 0.9), Vector3(1.0, 0.1, 0.0), Vector3(0.1, 1.0, 0.2),
+                          Vector3(0.0, 0.2, 1.0)};
+  const double angles[] = {0.4, 3.0, 3.0, 3.0};
+  for (int b = 0; b < 4; ++b) {
+    const Quaternion q(Eigen::AngleAxisd(angles[b], axes[b].normalized()));
+    const Matrix3 R = q.toRotationMatrix();
+    const Quaternion back = quaternion_from_matrix(R);
+    EXPECT_NEAR(std::abs(back.dot(q)), 1.0, 1e-14) << "branch " << b;
+    EXPECT_NEAR(back.norm(), 1.0, 1e-15);
+    EXPECT_TRUE(rotation_matrix(back).isApprox(R, 1e-14)) << "branch " << b;
+  }
+  // 90 deg about z: w = z = sqrt(1/2) (the trace branch gives w > 0).
+  Matrix3 Rz;
+  Rz << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Quaternion qz = quaternion_from_matrix(Rz);
+  EXPECT_NEAR(qz.w(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(qz.z(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(qz.x(), 0.0, 0.0);
+  // rotation_matrix normalises: a scaled quaternion is the same rotation.
+  EXPECT_TRUE(rotation_matrix(Quaternion(2.0 * qz.coeffs())).isApprox(Rz, 1e-15));
+}
+
+}  // namespace
+}  // namespace dlomimic

@@ -21,4 +21,15 @@ Quaternion slerp(const Quaternion& q0, const Quaternion& q1, double s);
 //! Skew-symmetric matrix of v, so that skew(v) * w = v x w.
 Matrix3 skew(const Vector3& v);
 
+//! Unit quaternion of a rotation matrix R (used as given, not orthonormalised), by the largest of
+//! (trace, R_00, R_11, R_22) (Shepperd's method, with the arithmetic of SciPy's
+//! Rotation.from_matrix): the chosen component comes out positive, so w may be negative. The
+//! result is normalised twice; the second pass takes the first one's rounding out of |q| and is
+//! how dlomimic's grasp and camera poses have always been computed (executions repeat to the
+//! last bit).
+Quaternion quaternion_from_matrix(const Matrix3& R);
+
+//! Rotation matrix of the quaternion q, normalised first (q must be non-zero).
+Matrix3 rotation_matrix(const Quaternion& q);
+
 }  // namespace dlomimic
