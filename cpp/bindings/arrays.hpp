@@ -41,6 +41,24 @@ inline Matrix3 matrix3_arg(const Array& a, const char* where, const char* name) 
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data());
 }
 
+//! Property getters that return a copy of an Eigen value (a const member function returning a
+//! reference, or a data member): a bound array property never hands out a view of C++ state that
+//! the next step() overwrites (pybind11's default for references). Use with def_property_readonly,
+//! or with def_property and assign_to() in place of def_readwrite.
+template <class C, class T>
+auto copy_of(const T& (C::*getter)() const) {
+  return [getter](const C& self) { return T((self.*getter)()); };
+}
+template <class C, class T>
+auto copy_of(T C::*member) {
+  return [member](const C& self) { return T(self.*member); };
+}
+//! The setter that goes with copy_of(member).
+template <class C, class T>
+auto assign_to(T C::*member) {
+  return [member](C& self, const T& value) { self.*member = value; };
+}
+
 //! Raises InvalidSample for the argument `fault` (as named by the C++ fault()) with its value.
 [[noreturn]] inline void throw_invalid_sample(const std::string& where, const std::string& fault,
                                               pybind11::handle value) {

@@ -73,10 +73,10 @@ void bind_haptic_primitive(py::module_& m) {
       .def_property_readonly("tau", &HapticPrimitive::tau, "index into the reference [samples]")
       .def_property_readonly("finished", &HapticPrimitive::finished)
       .def_property_readonly("time", &HapticPrimitive::time, "time since reset [s]")
-      .def_property_readonly("pose_d", &HapticPrimitive::pose_d, "reference pose (7,) of the last step")
-      .def_property_readonly("wrench_d", &HapticPrimitive::wrench_d,
+      .def_property_readonly("pose_d", copy_of(&HapticPrimitive::pose_d), "reference pose (7,) of the last step")
+      .def_property_readonly("wrench_d", copy_of(&HapticPrimitive::wrench_d),
                              "reference wrench (6,) of the last step")
-      .def_property_readonly("pose", &HapticPrimitive::pose, "current pose command (7,)")
+      .def_property_readonly("pose", copy_of(&HapticPrimitive::pose), "current pose command (7,)")
       .def_property_readonly("error", [](const HapticPrimitive& self) {
         return self.admittance().error();
       }, "error [e, e_r] (6,) of the last step")

@@ -41,11 +41,11 @@ void bind_robot_interface(py::module_& m) {
            "Not measured: q, qd default to NaN, grasp_point defaults to NaN (the Grasp and "
            "Support checks then use the gripper opening, TaskRunnerParams.grip_check). Wrong "
            "shapes raise ParameterError naming the field.")
-      .def_readwrite("pose", &ArmState::pose, "(7,) end-effector pose [x y z qw qx qy qz] [m]")
-      .def_readwrite("wrench", &ArmState::wrench,
+      .def_property("pose", copy_of(&ArmState::pose), assign_to(&ArmState::pose), "(7,) end-effector pose [x y z qw qx qy qz] [m]")
+      .def_property("wrench", copy_of(&ArmState::wrench), assign_to(&ArmState::wrench),
                      "(6,) external wrench ON the end-effector, gripper weight compensated [N, Nm]")
-      .def_readwrite("q", &ArmState::q, "(7,) joint positions [rad] (NaN: not measured)")
-      .def_readwrite("qd", &ArmState::qd, "(7,) joint velocities [rad/s] (NaN: not measured)")
+      .def_property("q", copy_of(&ArmState::q), assign_to(&ArmState::q), "(7,) joint positions [rad] (NaN: not measured)")
+      .def_property("qd", copy_of(&ArmState::qd), assign_to(&ArmState::qd), "(7,) joint velocities [rad/s] (NaN: not measured)")
       .def_readwrite("gripper_opening", &ArmState::gripper_opening, "distance between the fingers [m]")
       .def_readwrite("gripper_command", &ArmState::gripper_command, "0 = open, > 0 = closing force [N]")
       .def_readwrite("grasp_point", &ArmState::grasp_point,

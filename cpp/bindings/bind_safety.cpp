@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "dlomimic/error.hpp"
 #include "dlomimic/robot/differential_ik.hpp"
@@ -42,7 +43,7 @@ void bind_safety(py::module_& m) {
                      "commanded translation acceleration limit [m/s^2]")
       .def_readwrite("angular_acceleration", &SafetyLimits::angular_acceleration,
                      "commanded rotation acceleration limit [rad/s^2]")
-      .def_readwrite("joint_velocity", &SafetyLimits::joint_velocity,
+      .def_property("joint_velocity", copy_of(&SafetyLimits::joint_velocity), assign_to(&SafetyLimits::joint_velocity),
                      "(7,) commanded joint velocity limits [rad/s]")
       .def_readwrite("contact_force", &SafetyLimits::contact_force,
                      "stop threshold on the norm of the sensed F/T force [N]")

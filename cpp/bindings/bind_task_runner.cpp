@@ -92,11 +92,11 @@ void bind_task_runner(py::module_& m) {
            "arc_length [m] (G), chunk index (M), lift [m] (G), carry_to (7,) (G: demonstrated pose "
            "at the end of the grasp state, repeated relative to the grasp)")
       .def_property_readonly("kind", [](const PrimitiveSpec& s) { return std::string(1, to_letter(s.kind)); })
-      .def_readonly("setpoint", &PrimitiveSpec::setpoint)
+      .def_property_readonly("setpoint", copy_of(&PrimitiveSpec::setpoint))
       .def_readonly("arc_length", &PrimitiveSpec::arc_length)
       .def_readonly("chunk", &PrimitiveSpec::chunk)
       .def_readonly("lift", &PrimitiveSpec::lift)
-      .def_readonly("carry_to", &PrimitiveSpec::carry_to)
+      .def_property_readonly("carry_to", copy_of(&PrimitiveSpec::carry_to))
       .def_readonly("carry", &PrimitiveSpec::carry)
       .def("__repr__", [](const PrimitiveSpec& s) {
         return std::string("PrimitiveSpec('") + to_letter(s.kind) + "')";
@@ -144,7 +144,7 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("idle", &TaskRunnerParams::idle)
       .def_readwrite("timeout", &TaskRunnerParams::timeout, "[s]")
       .def_readwrite("block_capacity", &TaskRunnerParams::block_capacity, "cycles per block")
-      .def_readwrite("look_offset", &TaskRunnerParams::look_offset,
+      .def_property("look_offset", copy_of(&TaskRunnerParams::look_offset), assign_to(&TaskRunnerParams::look_offset),
                      "(3,) hand offset before a look (base frame, y mirrored for the right arm) [m]")
       .def_readwrite("replay", &TaskRunnerParams::replay,
                      "baseline: Manipulate = position replay of the reference (no admittance)")

@@ -64,10 +64,10 @@ void bind_variable_admittance(py::module_& m) {
           py::arg("pose_d"), py::arg("wrench_d"), py::arg("wrench"), py::arg("dt"),
           "One period dt [s]: reference pose_d (7,), wrench_d (6,), measured external wrench (6,) "
           "-> next pose command (7,).")
-      .def_property_readonly("pose", &VariableAdmittance::pose, "current pose command (7,)")
-      .def_property_readonly("twist", &VariableAdmittance::twist,
+      .def_property_readonly("pose", copy_of(&VariableAdmittance::pose), "current pose command (7,)")
+      .def_property_readonly("twist", copy_of(&VariableAdmittance::twist),
                              "absolute twist (6,) [m/s, rad/s], base frame")
-      .def_property_readonly("error", &VariableAdmittance::error,
+      .def_property_readonly("error", copy_of(&VariableAdmittance::error),
                              "error [e, e_r] (6,) of the last step [m, rad]")
       .def_property_readonly(
           "gains",
@@ -82,7 +82,7 @@ void bind_variable_admittance(py::module_& m) {
           "energy account of the last step (docs/control.md): storage, storage_previous, withheld "
           "[J], power_port, power_reference, power_dissipated, power_gain, power_numerical [W], "
           "tank [J] (NaN when passivity is 'off')")
-      .def_property_readonly("mass", &VariableAdmittance::mass,
+      .def_property_readonly("mass", copy_of(&VariableAdmittance::mass),
                              "translational mass (3, 3) the last step rendered [kg]");
 
 }
