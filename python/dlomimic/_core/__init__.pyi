@@ -13,6 +13,9 @@ FloatArray = npt.NDArray[np.float64]
 
 __version__: str
 
+from . import sim as sim  # _core/sim.pyi (built with the simulation)
+from . import so3 as so3  # _core/so3.pyi
+
 # ---- errors (bind_error.cpp) --------------------------------------------------------------
 class Error(Exception): ...
 class ParameterError(Error, ValueError): ...
