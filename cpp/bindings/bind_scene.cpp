@@ -18,21 +18,9 @@ using sim::ConstraintPlacement;
 using sim::SceneParams;
 using sim::TubeMarker;
 
-// The scalar fields of SceneParams, in declaration order (markers and constraints are lists).
-const std::vector<std::string>& scalar_fields() {
-  static const std::vector<std::string> fields = {
-      "timestep", "impratio", "solver_iterations", "gravity", "base_x", "base_y", "base_yaw",
-      "table_height", "table_length", "table_width", "wall_length", "wall_height", "wall_gap",
-      "wall_thickness", "tube_length", "tube_radius", "tube_mass", "tube_segments",
-      "tube_root_segment", "tube_bending_stiffness", "tube_damping", "tube_friction", "tube_start_x", "tube_start_y",
-      "marker_width", "gripper_stroke", "gripper_max_force", "gripper_open_force",
-      "finger_friction", "camera_width", "camera_height", "camera_fovy"};
-  return fields;
-}
-
 std::string valid_fields() {
   std::string s;
-  for (const auto& f : scalar_fields()) s += f + ", ";
+  for (const auto& f : sim::scene_fields()) s += std::string(f.name) + ", ";
   return s + "markers, constraints";
 }
 
@@ -81,7 +69,7 @@ SceneParams params_from_kwargs(const py::dict& kwargs) {
       obj.attr("constraints") = constraints;
     } else {
       bool known = false;
-      for (const auto& f : scalar_fields()) known = known || f == key;
+      for (const auto& f : sim::scene_fields()) known = known || f.name == key;
       if (!known) throw ParameterError("unknown SceneParams field '" + key + "'; valid fields are " + valid_fields());
       obj.attr(key.c_str()) = item.second;
     }
@@ -90,9 +78,11 @@ SceneParams params_from_kwargs(const py::dict& kwargs) {
 }
 
 py::dict params_to_dict(const SceneParams& p) {
-  py::object obj = py::cast(p);
   py::dict d;
-  for (const auto& f : scalar_fields()) d[f.c_str()] = obj.attr(f.c_str());
+  for (const auto& f : sim::scene_fields()) {
+    if (f.real != nullptr) d[f.name] = p.*f.real;
+    else d[f.name] = p.*f.integer;
+  }
   py::list markers, constraints;
   for (const auto& mk : p.markers) {
     py::dict m;
@@ -152,44 +142,37 @@ void bind_scene(py::module_& m) {
       .def("__repr__", [](const SceneParams& p) {
         return "SceneParams(" + py::repr(params_to_dict(p)).cast<std::string>() + ")";
       });
-#define DLOMIMIC_FIELD(name, doc) params.def_readwrite(#name, &SceneParams::name, doc)
-  DLOMIMIC_FIELD(timestep, "integration step = control period [s]");
-  DLOMIMIC_FIELD(impratio, "friction-to-normal impedance ratio (elliptic cones) [-]");
-  DLOMIMIC_FIELD(solver_iterations, "Newton solver iterations per step [-]");
-  DLOMIMIC_FIELD(gravity, "gravitational acceleration (pointing -z) [m/s^2]");
-  DLOMIMIC_FIELD(base_x, "robot base origin, world x [m]");
-  DLOMIMIC_FIELD(base_y, "robot base origin, world y [m]");
-  DLOMIMIC_FIELD(base_yaw, "robot base heading about world z [rad]");
-  DLOMIMIC_FIELD(table_height, "table top above the floor [m]");
-  DLOMIMIC_FIELD(table_length, "table extent along x [m]");
-  DLOMIMIC_FIELD(table_width, "table extent along y [m]");
-  DLOMIMIC_FIELD(wall_length, "wall length along the tube direction [m]");
-  DLOMIMIC_FIELD(wall_height, "wall height above the table [m]");
-  DLOMIMIC_FIELD(wall_gap, "clear distance between the walls of a constraint [m]");
-  DLOMIMIC_FIELD(wall_thickness, "wall thickness [m]");
-  DLOMIMIC_FIELD(constraints, "list of ConstraintPlacement (testbed frame)");
-  DLOMIMIC_FIELD(tube_length, "[m]");
-  DLOMIMIC_FIELD(tube_radius, "outer radius [m]");
-  DLOMIMIC_FIELD(tube_mass, "[kg]");
-  DLOMIMIC_FIELD(tube_segments, "capsule segments (>= 20) [-]");
-  DLOMIMIC_FIELD(tube_root_segment,
-                 "segment carrying the tube's free joint: -1 = the middle one (default), 0 = the "
-                 "end at arc length 0 (the tree before 2026-12-14) [-]");
-  DLOMIMIC_FIELD(tube_bending_stiffness, "EI [N m^2]");
-  DLOMIMIC_FIELD(tube_damping, "ball-joint damping [N m s/rad]");
-  DLOMIMIC_FIELD(tube_friction, "sliding friction of the tube [-]");
-  DLOMIMIC_FIELD(tube_start_x, "start: tube centre x, testbed frame [m]");
-  DLOMIMIC_FIELD(tube_start_y, "start: tube centre y, testbed frame [m]");
-  DLOMIMIC_FIELD(markers, "list of TubeMarker");
-  DLOMIMIC_FIELD(marker_width, "axial length of a marker ring [m]");
-  DLOMIMIC_FIELD(gripper_stroke, "travel of each finger [m]");
-  DLOMIMIC_FIELD(gripper_max_force, "maximum gripping force per finger [N]");
-  DLOMIMIC_FIELD(gripper_open_force, "opening force [N]");
-  DLOMIMIC_FIELD(finger_friction, "sliding friction of the finger pads [-]");
-  DLOMIMIC_FIELD(camera_width, "[px]");
-  DLOMIMIC_FIELD(camera_height, "[px]");
-  DLOMIMIC_FIELD(camera_fovy, "vertical field of view [deg]");
-#undef DLOMIMIC_FIELD
+  // The scalar fields from the one table (scene_fields()); the two lists by hand.
+  for (const sim::SceneField& f : sim::scene_fields()) {
+    const std::string doc = std::string(f.doc) + " [" + f.unit + "]";
+    if (f.real != nullptr) {
+      params.def_property(f.name, [m = f.real](const SceneParams& p) { return p.*m; },
+                          [m = f.real](SceneParams& p, double v) { p.*m = v; }, doc.c_str());
+    } else {
+      params.def_property(f.name, [m = f.integer](const SceneParams& p) { return p.*m; },
+                          [m = f.integer](SceneParams& p, int v) { p.*m = v; }, doc.c_str());
+    }
+  }
+  params.def_readwrite("constraints", &SceneParams::constraints, "list of ConstraintPlacement (testbed frame)");
+  params.def_readwrite("markers", &SceneParams::markers, "list of TubeMarker");
+  params.def_static(
+      "fields",
+      [] {
+        const SceneParams defaults;
+        py::list out;
+        for (const sim::SceneField& f : sim::scene_fields()) {
+          py::dict row;
+          row["name"] = f.name;
+          row["type"] = f.real != nullptr ? "float" : "int";
+          row["default"] = f.real != nullptr ? py::object(py::float_(defaults.*f.real)) : py::object(py::int_(defaults.*f.integer));
+          row["unit"] = f.unit;
+          row["doc"] = f.doc;
+          out.append(row);
+        }
+        return out;
+      },
+      "The scalar fields in declaration order: dicts of name, type ('float' | 'int'), default, unit, "
+      "doc (the one table behind the keywords, to_dict/from_dict and docs/scene_params.md).");
 
   py::class_<sim::CameraIntrinsics>(m, "CameraIntrinsics", "Pinhole intrinsics [px].")
       .def_readonly("width", &sim::CameraIntrinsics::width)

@@ -50,6 +50,23 @@ def load_params(params_file: str | None, overrides: list[str], layout: str | Non
     return SceneParams.from_dict(fields)
 
 
+def fields_markdown() -> str:
+    """docs/scene_params.md: the table of SceneParams' scalar fields, generated from the C++ field
+    table (SceneParams.fields()); tests/python/test_scene.py checks that the file is current.
+    Regenerate with ``python -c "from dlomimic.scene import fields_markdown as f; open('docs/scene_params.md', 'w').write(f())"``."""
+    from .sim import SceneParams
+
+    lines = ["# SceneParams fields", "",
+             "Generated from the C++ field table (`cpp/src/sim/scene.cpp`, `scene_fields()`) by",
+             "`dlomimic.scene.fields_markdown()`; the lists `constraints` (ConstraintPlacement x, y [m],",
+             "yaw [rad]) and `markers` (TubeMarker arc_length [m], color_a, color_b RGB in [0, 1]) are not",
+             "scalars. `SceneParams(**fields)`, `to_dict()` and `from_dict()` take these names.", "",
+             "| field | type | default | unit | meaning |", "|---|---|---|---|---|"]
+    for field in SceneParams.fields():
+        lines.append(f"| `{field['name']}` | {field['type']} | {field['default']!r} | {field['unit']} | {field['doc']} |")
+    return "\n".join(lines) + "\n"
+
+
 def _kind(default) -> str:
     if isinstance(default, bool):
         return "true or false"

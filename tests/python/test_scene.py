@@ -126,3 +126,24 @@ def test_cli_scene_xml_prints_the_mjcf():
     out = subprocess.run([sys.executable, "-m", "dlomimic.cli", "scene", "--xml", "--set", "tube_segments=24"],
                          check=True, capture_output=True, text=True).stdout
     assert out.strip() == sim.generate_mjcf(sim.SceneParams(tube_segments=24)).strip()
+
+
+def test_the_field_table_drives_keywords_dict_and_docs():
+    """SceneParams' scalar fields come from one C++ table: every field is a keyword, a to_dict key
+    (in table order, then the two lists) and a row of docs/scene_params.md, which is current."""
+    from pathlib import Path
+
+    from dlomimic.scene import fields_markdown
+
+    fields = sim.SceneParams.fields()
+    names = [f["name"] for f in fields]
+    assert list(sim.SceneParams().to_dict()) == names + ["markers", "constraints"]
+    assert {f["name"]: f["default"] for f in fields} == {k: v for k, v in sim.SceneParams().to_dict().items()
+                                                         if k in names}
+    assert {f["type"] for f in fields} == {"float", "int"}
+    assert fields[names.index("tube_segments")]["type"] == "int" and fields[0]["unit"] == "s"
+    changed = sim.SceneParams(**{f["name"]: f["default"] + 1 for f in fields if f["name"] == "tube_segments"})
+    assert changed.tube_segments == 26
+    assert "[kg]" in type(sim.SceneParams()).tube_mass.__doc__
+    docs = Path(__file__).parents[2] / "docs" / "scene_params.md"
+    assert docs.read_text() == fields_markdown(), "regenerate docs/scene_params.md (see fields_markdown)"

@@ -107,6 +107,53 @@ CameraIntrinsics camera_intrinsics(int width, int height, double fovy_deg) {
   return k;
 }
 
+const std::vector<SceneField>& scene_fields() {
+  using P = SceneParams;
+  const auto real = [](const char* name, double P::*member, const char* unit, const char* doc) {
+    return SceneField{name, member, nullptr, unit, doc};
+  };
+  const auto integer = [](const char* name, int P::*member, const char* unit, const char* doc) {
+    return SceneField{name, nullptr, member, unit, doc};
+  };
+  static const std::vector<SceneField> fields = {
+      real("timestep", &P::timestep, "s", "integration step = control period"),
+      real("impratio", &P::impratio, "-", "friction-to-normal impedance ratio (elliptic cones)"),
+      integer("solver_iterations", &P::solver_iterations, "-", "Newton solver iterations per step"),
+      real("gravity", &P::gravity, "m/s^2", "gravitational acceleration (pointing -z)"),
+      real("base_x", &P::base_x, "m", "robot base origin, world x"),
+      real("base_y", &P::base_y, "m", "robot base origin, world y"),
+      real("base_yaw", &P::base_yaw, "rad", "robot base heading about world z"),
+      real("table_height", &P::table_height, "m", "table top above the floor"),
+      real("table_length", &P::table_length, "m", "table extent along x"),
+      real("table_width", &P::table_width, "m", "table extent along y"),
+      real("wall_length", &P::wall_length, "m", "wall length along the tube direction"),
+      real("wall_height", &P::wall_height, "m", "wall height above the table"),
+      real("wall_gap", &P::wall_gap, "m", "clear distance between the walls of a constraint"),
+      real("wall_thickness", &P::wall_thickness, "m", "wall thickness"),
+      real("tube_length", &P::tube_length, "m", "tube length"),
+      real("tube_radius", &P::tube_radius, "m", "outer radius"),
+      real("tube_mass", &P::tube_mass, "kg", "tube mass"),
+      integer("tube_segments", &P::tube_segments, "-", "capsule segments (>= 20)"),
+      integer("tube_root_segment", &P::tube_root_segment, "-",
+              "segment carrying the tube's free joint: -1 = the middle one (default), 0 = the end "
+              "at arc length 0 (the tree before 2026-12-14)"),
+      real("tube_bending_stiffness", &P::tube_bending_stiffness, "N m^2", "EI"),
+      real("tube_damping", &P::tube_damping, "N m s/rad", "ball-joint damping"),
+      real("tube_friction", &P::tube_friction, "-", "sliding friction of the tube"),
+      real("tube_start_x", &P::tube_start_x, "m", "start: tube centre x, testbed frame"),
+      real("tube_start_y", &P::tube_start_y, "m", "start: tube centre y, testbed frame"),
+      real("marker_width", &P::marker_width, "m", "axial length of a marker ring"),
+      real("gripper_stroke", &P::gripper_stroke, "m", "travel of each finger"),
+      real("gripper_max_force", &P::gripper_max_force, "N", "maximum gripping force per finger"),
+      real("gripper_open_force", &P::gripper_open_force, "N", "opening force"),
+      real("finger_friction", &P::finger_friction, "-", "sliding friction of the finger pads"),
+      integer("camera_width", &P::camera_width, "px", "image width"),
+      integer("camera_height", &P::camera_height, "px", "image height"),
+      real("camera_fovy", &P::camera_fovy, "deg", "vertical field of view"),
+  };
+  return fields;
+}
+
 void validate(const SceneParams& p) {
   require::that(finite(p.timestep) && p.timestep > 0 && p.timestep <= 0.01, "SceneParams.timestep", p.timestep,
           "in (0, 0.01] s");

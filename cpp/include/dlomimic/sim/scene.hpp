@@ -104,6 +104,21 @@ struct SceneParams {
   double camera_fovy = 43.0;     //!< vertical field of view [deg]
 };
 
+//! One scalar field of SceneParams: the table that the binding's keywords, to_dict/from_dict and
+//! the generated docs (docs/scene_params.md) are built from, so a field is declared once more here
+//! and nowhere else. Exactly one of the member pointers is set.
+struct SceneField {
+  const char* name;                  //!< keyword and JSON key (the member's name)
+  double SceneParams::*real;         //!< a double member, or nullptr
+  int SceneParams::*integer;         //!< an int member, or nullptr
+  const char* unit;                  //!< unit of the value ("-" for a pure number)
+  const char* doc;                   //!< one line, what the value means
+};
+
+//! The scalar fields in declaration order (the lists `constraints` and `markers` are not scalars:
+//! they are bound and serialised as lists of ConstraintPlacement / TubeMarker).
+const std::vector<SceneField>& scene_fields();
+
 //! Throws ParameterError naming the first invalid field and its value.
 void validate(const SceneParams& params);
 
