@@ -22,12 +22,14 @@ inline std::string shape_of(const pybind11::array& a) {
   return s + ")";
 }
 
-//! A (N,) float array as an Eigen vector; ParameterError "<where>: <name> must have shape (N,)".
+//! A (N,) float array as an Eigen vector; ParameterError "<where>: <name> must have shape
+//! (N,)<layout>, got <shape>" (layout e.g. " [x y z qw qx qy qz]").
 template <int N>
-Eigen::Matrix<double, N, 1> vector_arg(const Array& a, const char* where, const char* name) {
+Eigen::Matrix<double, N, 1> vector_arg(const Array& a, const char* where, const char* name,
+                                       const char* layout = "") {
   if (a.ndim() != 1 || a.shape(0) != N) {
     throw ParameterError(std::string(where) + ": " + name + " must have shape (" +
-                         std::to_string(N) + ",), got " + shape_of(a));
+                         std::to_string(N) + ",)" + layout + ", got " + shape_of(a));
   }
   return Eigen::Map<const Eigen::Matrix<double, N, 1>>(a.data());
 }

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "dlomimic/error.hpp"
 #include "dlomimic/planning/segmentation.hpp"
@@ -15,14 +16,6 @@ using namespace pybind11::literals;
 namespace dlomimic::bindings {
 
 namespace {
-
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-std::string shape_of(const Array& a) {
-  std::string shape = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
-  return shape + (a.ndim() == 1 ? ",)" : ")");
-}
 
 Eigen::Map<const Eigen::VectorXd> as_series(const Array& a, const char* name) {
   if (a.ndim() != 1) {

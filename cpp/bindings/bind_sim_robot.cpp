@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "dlomimic/error.hpp"
 #include "dlomimic/sim/cartesian_controller.hpp"
@@ -32,19 +33,6 @@ void raise_for(Status status, const SimRobot& robot) {
       throw Error(std::string("SimRobot: unexpected status ") + to_string(status) + ": " +
                   robot.fault());
   }
-}
-
-Vector7 pose_arg(const py::array_t<double>& a, const char* where) {
-  if (a.ndim() != 1 || a.shape(0) != 7) {
-    std::ostringstream msg;
-    msg << where << ": pose must have shape (7,) [x y z qw qx qy qz], got (";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) msg << (i ? ", " : "") << a.shape(i);
-    msg << (a.ndim() == 1 ? ",)" : ")");
-    throw ParameterError(msg.str());
-  }
-  Vector7 v;
-  for (int i = 0; i < 7; ++i) v[i] = a.at(i);
-  return v;
 }
 
 }  // namespace
@@ -92,9 +80,9 @@ void bind_sim_robot(py::module_& m) {
           py::arg("arm"), "ArmState of the arm at the current cycle (a copy)")
       .def(
           "command_pose",
-          [](SimRobot& r, const std::string& arm, const py::array_t<double>& pose) {
+          [](SimRobot& r, const std::string& arm, const Array& pose) {
             const Arm a = arm_from_name(arm);
-            const Vector7 v = pose_arg(pose, "SimRobot.command_pose");
+            const Vector7 v = vector_arg<7>(pose, "SimRobot.command_pose", "pose", " [x y z qw qx qy qz]");
             const Status s = r.command_pose(a, v);
             if (s == Status::InvalidInput) {
               std::ostringstream msg;

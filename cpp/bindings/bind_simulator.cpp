@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "dlomimic/error.hpp"
 #include "dlomimic/sim/scene_facts.hpp"
@@ -149,17 +150,9 @@ void bind_simulator(py::module_& m) {
           py::arg("arm"), "(7,) servo set-points [rad]")
       .def(
           "set_joint_targets",
-          [](Simulator& s, const std::string& arm, const py::array_t<double>& q) {
+          [](Simulator& s, const std::string& arm, const Array& q) {
             const Arm a = arm_from_name(arm);
-            if (q.ndim() != 1 || q.shape(0) != 7) {
-              std::ostringstream msg;
-              msg << "set_joint_targets: q must have shape (7,), got (";
-              for (py::ssize_t i = 0; i < q.ndim(); ++i) msg << (i ? ", " : "") << q.shape(i);
-              msg << (q.ndim() == 1 ? ",)" : ")");
-              throw ParameterError(msg.str());
-            }
-            Vector7d v;
-            for (int i = 0; i < 7; ++i) v[i] = q.at(i);
+            const Vector7d v = vector_arg<7>(q, "set_joint_targets", "q");
             if (s.set_joint_targets(a, v) != Status::Ok) {
               std::ostringstream msg;
               msg << "set_joint_targets: q must be finite, got [" << v.transpose() << "]";
