@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -39,7 +40,6 @@ from typing import Callable
 import numpy as np
 
 from . import sim as _sim
-from . import so3
 from .demonstration import DemonstrationWriter
 
 __all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
@@ -122,7 +122,30 @@ def grasp_quaternion(tangent: np.ndarray) -> np.ndarray:
         n = -n
     z = np.array([0.0, 0.0, -1.0])
     y = np.cross(z, n)
-    return so3.from_matrix(np.column_stack([n, y, z]))
+    return _grasp_matrix_quaternion(np.column_stack([n, y, z]))
+
+
+def _grasp_matrix_quaternion(R: np.ndarray) -> np.ndarray:
+    """The quaternion [w x y z] of a grasp matrix with the arithmetic the virtual operator's
+    demonstrations were recorded with: Shepperd's method choosing between the trace and the largest
+    diagonal term (`so3.from_matrix` chooses among all four, as SciPy does). The two agree to
+    rounding (1e-14, test_operator.py), but the last bit steers the contact-rich simulation
+    elsewhere, and every committed result and the test fixtures come from demonstrations recorded
+    with this one. It is the one quaternion conversion outside `so3`, kept for that reason only."""
+    if np.trace(R) > 0:
+        s = 2.0 * math.sqrt(1.0 + np.trace(R))
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0] * 4
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q = np.asarray(q)
+    return q / np.linalg.norm(q)
 
 
 class VirtualOperator:

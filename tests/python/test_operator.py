@@ -199,3 +199,21 @@ def test_different_seeds_give_slightly_different_motions():
     d = np.linalg.norm(ends[0] - ends[1])
     assert 1e-4 < d < 0.03
     assert durations[0] != durations[1]
+
+
+def test_the_grasp_orientation_is_the_so3_rotation_of_the_grasp_matrix():
+    """The operator keeps its recorded arithmetic (operator._grasp_matrix_quaternion); it must be
+    the same rotation as dlomimic.so3.from_matrix gives, with x along the tube and z down."""
+    from dlomimic import so3
+    from dlomimic.operator import grasp_quaternion
+
+    rng = np.random.default_rng(3)
+    for angle in np.r_[rng.uniform(-np.pi, np.pi, 200), 0.0, np.pi / 2, np.pi]:
+        tangent = np.array([np.cos(angle), np.sin(angle), rng.normal(0.0, 0.1)])
+        q = grasp_quaternion(tangent)
+        n = np.array([tangent[0], tangent[1], 0.0]) / np.hypot(tangent[0], tangent[1])
+        n = -n if n[1] < 0 else n
+        expected = so3.from_matrix(np.column_stack([n, np.cross([0.0, 0.0, -1.0], n), [0.0, 0.0, -1.0]]))
+        assert abs(abs(float(np.dot(q, expected))) - 1.0) < 1e-14
+        R = so3.to_matrix(q)
+        assert np.allclose(R[:, 0], n, atol=1e-15) and np.allclose(R[:, 2], [0.0, 0.0, -1.0], atol=1e-15)

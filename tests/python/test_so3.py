@@ -82,7 +82,9 @@ def test_bad_shapes_name_the_function_and_argument():
 
 
 def test_every_python_caller_uses_the_bound_module():
-    """No quaternion arithmetic of its own left in the package (numpy_reference is the test oracle)."""
+    """No quaternion arithmetic of its own left in the package (numpy_reference is the test oracle;
+    operator._grasp_matrix_quaternion is the one documented exception, kept so that recorded
+    demonstrations reproduce bit for bit)."""
     from pathlib import Path
 
     package = Path(dlomimic.__file__).parent
