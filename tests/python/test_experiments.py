@@ -625,7 +625,7 @@ def test_perception_is_part_of_the_key_only_when_given():
 
 # --- Ctrl-C and the bound on --workers (the command as a user runs it) ----------------------------
 
-def _interrupt_table2(tmp_path, workers: int, whole_group: bool):
+def _interrupt_table2(tmp_path, workers: int, whole_group: bool, sig=signal.SIGINT):
     """`experiment table2` on the stalling double (8 trials finish at once, the rest take 60 s
     each), interrupted once the 8 are stored. Returns (process, stderr, seconds from SIGINT to
     exit, the cache, the args)."""
@@ -642,9 +642,9 @@ def _interrupt_table2(tmp_path, workers: int, whole_group: bool):
     time.sleep(0.5)  # the workers are inside the 60 s trials now
     sent = time.monotonic()
     if whole_group:  # what a terminal's Ctrl-C does: SIGINT to every process of the group
-        os.killpg(process.pid, signal.SIGINT)
+        os.killpg(process.pid, sig)
     else:
-        process.send_signal(signal.SIGINT)
+        process.send_signal(sig)
     _, stderr = process.communicate(timeout=60)
     return process, stderr, time.monotonic() - sent, cache, args
 
@@ -677,6 +677,17 @@ def test_ctrl_c_keeps_finished_trials_and_exits_promptly(tmp_path, workers, whol
     assert process.returncode == 0, stderr
     lines = cache.read_text().splitlines()
     assert lines[:8] == kept and len(lines) == 24
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores")
+def test_sigterm_stops_the_workers_and_keeps_finished_trials(tmp_path):
+    """`kill PID` of the command alone (not its group): the workers must not outlive it, computing
+    trials nobody stores."""
+    process, stderr, seconds, cache, _ = _interrupt_table2(tmp_path, 2, whole_group=False, sig=signal.SIGTERM)
+    assert process.returncode == 130, stderr
+    assert seconds < 10, seconds
+    assert _group_is_gone(process.pid), "a worker process outlived the command"
+    assert len(cache.read_text().splitlines()) == 8
 
 
 def test_workers_beyond_the_cores_are_refused(tmp_path):

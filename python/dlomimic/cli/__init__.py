@@ -15,7 +15,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 import warnings
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
@@ -103,9 +105,18 @@ def main(argv: list[str] | None = None) -> int:
         return _run(args, name)
 
 
+def _terminated(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def _run(args: argparse.Namespace, name: str) -> int:
+    """Runs the command; SIGTERM (`kill PID`, a batch system's stop) takes the Ctrl-C path, so an
+    experiment stops its workers and keeps its finished trials, and a recording keeps its file."""
     from .._core import Error
 
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         return int(args.func(args) or 0)
     except Error as error:
@@ -115,6 +126,9 @@ def _run(args: argparse.Namespace, name: str) -> int:
     except KeyboardInterrupt as error:
         print(f"{name}: {_interrupted_text(error)}", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     for path in _unfinished_recordings():
         if path not in message:
             message += f"; the unfinished recording is kept in {path}"
