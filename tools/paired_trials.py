@@ -11,25 +11,18 @@ docs/control.md's tank-against-off Table II (issue 13).
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from pathlib import Path
 
+from dlomimic.experiments.cache import TrialCache
 from dlomimic.experiments.stats import mcnemar_exact
 
 
 def load(path: Path) -> dict[tuple[str, int], dict]:
-    """(condition, seed) -> result of the cache's lines (the last line of a pair wins)."""
-    results = {}
-    for number, line in enumerate(path.read_text().splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-            results[(record["condition"], int(record["seed"]))] = record["result"]
-        except (ValueError, KeyError) as error:
-            raise SystemExit(f"{path}:{number}: not a trial line ({error})")
-    return results
+    """(condition, seed) -> result of a trial cache, read by the experiments' own `TrialCache`."""
+    if not path.exists():
+        raise SystemExit(f"{path}: no such trial cache")
+    return {(r["condition"], int(r["seed"])): r["result"] for r in TrialCache(path).records.values()}
 
 
 def same(a: dict, b: dict) -> bool:
