@@ -96,12 +96,22 @@ class DemonstrationResult:
         return len(self.constraints) == 2 and all(self.constraints)
 
 
-def demo_scene(params: OperatorParams | None = None, layout: str = "offset") -> "_sim.SceneParams":
+def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
+               overrides: dict | None = None) -> "_sim.SceneParams":
     """The default scene on the testbed layout `layout` (`dlomimic.sim.CONSTRAINT_LAYOUTS`: "offset",
     the default, or "inline", the layout before issue 14) with its markers at the operator's planned
-    grasp arc lengths."""
+    grasp arc lengths. `overrides`: SceneParams fields to change (e.g. {"tube_segments": 20} for the
+    discretisation study, docs/performance.md), checked like `dlomimic scene --set`; the markers are
+    the operator's and cannot be overridden."""
+    from .scene import load_params
+
     params = params or OperatorParams()
-    scene = _sim.SceneParams(constraints=_sim.constraint_layout(layout))
+    overrides = dict(overrides or {})
+    if "markers" in overrides:
+        from . import ParameterError
+
+        raise ParameterError("demo_scene: the markers are the operator's planned grasps; they cannot be overridden")
+    scene = load_params(None, [f"{k}={json.dumps(v)}" for k, v in overrides.items()], layout)
     default = list(scene.markers)
     arcs = sorted({round(params.s_right_1, 4), round(params.s_right_2, 4), round(params.s_right_3, 4),
                    round(params.s_left, 4)})
@@ -431,14 +441,15 @@ class VirtualOperator:
 def record_demonstration(path, seed: int = 0, params: OperatorParams | None = None,
                          progress: Callable[[float], None] | None = None,
                          verbose: bool = False, overwrite: bool = False,
-                         layout: str = "offset") -> DemonstrationResult:
+                         layout: str = "offset", scene_overrides: dict | None = None) -> DemonstrationResult:
     """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter: an
     existing `path` is refused unless `overwrite`) on the testbed layout `layout` ("offset", the
-    default, or "inline": `dlomimic.sim.CONSTRAINT_LAYOUTS`)."""
+    default, or "inline": `dlomimic.sim.CONSTRAINT_LAYOUTS`), with the SceneParams fields
+    `scene_overrides` changed (`demo_scene`)."""
     import os
 
     params = dataclasses.replace(params or OperatorParams(), seed=seed)
-    scene = demo_scene(params, layout)
+    scene = demo_scene(params, layout, scene_overrides)
     simulator = _sim.Simulator(scene)
     # A hand pushes moderately: at most 40 N (the robot's safety stop is at 80 N).
     session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)

@@ -35,7 +35,21 @@ def load_params(params_file: str | None, overrides: list[str], layout: str | Non
             raise ParameterError(f"--params {params_file}: expected a JSON object of SceneParams fields, "
                                  f"got {type(loaded).__name__}")
         fields.update(loaded)
-    for item in overrides:
+    fields.update(parse_set(overrides))
+    for key, value in fields.items():
+        if key not in defaults:
+            raise ParameterError(f"unknown SceneParams field '{key}'; valid: {', '.join(sorted(defaults))}")
+        check_value(key, value, defaults[key])
+    return SceneParams.from_dict(fields)
+
+
+def parse_set(items: list[str]) -> dict:
+    """`--set field=value` items as a dict, each value parsed as JSON (a bare word stays a
+    string); the values are checked by `load_params`."""
+    from . import ParameterError
+
+    fields = {}
+    for item in items:
         key, sep, value = item.partition("=")
         if not sep:
             raise ParameterError(f"--set expects field=value, got '{item}'")
@@ -43,11 +57,7 @@ def load_params(params_file: str | None, overrides: list[str], layout: str | Non
             fields[key] = json.loads(value)
         except json.JSONDecodeError:
             fields[key] = value
-    for key, value in fields.items():
-        if key not in defaults:
-            raise ParameterError(f"unknown SceneParams field '{key}'; valid: {', '.join(sorted(defaults))}")
-        check_value(key, value, defaults[key])
-    return SceneParams.from_dict(fields)
+    return fields
 
 
 def fields_markdown() -> str:

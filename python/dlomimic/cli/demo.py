@@ -23,6 +23,9 @@ def add_parser(subparsers) -> None:
     demo.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
                       help="testbed layout of the constraints (docs/simulation.md): offset (default, each "
                       "constraint needs its own insertion) or inline (the layout before issue 14)")
+    demo.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
+                      help="override one SceneParams field of the recorded scene (value as JSON), e.g. "
+                      "tube_segments=20 for the discretisation study (docs/performance.md)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
     demo.set_defaults(func=run_demo)
@@ -44,8 +47,11 @@ def run_demo(args) -> int:
     from tqdm import tqdm
 
     from ..demonstration import check_target
-    from ..operator import record_demonstration
+    from ..operator import demo_scene, record_demonstration
+    from ..scene import parse_set
 
+    overrides = parse_set(args.set)
+    demo_scene(overrides=overrides)  # a bad --set is reported before anything is written
     check_target(args.out, args.overwrite)  # before the simulator starts
     bar = None if args.quiet else tqdm(desc="demonstration", unit="s sim", total=None,
                                        bar_format="{desc}: {n:.1f} s simulated [{elapsed} wall]")
@@ -57,7 +63,8 @@ def run_demo(args) -> int:
 
     try:
         result = record_demonstration(args.out, seed=args.seed, progress=progress,
-                                      verbose=args.verbose, overwrite=args.overwrite, layout=args.layout)
+                                      verbose=args.verbose, overwrite=args.overwrite, layout=args.layout,
+                                      scene_overrides=overrides)
     finally:
         if bar is not None:
             bar.close()
