@@ -25,6 +25,7 @@ from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, Trunca
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
 from dlomimic.plots import plot_fig7, read_primitive_log
 from dlomimic.experiments.trials import resolve_value
+from dlomimic import ParameterError
 
 import experiment_trial_double
 from experiment_trial_double import wall_insertion_trial
@@ -32,6 +33,15 @@ from experiment_trial_double import wall_insertion_trial
 TESTS = Path(__file__).resolve().parent
 SHA = "0" * 64  # a fixed demo digest: the trial double does not read the demonstration
 
+
+
+def _fake_demo(path, content: bytes = b"demo") -> None:
+    """A stand-in demonstration for the trial doubles, which never read it: an HDF5 file (the
+    trial key digests its content, `demo_digest`) holding `content`."""
+    import h5py
+
+    with h5py.File(path, "w") as f:
+        f.attrs["content"] = np.frombuffer(content, dtype=np.uint8)
 
 def specs(n=6, conditions=("zero", "normal", "high", "replay"), **overrides):
     return paired_specs("demo.h5", conditions, n, demo_sha256=SHA, **overrides)
@@ -173,7 +183,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
         return wall_insertion_trial(spec)
 
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"demo")
+    _fake_demo(demo, b"demo")
     run_robustness(demo, tmp_path / "r", magnitudes=[0.01], conditions=["normal"], trials=2,
                    trial_function=recorder, progress=False, direction="x")
     assert seen == ["x", "x"]
@@ -307,7 +317,7 @@ def _cli(*args, env=None, **kwargs):
 
 def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"not read by the trial double, only hashed")
+    _fake_demo(demo, b"not read by the trial double, only hashed")
     out = tmp_path / "table2"
     args = ["table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
             "--trial-function", "experiment_trial_double:slow_trial"]
@@ -334,7 +344,7 @@ def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
 
 def test_table2_files_agree_with_the_trials(tmp_path):
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"demo")
+    _fake_demo(demo, b"demo")
     summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial, progress=False)
     records = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
     rows = list(csv.DictReader((tmp_path / "table2.csv").open()))
@@ -356,7 +366,7 @@ def test_table2_files_agree_with_the_trials(tmp_path):
 
 def test_robustness_and_sweep_write_their_figures(tmp_path):
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"demo")
+    _fake_demo(demo, b"demo")
     robust = run_robustness(demo, tmp_path / "r", magnitudes=[0.0, 0.015, 0.03], conditions=["normal", "replay"],
                             trials=6, trial_function=wall_insertion_trial, progress=False)
     assert set(robust) == {(c, m) for c in ("normal", "replay") for m in (0.0, 0.015, 0.03)}
@@ -573,7 +583,7 @@ def test_table2_reports_each_insertion_on_its_own(tmp_path):
     from dlomimic.experiments.trials import normalize_result
 
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"demo")
+    _fake_demo(demo, b"demo")
 
     def trial(spec):
         return normalize_result(_events_trial(spec), spec)
@@ -630,7 +640,7 @@ def _interrupt_table2(tmp_path, workers: int, whole_group: bool, sig=signal.SIGI
     each), interrupted once the 8 are stored. Returns (process, stderr, seconds from SIGINT to
     exit, the cache, the args)."""
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"hashed only")
+    _fake_demo(demo, b"hashed only")
     out = tmp_path / "table2"
     args = ["table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
             "--workers", str(workers), "--trial-function", "experiment_trial_double:stalling_trial"]
@@ -692,7 +702,7 @@ def test_sigterm_stops_the_workers_and_keeps_finished_trials(tmp_path):
 
 def test_workers_beyond_the_cores_are_refused(tmp_path):
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"hashed only")
+    _fake_demo(demo, b"hashed only")
     cores = len(os.sched_getaffinity(0))
     process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"),
                    "--workers", "1000", "--trial-function", "experiment_trial_double:wall_insertion_trial")
@@ -706,7 +716,7 @@ def test_workers_beyond_the_cores_are_refused(tmp_path):
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores")
 def test_workers_beyond_the_memory_are_reduced_with_a_warning(tmp_path):
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"hashed only")
+    _fake_demo(demo, b"hashed only")
     process = _cli("table2", "--demo", str(demo), "--trials", "1", "--out", str(tmp_path / "t"), "--no-progress",
                    "--workers", "2", "--trial-function", "experiment_trial_double:wall_insertion_trial",
                    env=dict(os.environ, PYTHONPATH=str(TESTS), DLOMIMIC_WORKER_MEMORY_MB="1e12"))
@@ -739,7 +749,7 @@ def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monke
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         demo = tmp_path / "demo.h5"
-        demo.write_bytes(b"hashed only")
+        _fake_demo(demo, b"hashed only")
         out = tmp_path / "table2"
         process = _cli("table2", "--demo", str(demo), "--trials", "6", "--out", str(out), "--no-progress",
                        "--scheduler", cluster.scheduler_address,
@@ -779,7 +789,7 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path):
     from dlomimic.experiments.robustness import read_robustness_csv
 
     demo = tmp_path / "demo.h5"
-    demo.write_bytes(b"demo")
+    _fake_demo(demo, b"demo")
     summaries = run_robustness(demo, tmp_path / "rob", magnitudes=[0.0, 0.02], conditions=("normal", "replay"),
                                trials=3, trial_function=wall_insertion_trial, progress=False)
     assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
@@ -833,3 +843,56 @@ def test_with_passivity_keeps_every_other_field():
     assert tank.passivity == "tank" and with_passivity(base, None) is base
     assert repr(tank) == repr(base).replace("passivity='off')", "passivity='tank', tank_initial=0.5, "
                                             "tank_max=1, tank_min=0.01, tank_share=1)")
+
+
+def _tiny_h5(path, created: str, t0: float = 0.0) -> None:
+    import h5py
+
+    with h5py.File(path, "w") as f:
+        f.attrs["created"] = created
+        f.attrs["scene"] = '{"tube_segments": 25}'
+        f.create_dataset("t", data=np.arange(5) * 1e-3 + t0)
+        f.create_group("left").create_dataset("pose", data=np.ones((5, 7)))
+
+
+def test_demo_digest_is_the_content_not_the_timestamp(tmp_path):
+    """The same data written at another time has another file SHA but the same digest (a fresh
+    machine continues from committed lines); one changed sample changes the digest."""
+    from dlomimic.experiments.trials import demo_digest, file_sha256
+
+    a, b, c = tmp_path / "a.h5", tmp_path / "b.h5", tmp_path / "c.h5"
+    _tiny_h5(a, "2026-12-14T00:00:00")
+    _tiny_h5(b, "2031-01-01T12:00:00")
+    _tiny_h5(c, "2026-12-14T00:00:00", t0=1e-9)
+    assert file_sha256(a) != file_sha256(b)
+    assert demo_digest(a) == demo_digest(b)
+    assert demo_digest(c) != demo_digest(a)
+    with pytest.raises(ParameterError, match="cannot read the demonstration"):
+        demo_digest(tmp_path / "missing.h5")
+
+
+def test_rekey_tool_moves_file_sha_lines_to_the_content_digest(tmp_path):
+    """tools/rekey_trials.py: a line keyed by the demo's file SHA (before 2026-12-15) is found by
+    today's spec of the same trial after re-keying; a line of another demo is left alone."""
+    import subprocess
+    import sys
+
+    from conftest import REPO_ROOT
+    from dlomimic.experiments.cache import TrialCache, record_line
+    from dlomimic.experiments.trials import demo_digest, file_sha256
+
+    demo = tmp_path / "demo.h5"
+    _tiny_h5(demo, "2026-12-14T00:00:00")
+    old = TrialSpec(demo=str(demo), condition="normal", seed=2, demo_sha256=file_sha256(demo))
+    other = TrialSpec(demo=str(demo), condition="normal", seed=3, demo_sha256="f" * 64)
+    cache = tmp_path / "trials.jsonl"
+    cache.write_bytes(record_line(old, {"success": True}, 1.0) + record_line(other, {"success": False}, 1.0))
+    run = subprocess.run([sys.executable, str(REPO_ROOT / "tools" / "rekey_trials.py"), str(demo), str(cache)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "1 of 2 lines re-keyed" in run.stdout
+    today = paired_specs(demo, ["normal"], 3)[2]
+    records = TrialCache(cache).records
+    assert today.demo_sha256 == demo_digest(demo)
+    assert records[today.key]["result"] == {"success": True}
+    assert other.key in records

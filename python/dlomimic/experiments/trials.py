@@ -35,6 +35,7 @@ __all__ = [
     "TrialSpec",
     "TrialFunction",
     "demo_digest",
+    "file_sha256",
     "paired_specs",
     "admittance_params",
     "time_warp",
@@ -181,8 +182,51 @@ class TrialSpec:
         return "normal" if self.condition == "replay" else self.condition
 
 
+#: File attributes left out of the demonstration's digest: when it was written, not what it holds.
+DIGEST_EXCLUDED_ATTRS = ("created",)
+
+
 def demo_digest(path: str | Path) -> str:
-    """SHA-256 of a file, hex; it ties cached results to the demonstration they came from."""
+    """SHA-256 (hex) of a demonstration's CONTENT: every attribute of the file and its groups (but
+    `created`, the wall-clock time of the recording) and every dataset's name, dtype, shape and
+    bytes, in name order. It ties cached trial results to the demonstration they came from, so that
+    the same demonstration recorded again (on a fresh machine, bit-identical data) continues from
+    committed trial lines; a file SHA would differ in the timestamp alone. Trial lines keyed by the
+    file SHA before 2026-12-15 are re-keyed by tools/rekey_trials.py."""
+    import h5py
+    import numpy as np
+
+    digest = hashlib.sha256()
+
+    def feed(*parts) -> None:
+        for part in parts:
+            data = part if isinstance(part, bytes) else str(part).encode()
+            digest.update(len(data).to_bytes(8, "little") + data)
+
+    def attributes(name: str, obj) -> None:
+        for key in sorted(obj.attrs):
+            if not (name == "/" and key in DIGEST_EXCLUDED_ATTRS):
+                value = obj.attrs[key]
+                feed("attr", name, key, np.asarray(value).tobytes() if not isinstance(value, (str, bytes)) else value)
+
+    try:
+        with h5py.File(path, "r") as f:
+            attributes("/", f)
+            names: list[str] = []
+            f.visit(names.append)
+            for name in sorted(names):
+                obj = f[name]
+                attributes(name, obj)
+                if isinstance(obj, h5py.Dataset):
+                    array = np.ascontiguousarray(obj[()])
+                    feed("dataset", name, array.dtype.str, array.shape, array.tobytes())
+    except (OSError, KeyError, ValueError, RuntimeError) as error:
+        raise ParameterError(f"cannot read the demonstration {str(path)!r}: {error}") from None
+    return digest.hexdigest()
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 of a file's bytes, hex (the trial key's demo digest before 2026-12-15)."""
     digest = hashlib.sha256()
     try:
         with open(path, "rb") as stream:
