@@ -27,6 +27,7 @@ import statistics
 import time
 from pathlib import Path
 
+import dlomimic
 from dlomimic.experiments.cache import TrialCache
 from dlomimic.experiments.table2 import run_table2
 from dlomimic.operator import record_demonstration
@@ -37,12 +38,18 @@ def record(n: int, seed: int, out: Path) -> dict:
     summary_path = out / f"demo_seed{seed}.json"
     if summary_path.exists():
         return json.loads(summary_path.read_text())
-    start_cpu = time.process_time()
-    result = record_demonstration(out / f"demo_seed{seed}.h5", seed=seed, overwrite=True,
-                                  scene_overrides={"tube_segments": n})
-    summary = {"segments": n, "seed": seed, "constraint_1": bool(result.constraints[0]),
-               "constraint_2": bool(result.constraints[1]), "duration_s": result.duration,
-               "wall_s": result.wall_time, "cpu_s": time.process_time() - start_cpu}
+    start_cpu, start_wall = time.process_time(), time.perf_counter()
+    try:
+        result = record_demonstration(out / f"demo_seed{seed}.h5", seed=seed, overwrite=True,
+                                      scene_overrides={"tube_segments": n})
+    except dlomimic.Error as error:  # e.g. the operator pushed into a safety stop: an outcome too
+        summary = {"segments": n, "seed": seed, "constraint_1": False, "constraint_2": False,
+                   "error": str(error), "wall_s": time.perf_counter() - start_wall,
+                   "cpu_s": time.process_time() - start_cpu}
+    else:
+        summary = {"segments": n, "seed": seed, "constraint_1": bool(result.constraints[0]),
+                   "constraint_2": bool(result.constraints[1]), "duration_s": result.duration,
+                   "wall_s": result.wall_time, "cpu_s": time.process_time() - start_cpu}
     summary_path.write_text(json.dumps(summary, indent=1) + "\n")
     return summary
 
@@ -70,14 +77,16 @@ def mean(values) -> float:
 
 def tables(counts: list[int], demos: dict[int, list[dict]], runs: dict[int, list[dict]],
            conditions: list[str]) -> str:
-    lines = ["| segments | operator seeds: both constraints | demo wall [s] (seed 0) | demo real-time factor |",
+    lines = ["| segments | operator seeds: both constraints | demo wall [s] (seed 0) | demo CPU real-time factor |",
              "|---|---|---|---|"]
     for n in counts:
         d = demos[n]
-        both = ", ".join(f"{x['seed']}: {'yes' if x['constraint_1'] and x['constraint_2'] else 'NO'}" for x in d)
+        both = ", ".join(f"{x['seed']}: " + ("yes" if x["constraint_1"] and x["constraint_2"] else
+                                            "NO (" + x["error"].split(":")[0] + ")" if "error" in x else "NO")
+                         for x in d)
         d0 = next((x for x in d if x["seed"] == 0), None)
         wall = f"{d0['wall_s']:.1f}" if d0 and d0.get("wall_s") else "-"
-        rtf = f"{d0['duration_s'] / d0['wall_s']:.2f}" if d0 and d0.get("wall_s") else "-"
+        rtf = f"{d0['duration_s'] / d0['cpu_s']:.2f}" if d0 and "duration_s" in d0 else "-"
         lines.append(f"| {n} | {both} | {wall} | {rtf} |")
     lines += ["", "| segments | condition | trials | c1 | c2 | both | time [s] | peak force M [N] | "
               "CPU per execution [s] | CPU real-time factor |", "|---|---|---|---|---|---|---|---|---|---|"]
