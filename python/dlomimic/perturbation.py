@@ -29,7 +29,7 @@ TRACKING_ERROR = 0.005  #: bound of the testbed estimate's tracking error, Sec. 
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
 #: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.
-ERROR_DIRECTIONS = ("box", "radial", "x", "y")
+ERROR_DIRECTIONS = ("box", "radial", "x", "y", "x+", "x-")
 
 
 def _check_bound(owner: str, name: str, value) -> None:
@@ -64,6 +64,8 @@ class Perturbation:
         - "radial": |(dx, dy)| = r exactly, heading ~ U(0, 2 pi) (a robustness study's magnitude axis);
         - "x": dx = +-r, dy = 0: across the walls of the constraints (their gap is along x);
         - "y": dy = +-r, dx = 0: along the tube, parallel to the walls;
+        - "x+" / "x-": dx = +r / -r, dy = 0: the base moved towards / away from the testbed (the
+          robot faces world +x), for a study with the signs balanced by design;
 
         and dyaw ~ U(-yaw_error, yaw_error). The draws for "box" and dyaw come first from the seed's
         stream, so every direction sees the same dyaw and "box" is unchanged by the option."""
@@ -80,9 +82,11 @@ class Perturbation:
         if direction == "radial":
             heading = rng.uniform(0.0, 2.0 * math.pi)
             dx, dy = base_error * math.cos(heading), base_error * math.sin(heading)
-        elif direction in ("x", "y"):
-            signed = base_error if rng.uniform() < 0.5 else -base_error
-            dx, dy = (signed, 0.0) if direction == "x" else (0.0, signed)
+        elif direction in ("x", "y", "x+", "x-"):
+            signed = base_error if rng.uniform() < 0.5 else -base_error  # drawn for "x+"/"x-" too: same stream
+            if direction in ("x+", "x-"):
+                signed = base_error if direction == "x+" else -base_error
+            dx, dy = (0.0, signed) if direction == "y" else (signed, 0.0)
         return cls(int(seed), float(dx), float(dy), float(dyaw), float(tracking_error), float(depth_noise))
 
     @classmethod

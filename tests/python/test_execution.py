@@ -83,7 +83,10 @@ def test_error_directions_shape_the_base_offset_and_keep_the_papers_box():
         assert np.hypot(radial.dx, radial.dy) == pytest.approx(r, abs=1e-15)
         assert abs(across.dx) == r and across.dy == 0.0
         assert along.dx == 0.0 and abs(along.dy) == r
-        assert radial.dyaw == across.dyaw == along.dyaw == box.dyaw
+        towards = Perturbation.from_seed(seed, base_error=r, direction="x+")
+        away = Perturbation.from_seed(seed, base_error=r, direction="x-")
+        assert (towards.dx, towards.dy, away.dx, away.dy) == (r, 0.0, -r, 0.0)
+        assert radial.dyaw == across.dyaw == along.dyaw == box.dyaw == towards.dyaw == away.dyaw
     headings = [np.arctan2(p.dy, p.dx) for p in
                 (Perturbation.from_seed(s, base_error=r, direction="radial") for s in range(400))]
     # Uniform heading: each quadrant holds a quarter of 400 draws (binomial std 8.7).
@@ -91,7 +94,7 @@ def test_error_directions_shape_the_base_offset_and_keep_the_papers_box():
     assert np.all(np.abs(counts - 100) < 35), counts
     signs = [np.sign(Perturbation.from_seed(s, base_error=r, direction="x").dx) for s in range(400)]
     assert abs(np.sum(signs)) < 70  # both sides of the slot, about equally often
-    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'z'"):
+    with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'z'"):
         Perturbation.from_seed(0, direction="z")
 
 
@@ -105,7 +108,7 @@ def test_bad_input_errors():
         execute(plan, run=dlomimic.RunOptions(perception="sonar"))
     with pytest.raises(dlomimic.ParameterError, match="carry must be one of relative, absolute; got 'both'"):
         execute(plan, control=dlomimic.ControlOptions(carry="both"))
-    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'up'"):
+    with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'up'"):
         execute(plan, perturbation=dlomimic.PerturbationModel(direction="up"))
     bad = dlomimic.TaskPlan()
     idle = dlomimic.PrimitiveSpec("I")

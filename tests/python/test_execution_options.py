@@ -14,7 +14,7 @@ from dlomimic.perturbation import Perturbation, PerturbationModel
     (lambda: dlomimic.PerturbationModel(base_error=-0.01), "PerturbationModel.base_error must be finite and >= 0, got -0.01"),
     (lambda: dlomimic.PerturbationModel(depth_noise=float("nan")), "PerturbationModel.depth_noise must be finite and >= 0, got nan"),
     (lambda: dlomimic.PerturbationModel(yaw_error="1"), "PerturbationModel.yaw_error must be finite and >= 0, got '1'"),
-    (lambda: dlomimic.PerturbationModel(direction="up"), "PerturbationModel.direction must be one of box, radial, x, y; got 'up'"),
+    (lambda: dlomimic.PerturbationModel(direction="up"), "PerturbationModel.direction must be one of box, radial, x, y, x+, x-; got 'up'"),
     (lambda: dlomimic.PerturbationModel(enabled=1), "PerturbationModel.enabled must be True or False, got 1"),
     (lambda: dlomimic.ControlOptions(carry="both"), "ControlOptions.carry must be one of relative, absolute; got 'both'"),
     (lambda: dlomimic.ControlOptions(passivity="on"), "ControlOptions.passivity must be one of off, tank or None; got 'on'"),

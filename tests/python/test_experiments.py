@@ -120,7 +120,7 @@ def test_trial_spec_validation_names_the_field():
         TrialSpec(demo="d", condition="zero", seed=0, params={"stiffness": 1.0})
     with pytest.raises(dlomimic.ParameterError, match=r"base_error must be >= 0 m; got -0.1"):
         TrialSpec(demo="d", condition="zero", seed=0, base_error=-0.1)
-    with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y or None; "
+    with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y, x\+, x- or None; "
                                                       r"got 'up'"):
         TrialSpec(demo="d", condition="zero", seed=0, error_direction="up")
     with pytest.raises(dlomimic.ParameterError, match=r"carry must be one of relative, absolute or None; got 'x'"):
@@ -150,7 +150,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     assert "error_direction" not in plain.key  # keys cached before the option existed stay valid
     keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02,
                       error_direction=d).key for d in execution.ERROR_DIRECTIONS}
-    assert len(keys | {plain.key}) == 5
+    assert len(keys | {plain.key}) == len(execution.ERROR_DIRECTIONS) + 1
     carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02, carry=c).key
                for c in execution.CARRY_MODES}
     assert len(carried | {plain.key}) == 3
@@ -187,7 +187,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     run_robustness(demo, tmp_path / "r", magnitudes=[0.01], conditions=["normal"], trials=2,
                    trial_function=recorder, progress=False, direction="x")
     assert seen == ["x", "x"]
-    with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'z'"):
+    with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'z'"):
         run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder, progress=False)
 
 

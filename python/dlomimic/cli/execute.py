@@ -17,7 +17,8 @@ def add_parser(subparsers) -> None:
                         help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
     parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
                         help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
-                             "x (across the constraint walls) or y (along the tube)")
+                             "x (across the constraint walls, random sign), x+ / x- (across them, the base moved "
+                             "towards / away from the testbed) or y (along the tube)")
     parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
                         help="grasp carry / support motion: the demonstrated displacement from where the arm "
                              "is (relative, default) or to the demonstrated end position (absolute)")

@@ -89,7 +89,8 @@ def add_parser(subparsers) -> None:
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
     robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
                             help="heading of the base error: radial (random heading, exact magnitude; default), "
-                                 "x (across the constraint walls), y (along the tube), box (the paper's U(-r, r))")
+                                 "x (across the constraint walls, random sign), x+ / x- (across them, towards / away "
+                                 "from the testbed), y (along the tube), box (the paper's U(-r, r))")
     robustness.set_defaults(func=_run_robustness)
 
     redraw = commands.add_parser("robustness-plot", help="redraw robustness.png from a robustness.csv "
