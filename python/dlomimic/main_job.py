@@ -4,7 +4,8 @@
    OUT/demo.h5 (or use `--demo FILE`);
 2. extract the plan (`dlomimic.extract_plan`), print the segments and draw Fig. 6 (OUT/fig6.png);
 3. execute the plan once per condition (zero, normal, high) on ONE perturbation (`--seed`), each
-   recorded to OUT/execution_<condition>.h5;
+   recorded to OUT/execution_<condition>.h5; the executions are independent, so they run in
+   `workers` processes at once (default: one per condition, at most the machine's cores);
 4. print a small Table II (condition, time, constraint 1, constraint 2) and write OUT/table2.json
    with the results, the perturbation and the wall times of every stage.
 
@@ -24,19 +25,22 @@ __all__ = ["main_job"]
 
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
              demo_seed: int = 0, conditions=("zero", "normal", "high"), progress: bool = True,
-             perception: str = "vision", overwrite: bool = False, layout: str = "offset") -> dict:
+             perception: str = "vision", overwrite: bool = False, layout: str = "offset",
+             workers: int | None = None) -> dict:
     """Runs the main job (see the module docstring); returns the summary written to table2.json.
     layout: the testbed layout of the recorded demonstration ("offset" or "inline"; ignored with
-    `demo`, whose file holds its scene)."""
+    `demo`, whose file holds its scene). workers: processes for the executions (None: one per
+    condition, at most the cores; 1: in this process, with a progress bar per execution); the
+    results do not depend on it."""
     from tqdm import tqdm
 
     from .demonstration import Demonstration, check_target
-    from .execution import execute
-    from .execution_options import RunOptions
+    from .experiments.executors import _cores, check_workers
     from .perturbation import PerturbationModel
     from .plan import extract_plan, segments_to_json
     from .plots import plot_plan
 
+    workers = check_workers(min(len(conditions), _cores()) if workers is None else workers)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for target in ([] if demo is not None else [out / "demo.h5"]) + [out / f"execution_{c}.h5" for c in conditions]:
@@ -71,14 +75,25 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     print(f"perturbation (seed {seed}): dx = {perturbation.dx * 1000:+.2f} mm, dy = {perturbation.dy * 1000:+.2f} mm, "
           f"dyaw = {perturbation.dyaw * 1000:+.3f} mrad, tracking error <= {perturbation.tracking_error * 1000:.0f} mm, "
           f"depth noise {perturbation.depth_noise * 1000:.0f} mm")
-    results = []
-    for condition in tqdm(conditions, desc="conditions", disable=not progress):
-        t2 = time.perf_counter()
-        result = execute(demonstration, condition, seed,
-                         run=RunOptions(perception=perception, record=out / f"execution_{condition}.h5",
-                                        progress=progress, overwrite=overwrite))
-        wall[f"execute_{condition}"] = time.perf_counter() - t2
-        results.append(result)
+    jobs = [(demo, condition, seed, perception, out / f"execution_{condition}.h5", overwrite) for condition in conditions]
+    t2 = time.perf_counter()
+    if workers == 1:
+        done = [_execute(*job, progress=progress) for job in tqdm(jobs, desc="conditions", disable=not progress)]
+    else:
+        import concurrent.futures
+        import multiprocessing
+
+        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(_execute, *job) for job in jobs]
+            with tqdm(total=len(jobs), desc=f"conditions ({workers} processes)", disable=not progress) as bar:
+                for future in concurrent.futures.as_completed(futures):
+                    future.result()  # an error ends the job at once
+                    bar.update()
+            done = [future.result() for future in futures]
+    results = [result for result, _ in done]
+    for condition, (_, seconds) in zip(conditions, done):
+        wall[f"execute_{condition}"] = seconds
+    wall["executions"] = time.perf_counter() - t2
 
     print()
     print("Table II (one trial per condition, same perturbation)")
@@ -98,6 +113,20 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     }
     (out / "table2.json").write_text(json_text(summary, indent=2))
     print(f"\nfig. 6: {out / 'fig6.png'}; results: {out / 'table2.json'}; wall time {wall['total']:.0f} s "
-          f"(demonstration {wall['demonstration']:.0f} s, executions "
-          f"{sum(v for k, v in wall.items() if k.startswith('execute_')):.0f} s)")
+          f"(demonstration {wall['demonstration']:.0f} s, executions {wall['executions']:.0f} s "
+          f"in {workers} process{'es' if workers > 1 else ''})")
     return summary
+
+
+def _execute(demo, condition: str, seed: int, perception: str, record: Path, overwrite: bool,
+             progress: bool = False):
+    """One recorded execution of the main job: (ExecutionResult, wall time [s]). Module-level so
+    that a worker process can run it."""
+    from .demonstration import Demonstration
+    from .execution import execute
+    from .execution_options import RunOptions
+
+    start = time.perf_counter()
+    result = execute(Demonstration.load(demo), condition, seed,
+                     run=RunOptions(perception=perception, record=record, progress=progress, overwrite=overwrite))
+    return result, time.perf_counter() - start

@@ -22,6 +22,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
                         help="testbed layout of the recorded demonstration: offset (default) or inline "
                         "(the layout before issue 14); a --demo file keeps its own")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="processes for the three executions (default: one per condition, at most the "
+                        "cores; 1: one after the other in this process)")
     parser.set_defaults(func=_run)
 
 
@@ -32,7 +35,7 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception,
-                 overwrite=args.overwrite, layout=args.layout)
+                 overwrite=args.overwrite, layout=args.layout, workers=args.workers)
     except Error as error:
         print(f"dlomimic run: {error}", file=sys.stderr)
         return 2
