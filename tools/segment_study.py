@@ -2,25 +2,31 @@
 """The tube's discretisation study (issue 10): outcome, time, peak force and cost against the
 number of capsule segments, everything else of the scene unchanged.
 
-    .venv/bin/python tools/segment_study.py [--counts 20,25,30,40] [--demo-seeds 0,1,2]
-        [--trials 8] [--conditions normal,replay] [--out results/segments] [--workers 1]
-        [--reuse 25=results/demo.h5:docs/results/table2_offset_trials.jsonl]
+    .venv/bin/python tools/segment_study.py [--counts 20,25,30,40] [--demo results/demo.h5]
+        [--demo-seeds 0,1,2] [--trials 8] [--conditions normal,replay] [--out results/segments]
+        [--reuse 25=docs/results/table2_offset_trials.jsonl]
 
-For each segment count N it
-1. records the virtual operator's demonstrations (`record_demonstration(..., scene_overrides=
-   {"tube_segments": N})`) for every --demo-seeds seed into OUT/N/demo_seed<S>.h5, with the
-   outcome and the wall time in OUT/N/demo_seed<S>.json (kept: a re-run records only what is missing);
-2. runs the paired Table II trials of the seed-0 demonstration (`run_table2`, --conditions, seeds
-   0 .. trials-1) into OUT/N/table2/ (its trial cache: a re-run resumes).
-`--reuse N=DEMO:TRIALS` takes an existing seed-0 demonstration and its trial lines for count N (the
-default scene's committed Table II) instead of recording and running them anew.
-At the end it prints the Markdown tables of docs/performance.md's discretisation section.
-Each segment is a capsule of length L / N with a ball joint of stiffness EI / (L / N) at each node
-(cpp/src/sim/scene.cpp), so the bending stiffness, mass and length of the tube do not depend on N.
+Two parts, for each segment count N:
+1. **Execution**: the plan of ONE demonstration (--demo, recorded with the default 25 segments) is
+   executed in the scene with N segments (`execute(..., scene=...)`: the plan is poses, wrenches
+   and arc lengths, so it does not depend on the discretisation) on the paired seeds 0 .. trials-1
+   of --conditions, through the experiments' resumable trial cache OUT/N/executions/trials.jsonl.
+   Outcome, time and peak force against N isolate the tube model from the operator.
+   `--reuse N=TRIALS` starts count N's cache from committed lines of the same demonstration (the
+   default scene's Table II for N = 25).
+2. **Demonstration**: the virtual operator records its demonstrations (--demo-seeds) with N segments
+   (`record_demonstration(..., scene_overrides={"tube_segments": N})`) into OUT/N/demo_seed<S>.h5,
+   outcome and cost in OUT/N/demo_seed<S>.json (kept: a re-run records only what is missing). A
+   demonstration that ends in a safety stop is an outcome too.
+At the end it prints the Markdown tables of docs/performance.md's discretisation section and writes
+them to OUT/segments.md. Each segment is a capsule of length L / N with a ball joint of stiffness
+EI / (L / N) at each node (cpp/src/sim/scene.cpp), so the tube's bending stiffness, mass and length
+do not depend on N.
 """
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import shutil
 import statistics
@@ -54,18 +60,28 @@ def record(n: int, seed: int, out: Path) -> dict:
     return summary
 
 
-def trials_of(n: int, out: Path, conditions: list[str], trials: int, workers: int,
-              reuse: dict[int, tuple[Path, Path]]) -> list[dict]:
-    """The paired trials of the seed-0 demonstration with N segments, condition-major."""
-    table = out / "table2"
+def segment_trial(n: int, spec) -> dict:
+    """The experiments' trial (`run_execution_trial`) in the demonstration's scene with N segments."""
+    from dlomimic import sim
+    from dlomimic.demonstration import Demonstration
+    from dlomimic.execution import execute
+    from dlomimic.experiments.trials import normalize_result
+
+    demo = Demonstration.load(spec.demo)
+    scene = sim.SceneParams.from_dict(dict(demo.scene, tube_segments=n))
+    result = execute(demo, spec.execution_condition, spec.seed, perturbation=spec.perturbation_model(),
+                     control=spec.control_options(), run=spec.run_options(), scene=scene)
+    return normalize_result(result.to_dict(), spec)
+
+
+def trials_of(n: int, demo: Path, out: Path, conditions: list[str], trials: int, reuse: dict[int, Path]) -> list[dict]:
+    """The paired trials of `demo`'s plan in the scene with N segments."""
+    table = out / "executions"
     table.mkdir(parents=True, exist_ok=True)
-    if n in reuse:
-        demo, lines = reuse[n]
-        if not (table / "trials.jsonl").exists():
-            shutil.copyfile(lines, table / "trials.jsonl")
-    else:
-        demo = out / "demo_seed0.h5"
-    run_table2(demo, table, trials=trials, workers=workers, conditions=conditions, progress=True)
+    if n in reuse and not (table / "trials.jsonl").exists():
+        shutil.copyfile(reuse[n], table / "trials.jsonl")
+    run_table2(demo, table, trials=trials, conditions=conditions, progress=True,
+               trial_function=functools.partial(segment_trial, n))
     wanted = {(c, s) for c in conditions for s in range(trials)}
     return [r for r in TrialCache(table / "trials.jsonl").records.values() if (r["condition"], r["seed"]) in wanted]
 
@@ -118,28 +134,28 @@ def tables(counts: list[int], demos: dict[int, list[dict]], runs: dict[int, list
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--counts", default="20,25,30,40")
+    parser.add_argument("--demo", type=Path, default=Path("results/demo.h5"))
     parser.add_argument("--demo-seeds", default="0,1,2")
     parser.add_argument("--trials", type=int, default=8)
     parser.add_argument("--conditions", default="normal,replay")
     parser.add_argument("--out", type=Path, default=Path("results/segments"))
-    parser.add_argument("--workers", type=int, default=1)
-    parser.add_argument("--reuse", action="append", default=[], metavar="N=DEMO:TRIALS")
+    parser.add_argument("--reuse", action="append", default=[], metavar="N=TRIALS")
+    parser.add_argument("--part", choices=("both", "executions", "demonstrations"), default="both")
     args = parser.parse_args()
     counts = [int(c) for c in args.counts.split(",")]
     conditions = args.conditions.split(",")
-    reuse = {}
-    for item in args.reuse:
-        n, _, paths = item.partition("=")
-        demo, _, lines = paths.partition(":")
-        reuse[int(n)] = (Path(demo), Path(lines))
-    demos, runs = {}, {}
+    seeds = [int(s) for s in args.demo_seeds.split(",")] if args.demo_seeds else []
+    reuse = {int(n): Path(path) for n, _, path in (item.partition("=") for item in args.reuse)}
+    demos = {n: [] for n in counts}
+    runs = {n: [] for n in counts}
+    for n in counts:  # the executions first: they are what decides the default
+        if args.part != "demonstrations":
+            runs[n] = trials_of(n, args.demo, args.out / str(n), conditions, args.trials, reuse)
+            print(tables(counts, demos, runs, conditions), flush=True)
     for n in counts:
-        out = args.out / str(n)
-        out.mkdir(parents=True, exist_ok=True)
-        seeds = [int(s) for s in args.demo_seeds.split(",")]
-        demos[n] = [record(n, s, out) for s in seeds]
-        runs[n] = trials_of(n, out, conditions, args.trials, args.workers, reuse)
-        print(tables(counts[:counts.index(n) + 1], demos, runs, conditions), flush=True)
+        if args.part != "executions":
+            (args.out / str(n)).mkdir(parents=True, exist_ok=True)
+            demos[n] = [record(n, s, args.out / str(n)) for s in seeds]
     text = tables(counts, demos, runs, conditions)
     (args.out / "segments.md").write_text(text)
     print(text)
