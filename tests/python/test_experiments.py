@@ -41,7 +41,7 @@ def _fake_demo(path, content: bytes = b"demo") -> None:
     import h5py
 
     with h5py.File(path, "w") as f:
-        f.attrs["content"] = np.frombuffer(content, dtype=np.uint8)
+        f.create_dataset("content", data=np.frombuffer(content, dtype=np.uint8))
 
 def specs(n=6, conditions=("zero", "normal", "high", "replay"), **overrides):
     return paired_specs("demo.h5", conditions, n, demo_sha256=SHA, **overrides)
@@ -857,7 +857,8 @@ def _tiny_h5(path, created: str, t0: float = 0.0) -> None:
 
 def test_demo_digest_is_the_content_not_the_timestamp(tmp_path):
     """The same data written at another time has another file SHA but the same digest (a fresh
-    machine continues from committed lines); one changed sample changes the digest."""
+    machine continues from committed lines), as has a file with more ground truth; one changed
+    sample or a changed scene changes the digest."""
     from dlomimic.experiments.trials import demo_digest, file_sha256
 
     a, b, c = tmp_path / "a.h5", tmp_path / "b.h5", tmp_path / "c.h5"
@@ -867,6 +868,15 @@ def test_demo_digest_is_the_content_not_the_timestamp(tmp_path):
     assert file_sha256(a) != file_sha256(b)
     assert demo_digest(a) == demo_digest(b)
     assert demo_digest(c) != demo_digest(a)
+    import h5py
+
+    with h5py.File(b, "r+") as f:  # what an execution never reads: the ground truth, the render state
+        f.create_group("sim_state").create_dataset("qpos", data=np.zeros((3, 4)))
+        f.attrs["schema_version"] = 2
+    assert demo_digest(b) == demo_digest(a)
+    with h5py.File(b, "r+") as f:  # what it reads: the scene
+        f.attrs["scene"] = '{"tube_segments": 20}'
+    assert demo_digest(b) != demo_digest(a)
     with pytest.raises(ParameterError, match="cannot read the demonstration"):
         demo_digest(tmp_path / "missing.h5")
 

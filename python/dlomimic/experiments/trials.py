@@ -182,17 +182,21 @@ class TrialSpec:
         return "normal" if self.condition == "replay" else self.condition
 
 
-#: File attributes left out of the demonstration's digest: when it was written, not what it holds.
-DIGEST_EXCLUDED_ATTRS = ("created",)
+#: What of a demonstration file its digest covers: the root attributes an execution reads (the
+#: scene and the sample rate) and every dataset outside the groups below, which hold what the
+#: execution never reads (the simulator's ground truth, the low-rate state for rendering).
+DIGEST_ATTRS = ("rate_hz", "scene")
+DIGEST_EXCLUDED_GROUPS = ("sim", "sim_state")
 
 
 def demo_digest(path: str | Path) -> str:
-    """SHA-256 (hex) of a demonstration's CONTENT: every attribute of the file and its groups (but
-    `created`, the wall-clock time of the recording) and every dataset's name, dtype, shape and
-    bytes, in name order. It ties cached trial results to the demonstration they came from, so that
-    the same demonstration recorded again (on a fresh machine, bit-identical data) continues from
-    committed trial lines; a file SHA would differ in the timestamp alone. Trial lines keyed by the
-    file SHA before 2026-12-15 are re-keyed by tools/rekey_trials.py."""
+    """SHA-256 (hex) of what a demonstration gives an execution: its `scene` and `rate_hz`
+    attributes and every recorded stream (name, dtype, shape, bytes, in name order), not its
+    `created` timestamp, version or schema attributes, nor the `sim`/`sim_state` groups. It ties
+    cached trial results to the demonstration they came from, so that the same demonstration
+    recorded again (on a fresh machine, by a build that also records more ground truth) continues
+    from committed trial lines; a file SHA would differ in the timestamp alone. Trial lines keyed by
+    the file SHA before 2026-12-15 are re-keyed by tools/rekey_trials.py."""
     import h5py
     import numpy as np
 
@@ -203,23 +207,19 @@ def demo_digest(path: str | Path) -> str:
             data = part if isinstance(part, bytes) else str(part).encode()
             digest.update(len(data).to_bytes(8, "little") + data)
 
-    def attributes(name: str, obj) -> None:
-        for key in sorted(obj.attrs):
-            if not (name == "/" and key in DIGEST_EXCLUDED_ATTRS):
-                value = obj.attrs[key]
-                feed("attr", name, key, np.asarray(value).tobytes() if not isinstance(value, (str, bytes)) else value)
-
     try:
         with h5py.File(path, "r") as f:
-            attributes("/", f)
+            for key in DIGEST_ATTRS:
+                if key in f.attrs:
+                    value = f.attrs[key]
+                    feed("attr", key, value if isinstance(value, (str, bytes)) else np.asarray(value).tobytes())
             names: list[str] = []
             f.visit(names.append)
             for name in sorted(names):
-                obj = f[name]
-                attributes(name, obj)
-                if isinstance(obj, h5py.Dataset):
-                    array = np.ascontiguousarray(obj[()])
-                    feed("dataset", name, array.dtype.str, array.shape, array.tobytes())
+                if name.split("/")[0] in DIGEST_EXCLUDED_GROUPS or not isinstance(f[name], h5py.Dataset):
+                    continue
+                array = np.ascontiguousarray(f[name][()])
+                feed("dataset", name, array.dtype.str, array.shape, array.tobytes())
     except (OSError, KeyError, ValueError, RuntimeError) as error:
         raise ParameterError(f"cannot read the demonstration {str(path)!r}: {error}") from None
     return digest.hexdigest()
