@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <optional>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
@@ -70,42 +71,84 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("transfer_clearance", &IdleParams::transfer_clearance, "[m]")
       .def_readwrite("motion", &IdleParams::motion);
 
-  py::class_<PrimitiveSpec>(m, "PrimitiveSpec", "One arm's primitive within a combined state.")
-      .def(py::init([](const std::string& kind, const Array& setpoint, double arc_length, int chunk,
-                       double lift, py::object carry_to) {
-             PrimitiveSpec s;
-             s.kind = primitive_from_letter(kind);
-             s.setpoint = vector_arg<7>(setpoint, "PrimitiveSpec", "setpoint");
+  // One class per primitive kind (TaskStep.left/right is one of them); `kind` is its letter.
+  const auto pose_or_none = [](const std::optional<Vector7>& pose) -> py::object {
+    return pose ? py::cast(Vector7(*pose)) : py::none();
+  };
+  const auto optional_pose = [](const py::object& pose, const char* where, const char* name) {
+    return pose.is_none() ? std::optional<Vector7>() : std::optional<Vector7>(vector_arg<7>(pose.cast<Array>(), where, name));
+  };
+  py::class_<GraspSpec>(m, "GraspSpec",
+                        "G: look (vision), approach, close, verify the grasp, optionally carry the "
+                        "tube as demonstrated.")
+      .def(py::init([optional_pose](const Array& grasp_pose, double arc_length, const py::object& carry_to) {
+             GraspSpec s;
+             s.grasp_pose = vector_arg<7>(grasp_pose, "GraspSpec", "grasp_pose", " [x y z qw qx qy qz]");
              s.arc_length = arc_length;
-             s.chunk = chunk;
-             s.lift = lift;
-             if (!carry_to.is_none()) {
-               s.carry_to = vector_arg<7>(carry_to.cast<Array>(), "PrimitiveSpec", "carry_to");
-               s.carry = true;
+             s.carry_to = optional_pose(carry_to, "GraspSpec", "carry_to");
+             return s;
+           }),
+           py::arg("grasp_pose"), py::arg("arc_length"), py::arg("carry_to") = py::none(),
+           "grasp_pose (7,): the demonstrated grasp pose at closing (base frame; its rotation is the "
+           "reference of grasp_orientation); arc_length [m] of the marker to grasp; carry_to (7,) "
+           "or None: the demonstrated pose at the end of the grasp state, the displacement "
+           "grasp_pose -> carry_to repeated after the verified grasp")
+      .def_property_readonly("kind", [](const GraspSpec&) { return std::string("G"); })
+      .def_property_readonly("grasp_pose", copy_of(&GraspSpec::grasp_pose), "(7,) [x y z qw qx qy qz], base frame")
+      .def_readonly("arc_length", &GraspSpec::arc_length, "[m]")
+      .def_property_readonly("carry_to", [pose_or_none](const GraspSpec& s) { return pose_or_none(s.carry_to); },
+                             "(7,) or None (no carry)")
+      .def("__repr__", [](const GraspSpec& s) {
+        return "GraspSpec(arc_length=" + std::to_string(s.arc_length) + (s.carry_to ? ", carry" : "") + ")";
+      });
+  py::class_<SupportSpec>(m, "SupportSpec",
+                          "S: hold the tube while the other arm grasps, optionally after repeating "
+                          "the demonstrated support motion.")
+      .def(py::init([optional_pose](const py::object& motion_start, const py::object& motion_end) {
+             if (motion_start.is_none() != motion_end.is_none()) {
+               throw ParameterError(std::string("SupportSpec: motion_start and motion_end go together (the "
+                                                "demonstrated support motion); got only ") +
+                                    (motion_start.is_none() ? "motion_end" : "motion_start"));
+             }
+             SupportSpec s;
+             if (!motion_start.is_none()) {
+               s.motion = DemonstratedMotion{*optional_pose(motion_start, "SupportSpec", "motion_start"),
+                                             *optional_pose(motion_end, "SupportSpec", "motion_end")};
              }
              return s;
            }),
-           py::arg("kind"), py::arg("setpoint") = Eigen::VectorXd((Eigen::VectorXd(7) << 0, 0, 0, 1, 0, 0, 0).finished()),
-           py::arg("arc_length") = 0.0, py::arg("chunk") = -1, py::arg("lift") = 0.0,
-           py::arg("carry_to") = py::none(),
-           "kind 'G'|'S'|'M'|'I'; setpoint (7,) (I: rest pose, G: reference grasp pose), "
-           "arc_length [m] (G), chunk index (M), lift [m] (G), carry_to (7,) (G: demonstrated pose "
-           "at the end of the grasp state, repeated relative to the grasp)")
-      .def_property_readonly("kind", [](const PrimitiveSpec& s) { return std::string(1, to_letter(s.kind)); })
-      .def_property_readonly("setpoint", copy_of(&PrimitiveSpec::setpoint))
-      .def_readonly("arc_length", &PrimitiveSpec::arc_length)
-      .def_readonly("chunk", &PrimitiveSpec::chunk)
-      .def_readonly("lift", &PrimitiveSpec::lift)
-      .def_property_readonly("carry_to", copy_of(&PrimitiveSpec::carry_to))
-      .def_readonly("carry", &PrimitiveSpec::carry)
-      .def("__repr__", [](const PrimitiveSpec& s) {
-        return std::string("PrimitiveSpec('") + to_letter(s.kind) + "')";
-      });
+           py::arg("motion_start") = py::none(), py::arg("motion_end") = py::none(),
+           "motion_start, motion_end (7,) or None: the demonstrated poses at the start and the end "
+           "of the support state, whose displacement the arm repeats first; None: hold the pose")
+      .def_property_readonly("kind", [](const SupportSpec&) { return std::string("S"); })
+      .def_property_readonly(
+          "motion_start", [](const SupportSpec& s) -> py::object { return s.motion ? py::cast(Vector7(s.motion->start)) : py::none(); },
+          "(7,) or None (holds)")
+      .def_property_readonly(
+          "motion_end", [](const SupportSpec& s) -> py::object { return s.motion ? py::cast(Vector7(s.motion->end)) : py::none(); },
+          "(7,) or None (holds)")
+      .def("__repr__", [](const SupportSpec& s) { return std::string(s.motion ? "SupportSpec(moving)" : "SupportSpec()"); });
+  py::class_<ManipulateSpec>(m, "ManipulateSpec", "M: the haptic primitive tracking reference chunk P_i.")
+      .def(py::init([](int chunk) { return ManipulateSpec{chunk}; }), py::arg("chunk"),
+           "chunk: index of the reference chunk in the TaskPlan (TaskPlan.add_chunk's return)")
+      .def_property_readonly("kind", [](const ManipulateSpec&) { return std::string("M"); })
+      .def_readonly("chunk", &ManipulateSpec::chunk)
+      .def("__repr__", [](const ManipulateSpec& s) { return "ManipulateSpec(chunk=" + std::to_string(s.chunk) + ")"; });
+  py::class_<IdleSpec>(m, "IdleSpec", "I: release, back off and move to the rest pose.")
+      .def(py::init([](const Array& rest) {
+             IdleSpec s;
+             s.rest = vector_arg<7>(rest, "IdleSpec", "rest", " [x y z qw qx qy qz]");
+             return s;
+           }),
+           py::arg("rest"), "rest (7,): the rest pose (base frame)")
+      .def_property_readonly("kind", [](const IdleSpec&) { return std::string("I"); })
+      .def_property_readonly("rest", copy_of(&IdleSpec::rest), "(7,) [x y z qw qx qy qz], base frame")
+      .def("__repr__", [](const IdleSpec&) { return std::string("IdleSpec()"); });
   py::class_<TaskStep>(m, "TaskStep", "One combined state with its demonstration time span.")
       .def_readonly("start", &TaskStep::start, "[s]")
       .def_readonly("end", &TaskStep::end, "[s]")
-      .def_readonly("left", &TaskStep::left)
-      .def_readonly("right", &TaskStep::right);
+      .def_readonly("left", &TaskStep::left, "GraspSpec | SupportSpec | ManipulateSpec | IdleSpec")
+      .def_readonly("right", &TaskStep::right, "GraspSpec | SupportSpec | ManipulateSpec | IdleSpec");
   py::class_<TaskPlan>(m, "TaskPlan", "Combined states to execute and the reference chunks P_i.")
       .def(py::init<>())
       .def(
@@ -119,7 +162,9 @@ void bind_task_runner(py::module_& m) {
           "add_step",
           [](TaskPlan& p, double start, double end, const PrimitiveSpec& left,
              const PrimitiveSpec& right) { p.steps.push_back(TaskStep{start, end, left, right}); },
-          py::arg("start"), py::arg("end"), py::arg("left"), py::arg("right"))
+          py::arg("start"), py::arg("end"), py::arg("left"), py::arg("right"),
+          "Appends a combined state [start, end] s of the demonstration; left, right: a GraspSpec, "
+          "SupportSpec, ManipulateSpec or IdleSpec each.")
       .def("validate", &TaskPlan::validate, "ParameterError naming the step if the plan is invalid.")
       .def_readonly("steps", &TaskPlan::steps)
       .def_property_readonly("n_chunks", [](const TaskPlan& p) { return p.chunks.size(); })
@@ -224,8 +269,12 @@ void bind_task_runner(py::module_& m) {
       .def_property_readonly("pending_grasp_arm",
                              [](const TaskRunner& self) { return std::string(to_string(self.pending_grasp_arm())); })
       .def_property_readonly(
-          "pending_grasp", [](const TaskRunner& self) { return PrimitiveSpec(self.pending_grasp()); },
-          "PrimitiveSpec of the pending Grasp (a copy)")
+          "pending_grasp",
+          [](const TaskRunner& self) -> py::object {
+            const GraspSpec* spec = self.pending_grasp();
+            return spec != nullptr ? py::cast(GraspSpec(*spec)) : py::none();
+          },
+          "GraspSpec of the pending Grasp (a copy); None if no grasp is pending")
       .def_property_readonly("current_step", &TaskRunner::current_step, "index into plan.steps")
       .def_property_readonly("cycles", &TaskRunner::cycles, "control cycles run")
       .def_property_readonly("start_time", &TaskRunner::start_time, "robot time at the first cycle [s]")

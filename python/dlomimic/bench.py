@@ -430,7 +430,7 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
     import numpy as np
 
     from . import sim
-    from ._core import ArmState, PrimitiveSpec, RobotInterface, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
+    from ._core import ArmState, IdleSpec, ManipulateSpec, RobotInterface, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
 
     pose = {"left": np.r_[0.5, 0.1, 0.3, 1.0, 0.0, 0.0, 0.0], "right": np.r_[0.5, -0.3, 0.3, 1.0, 0.0, 0.0, 0.0]}
 
@@ -498,7 +498,7 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
     def hold_plan(left, right, n):
         plan = TaskPlan()
         chunk = plan.add_chunk(Trajectory(np.tile(left, (n, 1)), np.zeros((n, 6)), 0.001))
-        plan.add_step(0.0, n * 0.001, PrimitiveSpec("M", chunk=chunk), PrimitiveSpec("I", setpoint=right))
+        plan.add_step(0.0, n * 0.001, ManipulateSpec(chunk=chunk), IdleSpec(rest=right))
         return plan
 
     def us_per_cycle(robot, plan, n):

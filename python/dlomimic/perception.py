@@ -60,7 +60,7 @@ class Camera(Protocol):
 
 class GraspLocator(Protocol):
     """``locate(arm, grasp_spec) -> (7,)``: the grasp pose in the robot base frame for the pending
-    Grasp (`grasp_spec` is its PrimitiveSpec: `arc_length` [m], `setpoint` the demonstrated grasp
+    Grasp (`grasp_spec` is its GraspSpec: `arc_length` [m], `grasp_pose` the demonstrated grasp
     pose). Raises MarkerNotFound when it cannot see the marker. Optional attributes read by
     `run_plan` for the result: `name` (str) and `last_axis` ((3,) the tube axis it used)."""
 
@@ -118,7 +118,7 @@ class VisionLocator:
 
     ``locate(arm, grasp_spec)`` captures one frame, detects the marker whose arc length is nearest
     ``grasp_spec.arc_length`` (of several same-coloured candidates the one nearest the demonstrated
-    grasp position ``grasp_spec.setpoint[:3]``), and returns the grasp pose (7,). ``last_detection``
+    grasp position ``grasp_spec.grasp_pose[:3]``), and returns the grasp pose (7,). ``last_detection``
     keeps the MarkerDetection of the last call and ``last_axis`` its axis.
     """
 
@@ -167,7 +167,7 @@ class VisionLocator:
         camera_pose = np.asarray(self.camera.pose(), float)
         captured = time.perf_counter()
         frame = _Frame(np.asarray(rgb), np.asarray(depth), self.camera.intrinsics, camera_pose)
-        reference = np.asarray(grasp_spec.setpoint, float)
+        reference = np.asarray(grasp_spec.grasp_pose, float)
         detection = detect_marker(frame, _marker_field(self.markers[k], "color_a"),
                                   _marker_field(self.markers[k], "color_b"),
                                   self.tube_radius + self.marker_thickness, name=f"marker{k}",
@@ -204,4 +204,4 @@ class OracleLocator:
         n = T[:3, :3] @ (world(arc_length + 0.01) - world(arc_length - 0.01))
         n /= np.linalg.norm(n)
         self.last_axis = n
-        return _grasp_pose(p, n, np.asarray(grasp_spec.setpoint, float), self.grasp_offset)
+        return _grasp_pose(p, n, np.asarray(grasp_spec.grasp_pose, float), self.grasp_offset)

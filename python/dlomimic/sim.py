@@ -120,7 +120,7 @@ def grasp_and_lift_plan(simulator, arc_length: float | None = None, lift: float 
     down, lifts it by `lift` [m] over `duration` [s] as a haptic reference, and goes back to rest;
     the right arm rests. The grasp pose is the true tube axis point GRASP_OFFSET behind the pad
     centre (dlomimic.perception)."""
-    from ._core import PrimitiveSpec, TaskPlan, Trajectory
+    from ._core import GraspSpec, IdleSpec, ManipulateSpec, TaskPlan, Trajectory
     from .perception import GRASP_OFFSET
     from .vision import pose_matrix
 
@@ -136,9 +136,9 @@ def grasp_and_lift_plan(simulator, arc_length: float | None = None, lift: float 
     poses[:, 2] += np.linspace(0.0, lift, n)
     plan = TaskPlan()
     chunk = plan.add_chunk(Trajectory(poses, np.zeros((n, 6)), simulator.timestep))
-    rest = [PrimitiveSpec("I", setpoint=simulator.ee_pose(arm)) for arm in ("left", "right")]
-    plan.add_step(1.0, 2.0, PrimitiveSpec("G", setpoint=grasp, arc_length=arc), rest[1])
-    plan.add_step(2.0, 2.0 + duration, PrimitiveSpec("M", chunk=chunk), rest[1])
+    rest = [IdleSpec(rest=simulator.ee_pose(arm)) for arm in ("left", "right")]
+    plan.add_step(1.0, 2.0, GraspSpec(grasp_pose=grasp, arc_length=arc), rest[1])
+    plan.add_step(2.0, 2.0 + duration, ManipulateSpec(chunk=chunk), rest[1])
     plan.add_step(2.0 + duration, 3.0 + duration, rest[0], rest[1])
     return plan
 

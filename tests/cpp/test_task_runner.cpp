@@ -12,6 +12,7 @@
 #include "dlomimic/execution/min_jerk_motion.hpp"
 #include "dlomimic/execution/support_primitive.hpp"
 #include "dlomimic/execution/task_runner.hpp"
+#include "allocation_counter.hpp"
 
 namespace dlomimic {
 namespace {
@@ -208,10 +209,9 @@ TaskPlan grasp_and_move_plan(const Vector7& rest_left, const Vector7& rest_right
   Trajectory::Poses poses(301, 7);
   for (int i = 0; i <= 300; ++i) poses.row(i) = pose_at(0.5, 0.1 + 0.1 * i / 300.0, 0.05).transpose();
   plan.chunks.emplace_back(poses, Eigen::MatrixXd::Zero(301, 6), 0.001);
-  PrimitiveSpec il{Primitive::Idle, rest_left}, ir{Primitive::Idle, rest_right};
-  PrimitiveSpec g{Primitive::Grasp, pose_at(0.5, 0.1, 0.05), 0.25};
-  PrimitiveSpec m{Primitive::Manipulate};
-  m.chunk = 0;
+  const IdleSpec il{rest_left}, ir{rest_right};
+  const GraspSpec g{pose_at(0.5, 0.1, 0.05), 0.25};
+  const ManipulateSpec m{0};
   plan.steps = {{0, 1, il, ir}, {1, 2, g, ir}, {2, 3, m, ir}, {3, 4, il, ir}};
   return plan;
 }
@@ -226,7 +226,7 @@ TEST(TaskRunner, WalksThePlanPausingForTheGraspTarget) {
   ASSERT_EQ(r, RunReason::NeedGraspTarget);
   EXPECT_EQ(runner.current_step(), 1);
   EXPECT_EQ(runner.pending_grasp_arm(), Arm::Left);
-  EXPECT_NEAR(runner.pending_grasp().arc_length, 0.25, 1e-12);
+  EXPECT_NEAR(runner.pending_grasp()->arc_length, 0.25, 1e-12);
   EXPECT_EQ(runner.set_grasp_target(Arm::Right, pose_at(0.5, 0.1, 0.05)), Status::InvalidInput);
   ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05)), Status::Ok);
   r = runner.run(1000000);
@@ -278,8 +278,7 @@ TEST(TaskRunner, BlockFullAndTimeoutAreReported) {
 
 TEST(TaskPlan, RejectsInadmissiblePlansNamingTheStep) {
   TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
-  plan.steps[2].right.kind = Primitive::Manipulate;  // both arms manipulating
-  plan.steps[2].right.chunk = 0;
+  plan.steps[2].right = ManipulateSpec{0};  // both arms manipulating
   try {
     plan.validate();
     FAIL() << "expected ParameterError";
@@ -287,7 +286,7 @@ TEST(TaskPlan, RejectsInadmissiblePlansNamingTheStep) {
     EXPECT_NE(std::string(e.what()).find("step 2: inadmissible combined state"), std::string::npos) << e.what();
   }
   TaskPlan no_chunk = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
-  no_chunk.steps[2].left.chunk = 3;
+  no_chunk.steps[2].left = ManipulateSpec{3};
   EXPECT_THROW(no_chunk.validate(), ParameterError);
   EXPECT_THROW(TaskPlan().validate(), ParameterError);
 }
@@ -448,20 +447,22 @@ namespace {
 
 // Left grasps (vision target 1 cm off the demonstrated grasp) and carries, then supports with a
 // demonstrated motion while the right grasps. Returns the left pose at the end of steps 1 and 2.
+TaskPlan carry_plan() {
+  TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
+  // Demonstrated: 10 cm forward and up while grasping, then the support motion.
+  const GraspSpec g{pose_at(0.49, 0.12, 0.05), 0.25, pose_at(0.59, 0.12, 0.15)};
+  const SupportSpec s{DemonstratedMotion{pose_at(0.59, 0.12, 0.15), pose_at(0.59, 0.22, 0.20)}};
+  const GraspSpec gr{pose_at(0.5, 0.1, 0.05), 0.25};
+  const IdleSpec il{pose_at(0.4, 0, 0.3)};
+  const ManipulateSpec m{0};
+  plan.steps = {plan.steps[0], {1, 2, g, plan.steps[0].right}, {2, 3, s, gr}, {3, 4, il, m}};
+  return plan;
+}
+
 std::array<Vector3, 2> carry_ends(bool absolute) {
   FakeRobot robot;
   robot.latch_grasp = true;
-  TaskPlan plan = grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3));
-  PrimitiveSpec g{Primitive::Grasp, pose_at(0.49, 0.12, 0.05), 0.25};
-  g.carry = true;
-  g.carry_to = pose_at(0.59, 0.12, 0.15);  // demonstrated: 10 cm forward and up
-  PrimitiveSpec s{Primitive::Support, pose_at(0.59, 0.12, 0.15)};
-  s.carry = true;
-  s.carry_to = pose_at(0.59, 0.22, 0.20);  // demonstrated support motion
-  PrimitiveSpec gr{Primitive::Grasp, pose_at(0.5, 0.1, 0.05), 0.25};
-  PrimitiveSpec il{Primitive::Idle, pose_at(0.4, 0, 0.3)}, m{Primitive::Manipulate};
-  m.chunk = 0;
-  plan.steps = {plan.steps[0], {1, 2, g, plan.steps[0].right}, {2, 3, s, gr}, {3, 4, il, m}};
+  const TaskPlan plan = carry_plan();
   TaskRunnerParams params;
   params.block_capacity = 200000;
   params.absolute_carry = absolute;
@@ -485,6 +486,67 @@ TEST(TaskRunner, RelativeCarryRepeatsTheDemonstratedDisplacementFromTheRealGrasp
   // Grasped at the target (0.5, 0.1, 0.05), moved by (0.10, 0, 0.10), then by (0, 0.10, 0.05).
   EXPECT_TRUE(ends[0].isApprox(Vector3(0.60, 0.10, 0.15), 1e-9)) << ends[0].transpose();
   EXPECT_TRUE(ends[1].isApprox(Vector3(0.60, 0.20, 0.20), 1e-9)) << ends[1].transpose();
+}
+
+TEST(TaskRunner, EachArmStartsThePrimitiveOfItsSpecAndRunsEveryKindWithoutAllocating) {
+  FakeRobot robot;
+  robot.latch_grasp = true;
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  TaskRunner runner(robot, carry_plan(), params);
+  EXPECT_EQ(runner.pending_grasp(), nullptr);  // step 0 is I_l I_r
+  std::int64_t allocations = 0;
+  std::vector<int> pending_steps;
+  RunReason r = RunReason::CyclesDone;
+  for (int pauses = 0; pauses < 4; ++pauses) {
+    {
+      dlomimic::testing::CountAllocations counter;
+      r = runner.run(1000000);
+      allocations += counter.count();
+    }
+    if (r != RunReason::NeedGraspTarget) break;
+    // The pending grasp is the spec of that arm in that step: the left one carries, the right not.
+    const GraspSpec* grasp = runner.pending_grasp();
+    ASSERT_NE(grasp, nullptr);
+    EXPECT_EQ(grasp->carry_to.has_value(), runner.pending_grasp_arm() == Arm::Left);
+    pending_steps.push_back(runner.current_step());
+    ASSERT_EQ(runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, 0.05)), Status::Ok);
+  }
+  ASSERT_EQ(r, RunReason::Done) << runner.message();
+  EXPECT_EQ(pending_steps, (std::vector<int>{1, 2}));
+  EXPECT_EQ(allocations, 0);
+  // Step 3 (I_l M_r): the right arm ran the haptic primitive of chunk 0 to its end; the left
+  // released (gripper open) and went to its rest pose.
+  EXPECT_TRUE(runner.haptic(0).finished());
+  EXPECT_EQ(robot.state(Arm::Left).gripper_command, 0.0);
+  EXPECT_TRUE(robot.state(Arm::Left).pose.isApprox(pose_at(0.4, 0, 0.3), 1e-9));
+}
+
+TEST(TaskPlan, ChecksEachKindsOwnFieldsNamingTheStepArmAndKind) {
+  const auto message = [](const TaskPlan& plan) {
+    try {
+      plan.validate();
+    } catch (const ParameterError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  TaskPlan plan = carry_plan();
+  EXPECT_EQ(message(plan), "no error");
+  std::get<GraspSpec>(plan.steps[1].left).arc_length = 0.0;
+  EXPECT_EQ(message(plan), "TaskPlan step 1 (left, G): arc length to grasp must be finite and > 0 m, got 0");
+  plan = carry_plan();
+  std::get<GraspSpec>(plan.steps[1].left).carry_to = pose_at(0.5, 0.1, 0.1) * 2.0;
+  EXPECT_EQ(message(plan), "TaskPlan step 1 (left, G): carry_to must be a finite pose with a unit quaternion");
+  plan = carry_plan();
+  std::get<SupportSpec>(plan.steps[2].left).motion->end[3] = NAN;
+  EXPECT_EQ(message(plan), "TaskPlan step 2 (left, S): motion end must be a finite pose with a unit quaternion");
+  plan = carry_plan();
+  std::get<IdleSpec>(plan.steps[3].left).rest[3] = 0.0;
+  EXPECT_EQ(message(plan), "TaskPlan step 3 (left, I): rest pose must be a finite pose with a unit quaternion");
+  plan = carry_plan();
+  plan.steps[3].right = ManipulateSpec{-1};
+  EXPECT_EQ(message(plan), "TaskPlan step 3 (right, M): chunk index -1 is not in [0, 1)");
 }
 
 TEST(TaskRunner, AbsoluteCarryEndsAtTheDemonstratedPositions) {

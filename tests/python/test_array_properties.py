@@ -41,7 +41,9 @@ def instances():
     trajectory = dlomimic.Trajectory(np.tile(REST, (10, 1)), np.zeros((10, 6)), 0.001)
     yield "Trajectory", trajectory
     yield "HapticPrimitive", dlomimic.HapticPrimitive(trajectory, dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
-    yield "PrimitiveSpec", dlomimic.PrimitiveSpec("G", REST, arc_length=0.5, carry_to=REST)
+    yield "GraspSpec", dlomimic.GraspSpec(REST, arc_length=0.5, carry_to=REST)
+    yield "SupportSpec", dlomimic.SupportSpec(motion_start=REST, motion_end=REST)
+    yield "IdleSpec", dlomimic.IdleSpec(REST)
     simulator = sim.Simulator(sim.SceneParams())
     yield "Simulator", simulator
     robot = sim.SimRobot(simulator)

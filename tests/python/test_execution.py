@@ -42,11 +42,11 @@ def grasp_and_lift_plan():
     poses[:, 2] += np.linspace(0.0, LIFT, n)
     plan = dlomimic.TaskPlan()
     chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), 0.001))
-    rest_l = dlomimic.PrimitiveSpec("I", setpoint=simulator.ee_pose("left"))
-    rest_r = dlomimic.PrimitiveSpec("I", setpoint=simulator.ee_pose("right"))
+    rest_l = dlomimic.IdleSpec(rest=simulator.ee_pose("left"))
+    rest_r = dlomimic.IdleSpec(rest=simulator.ee_pose("right"))
     plan.add_step(0, 1, rest_l, rest_r)
-    plan.add_step(1, 2, dlomimic.PrimitiveSpec("G", setpoint=grasp, arc_length=ARC), rest_r)
-    plan.add_step(2, 4, dlomimic.PrimitiveSpec("M", chunk=chunk), rest_r)
+    plan.add_step(1, 2, dlomimic.GraspSpec(grasp_pose=grasp, arc_length=ARC), rest_r)
+    plan.add_step(2, 4, dlomimic.ManipulateSpec(chunk=chunk), rest_r)
     plan.add_step(4, 5, rest_l, rest_r)
     return plan, grasp
 
@@ -108,22 +108,31 @@ def test_bad_input_errors():
     with pytest.raises(dlomimic.ParameterError, match="direction must be one of box, radial, x, y; got 'up'"):
         execute(plan, perturbation=dlomimic.PerturbationModel(direction="up"))
     bad = dlomimic.TaskPlan()
-    idle = dlomimic.PrimitiveSpec("I")
-    bad.add_step(0, 1, dlomimic.PrimitiveSpec("M", chunk=0), idle)
+    idle = dlomimic.IdleSpec(rest=Q_POSE)
+    bad.add_step(0, 1, dlomimic.ManipulateSpec(chunk=0), idle)
     with pytest.raises(dlomimic.ParameterError, match=r"step 0 \(left, M\): chunk index 0 is not in \[0, 0\)"):
         bad.validate()
     both = dlomimic.TaskPlan()
     both.add_chunk(dlomimic.Trajectory(np.tile([0.5, 0, 0.8, 1, 0, 0, 0], (3, 1)), np.zeros((3, 6)), 0.001))
-    both.add_step(0, 1, dlomimic.PrimitiveSpec("M", chunk=0), dlomimic.PrimitiveSpec("M", chunk=0))
+    both.add_step(0, 1, dlomimic.ManipulateSpec(chunk=0), dlomimic.ManipulateSpec(chunk=0))
     with pytest.raises(dlomimic.ParameterError, match="step 0: inadmissible combined state M_l M_r"):
         both.validate()
     jump = dlomimic.TaskPlan()
     jump.add_step(0, 1, idle, idle)
-    jump.add_step(1, 2, dlomimic.PrimitiveSpec("S"), dlomimic.PrimitiveSpec("G", setpoint=Q_POSE, arc_length=0.5))
+    jump.add_step(1, 2, dlomimic.SupportSpec(), dlomimic.GraspSpec(grasp_pose=Q_POSE, arc_length=0.5))
     with pytest.raises(dlomimic.ParameterError, match="step 1: inadmissible transition I_l I_r -> S_l G_r"):
         jump.validate()
-    with pytest.raises(dlomimic.ParameterError, match="valid letters|G"):
-        dlomimic.PrimitiveSpec("X")
+    with pytest.raises(dlomimic.ParameterError, match=r"^SupportSpec: motion_start and motion_end go together "
+                       r"\(the demonstrated support motion\); got only motion_start$"):
+        dlomimic.SupportSpec(motion_start=Q_POSE)
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^GraspSpec: grasp_pose must have shape \(7,\) \[x y z qw qx qy qz\], got \(3,\)$"):
+        dlomimic.GraspSpec(grasp_pose=[0.5, 0.0, 0.8], arc_length=0.5)
+    unit = dlomimic.TaskPlan()
+    unit.add_step(0, 1, dlomimic.IdleSpec(rest=[0.5, 0, 0.8, 2, 0, 0, 0]), idle)
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^TaskPlan step 0 \(left, I\): rest pose must be a finite pose with a unit quaternion$"):
+        unit.validate()
     simulator = sim.Simulator()
     ex = dlomimic.TaskRunner(sim.SimRobot(simulator), plan, dlomimic.TaskRunnerParams())
     with pytest.raises(dlomimic.ParameterError, match="no grasp of the right arm is pending"):
@@ -308,10 +317,10 @@ def _execute_as_before(demo, condition, seed, timeout):
             try:
                 d = detect_marker(frame, markers[k].color_a, markers[k].color_b, simulator.params.tube_radius + 0.002,
                                   name=f"marker{k}", camera_pose=np.r_[T[:3, 3], quat(T[:3, :3])],
-                                  near=spec.setpoint[:3])
+                                  near=spec.grasp_pose[:3])
             except MarkerNotFound:
                 return streams, grasps, "marker_not_found", runner
-            R = np.asarray(dlomimic.grasp_orientation(pose_matrix(spec.setpoint)[:3, :3], d.axis))
+            R = np.asarray(dlomimic.grasp_orientation(pose_matrix(spec.grasp_pose)[:3, :3], d.axis))
             pose = np.r_[d.position - GRASP_OFFSET * R[:, 2], quat(R)]
             grasps.append({"arm": arm, "position": pose[:3].tolist(), "axis": d.axis.tolist()})
             runner.set_grasp_target(arm, pose)

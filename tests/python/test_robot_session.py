@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, RobotInterface, TaskPlan, PrimitiveSpec, TaskRunnerParams, run_plan
+from dlomimic import ArmState, GraspSpec, IdleSpec, ManipulateSpec, RobotInterface, TaskPlan, TaskRunnerParams, run_plan
 
 PERIOD = 0.001
 TUBE_POSITION = np.array([0.5, 0.1, 0.05])
@@ -86,7 +86,7 @@ class TruthLocator:
     last_axis = np.array([0.0, 1.0, 0.0])
 
     def locate(self, arm, spec):
-        return np.r_[TUBE_POSITION, spec.setpoint[3:]]
+        return np.r_[TUBE_POSITION, spec.grasp_pose[3:]]
 
 
 def grasp_plan(manipulate_seconds=0.5):
@@ -97,9 +97,9 @@ def grasp_plan(manipulate_seconds=0.5):
     poses = np.tile(np.r_[TUBE_POSITION, Q], (n, 1))
     poses[:, 0] += np.linspace(0.0, 0.02, n)
     chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), PERIOD))
-    rest_l, rest_r = PrimitiveSpec("I", setpoint=START["left"]), PrimitiveSpec("I", setpoint=START["right"])
-    plan.add_step(0.0, 1.0, PrimitiveSpec("G", setpoint=np.r_[TUBE_POSITION, Q], arc_length=ARC), rest_r)
-    plan.add_step(1.0, 1.0 + manipulate_seconds, PrimitiveSpec("M", chunk=chunk), rest_r)
+    rest_l, rest_r = IdleSpec(rest=START["left"]), IdleSpec(rest=START["right"])
+    plan.add_step(0.0, 1.0, GraspSpec(grasp_pose=np.r_[TUBE_POSITION, Q], arc_length=ARC), rest_r)
+    plan.add_step(1.0, 1.0 + manipulate_seconds, ManipulateSpec(chunk=chunk), rest_r)
     plan.add_step(1.0 + manipulate_seconds, 2.0 + manipulate_seconds, rest_l, rest_r)
     return plan
 
@@ -254,7 +254,7 @@ def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening(tm
 
     class Elsewhere(TruthLocator):  # perception off by 2 cm: the fingers close on nothing
         def locate(self, arm, spec):
-            return np.r_[TUBE_POSITION + [0.02, 0.0, 0.0], spec.setpoint[3:]]
+            return np.r_[TUBE_POSITION + [0.02, 0.0, 0.0], spec.grasp_pose[3:]]
 
     result = run_plan(grasp_plan(), KinematicRobot(sense_grasp_point=False), Elsewhere(), params=params())
     assert result.reason == "grasp_failed"
@@ -335,7 +335,7 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
 
     simulator = sim.Simulator()
     simulator.reset()
-    rest = [PrimitiveSpec("I", setpoint=np.r_[simulator.ee_pose(arm)[:3] + [0.0, 0.0, 0.15], simulator.ee_pose(arm)[3:]])
+    rest = [IdleSpec(rest=np.r_[simulator.ee_pose(arm)[:3] + [0.0, 0.0, 0.15], simulator.ee_pose(arm)[3:]])
             for arm in ("left", "right")]
     plan = TaskPlan()
     plan.add_step(0.0, 10.0, rest[0], rest[1])

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <variant>
 
 #include "validate.hpp"
 
@@ -59,26 +60,34 @@ int idx(Arm arm) { return static_cast<int>(arm); }
 const PrimitiveSpec& spec_of(const TaskStep& step, Arm arm) {
   return arm == Arm::Left ? step.left : step.right;
 }
-// The start of a carry's demonstrated displacement (reference -> end). Relative carry: the
-// reference itself, so the arm moves by the displacement from where it really is (`actual`).
-// Absolute carry: the reference moved to `actual`'s position, so the displacement ends at the
-// demonstrated end position (base frame); the rotation stays the demonstrated relative rotation.
-Vector7 carry_start(const Vector7& reference, const Vector7& actual, bool absolute) {
-  if (!absolute) return reference;
-  Vector7 start = reference;
-  start.head<3>() = actual.head<3>();
-  return start;
+bool is_support(const PrimitiveSpec& spec) { return std::holds_alternative<SupportSpec>(spec); }
+bool is_grasp(const PrimitiveSpec& spec) { return std::holds_alternative<GraspSpec>(spec); }
+RunReason reason_of(PrimitiveStop stop) {
+  switch (stop) {
+    case PrimitiveStop::GraspFailed: return RunReason::GraspFailed;
+    case PrimitiveStop::SupportLost: return RunReason::SupportLost;
+    case PrimitiveStop::InvalidInput: return RunReason::InvalidInput;
+    case PrimitiveStop::None: break;
+  }
+  return RunReason::CyclesDone;
 }
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
 }  // namespace
 
 TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerParams& params)
     : robot_(robot),
       plan_(std::move(plan)),
       params_(params),
-      support_{SupportPrimitive(params.support, params.grip_check),
-               SupportPrimitive(params.support, params.grip_check)},
-      idle_{IdlePrimitive(params.idle), IdlePrimitive(params.idle)},
-      grasp_{GraspMotion(params.grasp, params.grip_check), GraspMotion(params.grasp, params.grip_check)},
+      grasp_{RunningGrasp(params.grasp, params.grip_check), RunningGrasp(params.grasp, params.grip_check)},
+      support_{RunningSupport(params.support, params.grip_check),
+               RunningSupport(params.support, params.grip_check)},
+      idle_{RunningIdle(params.idle), RunningIdle(params.idle)},
+      look_{IdlePrimitive(params.idle), IdlePrimitive(params.idle)},
       block_(std::max(params.block_capacity, 1), /*with_step=*/true) {
   params_.validate();
   plan_.validate();
@@ -91,8 +100,8 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
   target_.fill(Vector7::Zero());
 }
 
-const PrimitiveSpec& TaskRunner::pending_grasp() const {
-  return spec_of(plan_.steps[static_cast<std::size_t>(step_)], pending_arm_);
+const GraspSpec* TaskRunner::pending_grasp() const {
+  return std::get_if<GraspSpec>(&spec_of(plan_.steps[static_cast<std::size_t>(step_)], pending_arm_));
 }
 
 double TaskRunner::elapsed() const { return started_ ? robot_.time() - t0_ : 0.0; }
@@ -106,9 +115,7 @@ RunReason TaskRunner::fail(RunReason reason, const char* what) {
 
 Status TaskRunner::set_grasp_target(Arm arm, const Vector7& pose) {
   if (step_ >= static_cast<int>(plan_.steps.size()) || entered_) return Status::InvalidInput;
-  if (spec_of(plan_.steps[static_cast<std::size_t>(step_)], arm).kind != Primitive::Grasp) {
-    return Status::InvalidInput;
-  }
+  if (!is_grasp(spec_of(plan_.steps[static_cast<std::size_t>(step_)], arm))) return Status::InvalidInput;
   if (!pose.allFinite() || std::abs(pose.tail<4>().norm() - 1.0) > 1e-3) return Status::InvalidInput;
   target_[static_cast<std::size_t>(idx(arm))] = normalized_pose(pose);
   have_target_[static_cast<std::size_t>(idx(arm))] = true;
@@ -125,14 +132,11 @@ RunReason TaskRunner::enter_step() {
     for (Arm arm : kArms) {
       const std::size_t a = static_cast<std::size_t>(idx(arm));
       const PrimitiveSpec& spec = spec_of(step, arm);
-      if (spec.kind != Primitive::Support) continue;
-      const ArmState& state = robot_.state(arm);
-      const Status s =
-          spec.carry ? support_[a].reset(state, carry_start(spec.setpoint, state.pose, params_.absolute_carry),
-                                         spec.carry_to)
-                     : support_[a].reset(state);
-      if (s != Status::Ok) return fail(RunReason::InvalidInput, "support rejected its start state");
-      moving = moving || !support_[a].finished();
+      if (!is_support(spec)) continue;
+      if (start_primitive(a, spec, robot_.state(arm)) != Status::Ok) {
+        return fail(RunReason::InvalidInput, "support rejected its start state");
+      }
+      moving = moving || !active_[a]->finished();
     }
     for (Arm arm : kArms) {
       const std::size_t a = static_cast<std::size_t>(idx(arm));
@@ -140,7 +144,7 @@ RunReason TaskRunner::enter_step() {
       command_[a].pose = state.pose;
       command_[a].gripper = state.gripper_command;
       looking_[a] = false;
-      if (spec_of(step, arm).kind == Primitive::Grasp &&
+      if (is_grasp(spec_of(step, arm)) &&
           (params_.look_offset.norm() > 0.0 || state.gripper_command > 0.0 || state.grasp_point > 0.0)) {
         // Clear the view with the Idle primitive: a re-grasping arm that still holds the tube
         // releases and retreats first; then it moves to the look pose.
@@ -152,7 +156,7 @@ RunReason TaskRunner::enter_step() {
           const Quaternion q(look[3], look[4], look[5], look[6]);
           look.head<3>() -= params_.idle.retreat * (q * Vector3::UnitZ());
         }
-        idle_[a].reset(state, look);
+        look_[a].reset(state, look);
         looking_[a] = true;
         moving = true;
       }
@@ -165,7 +169,7 @@ RunReason TaskRunner::enter_step() {
   if (presenting_) return RunReason::CyclesDone;
   for (Arm arm : kArms) {
     const std::size_t a = static_cast<std::size_t>(idx(arm));
-    if (spec_of(step, arm).kind == Primitive::Grasp && !have_target_[a]) {
+    if (is_grasp(spec_of(step, arm)) && !have_target_[a]) {
       pending_arm_ = arm;
       return RunReason::NeedGraspTarget;
     }
@@ -176,21 +180,7 @@ RunReason TaskRunner::enter_step() {
     const ArmState& state = robot_.state(arm);
     command_[a].pose = state.pose;
     command_[a].gripper = state.gripper_command;
-    Status status = Status::Ok;
-    switch (spec.kind) {
-      case Primitive::Grasp:
-        status = spec.carry ? grasp_[a].reset(state, target_[a], spec.arc_length,
-                                              carry_start(spec.setpoint, target_[a], params_.absolute_carry),
-                                              spec.carry_to)
-                            : grasp_[a].reset(state, target_[a], spec.arc_length);
-        break;
-      case Primitive::Support: break;  // started in stage 1
-      case Primitive::Idle: status = idle_[a].reset(state, spec.setpoint); break;
-      case Primitive::Manipulate:
-        status = haptic_[static_cast<std::size_t>(spec.chunk)]->reset(state.pose);
-        replay_tau_[a] = 0.0;
-        break;
-    }
+    const Status status = is_support(spec) ? Status::Ok : start_primitive(a, spec, state);  // S: stage 1
     if (status == Status::InvalidInput) {
       return fail(RunReason::InvalidInput, "a primitive rejected its start state or set-point");
     }
@@ -203,25 +193,31 @@ RunReason TaskRunner::enter_step() {
   return RunReason::CyclesDone;
 }
 
+Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, const ArmState& state) {
+  return std::visit(
+      Overloaded{
+          [&](const GraspSpec& grasp) {
+            active_[a] = &grasp_[a];
+            return grasp_[a].start(state, grasp, target_[a], params_.absolute_carry);
+          },
+          [&](const SupportSpec& support) {
+            active_[a] = &support_[a];
+            return support_[a].start(state, support, params_.absolute_carry);
+          },
+          [&](const ManipulateSpec& manipulate) {
+            active_[a] = &manipulate_[a];
+            return manipulate_[a].start(state, *haptic_[static_cast<std::size_t>(manipulate.chunk)],
+                                        params_.replay, params_.manipulate_grip_force);
+          },
+          [&](const IdleSpec& idle) {
+            active_[a] = &idle_[a];
+            return idle_[a].start(state, idle);
+          }},
+      spec);
+}
+
 bool TaskRunner::step_finished() const {
-  const TaskStep& step = plan_.steps[static_cast<std::size_t>(step_)];
-  for (Arm arm : kArms) {
-    const std::size_t a = static_cast<std::size_t>(idx(arm));
-    const PrimitiveSpec& spec = spec_of(step, arm);
-    switch (spec.kind) {
-      case Primitive::Grasp: if (!grasp_[a].finished()) return false; break;
-      case Primitive::Support: if (!support_[a].finished()) return false; break;
-      case Primitive::Idle: if (!idle_[a].finished()) return false; break;
-      case Primitive::Manipulate:
-        if (params_.replay) {
-          if (replay_tau_[a] < plan_.chunks[static_cast<std::size_t>(spec.chunk)].last_index()) return false;
-        } else if (!haptic_[static_cast<std::size_t>(spec.chunk)]->finished()) {
-          return false;
-        }
-        break;
-    }
-  }
-  return true;
+  return active_[0]->finished() && active_[1]->finished();
 }
 
 bool TaskRunner::state_finite() {
@@ -283,55 +279,24 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
       const PrimitiveSpec& spec = spec_of(step, arm);
       const ArmState& state = robot_.state(arm);
       ArmCommand& cmd = command_[a];
-      if (presenting_ && spec.kind != Primitive::Support) {  // waits / clears the view
-        if (looking_[a]) idle_[a].step(state, dt, cmd);
+      if (presenting_ && !is_support(spec)) {  // waits / clears the view
+        if (looking_[a]) look_[a].step(state, dt, cmd);
         robot_.command_pose(arm, cmd.pose);
         robot_.command_gripper(arm, cmd.gripper);
         continue;
       }
-      switch (spec.kind) {
-        case Primitive::Grasp:
-          grasp_[a].step(state, dt, cmd);
-          if (grasp_[a].failed()) {
-            message_.assign(to_string(arm));
-            message_.append(" grasp failed: ");
-            message_.append(grasp_[a].failure());
-            terminal_ = true;
-            terminal_reason_ = RunReason::GraspFailed;
-            return terminal_reason_;
-          }
-          break;
-        case Primitive::Support:
-          support_[a].step(state, dt, cmd);
-          if (support_[a].lost()) {
-            message_.assign(to_string(arm));
-            message_.append(" arm lost the tube while supporting");
-            terminal_ = true;
-            terminal_reason_ = RunReason::SupportLost;
-            return terminal_reason_;
-          }
-          break;
-        case Primitive::Idle: idle_[a].step(state, dt, cmd); break;
-        case Primitive::Manipulate: {
-          HapticPrimitive& h = *haptic_[static_cast<std::size_t>(spec.chunk)];
-          if (params_.replay) {
-            const Trajectory& ref = plan_.chunks[static_cast<std::size_t>(spec.chunk)];
-            Vector6 unused;
-            ref.sample(replay_tau_[a], cmd.pose, unused);
-            replay_tau_[a] = std::min(replay_tau_[a] + dt / ref.dt(), ref.last_index());
-          } else if (h.step(state.wrench, dt, cmd.pose) == Status::InvalidInput) {
-            message_.assign(to_string(arm));
-            message_.append(" manipulate: ");
-            message_.append(h.fault());
-            terminal_ = true;
-            terminal_reason_ = RunReason::InvalidInput;
-            return terminal_reason_;
-          }
-          cmd.gripper = params_.manipulate_grip_force;
-          const double f = state.wrench.head<3>().norm();
-          if (f > peak_force_[a]) peak_force_[a] = f;
-          break;
-        }
+      ArmPrimitive& primitive = *active_[a];
+      const PrimitiveStop stop = primitive.step(state, dt, cmd);
+      if (stop != PrimitiveStop::None) {
+        message_.assign(to_string(arm));
+        primitive.explain(message_);
+        terminal_ = true;
+        terminal_reason_ = reason_of(stop);
+        return terminal_reason_;
+      }
+      if (primitive.kind() == Primitive::Manipulate) {
+        const double f = state.wrench.head<3>().norm();
+        if (f > peak_force_[a]) peak_force_[a] = f;
       }
       robot_.command_pose(arm, cmd.pose);
       robot_.command_gripper(arm, cmd.gripper);
@@ -354,10 +319,10 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
       return fail(RunReason::RobotFault, fault_text_);
     }
     if (presenting_) {
-      bool done = (!looking_[0] || idle_[0].finished()) && (!looking_[1] || idle_[1].finished());
+      bool done = (!looking_[0] || look_[0].finished()) && (!looking_[1] || look_[1].finished());
       for (Arm arm : kArms) {
-        if (spec_of(step, arm).kind == Primitive::Support &&
-            !support_[static_cast<std::size_t>(idx(arm))].finished()) done = false;
+        const std::size_t a = static_cast<std::size_t>(idx(arm));
+        if (is_support(spec_of(step, arm)) && !active_[a]->finished()) done = false;
       }
       if (done) {
         presenting_ = false;

@@ -315,23 +315,42 @@ class IdleParams:
     motion: MinJerkParams
     def __init__(self) -> None: ...
 
-class PrimitiveSpec:
-    def __init__(self, kind: Literal["G", "S", "M", "I"], setpoint: ArrayLike = ..., arc_length: float = 0.0,
-                 chunk: int = -1, lift: float = 0.0, carry_to: Optional[ArrayLike] = None) -> None: ...
+class GraspSpec:
+    def __init__(self, grasp_pose: ArrayLike, arc_length: float, carry_to: Optional[ArrayLike] = None) -> None: ...
     @property
-    def kind(self) -> str: ...
+    def kind(self) -> Literal["G"]: ...
     @property
-    def setpoint(self) -> FloatArray: ...  # (7,)
+    def grasp_pose(self) -> FloatArray: ...  # (7,) base frame
     @property
     def arc_length(self) -> float: ...  # [m]
     @property
+    def carry_to(self) -> Optional[FloatArray]: ...  # (7,) or None: no carry
+
+class SupportSpec:
+    def __init__(self, motion_start: Optional[ArrayLike] = None, motion_end: Optional[ArrayLike] = None) -> None: ...
+    @property
+    def kind(self) -> Literal["S"]: ...
+    @property
+    def motion_start(self) -> Optional[FloatArray]: ...  # (7,) or None: holds
+    @property
+    def motion_end(self) -> Optional[FloatArray]: ...  # (7,) or None: holds
+
+class ManipulateSpec:
+    def __init__(self, chunk: int) -> None: ...
+    @property
+    def kind(self) -> Literal["M"]: ...
+    @property
     def chunk(self) -> int: ...
+
+class IdleSpec:
+    def __init__(self, rest: ArrayLike) -> None: ...
     @property
-    def lift(self) -> float: ...  # [m]
+    def kind(self) -> Literal["I"]: ...
     @property
-    def carry_to(self) -> FloatArray: ...  # (7,)
-    @property
-    def carry(self) -> bool: ...
+    def rest(self) -> FloatArray: ...  # (7,) base frame
+
+#: One arm's primitive within a combined state (TaskStep.left / .right, TaskPlan.add_step).
+PrimitiveSpec = Union[GraspSpec, SupportSpec, ManipulateSpec, IdleSpec]
 
 class TaskStep:
     start: float  # [s]
@@ -391,7 +410,7 @@ class TaskRunner:
     def run(self, max_cycles: int, pacer: Optional[CyclePacer] = None) -> str: ...
     def set_grasp_target(self, arm: Arm, pose: ArrayLike) -> None: ...
     pending_grasp_arm: str
-    pending_grasp: PrimitiveSpec
+    pending_grasp: Optional[GraspSpec]
     current_step: int
     cycles: int
     start_time: float  # [s]

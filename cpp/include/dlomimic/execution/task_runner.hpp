@@ -33,6 +33,7 @@
 #include "dlomimic/control/haptic_primitive.hpp"
 #include "dlomimic/control/paper_constants.hpp"
 #include "dlomimic/control/time_warp.hpp"
+#include "dlomimic/execution/arm_primitive.hpp"
 #include "dlomimic/execution/cycle_pacer.hpp"
 #include "dlomimic/execution/grasp_motion.hpp"
 #include "dlomimic/execution/grip_check.hpp"
@@ -63,7 +64,8 @@ struct TaskRunnerParams {
   //! fail"): Manipulate commands the demonstrated pose at the demonstrated speed (tau advances by
   //! dt / trajectory dt per cycle), ignoring the wrench; no admittance, no time warping.
   bool replay = false;
-  //! Where a Grasp's carry (PrimitiveSpec::carry_to) and a moving Support go (documented choice).
+  //! Where a Grasp's carry (GraspSpec::carry_to) and a moving Support (SupportSpec::motion) go
+  //! (documented choice).
   //! false (default), relative: the demonstrated displacement is repeated from where the arm
   //! really is (the vision-based grasp pose, the Support's start pose), so the carried tube keeps
   //! its demonstrated placement relative to where it was grasped; as the tube starts where it lay
@@ -98,6 +100,8 @@ class TaskRunner {
   //! Validates plan and params (ParameterError), builds one HapticPrimitive per chunk and the
   //! recording block. The robot must outlive the runner. Starts at state 0 on the first run().
   TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerParams& params);
+  TaskRunner(const TaskRunner&) = delete;  // active_ points into this object
+  TaskRunner& operator=(const TaskRunner&) = delete;
 
   //! Runs up to max_cycles control cycles; with a pacer, each cycle is paced to the wall clock.
   RunReason run(std::int64_t max_cycles, CyclePacer* pacer = nullptr);
@@ -107,8 +111,9 @@ class TaskRunner {
 
   //! Arm whose Grasp waits for a target (valid after NeedGraspTarget).
   Arm pending_grasp_arm() const { return pending_arm_; }
-  //! The plan's spec of that Grasp (reference grasp pose, arc length).
-  const PrimitiveSpec& pending_grasp() const;
+  //! The plan's spec of that Grasp (reference grasp pose, arc length); nullptr if the current
+  //! state has no Grasp of that arm (before the first NeedGraspTarget).
+  const GraspSpec* pending_grasp() const;
 
   int current_step() const { return step_; }            //!< index into plan().steps
   std::int64_t cycles() const { return cycles_; }       //!< control cycles run
@@ -141,6 +146,9 @@ class TaskRunner {
  private:
   RunReason run_cycles(std::int64_t max_cycles, CyclePacer* pacer);
   RunReason enter_step();
+  //! Starts arm a's primitive of the current state from its spec (the one dispatch on the kind)
+  //! and makes it the arm's active primitive.
+  Status start_primitive(std::size_t a, const PrimitiveSpec& spec, const ArmState& state);
   //! Names the first non-finite field of the arms' states in fault_text_; false if there is one.
   bool state_finite();
   bool step_finished() const;
@@ -151,18 +159,20 @@ class TaskRunner {
   TaskPlan plan_;
   TaskRunnerParams params_;
   std::vector<std::unique_ptr<HapticPrimitive>> haptic_;
-  std::array<SupportPrimitive, 2> support_;
-  std::array<IdlePrimitive, 2> idle_;
-  std::array<GraspMotion, 2> grasp_;
+  std::array<RunningGrasp, 2> grasp_;
+  std::array<RunningSupport, 2> support_;
+  std::array<RunningManipulate, 2> manipulate_;
+  std::array<RunningIdle, 2> idle_;
+  std::array<ArmPrimitive*, 2> active_{};  // each arm's primitive of the current state
+  std::array<IdlePrimitive, 2> look_;      // a grasping arm clears the view before its look
   std::array<ArmCommand, 2> command_;
   std::array<bool, 2> have_target_{};
   std::array<Vector7, 2> target_;
-  std::array<double, 2> replay_tau_{};  // replay baseline: reference index per arm [samples]
   int step_ = 0;
   bool entered_ = false;
   bool support_started_ = false;  // stage 1 of the current step begun
   bool presenting_ = false;       // a supporting arm presents / a grasping arm clears the view
-  std::array<bool, 2> looking_{};  // a grasping arm clears the view (Idle primitive to the look pose)
+  std::array<bool, 2> looking_{};  // a grasping arm clears the view (look_ to the look pose)
   bool started_ = false;
   Arm pending_arm_ = Arm::Left;
   std::int64_t cycles_ = 0;

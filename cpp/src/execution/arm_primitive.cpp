@@ -1,0 +1,81 @@
+#include "dlomimic/execution/arm_primitive.hpp"
+
+#include <algorithm>
+
+namespace dlomimic {
+
+Vector7 carry_start(const Vector7& reference, const Vector7& actual, bool absolute) {
+  if (!absolute) return reference;
+  Vector7 start = reference;
+  start.head<3>() = actual.head<3>();
+  return start;
+}
+
+Status RunningGrasp::start(const ArmState& state, const GraspSpec& spec, const Vector7& target,
+                           bool absolute_carry) {
+  if (!spec.carry_to) return motion_.reset(state, target, spec.arc_length);
+  return motion_.reset(state, target, spec.arc_length, carry_start(spec.grasp_pose, target, absolute_carry),
+                       *spec.carry_to);
+}
+
+PrimitiveStop RunningGrasp::step(const ArmState& state, double dt, ArmCommand& command) {
+  motion_.step(state, dt, command);
+  return motion_.failed() ? PrimitiveStop::GraspFailed : PrimitiveStop::None;
+}
+
+void RunningGrasp::explain(std::string& message) const {
+  message.append(" grasp failed: ");
+  message.append(motion_.failure());
+}
+
+Status RunningSupport::start(const ArmState& state, const SupportSpec& spec, bool absolute_carry) {
+  if (!spec.motion) return support_.reset(state);
+  return support_.reset(state, carry_start(spec.motion->start, state.pose, absolute_carry), spec.motion->end);
+}
+
+PrimitiveStop RunningSupport::step(const ArmState& state, double dt, ArmCommand& command) {
+  support_.step(state, dt, command);
+  return support_.lost() ? PrimitiveStop::SupportLost : PrimitiveStop::None;
+}
+
+void RunningSupport::explain(std::string& message) const {
+  message.append(" arm lost the tube while supporting");
+}
+
+Status RunningManipulate::start(const ArmState& state, HapticPrimitive& haptic, bool replay, double grip_force) {
+  haptic_ = &haptic;
+  replay_ = replay;
+  replay_tau_ = 0.0;
+  grip_force_ = grip_force;
+  return haptic.reset(state.pose);
+}
+
+PrimitiveStop RunningManipulate::step(const ArmState& state, double dt, ArmCommand& command) {
+  if (replay_) {
+    const Trajectory& reference = haptic_->trajectory();
+    Vector6 unused;
+    reference.sample(replay_tau_, command.pose, unused);
+    replay_tau_ = std::min(replay_tau_ + dt / reference.dt(), reference.last_index());
+  } else if (haptic_->step(state.wrench, dt, command.pose) == Status::InvalidInput) {
+    return PrimitiveStop::InvalidInput;
+  }
+  command.gripper = grip_force_;
+  return PrimitiveStop::None;
+}
+
+bool RunningManipulate::finished() const {
+  if (replay_) return replay_tau_ >= haptic_->trajectory().last_index();
+  return haptic_->finished();
+}
+
+void RunningManipulate::explain(std::string& message) const {
+  message.append(" manipulate: ");
+  message.append(haptic_->fault());
+}
+
+PrimitiveStop RunningIdle::step(const ArmState& state, double dt, ArmCommand& command) {
+  idle_.step(state, dt, command);
+  return PrimitiveStop::None;
+}
+
+}  // namespace dlomimic
