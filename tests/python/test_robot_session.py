@@ -352,9 +352,10 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
 
 def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_path, tmp_path):
     """examples/02_drive_a_robot.py: a Python RobotInterface wrapping a SimRobot (one cycle of sensor
-    latency, F/T noise) runs the whole plan of the session's demonstration and inserts into
-    constraint 1. On the offset layout (issue 14) its second insertion misses constraint 2 (so does
-    the undisturbed SimRobot from a perturbed base: docs/results.md), so only c1 is required."""
+    latency, F/T noise), looking through a Camera of its own (the mean of 8 noisy depth frames),
+    runs the whole plan of the session's demonstration and inserts into both constraints, each in
+    its own Manipulate (combined states 3 and 8, or the release after each: the judge is sampled
+    every 2 s), like the plain execution of the same plan (test_execution.py)."""
     import json
     import subprocess
     import sys
@@ -367,7 +368,8 @@ def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_pa
     summary = json.loads((tmp_path / "drive_a_robot.json").read_text())
     assert summary["reason"] == "done", summary["message"]
     assert summary["constraint_1"] is True and summary["constraint_1_step"] in (3, 4)
-    assert isinstance(summary["constraint_2"], bool)
+    assert summary["constraint_2"] is True and summary["constraint_2_step"] in (8, 9)
+    assert not summary["constraint_1_lost"] and not summary["constraint_2_lost"]
     assert summary["states_reached"] == summary["states_total"]
     assert dlomimic.Demonstration.load(tmp_path / "drive_a_robot.h5").n_samples > 0
 
@@ -379,3 +381,31 @@ def test_robot_bench_figures_are_consistent():
     assert f["python_robot_us_per_cycle"] > 0 and f["sim_robot_direct_us_per_cycle"] > 0
     assert f["python_wrapper_cost_us_per_cycle"] == pytest.approx(
         f["sim_robot_wrapped_us_per_cycle"] - f["sim_robot_direct_us_per_cycle"])
+
+
+def test_a_session_without_vision_loads_no_opencv_and_its_locator_may_raise_marker_not_found():
+    """run_plan with a locator of one's own (no camera) needs neither OpenCV nor SciPy (the
+    `vision` extra): a fresh interpreter runs the plan to the end, then a locator raising
+    dlomimic.perception.MarkerNotFound (the class dlomimic.vision re-exports) ends it with
+    `marker_not_found`."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys\n"
+            "import test_robot_session as t\n"
+            "from dlomimic import run_plan\n"
+            "from dlomimic.perception import MarkerNotFound\n"
+            "class Blind(t.TruthLocator):\n"
+            "    def locate(self, arm, spec):\n"
+            "        raise MarkerNotFound('marker0 not visible')\n"
+            "done = run_plan(t.grasp_plan(), t.KinematicRobot(), t.TruthLocator(), params=t.params())\n"
+            "blind = run_plan(t.grasp_plan(), t.KinematicRobot(), Blind(), params=t.params())\n"
+            "print(done.reason, blind.reason, blind.message)\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.vision') if m in sys.modules))\n"
+            "import dlomimic.vision\n"
+            "print(dlomimic.vision.MarkerNotFound is MarkerNotFound)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).parent).stdout
+    assert out.splitlines() == [
+        f"done marker_not_found left grasp at arc length {ARC:.3f} m: marker0 not visible", "[]", "True"]
