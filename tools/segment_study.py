@@ -141,6 +141,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("results/segments"))
     parser.add_argument("--reuse", action="append", default=[], metavar="N=TRIALS")
     parser.add_argument("--part", choices=("both", "executions", "demonstrations"), default="both")
+    parser.add_argument("--report", action="store_true",
+                        help="run nothing: the tables of what the caches and summaries hold")
     args = parser.parse_args()
     counts = [int(c) for c in args.counts.split(",")]
     conditions = args.conditions.split(",")
@@ -148,6 +150,14 @@ def main() -> None:
     reuse = {int(n): Path(path) for n, _, path in (item.partition("=") for item in args.reuse)}
     demos = {n: [] for n in counts}
     runs = {n: [] for n in counts}
+    if args.report:
+        for n in counts:
+            cache = args.out / str(n) / "executions" / "trials.jsonl"
+            runs[n] = [r for r in (TrialCache(cache).records.values() if cache.exists() else [])
+                       if r["condition"] in conditions and r["seed"] < args.trials]
+            demos[n] = [json.loads(p.read_text()) for p in sorted((args.out / str(n)).glob("demo_seed*.json"))]
+        print(tables(counts, demos, runs, conditions))
+        return
     for n in counts:  # the executions first: they are what decides the default
         if args.part != "demonstrations":
             runs[n] = trials_of(n, args.demo, args.out / str(n), conditions, args.trials, reuse)
