@@ -49,6 +49,7 @@ add_library(dlomimic_core STATIC
   cpp/src/execution/grasp_motion.cpp
   cpp/src/execution/task_plan.cpp
   cpp/src/execution/arm_primitive.cpp
+  cpp/src/execution/force_stats.cpp
   cpp/src/execution/task_runner.cpp
   cpp/src/execution/grip_check.cpp
   cpp/src/execution/cycle_pacer.cpp

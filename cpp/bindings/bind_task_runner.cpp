@@ -284,6 +284,50 @@ void bind_task_runner(py::module_& m) {
                              "(asks the robot)")
       .def_property_readonly("message", &TaskRunner::message)
       .def_property_readonly("peak_force", &TaskRunner::peak_force, "(left, right) peak |f| during Manipulate [N]")
+      .def_property_readonly(
+          "peak_force_by_kind",
+          [](const TaskRunner& self) {
+            py::dict out;
+            for (Arm arm : kArms) {
+              py::dict kinds;
+              for (Primitive kind : {Primitive::Grasp, Primitive::Support, Primitive::Manipulate, Primitive::Idle}) {
+                const double f = self.force_stats().peak(arm, kind);
+                kinds[py::str(std::string(1, to_letter(kind)))] = std::isnan(f) ? py::object(py::none()) : py::cast(f);
+              }
+              out[to_string(arm)] = kinds;
+            }
+            return out;
+          },
+          "{'left': {'G': .., 'S': .., 'M': .., 'I': ..}, 'right': {..}}: peak |f| [N] of the recorded "
+          "cycles per arm and primitive kind (None: the arm never ran that kind)")
+      .def_property_readonly(
+          "internal_force_peak",
+          [](const TaskRunner& self) -> py::object {
+            const ForceStats& stats = self.force_stats();
+            if (stats.internal_peak_step() < 0) return py::none();
+            py::dict out;
+            out["force"] = stats.internal_peak();
+            out["time"] = stats.internal_peak_time();
+            out["step"] = stats.internal_peak_step();
+            return out;
+          },
+          "{'force': f_int [N] (signed: + pulls the tube apart, - pushes it together), 'time': robot "
+          "time [s], 'step': combined state} at the largest |f_int| while both hands held the tube; "
+          "None if they never did (docs/execution.md)")
+      .def_property_readonly(
+          "safety_stop",
+          [](const TaskRunner& self) -> py::object {
+            const SafetyStopSite& site = self.safety_stop();
+            if (site.step < 0) return py::none();
+            py::dict out;
+            out["step"] = site.step;
+            out["arm"] = to_string(site.arm);
+            out["force"] = site.force;
+            out["time"] = site.time;
+            return out;
+          },
+          "{'step', 'arm', 'force' [N], 'time' [s]} of the safety stop (the arm with the larger |f| in "
+          "the stopping cycle); None if the run did not end in one")
       .def_property_readonly("step_start_times", &TaskRunner::step_start_times,
                              "robot time each step started [s] (NaN: not reached)")
       .def_property_readonly("block_size", &TaskRunner::block_size)

@@ -38,6 +38,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
+from .force_figures import force_fields
 from .insertions import insertion_fields
 
 __all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
@@ -65,7 +66,7 @@ class ExecutionResult:
     constraint_2: bool | None  #: ... its second flag
     time_s: float  #: execution time (robot time from the first to the last cycle) [s]
     perturbation: dict  #: Perturbation as a dict (execute); {} otherwise
-    peak_force: float  #: max |f| measured during Manipulate, both arms [N]
+    peak_force: float  #: max |f| measured during Manipulate, both arms [N] (the figure of the old tables)
     reason: str  #: why the session stopped: one of REASONS
     message: str  #: the runner's message ("plan done", or what went wrong, with the robot time)
     states_reached: int  #: combined states entered (of states_total)
@@ -93,6 +94,21 @@ class ExecutionResult:
     constraint_2_time_s: float | None = None
     constraint_2_step: int | None = None
     constraint_2_lost: bool = False
+    #: The forces of every recorded cycle (dlomimic.force_figures, docs/execution.md), [N]:
+    #: peak |f| per arm and primitive kind, {"left": {"G", "S", "M", "I"}, "right": {...}}, None
+    #: where the arm never ran that kind; over the whole execution, both arms, every kind.
+    peak_force_by_kind: dict = field(default_factory=dict)
+    peak_force_total: float | None = None
+    #: The internal force f_int between the hands while both hold the tube, at its largest |f_int|
+    #: [N] (signed: + the hands pull the tube apart, - they push it together), the robot time [s],
+    #: the combined-state index and its name ("S_l M_r"); None if both hands never held it.
+    internal_force_peak: float | None = None
+    internal_force_time_s: float | None = None
+    internal_force_step: int | None = None
+    internal_force_state: str | None = None
+    #: Where a safety stop happened: step (combined-state index), state ("G_l S_r"), arm (the one
+    #: with the larger |f| in the stopping cycle), force_n [N], t_s (robot time [s]); None otherwise.
+    safety_stop: dict | None = None
 
     @property
     def success(self) -> bool:
@@ -345,7 +361,8 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         message=message if message is not None else runner.message, states_reached=reached,
         states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
         grasps=grasps, constraint_events=constraint_events, pacing=_pacing(pacer),
-        timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events))
+        timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events),
+        **force_fields(runner, task))
     if annotate is not None:
         result = annotate(result)
     if recording.writer is not None:

@@ -63,9 +63,11 @@ class FakeRobot : public RobotInterface {
   double tube_arc = 0.25;
   bool latch_grasp = false;  //!< keep holding after moving away (a carry), else only when near
 
+ protected:
+  std::array<ArmState, 2> state_;
+
  private:
   double t_ = 0.0;
-  std::array<ArmState, 2> state_;
   std::array<Vector7, 2> cmd_{pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)};
   std::array<double, 2> grip_{};
   std::string fault_;
@@ -737,6 +739,156 @@ TEST(PerCycleAllocation, ThePacedRunnerWithoutGraspPointAndItsFaultPathNeverAllo
   EXPECT_EQ(r, RunReason::RobotFault) << runner.message();
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(pacer.timing().cycles, 2000);
+}
+
+}  // namespace
+}  // namespace dlomimic
+
+// ---- the force figures (issue 15): peaks per primitive kind, the internal force, the safety stop
+#include "dlomimic/execution/force_stats.hpp"
+
+namespace dlomimic {
+namespace {
+
+ArmState at_with_force(const Vector3& position, const Vector3& force) {
+  ArmState s;
+  s.pose << position, 1, 0, 0, 0;
+  s.wrench.head<3>() = force;
+  return s;
+}
+
+TEST(ForceStats, InternalForceIsHalfTheDifferenceAlongTheLinePositiveWhenPullingApart) {
+  // Left hand at x = 0.3, right at x = -0.1: u = +x. A stretched tube pulls the left hand towards
+  // the right (-x) and the right towards the left (+x) with 12 N: tension, f_int = +12 N. The
+  // y components are across the line and do not count.
+  const ArmState left = at_with_force({0.3, 0, 0}, {-12, 5, 0}), right = at_with_force({-0.1, 0, 0}, {12, -7, 0});
+  EXPECT_NEAR(internal_force(left, right), 12.0, 1e-12);
+  // Pushed together: the forces on the hands point away from each other.
+  EXPECT_NEAR(internal_force(at_with_force({0.3, 0, 0}, {4, 0, 0}), at_with_force({-0.1, 0, 0}, {-6, 0, 0})), -5.0, 1e-12);
+  // A common force on both (the tube's weight) is no internal force.
+  EXPECT_NEAR(internal_force(at_with_force({0, 0.2, 0}, {0, 0, -9}), at_with_force({0, -0.2, 0}, {0, 0, -9})), 0.0, 1e-12);
+  EXPECT_TRUE(std::isnan(internal_force(left, at_with_force({0.3, 0, 0}, {0, 0, 0}))));  // same point
+}
+
+TEST(ForceStats, PeaksPerKindAndTheLargestInternalForceWithItsSign) {
+  ForceStats stats;
+  EXPECT_TRUE(std::isnan(stats.peak(Arm::Left, Primitive::Grasp)));
+  EXPECT_TRUE(std::isnan(stats.internal_peak()));
+  const std::array<Primitive, 2> gi{Primitive::Grasp, Primitive::Idle}, sm{Primitive::Support, Primitive::Manipulate};
+  stats.record(at_with_force({0.3, 0, 0}, {0, 0, 30}), at_with_force({-0.1, 0, 0}, {0, 4, 0}), gi, false, 1.0, 1);
+  stats.record(at_with_force({0.3, 0, 0}, {0, 0, 20}), at_with_force({-0.1, 0, 0}, {0, 3, 0}), gi, false, 1.1, 1);
+  // Both hold: tension of 10 N, then compression of 25 N (the larger |f_int|), then 5 N tension.
+  stats.record(at_with_force({0.3, 0, 0}, {-10, 0, 0}), at_with_force({-0.1, 0, 0}, {10, 0, 0}), sm, true, 2.0, 2);
+  stats.record(at_with_force({0.3, 0, 0}, {25, 0, 0}), at_with_force({-0.1, 0, 0}, {-25, 0, 0}), sm, true, 2.5, 2);
+  stats.record(at_with_force({0.3, 0, 0}, {-5, 0, 0}), at_with_force({-0.1, 0, 0}, {5, 0, 0}), sm, true, 3.0, 3);
+  // Not holding: a larger internal force does not count.
+  stats.record(at_with_force({0.3, 0, 0}, {60, 0, 0}), at_with_force({-0.1, 0, 0}, {-60, 0, 0}), gi, false, 4.0, 4);
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Left, Primitive::Grasp), 60.0);
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Left, Primitive::Support), 25.0);
+  EXPECT_TRUE(std::isnan(stats.peak(Arm::Left, Primitive::Manipulate)));
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Right, Primitive::Idle), 60.0);
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Right, Primitive::Manipulate), 25.0);
+  EXPECT_DOUBLE_EQ(stats.internal_peak(), -25.0);
+  EXPECT_DOUBLE_EQ(stats.internal_peak_time(), 2.5);
+  EXPECT_EQ(stats.internal_peak_step(), 2);
+}
+
+// The FakeRobot with a known wrench per combined state (read from the runner: the state the cycle
+// ran in) and, while both grippers hold the tube in step 2, a spring tube of stiffness k and rest
+// length d0 between the hands.
+class ForceRobot : public FakeRobot {
+ public:
+  Status step() override {
+    const Status status = FakeRobot::step();
+    const int step = runner->current_step();
+    for (int a = 0; a < 2; ++a) state_[a].wrench.head<3>() = Vector3(0, 0, table[step][a]);
+    if (step == 2 && state(Arm::Left).grasp_point > 0 && state(Arm::Right).grasp_point > 0) {
+      const Vector3 d = state(Arm::Left).pose.head<3>() - state(Arm::Right).pose.head<3>();
+      const Vector3 tension = k * (d.norm() - d0) * d.normalized();  // pulls the hands together
+      state_[0].wrench.head<3>() = -tension;
+      state_[1].wrench.head<3>() = tension;
+    }
+    if (stop_at > 0 && time() >= stop_at - 1e-9) {
+      state_[1].wrench.head<3>() = Vector3(0, 95, 0);
+      return Status::SafetyStop;
+    }
+    return status;
+  }
+  const TaskRunner* runner = nullptr;
+  //! |f| [N] per step (0 I_l I_r, 1 G_l I_r, 2 S_l G_r, 3 I_l M_r), per arm.
+  std::array<std::array<double, 2>, 4> table{{{3, 2}, {11, 7}, {23, 13}, {5, 31}}};
+  double k = 500.0;   //!< [N/m]
+  double d0 = 0.1;    //!< [m]
+  double stop_at = -1.0;  //!< [s]: a safety stop from then on (right arm, 95 N)
+};
+
+TEST(TaskRunner, ReportsThePeakForceOfEachPrimitiveKindAndTheInternalForceOfTheSpringTube) {
+  ForceRobot robot;
+  robot.latch_grasp = true;
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  TaskRunner runner(robot, carry_plan(), params);
+  robot.runner = &runner;
+  ASSERT_EQ(run_with_target(runner), RunReason::Done) << runner.message();
+  const ForceStats& stats = runner.force_stats();
+  // Left: I in steps 0 and 3 (3, 5 N), G in 1 (11 N); S in 2: the spring's |tension| (below).
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Left, Primitive::Idle), 5.0);
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Left, Primitive::Grasp), 11.0);
+  EXPECT_TRUE(std::isnan(stats.peak(Arm::Left, Primitive::Manipulate)));
+  // Right: I in steps 0 and 1 (2, 7 N), G in 2 (13 N before it holds), M in 3 (31 N).
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Right, Primitive::Idle), 7.0);
+  EXPECT_DOUBLE_EQ(stats.peak(Arm::Right, Primitive::Manipulate), 31.0);
+  EXPECT_TRUE(std::isnan(stats.peak(Arm::Right, Primitive::Support)));
+  // Step 2 ends with both hands still: the spring's tension from the recorded hand positions.
+  int last = -1;
+  for (int i = 0; i < runner.block_size(); ++i) if (runner.block(15)(i, 0) == 2.0) last = i;
+  ASSERT_GE(last, 0);
+  const RecordingBlock& recorded = runner.recording();
+  const double d = (recorded.stream("left/pose").row(last).head<3>() -
+                    recorded.stream("right/pose").row(last).head<3>()).norm();
+  const double tension = robot.k * (d - robot.d0);
+  ASSERT_GT(tension, 1.0);  // stretched: the hands are about 0.2 m apart
+  EXPECT_NEAR(stats.internal_peak(), tension, 1e-9);  // + = pulling the tube apart
+  EXPECT_EQ(stats.internal_peak_step(), 2);
+  // The spring pulls from the close on, but the right hand holds only once its grasp is verified,
+  // close_time after the close command: the first internal force counted is then.
+  double close = NAN;
+  for (int i = 0; i < runner.block_size() && std::isnan(close); ++i) {
+    if (runner.block(15)(i, 0) == 2.0 && recorded.stream("right/gripper_command")(i, 0) > 0.0) {
+      close = recorded.stream("t")(i, 0);
+    }
+  }
+  EXPECT_NEAR(stats.internal_peak_time(), close + params.grasp.close_time, 2.5e-3);
+  EXPECT_NEAR(stats.peak(Arm::Left, Primitive::Support), std::max(23.0, tension), 1e-9);
+  EXPECT_NEAR(stats.peak(Arm::Right, Primitive::Grasp), std::max(13.0, tension), 1e-9);
+  EXPECT_EQ(runner.safety_stop().step, -1);
+
+  // Compressed (rest length longer than the hands' distance): the sign flips.
+  ForceRobot pushing;
+  pushing.latch_grasp = true;
+  pushing.d0 = 0.6;
+  TaskRunner compressed(pushing, carry_plan(), params);
+  pushing.runner = &compressed;
+  ASSERT_EQ(run_with_target(compressed), RunReason::Done) << compressed.message();
+  EXPECT_NEAR(compressed.force_stats().internal_peak(), pushing.k * (d - pushing.d0), 1e-9);
+  EXPECT_LT(compressed.force_stats().internal_peak(), 0.0);
+}
+
+TEST(TaskRunner, ASafetyStopIsLocatedByStateArmForceAndTime) {
+  ForceRobot robot;
+  robot.latch_grasp = true;
+  robot.stop_at = 0.5;  // in step 1 (G_l I_r), after the left grasp's look began
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  TaskRunner runner(robot, carry_plan(), params);
+  robot.runner = &runner;
+  ASSERT_EQ(run_with_target(runner), RunReason::SafetyStop);
+  const SafetyStopSite& site = runner.safety_stop();
+  EXPECT_EQ(site.step, 1);
+  EXPECT_EQ(site.arm, Arm::Right);
+  EXPECT_DOUBLE_EQ(site.force, 95.0);
+  EXPECT_NEAR(site.time, 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(runner.force_stats().peak(Arm::Right, Primitive::Idle), 95.0);  // the stop is recorded
 }
 
 }  // namespace

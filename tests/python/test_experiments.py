@@ -833,3 +833,20 @@ def test_with_passivity_keeps_every_other_field():
     assert tank.passivity == "tank" and with_passivity(base, None) is base
     assert repr(tank) == repr(base).replace("passivity='off')", "passivity='tank', tank_initial=0.5, "
                                             "tank_max=1, tank_min=0.01, tank_share=1)")
+
+
+def test_trial_lines_from_before_the_force_figures_load_and_show_them_as_unknown():
+    """docs/results/ holds trial lines recorded before issue 15's force fields: they still load,
+    summarise and tabulate, the new figures as NaN / "-"."""
+    from dlomimic.experiments.stats import summarize
+    from dlomimic.experiments.table2 import format_table2
+
+    cache = TrialCache(TESTS.parents[1] / "docs" / "results" / "table2_trials.jsonl")
+    records = [cache.get(key) for key in list(cache.records)]
+    assert records and all("peak_force_by_kind" not in r["result"] for r in records)
+    normal = [r["result"] | {"seed": r["seed"]} for r in records if r["condition"] == "normal"]
+    summary = summarize("normal", normal)
+    assert all(math.isnan(v) for v in summary.peak_force_by_kind_max_n.values())
+    assert math.isnan(summary.internal_force_max_n) and summary.safety_stops == {}
+    assert summary.peak_force_max_n == max(r["peak_force_n"] for r in normal)  # the old figure stays
+    assert f"| {summary.peak_force_mean_n:.1f} / {summary.peak_force_max_n:.1f} | - / - / - / - | - |" in format_table2([summary])

@@ -6,6 +6,7 @@ contact sensing (grasp point NaN) grasps by the gripper opening.
 The robot here is kinematic: the end-effector is where it was commanded, the closed gripper holds
 the tube (opening = the tube's diameter) when it closed within 5 mm of TUBE_POSITION, else it closes
 fully (opening 0); the grasp point is ARC when holding (or NaN with `sense_grasp_point=False`)."""
+import json
 import math
 import time
 
@@ -379,3 +380,46 @@ def test_robot_bench_figures_are_consistent():
     assert f["python_robot_us_per_cycle"] > 0 and f["sim_robot_direct_us_per_cycle"] > 0
     assert f["python_wrapper_cost_us_per_cycle"] == pytest.approx(
         f["sim_robot_wrapped_us_per_cycle"] - f["sim_robot_direct_us_per_cycle"])
+
+
+class WeighedRobot(KinematicRobot):
+    """The kinematic robot with known forces: a held tube weighs 7 N on the left hand, the right
+    hand is pushed sideways with 3 N throughout."""
+
+    def state(self, arm):
+        s = super().state(arm)
+        wrench = np.zeros(6)
+        if arm == "left" and self.holding["left"]:
+            wrench[2] = -7.0
+        if arm == "right":
+            wrench[1] = 3.0
+        return ArmState(pose=s.pose, wrench=wrench, q=s.q, qd=s.qd, gripper_opening=s.gripper_opening,
+                        gripper_command=s.gripper_command, grasp_point=s.grasp_point)
+
+
+def test_the_result_and_its_trial_line_report_the_force_of_each_primitive_kind():
+    from dlomimic.experiments import TrialSpec
+    from dlomimic.experiments.cache import record_line
+    from dlomimic.experiments.stats import summarize
+    from dlomimic.experiments.table2 import format_table2
+    from dlomimic.experiments.trials import normalize_result
+
+    result = run_plan(grasp_plan(), WeighedRobot(), TruthLocator(), params=params())
+    assert result.reason == "done", result.message
+    # Left: G_l (holding from the close on), M_l, then I_l releases at once (gripper opened in its
+    # first cycle: nothing held in any recorded I sample); right: I throughout.
+    assert result.peak_force_by_kind == {"left": {"G": 7.0, "S": None, "M": 7.0, "I": 0.0},
+                                         "right": {"G": None, "S": None, "M": None, "I": 3.0}}
+    assert result.peak_force_total == 7.0 and result.peak_force == 7.0
+    # The right hand never holds the tube: no internal force; no safety stop.
+    assert result.internal_force_peak is None and result.internal_force_state is None
+    assert result.safety_stop is None
+    spec = TrialSpec(demo="d.h5", condition="normal", seed=0, demo_sha256="0" * 64)
+    line = json.loads(record_line(spec, normalize_result(result.to_dict(), spec), wall_s=1.0))
+    for name in ("peak_force_by_kind", "peak_force_total", "internal_force_peak", "internal_force_time_s",
+                 "internal_force_step", "internal_force_state", "safety_stop"):
+        assert line["result"][name] == getattr(result, name), name
+    summary = summarize("normal", [line["result"] | {"seed": 0}])
+    assert summary.peak_force_by_kind_max_n == {"G": 7.0, "S": summary.peak_force_by_kind_max_n["S"], "M": 7.0, "I": 3.0}
+    assert math.isnan(summary.peak_force_by_kind_max_n["S"]) and math.isnan(summary.internal_force_max_n)
+    assert "| 7.0 / - / 7.0 / 3.0 | - |" in format_table2([summary])

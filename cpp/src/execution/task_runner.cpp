@@ -241,6 +241,16 @@ bool TaskRunner::state_finite() {
 void TaskRunner::record() {
   last_time_ = robot_.time();
   block_.record(robot_, params_.base_pose, step_);
+  const TaskStep& step = plan_.steps[static_cast<std::size_t>(step_)];
+  force_stats_.record(robot_.state(Arm::Left), robot_.state(Arm::Right), {kind_of(step.left), kind_of(step.right)},
+                      holds_tube(0) && holds_tube(1), last_time_, step_);
+}
+
+bool TaskRunner::holds_tube(std::size_t a) const {
+  const PrimitiveSpec& spec = a == 0 ? plan_.steps[static_cast<std::size_t>(step_)].left
+                                     : plan_.steps[static_cast<std::size_t>(step_)].right;
+  if (presenting_ && !is_support(spec)) return false;  // waits or clears the view for its look
+  return active_[a] != nullptr && active_[a]->holds_tube();
 }
 
 RunReason TaskRunner::run(std::int64_t max_cycles, CyclePacer* pacer) {
@@ -305,6 +315,14 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
     ++cycles_;
     const bool finite = state_finite();
     if (finite) record();
+    if (status == Status::SafetyStop) {
+      const double left = robot_.state(Arm::Left).wrench.head<3>().norm();
+      const double right = robot_.state(Arm::Right).wrench.head<3>().norm();
+      safety_stop_.step = step_;
+      safety_stop_.arm = right > left ? Arm::Right : Arm::Left;
+      safety_stop_.force = std::max(left, right);
+      safety_stop_.time = robot_.time();
+    }
     if (status == Status::SafetyStop || status == Status::PhysicsError) {
       message_.assign(robot_.fault());
       terminal_ = true;

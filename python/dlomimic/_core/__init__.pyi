@@ -418,6 +418,9 @@ class TaskRunner:
     elapsed: float  # [s]
     message: str
     peak_force: list[float]  # [N]
+    peak_force_by_kind: dict[str, dict[str, Optional[float]]]  # [N]
+    internal_force_peak: Optional[dict[str, float]]  # force [N], time [s], step
+    safety_stop: Optional[dict[str, object]]  # step, arm, force [N], time [s]
     step_start_times: list[float]  # [s]
     block_size: int
     n_haptic: int

@@ -66,4 +66,25 @@ def _run(args) -> int:
             print(f"constraint_{i}: {getattr(result, f'constraint_{i}')}  ({how})")
         print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason}: "
               f"{result.message})")
+        for line in force_lines(result):
+            print(line)
     return 0
+
+
+def force_lines(result) -> list[str]:
+    """The force figures of a result as printed by `dlomimic execute` (docs/execution.md)."""
+    def newton(value):
+        return "-" if value is None else f"{value:.1f}"
+
+    lines = [f"peak |f| [N] G / S / M / I: " + ", ".join(
+        f"{arm} " + " / ".join(newton(kinds.get(k)) for k in "GSMI") for arm, kinds in result.peak_force_by_kind.items())
+        + f"; whole execution {newton(result.peak_force_total)}"]
+    if result.internal_force_peak is not None:
+        lines.append(f"internal force: {result.internal_force_peak:+.1f} N (+ pulling apart) at t = "
+                     f"{result.internal_force_time_s:.2f} s in {result.internal_force_state} (state "
+                     f"{result.internal_force_step})")
+    if result.safety_stop is not None:
+        stop = result.safety_stop
+        lines.append(f"safety stop: {stop['arm']} arm, {stop['force_n']:.1f} N at t = {stop['t_s']:.2f} s in "
+                     f"{stop['state']} (state {stop['step']})")
+    return lines

@@ -23,7 +23,7 @@ from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_robustness
-from .table2 import provenance, write_csv
+from .table2 import _fmt, format_peaks, format_safety_stops, provenance, write_csv
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
 __all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness", "read_robustness_csv"]
@@ -108,5 +108,14 @@ def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: di
             other = ", ".join(f"{k or '?'} {v}" for k, v in sorted(s.statuses.items()) if k != "done")
             cells.append(f"{s.constraint_1.successes}/{s.trials}, {s.constraint_2.successes}/{s.trials}"
                          + (f" ({other})" if other else ""))
+        lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")
+    lines += ["", "Forces: the largest per-trial peak |f| per primitive kind G / S / M / I [N], the internal "
+              "force of the trial with the largest |f_int| [N] (+ pulling apart), and the combined states "
+              "of the safety stops (`-`: none or not reported).", "",
+              "| error [mm] | " + " | ".join(f"{c}: G / S / M / I; f_int; stops" for c in conditions) + " |",
+              "|---|" + "---|" * len(conditions)]
+    for m in magnitudes:
+        cells = [f"{format_peaks(summaries[(c, m)])}; {_fmt(summaries[(c, m)].internal_force_max_n)}; "
+                 f"{format_safety_stops(summaries[(c, m)])}" for c in conditions]
         lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

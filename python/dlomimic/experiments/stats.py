@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import math
 import statistics
-from dataclasses import astuple, dataclass
+from dataclasses import astuple, dataclass, field, fields
 from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
+from ..force_figures import KINDS, peak_by_kind
 
 __all__ = ["wilson_interval", "mcnemar_exact", "RateSummary", "InsertionSummary", "GroupSummary", "summarize"]
 
@@ -134,6 +135,19 @@ class GroupSummary:
     statuses: Mapping[str, int]  #: count of each execution status
     #: constraints 1 and 2, each insertion on its own (empty trials count when not reported)
     insertions: tuple = ()
+    #: the largest per-trial peak |f| of each primitive kind, {"G", "S", "M", "I"} -> [N], over the
+    #: trials that report it (dlomimic.force_figures; NaN: none, e.g. trial lines from before)
+    peak_force_by_kind_max_n: Mapping[str, float] = field(default_factory=dict)
+    #: the internal force f_int of the trial with the largest |f_int| [N] (signed: + pulling apart)
+    internal_force_max_n: float = math.nan
+    #: safety stops per combined state where they happened ("G_l S_r" -> count)
+    safety_stops: Mapping[str, int] = field(default_factory=dict)
+
+    def __eq__(self, other: object) -> bool:
+        """Field by field, NaN equal to NaN (a summary read back from its CSV row equals itself)."""
+        if not isinstance(other, GroupSummary):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
 
     def __repr__(self) -> str:
         return (f"GroupSummary({self.label}: {self.trials} trials, constraint 1 {self.constraint_1}, "
@@ -150,6 +164,9 @@ class GroupSummary:
                 "peak_force_mean_n": self.peak_force_mean_n, "peak_force_max_n": self.peak_force_max_n,
                 "statuses": ";".join(f"{k}:{v}" for k, v in sorted(self.statuses.items())),
                 "seeds": " ".join(map(str, self.seeds))}
+        row |= {f"peak_force_{kind}_max_n": self.peak_force_by_kind_max_n.get(kind, math.nan) for kind in KINDS}
+        row |= {"internal_force_max_n": self.internal_force_max_n,
+                "safety_stops": ";".join(f"{k}:{v}" for k, v in sorted(self.safety_stops.items()))}
         for ins in self.insertions:
             name = f"constraint_{ins.constraint}"
             row |= {f"{name}_reported": ins.trials, f"{name}_inserted": ins.inserted, f"{name}_lost": ins.lost,
@@ -165,19 +182,44 @@ class GroupSummary:
                                        float(row[f"{name}_rate"]), float(row[f"{name}_ci_low"]),
                                        float(row[f"{name}_ci_high"]))
                      for name in ("constraint_1", "constraint_2", "success")}
-            statuses = {}
-            for item in filter(None, str(row["statuses"]).split(";")):
-                status, _, count = item.rpartition(":")
-                statuses[status] = int(count)
+            statuses = _counts(row["statuses"])
             return cls(label=row["label"], trials=int(row["trials"]),
                        seeds=tuple(int(v) for v in str(row["seeds"]).split()), **rates,
                        time_mean_s=float(row["time_mean_s"]), time_std_s=float(row["time_std_s"]),
                        peak_force_mean_n=float(row["peak_force_mean_n"]),
                        peak_force_max_n=float(row["peak_force_max_n"]), statuses=statuses,
                        insertions=tuple(InsertionSummary.from_row(c, row) for c in (1, 2)
-                                        if f"constraint_{c}_reported" in row))
+                                        if f"constraint_{c}_reported" in row),
+                       # CSVs written before issue 15 have no force columns: NaN / empty
+                       peak_force_by_kind_max_n={kind: float(row.get(f"peak_force_{kind}_max_n") or math.nan)
+                                                 for kind in KINDS},
+                       internal_force_max_n=float(row.get("internal_force_max_n") or math.nan),
+                       safety_stops=_counts(row.get("safety_stops") or ""))
         except (KeyError, ValueError) as error:
             raise ParameterError(f"not a summary row ({type(error).__name__}: {error}): {dict(row)}") from None
+
+
+def _same(a: Any, b: Any) -> bool:
+    """a == b with NaN equal to NaN, also inside mappings."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    return a == b
+
+
+def _counts(text: str) -> dict[str, int]:
+    """"a:1;b:2" (GroupSummary.row's statuses, safety_stops) as a dict."""
+    counts = {}
+    for item in filter(None, str(text).split(";")):
+        name, _, count = item.rpartition(":")
+        counts[name] = int(count)
+    return counts
+
+
+def _largest(values: Sequence[float | None]) -> float:
+    known = [float(v) for v in values if v is not None]
+    return max(known) if known else math.nan
 
 
 def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
@@ -196,6 +238,13 @@ def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
     statuses: dict[str, int] = {}
     for r in results:
         statuses[str(r.get("status", ""))] = statuses.get(str(r.get("status", "")), 0) + 1
+    by_kind = [peak_by_kind(r) for r in results]
+    internal = [r.get("internal_force_peak") for r in results if r.get("internal_force_peak") is not None]
+    safety_stops: dict[str, int] = {}
+    for r in results:
+        if r.get("safety_stop"):
+            state = str(r["safety_stop"]["state"])
+            safety_stops[state] = safety_stops.get(state, 0) + 1
     return GroupSummary(
         label=label,
         trials=len(results),
@@ -209,4 +258,7 @@ def summarize(label: str, results: Iterable[Mapping[str, Any]]) -> GroupSummary:
         peak_force_max_n=max(forces),
         statuses=statuses,
         insertions=tuple(InsertionSummary.of(i, results) for i in (1, 2)),
+        peak_force_by_kind_max_n={kind: _largest([k[kind] for k in by_kind]) for kind in KINDS},
+        internal_force_max_n=max(internal, key=abs) if internal else math.nan,
+        safety_stops=safety_stops,
     )

@@ -13,11 +13,12 @@ import platform
 from pathlib import Path
 from typing import Sequence
 
+from ..force_figures import KINDS
 from .executors import run_trials
 from .stats import GroupSummary, mcnemar_exact, summarize
 from .trials import TABLE2_CONDITIONS, TrialFunction, paired_specs, run_execution_trial
 
-__all__ = ["run_table2", "format_table2", "format_paired", "paired_comparisons", "write_csv", "provenance"]
+__all__ = ["run_table2", "format_table2", "format_peaks", "format_safety_stops", "format_paired", "paired_comparisons", "write_csv", "provenance"]
 
 
 def provenance(demo: str | Path, trials: int, first_seed: int, workers: int, scheduler: str | None) -> dict:
@@ -45,13 +46,20 @@ def format_table2(summaries: Sequence[GroupSummary], info: dict | None = None) -
         lines += [f"- {key}: {value}" for key, value in info.items()]
         lines += [""]
     lines += ["| condition | trials | constraint 1 [95% CI] | constraint 2 [95% CI] | both [95% CI] "
-              "| time mean ± std [s] | peak force mean / max [N] | statuses |",
-              "|---|---|---|---|---|---|---|---|"]
+              "| time mean ± std [s] | peak force M mean / max [N] | peak G / S / M / I max [N] "
+              "| internal force [N] | statuses | safety stops at |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summaries:
         statuses = ", ".join(f"{k or '?'}: {v}" for k, v in sorted(s.statuses.items()))
         lines.append(f"| {s.label} | {s.trials} | {s.constraint_1} | {s.constraint_2} | {s.success} "
                      f"| {_fmt(s.time_mean_s)} ± {_fmt(s.time_std_s)} "
-                     f"| {_fmt(s.peak_force_mean_n)} / {_fmt(s.peak_force_max_n)} | {statuses} |")
+                     f"| {_fmt(s.peak_force_mean_n)} / {_fmt(s.peak_force_max_n)} | {format_peaks(s)} "
+                     f"| {_fmt(s.internal_force_max_n)} | {statuses} | {format_safety_stops(s)} |")
+    lines += ["", "Peak force M is the Manipulate primitives' (both arms; the figure of the tables before "
+              "issue 15); peak G / S / M / I is the largest per-trial peak |f| of each primitive kind over "
+              "every recorded cycle (`-`: not reported, trial lines from before); internal force is the "
+              "signed f_int (+ the hands pull the tube apart, - they push it together) of the trial with "
+              "the largest |f_int| while both hands held the tube (docs/execution.md)."]
     if any(ins.trials for s in summaries for ins in s.insertions):
         lines += ["", "Each insertion on its own (success above is the final configuration): in how many "
                   "trials the constraint held the tube at some time, when it first did (mean ± std over "
@@ -66,6 +74,16 @@ def format_table2(summaries: Sequence[GroupSummary], info: dict | None = None) -
                           f"{ins.lost}/{ins.inserted}"]
             lines.append(f"| {s.label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def format_peaks(summary: GroupSummary) -> str:
+    """"G / S / M / I" maxima of a group's per-kind peaks [N] ("-" where unknown)."""
+    return " / ".join(_fmt(summary.peak_force_by_kind_max_n.get(kind)) for kind in KINDS)
+
+
+def format_safety_stops(summary: GroupSummary) -> str:
+    """"G_l S_r: 3, ..." (the combined states the group's safety stops happened in), "-" if none."""
+    return ", ".join(f"{state}: {n}" for state, n in sorted(summary.safety_stops.items())) or "-"
 
 
 def paired_comparisons(records: Sequence[dict], reference: str, others: Sequence[str]) -> list[dict]:

@@ -26,6 +26,8 @@ class ArmPrimitive {
   //! One cycle from the arm's measured state: writes the pose and gripper command.
   virtual PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) = 0;
   virtual bool finished() const = 0;
+  //! Whether the hand holds the tube (a Grasp after its verified close, Support, Manipulate).
+  virtual bool holds_tube() const = 0;
   //! After a stop: why, appended to `message` (which holds the arm's name). Appends static text
   //! only, so a message with reserved capacity does not allocate.
   virtual void explain(std::string& message) const = 0;
@@ -46,6 +48,9 @@ class RunningGrasp final : public ArmPrimitive {
   Primitive kind() const override { return Primitive::Grasp; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override { return motion_.finished(); }
+  bool holds_tube() const override {
+    return motion_.phase() == GraspMotion::Phase::Lift || motion_.phase() == GraspMotion::Phase::Done;
+  }
   void explain(std::string& message) const override;
   const GraspMotion& motion() const { return motion_; }
 
@@ -61,6 +66,7 @@ class RunningSupport final : public ArmPrimitive {
   Primitive kind() const override { return Primitive::Support; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override { return support_.finished(); }
+  bool holds_tube() const override { return true; }
   void explain(std::string& message) const override;
 
  private:
@@ -76,6 +82,7 @@ class RunningManipulate final : public ArmPrimitive {
   Primitive kind() const override { return Primitive::Manipulate; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override;
+  bool holds_tube() const override { return true; }
   void explain(std::string& message) const override;
 
  private:
@@ -92,6 +99,7 @@ class RunningIdle final : public ArmPrimitive {
   Primitive kind() const override { return Primitive::Idle; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override { return idle_.finished(); }
+  bool holds_tube() const override { return false; }
   void explain(std::string& /*message*/) const override {}
 
  private:

@@ -35,6 +35,7 @@
 #include "dlomimic/control/time_warp.hpp"
 #include "dlomimic/execution/arm_primitive.hpp"
 #include "dlomimic/execution/cycle_pacer.hpp"
+#include "dlomimic/execution/force_stats.hpp"
 #include "dlomimic/execution/grasp_motion.hpp"
 #include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/idle_primitive.hpp"
@@ -86,6 +87,16 @@ struct TaskRunnerParams {
   void validate() const;  //!< ParameterError naming the field and value
 };
 
+//! Where a safety stop happened: the combined state, the arm (the one whose measured |f| is the
+//! larger in the cycle that stopped: the robot stops on a force beyond its threshold), that force
+//! and the robot time.
+struct SafetyStopSite {
+  int step = -1;                //!< index into plan().steps (-1: no safety stop)
+  Arm arm = Arm::Left;
+  double force = ForceStats::kNone;  //!< |f| of that arm [N]
+  double time = ForceStats::kNone;   //!< robot time [s]
+};
+
 enum class RunReason {
   NeedGraspTarget = 0, BlockFull, CyclesDone, Done, Timeout, SafetyStop, PhysicsError,
   InvalidInput, GraspFailed, SupportLost, RobotFault
@@ -125,8 +136,13 @@ class TaskRunner {
   const std::string& message() const { return message_; }
   const TaskPlan& plan() const { return plan_; }
   const TaskRunnerParams& params() const { return params_; }
-  //! Peak |f| of the measured wrench during Manipulate, per arm [N].
+  //! Peak |f| of the measured wrench during Manipulate, per arm [N] (the state a cycle starts
+  //! from, as the figures before issue 15; force_stats() has every kind, from the recorded cycles).
   const std::array<double, 2>& peak_force() const { return peak_force_; }
+  //! Peak |f| per arm and primitive kind and the peak internal force, from every recorded cycle.
+  const ForceStats& force_stats() const { return force_stats_; }
+  //! Where the safety stop happened (step -1 if the run did not end in one).
+  const SafetyStopSite& safety_stop() const { return safety_stop_; }
   //! Time each step started, robot time [s] (NaN for steps not reached).
   const std::vector<double>& step_start_times() const { return step_times_; }
   //! The haptic primitive of chunk i (its log: tau, e, gains).
@@ -154,6 +170,8 @@ class TaskRunner {
   bool step_finished() const;
   RunReason fail(RunReason reason, const char* what);
   void record();
+  //! Whether arm a's hand holds the tube in the cycle just run.
+  bool holds_tube(std::size_t a) const;
 
   RobotInterface& robot_;
   TaskPlan plan_;
@@ -183,6 +201,8 @@ class TaskRunner {
   RunReason terminal_reason_ = RunReason::Done;
   std::string message_;
   std::array<double, 2> peak_force_{};
+  ForceStats force_stats_;
+  SafetyStopSite safety_stop_;
   std::vector<double> step_times_;
   RecordingBlock block_;
 };
