@@ -36,6 +36,9 @@ from pathlib import Path
 import dlomimic
 from dlomimic.experiments.cache import TrialCache
 from dlomimic.experiments.table2 import run_table2
+from dlomimic import sim
+from dlomimic.demonstration import Demonstration
+from dlomimic.execution import execute
 from dlomimic.operator import record_demonstration
 
 
@@ -62,9 +65,6 @@ def record(n: int, seed: int, out: Path) -> dict:
 
 def segment_trial(n: int, spec) -> dict:
     """The experiments' trial (`run_execution_trial`) in the demonstration's scene with N segments."""
-    from dlomimic import sim
-    from dlomimic.demonstration import Demonstration
-    from dlomimic.execution import execute
     from dlomimic.experiments.trials import normalize_result
 
     demo = Demonstration.load(spec.demo)
@@ -141,6 +141,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("results/segments"))
     parser.add_argument("--reuse", action="append", default=[], metavar="N=TRIALS")
     parser.add_argument("--part", choices=("both", "executions", "demonstrations"), default="both")
+    parser.add_argument("--cpu", metavar="N,N,...",
+                        help="run nothing else: CPU seconds of execute(demo, normal, 0) with each count in turn, "
+                        "in this one process (interleave the counts, e.g. 25,20,30,25,20)")
     parser.add_argument("--report", action="store_true",
                         help="run nothing: the tables of what the caches and summaries hold")
     args = parser.parse_args()
@@ -150,6 +153,16 @@ def main() -> None:
     reuse = {int(n): Path(path) for n, _, path in (item.partition("=") for item in args.reuse)}
     demos = {n: [] for n in counts}
     runs = {n: [] for n in counts}
+    if args.cpu:
+        demo = Demonstration.load(args.demo)
+        for n in (int(c) for c in args.cpu.split(",")):
+            scene = sim.SceneParams.from_dict(dict(demo.scene, tube_segments=n))
+            start = time.process_time()
+            result = execute(demo, "normal", 0, scene=scene)
+            print(json.dumps({"segments": n, "cpu_s": round(time.process_time() - start, 1),
+                              "robot_s": round(result.time_s, 1), "both": bool(result.constraint_1 and result.constraint_2),
+                              "peak_force_n": round(result.peak_force, 1)}), flush=True)
+        return
     if args.report:
         for n in counts:
             cache = args.out / str(n) / "executions" / "trials.jsonl"
