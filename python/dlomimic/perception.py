@@ -2,7 +2,9 @@
 
 `run_plan` pauses at the start of every Grasp and asks its *locator* for the grasp pose:
 ``locator.locate(arm, grasp_spec) -> (7,)`` in the robot base frame, or it raises
-:class:`~dlomimic.vision.MarkerNotFound` (a grasp never proceeds on a guess). Two locators ship:
+:class:`MarkerNotFound` (a grasp never proceeds on a guess; defined here, without OpenCV, so that a
+locator of one's own can raise it; `dlomimic.vision.MarkerNotFound` is the same class). Two
+locators ship:
 
 - :class:`VisionLocator` (the paper's look-and-move, Sec. IV-A-5) over any :class:`Camera`: it
   captures one RGB-D frame, detects the ring marker nearest the plan's arc length
@@ -23,15 +25,21 @@ from typing import Any, Mapping, Protocol, Sequence, runtime_checkable
 import numpy as np
 
 from . import so3
-from ._core import ParameterError, grasp_orientation
+from ._core import Error, ParameterError, grasp_orientation
 
-__all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "GRASP_OFFSET", "MARKER_THICKNESS"]
+__all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "MarkerNotFound", "GRASP_OFFSET",
+           "MARKER_THICKNESS"]
 
 #: Distance of the end-effector point (the pad centre) behind the tube axis at a grasp, along the
 #: approach axis -a [m]: the 3 cm pads reach 1 cm beyond the axis and clear a table under the tube.
 GRASP_OFFSET = 0.02
 #: How far a ring marker stands out of the tube surface [m] (the scene's markers are 2 mm rings).
 MARKER_THICKNESS = 0.002
+
+
+class MarkerNotFound(Error):
+    """The marker is not visible (too few pixels of one of its colours, or no adjacent pair)."""
+
 
 #: Optical-frame conventions of `Camera.pose()` (`Camera.optical_frame`).
 OPTICAL_FRAMES = ("opencv", "opengl")

@@ -39,6 +39,7 @@ import numpy as np
 
 from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
 from .insertions import insertion_fields
+from .perception import MarkerNotFound
 
 __all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
 
@@ -289,8 +290,6 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                 bar.n = round(min(task.steps[i].start - task.steps[0].start, demo_duration), 1)
                 bar.refresh()
             if reason == "need_grasp_target":
-                from .vision import MarkerNotFound
-
                 arm, spec = runner.pending_grasp_arm, runner.pending_grasp
                 tick = time.perf_counter()
                 try:

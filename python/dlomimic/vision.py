@@ -36,8 +36,8 @@ import cv2
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._core import Error
 from . import so3
+from .perception import MarkerNotFound  # defined without OpenCV: run_plan and other locators raise it
 
 __all__ = [
     "MarkerNotFound",
@@ -47,10 +47,6 @@ __all__ = [
     "pose_in_frame",
     "pose_matrix",
 ]
-
-
-class MarkerNotFound(Error):
-    """The marker is not visible (too few pixels of one of its colours, or no adjacent pair)."""
 
 
 @dataclass(frozen=True)

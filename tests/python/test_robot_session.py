@@ -379,3 +379,31 @@ def test_robot_bench_figures_are_consistent():
     assert f["python_robot_us_per_cycle"] > 0 and f["sim_robot_direct_us_per_cycle"] > 0
     assert f["python_wrapper_cost_us_per_cycle"] == pytest.approx(
         f["sim_robot_wrapped_us_per_cycle"] - f["sim_robot_direct_us_per_cycle"])
+
+
+def test_a_session_without_vision_loads_no_opencv_and_its_locator_may_raise_marker_not_found():
+    """run_plan with a locator of one's own (no camera) needs neither OpenCV nor SciPy (the
+    `vision` extra): a fresh interpreter runs the plan to the end, then a locator raising
+    dlomimic.perception.MarkerNotFound (the class dlomimic.vision re-exports) ends it with
+    `marker_not_found`."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys\n"
+            "import test_robot_session as t\n"
+            "from dlomimic import run_plan\n"
+            "from dlomimic.perception import MarkerNotFound\n"
+            "class Blind(t.TruthLocator):\n"
+            "    def locate(self, arm, spec):\n"
+            "        raise MarkerNotFound('marker0 not visible')\n"
+            "done = run_plan(t.grasp_plan(), t.KinematicRobot(), t.TruthLocator(), params=t.params())\n"
+            "blind = run_plan(t.grasp_plan(), t.KinematicRobot(), Blind(), params=t.params())\n"
+            "print(done.reason, blind.reason, blind.message)\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.vision') if m in sys.modules))\n"
+            "import dlomimic.vision\n"
+            "print(dlomimic.vision.MarkerNotFound is MarkerNotFound)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).parent).stdout
+    assert out.splitlines() == [
+        f"done marker_not_found left grasp at arc length {ARC:.3f} m: marker0 not visible", "[]", "True"]
