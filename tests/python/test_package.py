@@ -150,3 +150,27 @@ def test_every_image_the_docs_show_is_in_git(repo_root):
     assert not missing, f"images referenced but not in git: {missing}"
     for _, path in images:
         assert (repo_root / path).read_bytes()[:4] == b"\x89PNG", path
+
+
+def _readme_python_tour(repo_root) -> str:
+    """The code of the README's "The Python API in 20 lines"."""
+    text = (repo_root / "README.md").read_text()
+    return text.split("## The Python API in 20 lines", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def test_the_readmes_python_tour_names_real_api_and_prints_the_default_demonstrations_plan(repo_root, demo_path):
+    """Every `dlomimic.NAME` of the README's Python tour exists, the tour compiles, and the plan it
+    shows in a comment is what `print(plan)` gives on the default (offset-layout, seed-0)
+    virtual-operator demonstration, up to the comment's "...". (It said 0.001-81.312 s after the
+    layout had changed the demonstration to 110.6 s.)"""
+    import re
+
+    code = _readme_python_tour(repo_root)
+    compile(code, "README.md", "exec")
+    names = set(re.findall(r"\bdlomimic\.([A-Za-z_]\w*)", code))
+    assert {"execute", "extract_plan", "run_plan", "RobotInterface"} <= names
+    assert [name for name in sorted(names) if not hasattr(dlomimic, name)] == []
+    (shown,) = re.findall(r"print\(plan\)\s+# (Plan\(.*)$", code, flags=re.MULTILINE)
+    prefix = shown.split("...", 1)[0]
+    plan = dlomimic.extract_plan(dlomimic.Demonstration.load(demo_path))
+    assert repr(plan).startswith(prefix), (repr(plan), shown)
