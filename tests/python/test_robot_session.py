@@ -352,9 +352,10 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
 
 def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_path, tmp_path):
     """examples/02_drive_a_robot.py: a Python RobotInterface wrapping a SimRobot (one cycle of sensor
-    latency, F/T noise) runs the whole plan of the session's demonstration and inserts into
-    constraint 1. On the offset layout (issue 14) its second insertion misses constraint 2 (so does
-    the undisturbed SimRobot from a perturbed base: docs/results.md), so only c1 is required."""
+    latency, F/T noise), looking through a Camera of its own (the mean of 8 noisy depth frames),
+    runs the whole plan of the session's demonstration and inserts into both constraints, each in
+    its own Manipulate (combined states 3 and 8, or the release after each: the judge is sampled
+    every 2 s), like the plain execution of the same plan (test_execution.py)."""
     import json
     import subprocess
     import sys
@@ -367,7 +368,8 @@ def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_pa
     summary = json.loads((tmp_path / "drive_a_robot.json").read_text())
     assert summary["reason"] == "done", summary["message"]
     assert summary["constraint_1"] is True and summary["constraint_1_step"] in (3, 4)
-    assert isinstance(summary["constraint_2"], bool)
+    assert summary["constraint_2"] is True and summary["constraint_2_step"] in (8, 9)
+    assert not summary["constraint_1_lost"] and not summary["constraint_2_lost"]
     assert summary["states_reached"] == summary["states_total"]
     assert dlomimic.Demonstration.load(tmp_path / "drive_a_robot.h5").n_samples > 0
 
