@@ -71,6 +71,9 @@ def resting_demo(tmp_path_factory) -> Path:
     (["plan", "{missing}"], "dlomimic plan: {missing}: no such file"),
     (["replay", "{missing}"], "dlomimic replay: {missing}: no such file"),
     (["execute", "{missing}"], "dlomimic execute: {missing}: no such file"),
+    # h5py's message for a folder holds a newline (a ctime): still one line, for every command
+    (["execute", "{tmp}"], "dlomimic execute: {tmp}: not a readable HDF5 demonstration file"),
+    (["plan", "{tmp}"], "dlomimic plan: {tmp}: not a readable HDF5 demonstration file"),
     (["run", "--demo", "{missing}", "--out", "{tmp}/out"], "dlomimic run: {missing}: no such file"),
     (["experiment", "table2", "--demo", "{missing}", "--out", "{tmp}/t2"],
      "dlomimic experiment table2: cannot read the demonstration '{missing}'"),

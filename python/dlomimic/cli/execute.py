@@ -39,19 +39,13 @@ def perturbation_model(args) -> PerturbationModel:
 
 
 def _run(args) -> int:
-    import sys
-
-    from .._core import Error
     from ..execution import execute
 
-    try:
-        result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
-                         control=ControlOptions(carry=args.carry, passivity=args.passivity),
-                         run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
-                                        progress=not args.json))
-    except Error as error:
-        print(f"dlomimic execute: {error}", file=sys.stderr)
-        return 2
+    # Errors go to the command's one handler (cli/__init__.py): one line, exit status 2.
+    result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
+                     control=ControlOptions(carry=args.carry, passivity=args.passivity),
+                     run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
+                                    progress=not args.json))
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
         print(json_text(out, indent=2))
