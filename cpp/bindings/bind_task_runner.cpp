@@ -205,6 +205,10 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("absolute_carry", &TaskRunnerParams::absolute_carry,
                      "Grasp carry / Support motion: False = the demonstrated displacement from where "
                      "the arm is (default), True = to the demonstrated end position (base frame)")
+      .def_readwrite("grasp_retries", &TaskRunnerParams::grasp_retries,
+                     "re-grasp retries per grasp after a failed verification (0: the paper's one try)")
+      .def_readwrite("retry_backoff", &TaskRunnerParams::retry_backoff,
+                     "lift of a retry's back-off above the failed grasp pose [m]")
       .def("validate", &TaskRunnerParams::validate);
 
 
@@ -276,6 +280,11 @@ void bind_task_runner(py::module_& m) {
           },
           "GraspSpec of the pending Grasp (a copy); None if no grasp is pending")
       .def_property_readonly("current_step", &TaskRunner::current_step, "index into plan.steps")
+      .def_property_readonly("grasp_attempt", &TaskRunner::grasp_attempt,
+                             "re-grasp retries used by the current state's grasp (0: its first try)")
+      .def_property_readonly("last_grasp_failure",
+                             [](const TaskRunner& self) { return std::string(self.last_grasp_failure()); },
+                             "why the last retried grasp failed ('' if none did)")
       .def_property_readonly("cycles", &TaskRunner::cycles, "control cycles run")
       .def_property_readonly("start_time", &TaskRunner::start_time, "robot time at the first cycle [s]")
       .def_property_readonly("last_time", &TaskRunner::last_time,

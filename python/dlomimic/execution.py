@@ -131,6 +131,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     rp.timeout = run.timeout if run.timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000
     rp.replay = control.replay
+    if control.grasp_retries is not None:
+        rp.grasp_retries = control.grasp_retries
     rp.absolute_carry = control.carry == "absolute"
     rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
     rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius

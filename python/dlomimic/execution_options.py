@@ -61,6 +61,9 @@ class ControlOptions:
     #: "off" | "tank" replaces `params.passivity` (tank: the energy tank at its default sizes,
     #: docs/control.md); None keeps the params' own
     passivity: str | None = None
+    #: re-grasp retries per grasp after a failed verification (TaskRunnerParams.grasp_retries,
+    #: beyond the paper); None: runner_params' own (default 0, the paper's single try)
+    grasp_retries: int | None = None
     #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
     runner_params: TaskRunnerParams | None = None
 
@@ -72,6 +75,9 @@ class ControlOptions:
         if self.carry not in CARRY_MODES:
             raise ParameterError(f"ControlOptions.carry must be one of {', '.join(CARRY_MODES)}; got {self.carry!r}")
         _check_flag("ControlOptions", "replay", self.replay)
+        if self.grasp_retries is not None and (isinstance(self.grasp_retries, bool) or not isinstance(self.grasp_retries, int)
+                                               or self.grasp_retries < 0):
+            raise ParameterError(f"ControlOptions.grasp_retries must be an int >= 0 or None, got {self.grasp_retries!r}")
         if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
             raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
                                  f"got {self.passivity!r}")

@@ -73,7 +73,9 @@ class ExecutionResult:
     states_total: int
     wall_time_s: float  #: wall-clock time of the execution [s]
     path: str | None = None  #: the recorded execution (demonstration schema), if recorded
-    grasps: list = field(default_factory=list)  #: per grasp: arm, arc length, time, position, axis, perception
+    #: per grasp (per look): arm, arc length, time, position, axis, perception; a re-grasp retry
+    #: (TaskRunnerParams.grasp_retries) adds attempt (1, 2, ...) and after (why the try before failed)
+    grasps: list = field(default_factory=list)
     #: Every change of the judge's flags seen during the run: t [s], the combined-state index
     #: `step` and both flags; tells which primitive inserted what.
     constraint_events: list = field(default_factory=list)
@@ -322,7 +324,9 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                                "time": _robot("RobotInterface.time()", robot.time),
                                "position": pose[:3].tolist(),
                                "axis": None if axis is None else np.asarray(axis).tolist(),
-                               "perception": getattr(locator, "name", type(locator).__name__)})
+                               "perception": getattr(locator, "name", type(locator).__name__)}
+                              | ({} if runner.grasp_attempt == 0 else  # a re-grasp retry (grasp_retries)
+                                 {"attempt": runner.grasp_attempt, "after": runner.last_grasp_failure}))
                 runner.set_grasp_target(arm, pose)
                 if pacer is not None:
                     pacer.start()  # the look was a pause, not a late cycle

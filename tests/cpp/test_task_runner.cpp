@@ -893,3 +893,69 @@ TEST(TaskRunner, ASafetyStopIsLocatedByStateArmForceAndTime) {
 
 }  // namespace
 }  // namespace dlomimic
+
+// ---- compliant bimanual phases (issue 15, item 2): re-grasp retries
+namespace dlomimic {
+namespace {
+
+TEST(TaskRunner, AFailedGraspBacksOffLooksAgainAndRetriesAtMostGraspRetriesTimes) {
+  FakeRobot robot;
+  robot.tube_present = false;  // the first grasp closes on nothing
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  params.grasp_retries = 2;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  std::int64_t allocations = 0;
+  const auto run = [&] {
+    dlomimic::testing::CountAllocations counter;
+    const RunReason r = runner.run(1000000);
+    allocations += counter.count();
+    return r;
+  };
+  ASSERT_EQ(run(), RunReason::NeedGraspTarget);
+  EXPECT_EQ(runner.grasp_attempt(), 0);
+  ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05)), Status::Ok);
+  ASSERT_EQ(run(), RunReason::NeedGraspTarget) << runner.message();  // the re-look
+  EXPECT_EQ(runner.grasp_attempt(), 1);
+  EXPECT_EQ(runner.current_step(), 1);
+  EXPECT_NE(std::string(runner.last_grasp_failure()).find("left grasp failed: the gripper closed on nothing"),
+            std::string::npos) << runner.last_grasp_failure();
+  // Backed off: gripper open, at the failed grasp pose raised by retry_backoff and moved by
+  // look_offset (left arm: y as given).
+  const Vector3 back = Vector3(0.5, 0.1, 0.05) + params.look_offset + Vector3(0, 0, params.retry_backoff);
+  EXPECT_TRUE(robot.state(Arm::Left).pose.head<3>().isApprox(back, 1e-9)) << robot.state(Arm::Left).pose.transpose();
+  EXPECT_EQ(robot.state(Arm::Left).gripper_command, 0.0);
+  // The tube is there now: the retry grasps it and the plan ends.
+  robot.tube_present = true;
+  ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05)), Status::Ok);
+  ASSERT_EQ(run(), RunReason::Done) << runner.message();
+  EXPECT_EQ(runner.grasp_attempt(), 0);  // the next state starts afresh
+  EXPECT_EQ(allocations, 0);
+
+  // Never there: the first try and two retries fail, then the run stops naming the grasp.
+  FakeRobot empty;
+  empty.tube_present = false;
+  TaskRunner failing(empty, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  int looks = 0;
+  RunReason r = failing.run(1000000);
+  while (r == RunReason::NeedGraspTarget && looks < 10) {
+    ++looks;
+    failing.set_grasp_target(Arm::Left, pose_at(0.5, 0.1, 0.05));
+    r = failing.run(1000000);
+  }
+  EXPECT_EQ(r, RunReason::GraspFailed);
+  EXPECT_EQ(looks, 3);
+  EXPECT_EQ(failing.message().rfind("left grasp failed: the gripper closed on nothing", 0), 0u) << failing.message();
+}
+
+TEST(TaskRunnerParams, RejectsNegativeGraspRetries) {
+  TaskRunnerParams params;
+  params.grasp_retries = -1;
+  EXPECT_THROW(params.validate(), ParameterError);
+  params.grasp_retries = 0;
+  params.retry_backoff = -0.01;
+  EXPECT_THROW(params.validate(), ParameterError);
+}
+
+}  // namespace
+}  // namespace dlomimic

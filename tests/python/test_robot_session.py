@@ -423,3 +423,50 @@ def test_the_result_and_its_trial_line_report_the_force_of_each_primitive_kind()
     assert summary.peak_force_by_kind_max_n == {"G": 7.0, "S": summary.peak_force_by_kind_max_n["S"], "M": 7.0, "I": 3.0}
     assert math.isnan(summary.peak_force_by_kind_max_n["S"]) and math.isnan(summary.internal_force_max_n)
     assert "| 7.0 / - / 7.0 / 3.0 | - |" in format_table2([summary])
+
+
+class LateTubeRobot(KinematicRobot):
+    """The kinematic robot whose tube is not under the first grasp (the gripper closes on nothing)
+    and is there once the arm has backed off for a second look."""
+
+    def __init__(self):
+        super().__init__()
+        self.tube_there = False
+
+    def step(self):
+        super().step()
+        if not self.tube_there:
+            self.holding = {"left": False, "right": False}
+
+
+class LateTubeLocator(TruthLocator):
+    def __init__(self, robot):
+        self.robot, self.looks = robot, 0
+
+    def locate(self, arm, spec):
+        self.looks += 1
+        self.robot.tube_there = self.looks > 1  # the second look finds it
+        return super().locate(arm, spec)
+
+
+def test_a_failed_grasp_is_retried_after_a_new_look_and_each_retry_is_in_the_result(tmp_path):
+    robot = LateTubeRobot()
+    p = params()
+    p.grasp_retries = 1
+    path = tmp_path / "retry.h5"
+    result = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=p, record=path)
+    assert result.reason == "done", result.message
+    assert [g.get("attempt", 0) for g in result.grasps] == [0, 1]
+    assert result.grasps[1]["after"].startswith("left grasp failed: the gripper closed on nothing")
+    assert result.grasps[1]["time"] > result.grasps[0]["time"]
+    # The recording holds the result with both grasps.
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        assert json.loads(f["execution"].attrs["result"])["grasps"][1]["attempt"] == 1
+    # Without retries (the default, the paper's single try) the same run stops at the first failure.
+    robot = LateTubeRobot()
+    once = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=params())
+    assert once.reason == "grasp_failed" and len(once.grasps) == 1
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.grasp_retries must be an int >= 0 or None, got -1$"):
+        dlomimic.ControlOptions(grasp_retries=-1)

@@ -40,6 +40,8 @@ void TaskRunnerParams::validate() const {
   require::positive("TaskRunnerParams.manipulate_grip_force", manipulate_grip_force, " N");
   require::positive("TaskRunnerParams.timeout", timeout, " s");
   require::that(block_capacity >= 1, "TaskRunnerParams.block_capacity", block_capacity, ">= 1");
+  require::that(grasp_retries >= 0, "TaskRunnerParams.grasp_retries", grasp_retries, ">= 0");
+  require::non_negative("TaskRunnerParams.retry_backoff", retry_backoff, " m");
   if (!base_pose.allFinite() || std::abs(base_pose.tail<4>().norm() - 1.0) > 1e-3) {
     throw ParameterError("TaskRunnerParams.base_pose must be a finite pose with a unit quaternion");
   }
@@ -176,6 +178,7 @@ RunReason TaskRunner::enter_step() {
   }
   for (Arm arm : kArms) {
     const std::size_t a = static_cast<std::size_t>(idx(arm));
+    if (retrying_arm_ >= 0 && static_cast<int>(a) != retrying_arm_) continue;  // runs on
     const PrimitiveSpec& spec = spec_of(step, arm);
     const ArmState& state = robot_.state(arm);
     command_[a].pose = state.pose;
@@ -186,6 +189,7 @@ RunReason TaskRunner::enter_step() {
     }
   }
   have_target_.fill(false);
+  retrying_arm_ = -1;
   if (!(step_times_[static_cast<std::size_t>(step_)] == step_times_[static_cast<std::size_t>(step_)])) {
     step_times_[static_cast<std::size_t>(step_)] = robot_.time();
   }
@@ -214,6 +218,23 @@ Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, con
             return idle_[a].start(state, idle);
           }},
       spec);
+}
+
+void TaskRunner::retry_grasp(std::size_t a, const ArmState& state) {
+  const Arm arm = a == 0 ? Arm::Left : Arm::Right;
+  ++grasp_attempt_;
+  std::snprintf(retry_failure_, sizeof retry_failure_, "%s grasp failed: %s", to_string(arm),
+                grasp_[a].motion().failure());
+  Vector7 back = normalized_pose(state.pose);
+  Vector3 offset = params_.look_offset;
+  if (arm == Arm::Right) offset.y() = -offset.y();
+  back.head<3>() += offset + Vector3(0.0, 0.0, params_.retry_backoff);
+  look_[a].reset(state, back);  // opens the gripper, retreats, moves to `back`
+  looking_[a] = true;
+  looking_[1 - a] = false;
+  presenting_ = true;
+  entered_ = false;  // then: the new look (NeedGraspTarget), and only this arm's grasp restarts
+  retrying_arm_ = static_cast<int>(a);
 }
 
 bool TaskRunner::step_finished() const {
@@ -297,7 +318,9 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
       }
       ArmPrimitive& primitive = *active_[a];
       const PrimitiveStop stop = primitive.step(state, dt, cmd);
-      if (stop != PrimitiveStop::None) {
+      if (stop == PrimitiveStop::GraspFailed && grasp_attempt_ < params_.grasp_retries) {
+        retry_grasp(a, state);
+      } else if (stop != PrimitiveStop::None) {
         message_.assign(to_string(arm));
         primitive.explain(message_);
         terminal_ = true;
@@ -349,6 +372,7 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
     } else if (step_finished()) {
       entered_ = false;
       support_started_ = false;
+      grasp_attempt_ = 0;
       if (++step_ >= static_cast<int>(plan_.steps.size())) {
         step_ = static_cast<int>(plan_.steps.size()) - 1;
         terminal_ = true;

@@ -384,6 +384,8 @@ class TaskRunnerParams:
     look_offset: FloatArray  # (3,) [m]
     replay: bool
     absolute_carry: bool
+    grasp_retries: int
+    retry_backoff: float  # [m]
     base_pose: FloatArray  # (7,)
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
@@ -412,6 +414,8 @@ class TaskRunner:
     pending_grasp_arm: str
     pending_grasp: Optional[GraspSpec]
     current_step: int
+    grasp_attempt: int
+    last_grasp_failure: str
     cycles: int
     start_time: float  # [s]
     last_time: float  # [s]

@@ -4,7 +4,7 @@ from __future__ import annotations
 from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, ControlOptions, RunOptions
 from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..strict_json import json_text
-from .values import non_negative_float, seed as seed_value
+from .values import non_negative_float, non_negative_int, seed as seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -27,6 +27,9 @@ def add_parser(subparsers) -> None:
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
                         help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
+    parser.add_argument("--grasp-retries", type=non_negative_int, default=0, metavar="N",
+                        help="re-grasp retries after a failed grasp verification: back off, look again, try "
+                             "again, at most N times per grasp (default 0: the paper's single try)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -45,7 +48,8 @@ def _run(args) -> int:
 
     try:
         result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
-                         control=ControlOptions(carry=args.carry, passivity=args.passivity),
+                         control=ControlOptions(carry=args.carry, passivity=args.passivity,
+                                                grasp_retries=args.grasp_retries),
                          run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
                                         progress=not args.json))
     except Error as error:

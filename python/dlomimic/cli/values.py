@@ -1,6 +1,6 @@
 """The values a `dlomimic` command reads: argparse types that check a value's type and range
 before it reaches the library (and C++): `seed` (an integer in 0..2^63-1, what every seeded
-generator takes), `positive_seconds` (finite, > 0), `positive_float`, `positive_int`,
+generator takes), `positive_seconds` (finite, > 0), `positive_float`, `positive_int`, `non_negative_int`,
 `non_negative_float`, `finite_float`. A bad value is a one-line usage error naming the option and
 the value (`dlomimic.cli`). What the commands print as JSON is `dlomimic.strict_json.json_text`.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 
-__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_float", "finite_float"]
+__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_int", "non_negative_float", "finite_float"]
 
 #: Largest seed: NumPy's generators take any integer >= 0, the C++ ones a uint64; 2^63 - 1 keeps
 #: every seed a signed 64-bit integer too (HDF5 attributes, JSON readers).
@@ -44,6 +44,11 @@ def seed(text: str) -> int:
 def positive_int(text: str) -> int:
     """An integer >= 1."""
     return _integer(text, "an integer >= 1", lambda value: value >= 1)
+
+
+def non_negative_int(text: str) -> int:
+    """An integer >= 0."""
+    return _integer(text, "an integer >= 0", lambda value: value >= 0)
 
 
 def positive_seconds(text: str) -> float:

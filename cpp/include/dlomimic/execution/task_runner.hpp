@@ -81,6 +81,14 @@ struct TaskRunnerParams {
   //! Zero = look from where the hand is. The motion is an Idle primitive (params `idle`): a
   //! re-grasping arm that still holds the tube releases and retreats first.
   Vector3 look_offset = Vector3(-0.10, 0.25, 0.05);
+  //! Re-grasp retries (beyond the paper; 0 = the paper's single try): a Grasp whose verification
+  //! fails backs off and tries again, at most this many times per grasp [-]. The back-off is an Idle
+  //! primitive (params `idle`: open, retreat along -approach) to the failed grasp pose raised by
+  //! `retry_backoff` and moved by `look_offset` (so the camera sees the marker again); then run()
+  //! returns NeedGraspTarget for a new look (grasp_attempt() counts the retries) and the Grasp
+  //! starts again from there. The other arm's primitive runs on (a Support keeps holding).
+  int grasp_retries = 0;
+  double retry_backoff = 0.05;  //!< lift of the back-off above the failed grasp pose, base +z [m]
   Vector7 base_pose = (Vector7() << 0, 0, 0, 1, 0, 0, 0).finished();  //!< recorded base pose
                                      //!< in the world [x y z qw qx qy qz] (the base does not move)
 
@@ -141,6 +149,10 @@ class TaskRunner {
   const std::array<double, 2>& peak_force() const { return peak_force_; }
   //! Peak |f| per arm and primitive kind and the peak internal force, from every recorded cycle.
   const ForceStats& force_stats() const { return force_stats_; }
+  //! Re-grasp retries used by the grasp of the current state (0: its first try).
+  int grasp_attempt() const { return grasp_attempt_; }
+  //! Why the last retried grasp failed ("" if none did): "<arm> grasp failed: ...".
+  const char* last_grasp_failure() const { return retry_failure_; }
   //! Where the safety stop happened (step -1 if the run did not end in one).
   const SafetyStopSite& safety_stop() const { return safety_stop_; }
   //! Time each step started, robot time [s] (NaN for steps not reached).
@@ -201,7 +213,13 @@ class TaskRunner {
   RunReason terminal_reason_ = RunReason::Done;
   std::string message_;
   std::array<double, 2> peak_force_{};
+  //! Backs arm a off after its failed grasp and prepares the new look (grasp_retries).
+  void retry_grasp(std::size_t a, const ArmState& state);
+
   ForceStats force_stats_;
+  int grasp_attempt_ = 0;     // retries of the current state's grasp
+  int retrying_arm_ = -1;     // the arm whose grasp restarts (stage 2 starts only it), -1: none
+  char retry_failure_[240] = {0};
   SafetyStopSite safety_stop_;
   std::vector<double> step_times_;
   RecordingBlock block_;
