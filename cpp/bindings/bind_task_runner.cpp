@@ -56,6 +56,9 @@ void bind_task_runner(py::module_& m) {
                      "a carry that ends higher rises straight up first, then moves across "
                      "(false: one straight line, as before issue 14)")
       .def_readwrite("settle_time", &GraspMotionParams::settle_time, "[s]")
+      .def_readwrite("contact_force", &GraspMotionParams::contact_force,
+                     "force-limited descent: close where the measured |f| first exceeds it [N] (0: off, "
+                     "the paper's descent to the grasp pose)")
       .def_readwrite("motion", &GraspMotionParams::motion);
   py::class_<SupportParams>(m, "SupportParams", "The Support primitive.")
       .def(py::init<>())

@@ -64,6 +64,10 @@ class ControlOptions:
     #: re-grasp retries per grasp after a failed verification (TaskRunnerParams.grasp_retries,
     #: beyond the paper); None: runner_params' own (default 0, the paper's single try)
     grasp_retries: int | None = None
+    #: force-limited grasp descent: the Grasp closes where the measured |f| first exceeds this
+    #: contact force [N] (GraspMotionParams.contact_force, beyond the paper); None: runner_params'
+    #: own (default 0: off, the paper's descent to the grasp pose)
+    grasp_contact_force: float | None = None
     #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
     runner_params: TaskRunnerParams | None = None
 
@@ -78,6 +82,11 @@ class ControlOptions:
         if self.grasp_retries is not None and (isinstance(self.grasp_retries, bool) or not isinstance(self.grasp_retries, int)
                                                or self.grasp_retries < 0):
             raise ParameterError(f"ControlOptions.grasp_retries must be an int >= 0 or None, got {self.grasp_retries!r}")
+        if self.grasp_contact_force is not None and (
+                isinstance(self.grasp_contact_force, bool) or not isinstance(self.grasp_contact_force, (int, float))
+                or not (math.isfinite(self.grasp_contact_force) and self.grasp_contact_force >= 0)):
+            raise ParameterError(f"ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, "
+                                 f"got {self.grasp_contact_force!r}")
         if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
             raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
                                  f"got {self.passivity!r}")

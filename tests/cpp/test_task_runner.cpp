@@ -959,3 +959,69 @@ TEST(TaskRunnerParams, RejectsNegativeGraspRetries) {
 
 }  // namespace
 }  // namespace dlomimic
+
+// ---- compliant bimanual phases: the force-limited grasp descent
+namespace dlomimic {
+namespace {
+
+// The FakeRobot above a springy table: below z = 0.058 m the hand is pushed up with 2000 N/m.
+class TableRobot : public FakeRobot {
+ public:
+  Status step() override {
+    const Status status = FakeRobot::step();
+    for (auto& s : state_) s.wrench[2] = 2000.0 * std::max(0.0, 0.058 - s.pose[2]);
+    return status;
+  }
+};
+
+// Runs a Grasp to the tube at z = 0.05 m on the table robot; returns the z it closed at.
+double closing_height(double contact_force, GraspMotion* out = nullptr) {
+  TableRobot robot;
+  GraspMotionParams params;
+  params.contact_force = contact_force;
+  GraspMotion grasp(params);
+  Vector7 down = pose_at(0.5, 0.1, 0.05);  // fingers down: the approach axis (tool z) is world -z
+  down.tail<4>() << 0, 1, 0, 0;
+  EXPECT_EQ(grasp.reset(robot.state(Arm::Left), down, 0.25), Status::Ok);
+  ArmCommand c;
+  double closed_at = NAN, previous_force = 0.0;
+  for (int i = 0; i < 20000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    if (grasp.phase() == GraspMotion::Phase::Close && std::isnan(closed_at)) {
+      closed_at = c.pose[2];
+      // It closed in the first cycle whose measured force exceeded the limit.
+      const double force = robot.state(Arm::Left).wrench.head<3>().norm();
+      if (contact_force > 0.0) {
+        EXPECT_GT(force, contact_force);
+        EXPECT_LE(previous_force, contact_force);
+      }
+    }
+    previous_force = robot.state(Arm::Left).wrench.head<3>().norm();
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+  }
+  EXPECT_TRUE(grasp.finished()) << grasp.failure();
+  if (out != nullptr) *out = grasp;
+  return closed_at;
+}
+
+TEST(GraspMotion, AForceLimitedDescentClosesWhereTheMeasuredForceExceedsTheContactForce) {
+  // Off (the paper's position control): down to the grasp pose, 16 N into the table.
+  EXPECT_NEAR(closing_height(0.0), 0.05, 1e-12);
+  // 12 N: the descent stops 6 mm into the springy table, 2 mm above the grasp pose (12 N /
+  // 2000 N/m below 0.058 m) within a cycle's motion, and closes there: the tube is still between
+  // the fingers (within the fake's 5 mm), so the grasp is verified.
+  GraspMotion grasp;
+  const double z = closing_height(12.0, &grasp);
+  EXPECT_LT(z, 0.052);         // the first cycle past 12 N
+  EXPECT_GT(z, 0.052 - 2e-4);  // less than a cycle's descent beyond it
+  EXPECT_TRUE(grasp.stopped_on_contact());
+  EXPECT_NEAR(grasp.contact_offset(), z - 0.05, 1e-12);  // short of the grasp pose along the approach
+  GraspMotionParams bad;
+  bad.contact_force = -1.0;
+  EXPECT_THROW(bad.validate(), ParameterError);
+}
+
+}  // namespace
+}  // namespace dlomimic

@@ -21,6 +21,9 @@ from dlomimic.perturbation import Perturbation, PerturbationModel
     (lambda: dlomimic.ControlOptions(replay="yes"), "ControlOptions.replay must be True or False, got 'yes'"),
     (lambda: dlomimic.ControlOptions(params={"k": 400}), "ControlOptions.params must be a dlomimic.AdmittanceParams or None, got dict"),
     (lambda: dlomimic.ControlOptions(time_warp=1.2), "ControlOptions.time_warp must be a dlomimic.TimeWarp or None, got float"),
+    (lambda: dlomimic.ControlOptions(grasp_retries=1.5), "ControlOptions.grasp_retries must be an int >= 0 or None, got 1.5"),
+    (lambda: dlomimic.ControlOptions(grasp_contact_force=float("inf")),
+     "ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, got inf"),
     (lambda: dlomimic.RunOptions(perception="sonar"), "RunOptions.perception must be 'vision' or 'oracle'; got 'sonar'"),
     (lambda: dlomimic.RunOptions(record=3), "RunOptions.record must be a path or None, got int"),
     (lambda: dlomimic.RunOptions(timeout=0.0), "RunOptions.timeout must be a finite number of seconds > 0 or None, got 0.0"),
@@ -78,3 +81,27 @@ def test_a_trial_spec_builds_the_values_of_its_fields():
     plain = TrialSpec(demo="d.h5", condition="high", seed=2)
     assert plain.perturbation_model() == PerturbationModel() and plain.run_options() == dlomimic.RunOptions()
     assert plain.control_options() == dlomimic.ControlOptions() and plain.execution_condition == "high"
+
+
+def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
+    """ControlOptions(grasp_retries, grasp_contact_force) set TaskRunnerParams.grasp_retries and
+    .grasp.contact_force of the execution; None keeps runner_params' own (the paper's: 0, 0)."""
+    from dlomimic import execution, sim
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def capture(task, robot, locator, *, params, **kwargs):
+        seen.append((params.grasp_retries, params.grasp.contact_force))
+        raise Stop
+
+    monkeypatch.setattr(execution, "run_plan", capture)
+    simulator = sim.Simulator()
+    simulator.reset()
+    plan = sim.grasp_and_lift_plan(simulator)
+    for control in (None, dlomimic.ControlOptions(grasp_retries=2, grasp_contact_force=15.0)):
+        with pytest.raises(Stop):
+            dlomimic.execute(plan, control=control, run=dlomimic.RunOptions(perception="oracle"))
+    assert seen == [(0, 0.0), (2, 15.0)]

@@ -26,7 +26,7 @@ void GraspMotionParams::validate() const {
       {"grip_force", grip_force}, {"close_time", close_time}, {"tolerance", tolerance}};
   const std::pair<const char*, double> non_negative[] = {
       {"approach", approach}, {"verify_time", verify_time}, {"lift", lift},
-      {"settle_time", settle_time}};
+      {"settle_time", settle_time}, {"contact_force", contact_force}};
   for (const auto& [name, value] : positive) require::positive(std::string("GraspMotionParams.") + name, value);
   for (const auto& [name, value] : non_negative) {
     require::non_negative(std::string("GraspMotionParams.") + name, value);
@@ -51,6 +51,8 @@ Status GraspMotion::reset(const ArmState& state, const Vector7& target, double a
   measured_ = 0.0;
   gripper_ = 0.0;
   carry_pending_ = false;
+  stopped_on_contact_ = false;
+  contact_offset_ = 0.0;
   if (!state.pose.allFinite() || !target.allFinite() || !std::isfinite(arc_length) ||
       std::abs(target.tail<4>().norm() - 1.0) > 1e-3) {
     phase_ = Phase::Failed;
@@ -93,6 +95,18 @@ Status GraspMotion::step(const ArmState& state, double dt, ArmCommand& command) 
   if (!std::isfinite(dt) || dt <= 0.0) return Status::InvalidInput;
   phase_time_ += dt;
   const double settle = params_.settle_time;
+  if (phase_ == Phase::Descend && params_.contact_force > 0.0 && state.pose.allFinite() &&
+      state.wrench.head<3>().norm() > params_.contact_force) {
+    // Touched: close where the hand is (measured position, the target's rotation).
+    const Quaternion q(target_[3], target_[4], target_[5], target_[6]);
+    contact_offset_ = (target_.head<3>() - state.pose.head<3>()).dot(q * Vector3::UnitZ());
+    stopped_on_contact_ = true;
+    carried_.head<3>() += state.pose.head<3>() - target_.head<3>();  // the lift/carry from there
+    target_.head<3>() = state.pose.head<3>();
+    phase_ = Phase::Close;
+    phase_time_ = 0.0;
+    gripper_ = params_.grip_force;
+  }
   switch (phase_) {
     case Phase::Approach:
     case Phase::Descend:

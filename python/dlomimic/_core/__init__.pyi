@@ -299,7 +299,9 @@ class GraspMotionParams:
     verify_time: float  # [s]
     tolerance: float  # [m]
     lift: float  # [m]
+    lift_first: bool
     settle_time: float  # [s]
+    contact_force: float  # [N], 0: off
     motion: MinJerkParams
     def __init__(self) -> None: ...
 

@@ -31,6 +31,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--grasp-retries", type=non_negative_int, default=0, metavar="N",
                         help="re-grasp retries after a failed grasp verification: back off, look again, try "
                              "again, at most N times per grasp (default 0: the paper's single try)")
+    parser.add_argument("--grasp-contact-force", type=non_negative_float, default=0.0, metavar="N",
+                        help="force-limited grasp descent: close where the measured force first exceeds N "
+                             "newtons (e.g. 15; default 0: off, the paper's descent to the grasp pose)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -47,7 +50,8 @@ def _run(args) -> int:
     # Errors go to the command's one handler (cli/__init__.py): one line, exit status 2.
     result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
                      control=ControlOptions(carry=args.carry, passivity=args.passivity,
-                                            grasp_retries=args.grasp_retries),
+                                            grasp_retries=args.grasp_retries,
+                                            grasp_contact_force=args.grasp_contact_force),
                      run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
                                     progress=not args.json))
     if args.json:

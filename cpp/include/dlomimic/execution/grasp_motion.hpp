@@ -28,6 +28,12 @@ struct GraspMotionParams {
   //! layout (issue 14). false: the straight line (results recorded before issue 14).
   bool lift_first = true;
   double settle_time = 0.2;    //!< hold at the pre-grasp and the grasp pose before moving on [s]
+  //! Force-limited descent (beyond the paper; 0 = off, the paper's position control): the descent
+  //! ends as soon as the measured |f| exceeds this contact force [N] (the fingers touched the tube
+  //! or the table), and the gripper closes there (the measured position, the target's rotation)
+  //! instead of pushing on to the grasp pose, possibly into the robot's safety stop. The lift or
+  //! carry after the verified grasp then starts from there (shifted by the same correction).
+  double contact_force = 0.0;
   MinJerkParams motion = {0.12, 0.6, 0.4};  //!< speeds of approach, descent, lift
 
   void validate() const;  //!< ParameterError naming the field and value
@@ -55,6 +61,10 @@ class GraspMotion {
   const char* failure() const { return failure_; }
   Phase phase() const { return phase_; }
   double measured_grasp_point() const { return measured_; }
+  //! With contact_force: whether the descent ended on contact, and how far short of the planned
+  //! grasp pose along the approach axis it closed [m].
+  bool stopped_on_contact() const { return stopped_on_contact_; }
+  double contact_offset() const { return contact_offset_; }
   const Vector7& target() const { return target_; }
 
  private:
@@ -69,6 +79,8 @@ class GraspMotion {
   Vector7 carried_ = Vector7::Zero();  // pose after the lift/carry
   Vector7 raised_ = Vector7::Zero();   // lift_first: the grasp pose at the carried height
   bool carry_pending_ = false;         // lift_first: the move across follows the rise
+  bool stopped_on_contact_ = false;
+  double contact_offset_ = 0.0;
   double arc_length_ = 0.0;
   double measured_ = 0.0;
   MinJerkMotion motion_;
