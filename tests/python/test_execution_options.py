@@ -105,3 +105,19 @@ def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
         with pytest.raises(Stop):
             dlomimic.execute(plan, control=control, run=dlomimic.RunOptions(perception="oracle"))
     assert seen == [(0, 0.0), (2, 15.0)]
+
+
+def test_a_trial_spec_carries_the_compliant_phases_into_its_key_and_control():
+    plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
+    paper = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, grasp_retries=0,
+                      grasp_contact_force=0.0)
+    assert paper.key == plain.key  # 0 is the paper's behaviour: the cached trials stay valid
+    compliant = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, grasp_retries=2,
+                          grasp_contact_force=15)
+    assert compliant.key != plain.key
+    control = compliant.control_options()
+    assert (control.grasp_retries, control.grasp_contact_force) == (2, 15.0)
+    assert (plain.control_options().grasp_retries, plain.control_options().grasp_contact_force) == (None, None)
+    assert TrialSpec.from_dict(compliant.to_dict()) == compliant
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.grasp_retries must be an int >= 0 or None; got -1$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, grasp_retries=-1)

@@ -9,7 +9,7 @@ from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
-from .values import positive_int, seed
+from .values import non_negative_float, non_negative_int, positive_int, seed
 
 __all__ = ["add_parser"]
 
@@ -55,6 +55,13 @@ def _carry(parser: argparse.ArgumentParser) -> None:
                              "position in the base frame (absolute)")
 
 
+def _compliant_phases(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--grasp-retries", type=non_negative_int, default=None, metavar="N",
+                        help="re-grasp retries after a failed grasp verification (default: 0, the paper's single try)")
+    parser.add_argument("--grasp-contact-force", type=non_negative_float, default=None, metavar="N",
+                        help="force-limited grasp descent: close where |f| first exceeds N newtons (default: off)")
+
+
 def _passivity_modes(text: str) -> list[str]:
     names = [v.strip() for v in text.split(",") if v.strip()]
     if not names or any(n not in PASSIVITY_MODES for n in names):
@@ -78,6 +85,7 @@ def add_parser(subparsers) -> None:
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
     _carry(table2)
     _passivity(table2)
+    _compliant_phases(table2)
     table2.set_defaults(func=_run_table2)
 
     robustness = commands.add_parser("robustness", help="success against the base positioning error")
@@ -85,6 +93,7 @@ def add_parser(subparsers) -> None:
     robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
     _carry(robustness)
     _passivity(robustness)
+    _compliant_phases(robustness)
     robustness.add_argument("--magnitudes", type=_floats, default=None,
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
     robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
@@ -139,7 +148,8 @@ def _run_table2(args) -> int:
     summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                           perception=args.perception, carry=args.carry, passivity=args.passivity)
+                           perception=args.perception, carry=args.carry, passivity=args.passivity,
+                           grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -153,7 +163,8 @@ def _run_robustness(args) -> int:
                                scheduler=args.scheduler, first_seed=args.seed,
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
                                perception=args.perception, direction=args.direction, carry=args.carry,
-                               passivity=args.passivity)
+                               passivity=args.passivity, grasp_retries=args.grasp_retries,
+                               grasp_contact_force=args.grasp_contact_force)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")

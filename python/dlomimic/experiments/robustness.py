@@ -37,7 +37,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    scheduler: str | None = None, first_seed: int = 0,
                    trial_function: TrialFunction = run_execution_trial, progress: bool = True,
                    demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial",
-                   carry: str | None = None, passivity: str | None = None) -> dict[tuple[str, float], GroupSummary]:
+                   carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
+                   grasp_contact_force: float | None = None) -> dict[tuple[str, float], GroupSummary]:
     """Summaries by (condition, magnitude); writes the files in `out`. perception, carry: execute's
     options (None: its defaults)."""
     magnitudes = [float(m) for m in magnitudes]
@@ -51,7 +52,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
     specs = [spec for magnitude in magnitudes
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
                                       base_error=magnitude, error_direction=direction, perception=perception,
-                                      carry=carry, passivity=passivity)]
+                                      carry=carry, passivity=passivity, grasp_retries=grasp_retries,
+                                      grasp_contact_force=grasp_contact_force)]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}
@@ -65,7 +67,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
     plot_robustness(summaries, out / "robustness.png", direction=direction)
     info = provenance(demo, trials, first_seed, workers, scheduler) | {
         "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
-        "carry": carry or "relative", "passivity": passivity or "off"}
+        "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
+        "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off"}
     (out / "robustness.md").write_text(format_robustness(summaries, info))
     return summaries
 

@@ -79,6 +79,10 @@ class TrialSpec:
     #: execute's passivity ("tank"); None or "off": the paper's law. "off" is stored as None, since it
     #: computes exactly what runs before the option existed did (their cached results stay valid).
     passivity: str | None = None
+    #: execute's compliant phases beyond the paper (ControlOptions): re-grasp retries, the
+    #: force-limited grasp descent's contact force [N]; None: off (the paper's position control)
+    grasp_retries: int | None = None
+    grasp_contact_force: float | None = None
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -110,6 +114,18 @@ class TrialSpec:
                                  f"got {self.passivity!r}")
         if self.passivity == "off":
             object.__setattr__(self, "passivity", None)
+        if self.grasp_retries is not None and (isinstance(self.grasp_retries, bool) or not isinstance(self.grasp_retries, int)
+                                               or self.grasp_retries < 0):
+            raise ParameterError(f"TrialSpec.grasp_retries must be an int >= 0 or None; got {self.grasp_retries!r}")
+        if self.grasp_contact_force is not None and not (
+                isinstance(self.grasp_contact_force, (int, float)) and not isinstance(self.grasp_contact_force, bool)
+                and math.isfinite(self.grasp_contact_force) and self.grasp_contact_force >= 0.0):
+            raise ParameterError(f"TrialSpec.grasp_contact_force must be >= 0 N or None; got {self.grasp_contact_force!r}")
+        # 0 is the paper's behaviour, the same trial as None (cached results stay valid).
+        if self.grasp_retries == 0:
+            object.__setattr__(self, "grasp_retries", None)
+        if self.grasp_contact_force is not None:
+            object.__setattr__(self, "grasp_contact_force", float(self.grasp_contact_force) or None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         # Canonical, hashable and picklable: plain sorted dicts of floats.
@@ -130,7 +146,7 @@ class TrialSpec:
         }
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
-        for name in ("error_direction", "carry", "passivity"):  # likewise
+        for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
@@ -139,7 +155,8 @@ class TrialSpec:
         extra = [f"{k}={v:g}" for k, v in {**self.params, **self.time_warp}.items()]
         if self.base_error is not None:
             extra.append(f"base_error {self.base_error:g} m")
-        extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception")
+        extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
+                                                                "grasp_retries", "grasp_contact_force")
                   if getattr(self, name) is not None]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
@@ -165,7 +182,8 @@ class TrialSpec:
         "replay" row."""
         from ..execution_options import ControlOptions
 
-        fields = {"carry": self.carry, "passivity": self.passivity}
+        fields = {"carry": self.carry, "passivity": self.passivity, "grasp_retries": self.grasp_retries,
+                  "grasp_contact_force": self.grasp_contact_force}
         return ControlOptions(params=admittance_params(self), time_warp=time_warp(self),
                               replay=self.condition == "replay", **{k: v for k, v in fields.items() if v is not None})
 
