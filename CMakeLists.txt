@@ -75,6 +75,7 @@ if(DLOMIMIC_WITH_SIM)
     cpp/src/sim/cartesian_controller.cpp
     cpp/src/sim/sim_robot.cpp
     cpp/src/sim/sim_benchmark.cpp
+    cpp/src/sim/state_log.cpp
   )
   target_link_libraries(dlomimic_sim PUBLIC dlomimic_core mujoco::mujoco ${CMAKE_DL_LIBS})
   target_include_directories(dlomimic_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
@@ -160,6 +161,7 @@ if(DLOMIMIC_BUILD_TESTS)
     list(APPEND DLOMIMIC_TESTS tests/cpp/test_renderer.cpp)
     list(APPEND DLOMIMIC_TESTS tests/cpp/test_scene.cpp)
     list(APPEND DLOMIMIC_TESTS tests/cpp/test_cartesian_controller.cpp)
+    list(APPEND DLOMIMIC_TESTS tests/cpp/test_state_log.cpp)
   endif()
   add_executable(dlomimic_tests ${DLOMIMIC_TESTS})
   target_link_libraries(dlomimic_tests PRIVATE dlomimic_core GTest::gtest_main)

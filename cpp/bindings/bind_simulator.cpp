@@ -32,6 +32,7 @@ void bind_simulator(py::module_& m) {
   m.def("enable_stage_timers", &sim::enable_stage_timers, py::arg("on"),
         "Turns MuJoCo's stage timers (mjData.timer, Simulator.stage_timers()) on or off for every "
         "model of the process (the global mjcb_time callback).");
+  m.attr("STATE_LOG_RATE_HZ") = sim::StateLog::kDefaultRateHz;  // [Hz], state_log.hpp
   py::class_<sim::SimState>(m, "SimState", "A full snapshot of a Simulator (Simulator.save()).")
       .def_readonly("time", &sim::SimState::time, "simulated time [s]");
 
@@ -128,6 +129,39 @@ void bind_simulator(py::module_& m) {
           "'position/...'; 'constraint' is the solver.")
       .def("save", &Simulator::save, "A full snapshot (SimState).")
       .def("restore", &Simulator::restore, py::arg("state"))
+      .def_property_readonly("nq", &Simulator::nq, "number of generalized positions (mjModel.nq)")
+      .def_property_readonly("qpos", &Simulator::qpos,
+                             "(nq,) generalized positions mjData.qpos (a copy)")
+      .def("set_qpos", &Simulator::set_qpos, py::arg("qpos"),
+           "Puts the scene in a recorded configuration: qpos (nq,), zero velocities, mj_forward. "
+           "For viewing, not for continuing a run (restore() does that).")
+      .def("start_state_log", &Simulator::start_state_log,
+           py::arg("rate_hz") = sim::StateLog::kDefaultRateHz, py::arg("capacity") = 256,
+           "Logs qpos and the base offset at rate_hz [Hz] (room for capacity samples) from every "
+           "step; the current state is the first sample. Drain with take_state_log().")
+      .def("stop_state_log", &Simulator::stop_state_log)
+      .def_property_readonly(
+          "state_log_rate_hz",
+          [](const Simulator& s) -> py::object {
+            return s.state_log() ? py::float_(s.state_log()->rate_hz()) : py::object(py::none());
+          },
+          "rate of the running state log [Hz], None when not logging")
+      .def(
+          "take_state_log",
+          [](Simulator& s) -> py::object {
+            sim::StateLog* log = s.state_log();
+            if (!log) return py::none();
+            py::dict out;
+            out["t"] = log->times();
+            out["qpos"] = log->qpos();
+            out["base_offset"] = log->base_offsets();
+            out["dropped"] = log->dropped();
+            log->clear();
+            return out;
+          },
+          "The state log's samples since the last call, then forgets them: {'t': (K,) [s], 'qpos': "
+          "(K, nq), 'base_offset': (K, 3) [dx m, dy m, dyaw rad], 'dropped': samples lost to a "
+          "full log since start_state_log}; None when not logging.")
       .def("set_base_offset", &Simulator::set_base_offset, py::arg("dx"), py::arg("dy"), py::arg("dyaw"),
            "Moves the base by dx, dy [m], dyaw [rad] from SceneParams' base pose.")
       .def_property_readonly("base_offset", &Simulator::base_offset, "(dx [m], dy [m], dyaw [rad])")

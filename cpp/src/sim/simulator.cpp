@@ -344,6 +344,33 @@ void Simulator::set_base_offset(double dx, double dy, double dyaw) {
   mj_forward(model_, data_);
 }
 
+void Simulator::start_state_log(double rate_hz, int capacity) {
+  state_log_ = std::make_unique<StateLog>(model_->nq, rate_hz, capacity);
+  state_log_->schedule(data_->time);
+  state_log_->offer(data_->time, data_->qpos, base_offset_);
+}
+
+Eigen::VectorXd Simulator::qpos() const {
+  return Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq);
+}
+
+void Simulator::set_qpos(const Eigen::Ref<const Eigen::VectorXd>& qpos) {
+  if (qpos.size() != model_->nq) {
+    throw ParameterError("set_qpos: qpos must have nq = " + std::to_string(model_->nq) +
+                         " values (this model), got " + std::to_string(qpos.size()));
+  }
+  for (Eigen::Index i = 0; i < qpos.size(); ++i) {
+    if (!std::isfinite(qpos[i])) {
+      std::ostringstream s;
+      s << "set_qpos: qpos must be finite, got " << qpos[i] << " at index " << i;
+      throw ParameterError(s.str());
+    }
+  }
+  Eigen::Map<Eigen::VectorXd>(data_->qpos, model_->nq) = qpos;
+  mju_zero(data_->qvel, model_->nv);
+  mj_forward(model_, data_);
+}
+
 void Simulator::move_base(double dx, double dy, double dyaw) {
   base_offset_ = {dx, dy, dyaw};
   double* pos = model_->body_pos + 3 * base_body_;
@@ -421,6 +448,7 @@ Status Simulator::step(int n) {
       set_fault(fault_, "MuJoCo reset the state", t_before, "", "");
       return Status::PhysicsError;
     }
+    if (state_log_) state_log_->offer(data_->time, data_->qpos, base_offset_);
   }
   t_jump = previous;
   sample_noise();

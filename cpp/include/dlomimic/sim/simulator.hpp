@@ -27,6 +27,7 @@
 #include "dlomimic/math/pose.hpp"
 #include "dlomimic/robot/robot_interface.hpp"
 #include "dlomimic/sim/scene.hpp"
+#include "dlomimic/sim/state_log.hpp"
 
 namespace dlomimic::sim {
 
@@ -118,6 +119,28 @@ class Simulator {
   SimState save() const;
   //! Restores a snapshot of this simulator; throws ParameterError if it comes from another model.
   void restore(const SimState& state);
+
+  // ---- the state for re-rendering (state_log.hpp)
+  //! Starts logging the state (qpos and the base offset) at `rate_hz` [Hz] into room for
+  //! `capacity` samples, replacing any previous log; the current state is the first sample. Every
+  //! step() then offers its new state (a comparison per step, a copy of qpos per sample; no
+  //! allocation). ParameterError for a rate that is not finite and > 0 or capacity < 1.
+  void start_state_log(double rate_hz = StateLog::kDefaultRateHz, int capacity = 256);
+  //! Stops and deletes the log.
+  void stop_state_log() { state_log_.reset(); }
+  //! The running log (drain it with take: times(), qpos(), base_offsets(), clear()), or nullptr.
+  StateLog* state_log() { return state_log_.get(); }
+  const StateLog* state_log() const { return state_log_.get(); }
+  //! Number of generalized positions, mjModel.nq [-].
+  int nq() const { return model_->nq; }
+  //! The generalized positions mjData.qpos (nq,) (free joints [m] and unit quaternions, ball
+  //! joints unit quaternions, hinges [rad], slides [m]).
+  Eigen::VectorXd qpos() const;
+  //! Puts the scene in a recorded configuration: qpos (nq,) as qpos() gives it, velocities zero,
+  //! then mj_forward (poses, contacts and cameras current). For viewing a recorded state, not for
+  //! continuing a run (restore() does that). ParameterError naming the size or the first
+  //! non-finite entry.
+  void set_qpos(const Eigen::Ref<const Eigen::VectorXd>& qpos);
 
   // ---- uncertainty
   //! Moves the robot base by (dx, dy) [m] and dyaw [rad] relative to SceneParams' base pose
@@ -220,6 +243,7 @@ class Simulator {
   std::array<int, mjNWARNING> warning_count_{};
   std::string fault_;
   StepStats stats_;
+  std::unique_ptr<StateLog> state_log_;
 };
 
 //! MuJoCo's stage timers (mjData.timer) run only while the global mjcb_time callback is set. On:
