@@ -1,5 +1,6 @@
 #include "dlomimic/sim/scene.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -372,6 +373,19 @@ std::string generate_mjcf(const SceneParams& p) {
   x.line() << "<light name=\"sun\" pos=\"0 0 3.5\" dir=\"0 0 -1\" directional=\"true\" diffuse=\"0.7 0.7 0.7\"/>\n";
   x.line() << "<light name=\"fill\" pos=\"-1 1 2.5\" dir=\"0.3 -0.3 -1\" diffuse=\"0.3 0.3 0.3\"/>\n";
   x.line() << "<geom name=\"floor\" type=\"plane\" size=\"4 4 0.1\" class=\"world\" material=\"floor\"/>\n";
+  {
+    // The overview camera (dlomimic render --camera free): fixed in the world, beyond the
+    // table's far right corner and above it, looking back at the table and the robot, so that
+    // both wall pairs, the whole tube and both hands are in view. A camera has no physics: the
+    // simulation is the same with or without it.
+    const Eigen::Vector3d eye(1.05, -1.25, p.table_height + 1.05);
+    const Eigen::Vector3d target(-0.25, 0.0, p.table_height + 0.05);
+    const Eigen::Vector3d forward = (target - eye).normalized();
+    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d up = right.cross(forward);
+    x.line() << "<camera name=\"overview\" pos=\"" << vec({eye.x(), eye.y(), eye.z()}) << "\" xyaxes=\""
+             << vec({right.x(), right.y(), right.z(), up.x(), up.y(), up.z()}) << "\" fovy=\"50\"/>\n";
+  }
 
   // ---- robot: base platform, torso, head camera, two arms
   x.line() << "<body name=\"base\" pos=\"" << vec({p.base_x, p.base_y, 0.0}) << "\" euler=\"0 0 "
