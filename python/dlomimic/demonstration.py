@@ -32,6 +32,7 @@ __all__ = [
     "ArmStreams",
     "CameraStreams",
     "SimStreams",
+    "SimStateStreams",
     "RecoveryReport",
     "Demonstration",
     "DemonstrationWriter",
@@ -43,7 +44,9 @@ __all__ = [
 ]
 
 #: Version of the file layout; a reader refuses files with a larger version (see the docs).
-SCHEMA_VERSION = 1
+#: 2 added the optional `sim_state/` group (the simulator state for re-rendering); a version 1
+#: file reads as one without it.
+SCHEMA_VERSION = 2
 
 #: The recorded streams as the C++ recorder defines them (robot/recorded_streams.hpp): a tuple of
 #: (HDF5 path, columns (None: a (T,) series), unit), `t` first; everything below is derived from it.
@@ -105,6 +108,21 @@ class SimStreams:
     t: np.ndarray | None = None  #: (K,) time of each centerline sample [s]
     tube_centerline: np.ndarray | None = None  #: (K, N, 3) tube node positions, world frame [m]
     attrs: dict = field(default_factory=dict)  #: e.g. constraint_1, constraint_2 (end status)
+
+
+@dataclass(frozen=True, eq=False)
+class SimStateStreams:
+    """The simulator's state at a low rate (`sim_state/`), enough to render the scene again
+    (`dlomimic.render`): K samples with their own time stamps on the recording's clock."""
+
+    t: np.ndarray  #: (K,) sample times [s]
+    qpos: np.ndarray  #: (K, nq) float32 generalized positions mjData.qpos (hinges [rad], free/slide [m], quaternions)
+    base_offset: np.ndarray  #: (K, 3) base offset [dx m, dy m, dyaw rad] (Simulator.set_base_offset)
+    rate_hz: float  #: nominal sampling rate [Hz]
+
+    @property
+    def nq(self) -> int:
+        return int(self.qpos.shape[1])
 
 
 @dataclass(frozen=True)
@@ -177,6 +195,8 @@ class Demonstration:
     camera: CameraStreams | None = None
     sim: SimStreams | None = None
     recovered: RecoveryReport | None = None  #: set by load() when the recording was interrupted
+    #: The simulator state for re-rendering (`sim_state/`, schema 2); None: not recorded.
+    sim_state: SimStateStreams | None = None
 
     # ---- convenience -------------------------------------------------------------------------
     @property
@@ -211,7 +231,7 @@ class Demonstration:
                     base_pose, testbed_pose, scene: Mapping[str, Any] | str = "{}", *,
                     rate_hz: float = 1000.0, created: str | None = None,
                     dlomimic_version: str = __version__, camera: CameraStreams | None = None,
-                    sim: SimStreams | None = None) -> "Demonstration":
+                    sim: SimStreams | None = None, sim_state: SimStateStreams | None = None) -> "Demonstration":
         """Builds and validates a demonstration from arrays (copied to C-contiguous float64).
         `left`/`right`: ArmStreams or mappings with the keys of ARM_DATASETS."""
 
@@ -236,6 +256,7 @@ class Demonstration:
             created=created or _now(),
             camera=camera,
             sim=sim,
+            sim_state=sim_state,
         )
         demo.validate()
         return demo
@@ -282,6 +303,18 @@ class Demonstration:
                 raise DemonstrationError(f"dataset 'sim/tube_centerline' has shape {_shape_text(c.shape)}, "
                                          f"expected ({s.t.shape[0]}, N, 3)")
             _check_finite("sim/tube_centerline", c)
+        if self.sim_state is not None:
+            st = self.sim_state
+            k = st.t.shape[0]
+            _check_increasing("sim_state/t", st.t)
+            if st.qpos.ndim != 2 or st.qpos.shape[0] != k:
+                raise DemonstrationError(f"dataset 'sim_state/qpos' has shape {_shape_text(st.qpos.shape)}, "
+                                         f"expected ({k}, nq) (K = {k} samples of 'sim_state/t')")
+            if st.base_offset.shape != (k, 3):
+                raise DemonstrationError(f"dataset 'sim_state/base_offset' has shape "
+                                         f"{_shape_text(st.base_offset.shape)}, expected ({k}, 3)")
+            _check_finite("sim_state/qpos", st.qpos)
+            _check_finite("sim_state/base_offset", st.base_offset)
 
     # ---- files -------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:
@@ -302,6 +335,8 @@ class Demonstration:
                     _create_sim(f, self.sim.tube_centerline.shape[1], data=self.sim)
                 for key, value in self.sim.attrs.items():
                     g.attrs[key] = value
+            if self.sim_state is not None:
+                _create_sim_state(f, self.sim_state.nq, self.sim_state.rate_hz, data=self.sim_state)
             f.attrs["complete"] = np.int64(1)
 
     @classmethod
@@ -446,6 +481,18 @@ class Demonstration:
             attrs = {k: _attr(v) for k, v in g.attrs.items()}
             if st is not None or centerline is not None or attrs:
                 sim = SimStreams(t=st, tube_centerline=centerline, attrs=attrs)
+        sim_state = None
+        if "sim_state" in f:
+            for name in ("t", "qpos", "base_offset"):
+                if not is_dataset(f"sim_state/{name}"):
+                    raise DemonstrationError(f"{path}: missing dataset 'sim_state/{name}'")
+            xt = read("sim_state/t", None)
+            if not complete:  # t is written last: its finite prefix is the committed part
+                xt = xt[: int(np.argmin(np.isfinite(xt))) if not np.isfinite(xt).all() else xt.shape[0]]
+            k = None if complete else xt.shape[0]
+            sim_state = SimStateStreams(t=xt, qpos=read("sim_state/qpos", k),
+                                        base_offset=read("sim_state/base_offset", k),
+                                        rate_hz=float(_attr(f["sim_state"].attrs.get("rate_hz", np.nan))))
 
         def arm(name: str) -> ArmStreams:
             return ArmStreams(**{k: arrays[f"{name}/{k}"] for k in ARM_DATASETS})
@@ -460,7 +507,7 @@ class Demonstration:
                    testbed_pose=arrays["testbed_pose"], scene_json=scene_json,
                    rate_hz=float(attribute("rate_hz")), dlomimic_version=_attr(attribute("dlomimic_version")),
                    created=_attr(attribute("created")), schema_version=version, camera=camera, sim=sim,
-                   recovered=report)
+                   recovered=report, sim_state=sim_state)
         try:
             demo.validate()
         except DemonstrationError as e:
@@ -564,6 +611,31 @@ def _create_sim(f: h5py.File, nodes: int, data: SimStreams | None = None):
             dtype=np.float64, fillvalue=np.nan, fletcher32=True,
             data=None if data is None else data.tube_centerline),
     }
+
+
+def _create_sim_state(f: h5py.File, nq: int, rate_hz: float, data: SimStateStreams | None = None):
+    """The `sim_state/` group: t (K,) float64 [s], qpos (K, nq) float32, base_offset (K, 3)
+    float64; attribute rate_hz. One chunk = 64 samples (2.6 s at 25 Hz, 31 kB of qpos for the
+    default scene's nq = 121)."""
+    g = f.require_group("sim_state")
+    g.attrs["rate_hz"] = np.float64(rate_hz)
+    k = 0 if data is None else data.t.shape[0]
+
+    def dataset(name, cols, dtype, values):
+        shape = (k,) if cols is None else (k, cols)
+        return g.create_dataset(name, shape=shape, maxshape=(None,) + shape[1:], chunks=(64,) + shape[1:],
+                                dtype=dtype, fillvalue=np.nan, fletcher32=True, data=values)
+
+    return {"qpos": dataset("qpos", nq, np.float32, None if data is None else data.qpos),
+            "base_offset": dataset("base_offset", 3, np.float64, None if data is None else data.base_offset),
+            "t": dataset("t", None, np.float64, None if data is None else data.t)}
+
+
+def _append_rows(dataset, k: int, values: np.ndarray) -> None:
+    """Writes rows k.. of a resizable dataset (growing it) and flushes it to the file."""
+    dataset.resize(k + values.shape[0], axis=0)
+    dataset[k:] = values
+    dataset.flush()
 
 
 def _append_row(dataset, k: int, value) -> None:
@@ -680,6 +752,7 @@ class DemonstrationWriter:
     def __init__(self, path: str | os.PathLike, scene: Mapping[str, Any] | str = "{}", *,
                  rate_hz: float = 1000.0, camera_rgb_shape: tuple[int, int] | None = None,
                  camera_depth_shape: tuple[int, int] | None = None, centerline_nodes: int | None = None,
+                 sim_state_nq: int | None = None, sim_state_rate_hz: float | None = None,
                  flush_interval: float = 1.0, created: str | None = None,
                  dlomimic_version: str = __version__, overwrite: bool = False):
         if not (math.isfinite(flush_interval) and 0 < flush_interval <= 1.0):
@@ -715,6 +788,13 @@ class DemonstrationWriter:
         self._sim = _create_sim(self._file, centerline_nodes) if centerline_nodes is not None else None
         if self._sim is None:
             self._file.require_group("sim")  # groups cannot be created in SWMR mode
+        self._sim_state = None
+        if sim_state_nq is not None:
+            if not (isinstance(sim_state_nq, (int, np.integer)) and sim_state_nq >= 1):
+                raise DemonstrationError(f"sim_state_nq must be an integer >= 1, got {sim_state_nq!r}")
+            if sim_state_rate_hz is None or not (math.isfinite(sim_state_rate_hz) and sim_state_rate_hz > 0):
+                raise DemonstrationError(f"sim_state_rate_hz must be finite and > 0 Hz, got {sim_state_rate_hz!r}")
+            self._sim_state = _create_sim_state(self._file, int(sim_state_nq), float(sim_state_rate_hz))
         self._sim_attrs: dict[str, Any] = {}
         self._file.swmr_mode = True
         self._buffer = {p: np.empty(_expected_shape(self._capacity, cols)) for p, cols in STREAMS}
@@ -722,6 +802,7 @@ class DemonstrationWriter:
         self._committed = 0
         self._t_last = -math.inf  # last appended time
         self._t_committed = None  # time of the last committed sample
+        self._sim_state_t_last = -math.inf  # last sim_state time
         self._closed = False
 
     # ---- properties --------------------------------------------------------------------------
@@ -849,6 +930,34 @@ class DemonstrationWriter:
         k = ds_t.shape[0]
         _append_row(ds, k, c)
         _append_row(ds_t, k, float(t))
+
+    def append_sim_state(self, t, qpos, base_offset) -> None:
+        """Appends K simulator-state samples (`Simulator.take_state_log()`): t (K,) [s], qpos
+        (K, nq), base_offset (K, 3); written and flushed at once, t last. Times must increase."""
+        self._check_open()
+        if self._sim_state is None:
+            raise DemonstrationError("this writer has no sim_state datasets (pass sim_state_nq)")
+        ds = self._sim_state
+        t = np.asarray(t, dtype=np.float64)
+        k, nq = ds["t"].shape[0], ds["qpos"].shape[1]
+        qpos, base_offset = np.asarray(qpos, dtype=np.float64), np.asarray(base_offset, dtype=np.float64)
+        n = t.shape[0] if t.ndim == 1 else -1
+        for name, value, shape in (("qpos", qpos, (n, nq)), ("base_offset", base_offset, (n, 3))):
+            if value.shape != shape:
+                raise DemonstrationError(f"sim_state/{name} of samples {k}.. has shape {_shape_text(value.shape)}, "
+                                         f"expected {_shape_text(shape)}")
+        if n == 0:
+            return
+        last = self._sim_state_t_last
+        if not (t[0] > last and (np.diff(t) > 0).all()):
+            raise DemonstrationError(f"dataset 'sim_state/t' is not strictly increasing at sample {k}: "
+                                     f"{t.tolist()} after {last!r}")
+        _check_finite("sim_state/qpos", qpos, offset=k)
+        _check_finite("sim_state/base_offset", base_offset, offset=k)
+        _append_rows(ds["qpos"], k, qpos.astype(np.float32))
+        _append_rows(ds["base_offset"], k, base_offset)
+        _append_rows(ds["t"], k, t)  # t last: its length says how many samples are complete
+        self._sim_state_t_last = float(t[-1])
 
     def set_sim_attrs(self, **attrs) -> None:
         """Ground-truth attributes of `sim/` (e.g. constraint_1=True), written on close."""

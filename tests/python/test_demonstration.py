@@ -210,9 +210,9 @@ def _saved(tmp_path, n=500) -> Path:
     (lambda f: f["right/grasp_point"].__setitem__(7, np.inf), "dataset 'right/grasp_point' has a non-finite value at sample 7: inf"),
     (lambda f: f.attrs.__delitem__("scene"), "missing root attribute 'scene'"),
     (lambda f: f.attrs.__setitem__("scene", "{not json"), "attribute 'scene' is not valid JSON"),
-    (lambda f: f.attrs.__setitem__("schema_version", 2),
-     "schema_version 2 is newer than this dlomimic"),
-    (lambda f: f.attrs.__setitem__("schema_version", 0), "invalid schema_version 0, expected 1 to 1"),
+    (lambda f: f.attrs.__setitem__("schema_version", 3),
+     "schema_version 3 is newer than this dlomimic"),
+    (lambda f: f.attrs.__setitem__("schema_version", 0), "invalid schema_version 0, expected 1 to 2"),
 ])
 def test_invalid_files_raise_errors_naming_the_dataset_and_sample(tmp_path, edit, message):
     path = _saved(tmp_path)
@@ -478,3 +478,59 @@ def test_streams_are_the_cpp_recorders_table_with_t_last():
     assert [(name, cols) for name, cols, _ in table] == [("t", None)] + expected[:-1]
     assert dict((name, unit) for name, _, unit in table)["left/wrench"] == "N, Nm"
     assert [name for name, _, _ in recording_streams(execution=True)] == [name for name, _, _ in table] + ["step"]
+
+
+def _sim_state(k=30, nq=9, seed=2):
+    rng = np.random.default_rng(seed)
+    return 0.04 * np.arange(k), rng.standard_normal((k, nq)), rng.standard_normal((k, 3))
+
+
+def test_writer_records_the_simulator_state_and_save_keeps_it(tmp_path):
+    data = arrays(n=1500, seed=4)
+    t, qpos, offset = _sim_state()
+    path = tmp_path / "state.h5"
+    with DemonstrationWriter(path, SCENE, sim_state_nq=9, sim_state_rate_hz=25.0) as writer:
+        writer.append_block({p: data[p] for p, _ in STREAMS})
+        for start in (0, 1, 17):  # blocks of 1, 16 and 13 samples
+            stop = {0: 1, 1: 17, 17: 30}[start]
+            writer.append_sim_state(t[start:stop], qpos[start:stop], offset[start:stop])
+    demo = Demonstration.load(path)
+    assert demo.schema_version == SCHEMA_VERSION == 2
+    s = demo.sim_state
+    assert s.rate_hz == 25.0 and s.nq == 9 and s.qpos.dtype == np.float32
+    assert s.t.tobytes() == t.tobytes() and s.base_offset.tobytes() == offset.tobytes()
+    assert s.qpos.tobytes() == qpos.astype(np.float32).tobytes()  # stored as float32 (0.1 um at 1 m)
+    copy = tmp_path / "copy.h5"
+    demo.save(copy)
+    with h5py.File(path) as a, h5py.File(copy) as b:
+        assert walk(a)["sim_state/qpos"] == walk(b)["sim_state/qpos"]
+        assert walk(a)["sim_state/t"] == walk(b)["sim_state/t"]
+    assert Demonstration.load(copy).sim_state.qpos.tobytes() == s.qpos.tobytes()
+
+
+def test_a_file_without_simulator_state_loads_with_none(tmp_path):
+    """Schema 1 files (and recordings of a real robot) have no sim_state/ group."""
+    path = _saved(tmp_path)
+    with h5py.File(path, "r+") as f:
+        f.attrs["schema_version"] = np.int64(1)
+    demo = Demonstration.load(path)
+    assert demo.schema_version == 1 and demo.sim_state is None
+
+
+def test_writer_rejects_bad_simulator_state(tmp_path):
+    t, qpos, offset = _sim_state(k=4)
+    with DemonstrationWriter(tmp_path / "a.h5", SCENE) as writer:
+        with pytest.raises(DemonstrationError, match="this writer has no sim_state datasets"):
+            writer.append_sim_state(t, qpos, offset)
+    with pytest.raises(DemonstrationError, match=re.escape("sim_state_rate_hz must be finite and > 0 Hz, got None")):
+        DemonstrationWriter(tmp_path / "b.h5", SCENE, sim_state_nq=9)
+    with DemonstrationWriter(tmp_path / "c.h5", SCENE, sim_state_nq=9, sim_state_rate_hz=25.0) as writer:
+        with pytest.raises(DemonstrationError, match=re.escape("sim_state/qpos of samples 0.. has shape (4, 8), expected (4, 9)")):
+            writer.append_sim_state(t, qpos[:, :8], offset)
+        writer.append_sim_state(t, qpos, offset)
+        with pytest.raises(DemonstrationError, match="dataset 'sim_state/t' is not strictly increasing at sample 4"):
+            writer.append_sim_state(t, qpos, offset)
+        bad = qpos.copy()
+        bad[2, 3] = np.inf
+        with pytest.raises(DemonstrationError, match=re.escape("dataset 'sim_state/qpos' has a non-finite value at sample 6, column 3: inf")):
+            writer.append_sim_state(t + 1.0, bad, offset)
