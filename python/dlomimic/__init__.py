@@ -90,7 +90,7 @@ _LAZY = {
 #: after a bare `import dlomimic`.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
                "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
-               "bench", "replay", "so3")
+               "bench", "replay", "so3", "render", "state_recording")
 
 
 def __getattr__(name: str):

@@ -41,6 +41,7 @@ import numpy as np
 
 from . import sim as _sim
 from .demonstration import DemonstrationWriter
+from .state_recording import drain_state_log, start_state_log
 
 __all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
            "record_demonstration"]
@@ -455,9 +456,15 @@ def record_demonstration(path, seed: int = 0, params: OperatorParams | None = No
     session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)
     start = time.perf_counter()
     nodes = len(np.asarray(simulator.tube_centerline("world")))
+    # The simulator state for dlomimic.render (sim_state/), drained with every block (0.25 s).
+    state = start_state_log(simulator, drain_interval=0.25)
     with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite,
-                             centerline_nodes=nodes) as writer:
-        operator = VirtualOperator(simulator, session, params, sink=writer.append_block,
+                             centerline_nodes=nodes, **state) as writer:
+        def sink(block: dict) -> None:
+            writer.append_block(block)
+            drain_state_log(simulator, writer)
+
+        operator = VirtualOperator(simulator, session, params, sink=sink,
                                    progress=progress, verbose=verbose, truth_sink=writer.append_sim)
         status = operator.perform()
         writer.set_sim_attrs(constraint_1=bool(status[0]), constraint_2=bool(status[1]),

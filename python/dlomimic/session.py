@@ -8,7 +8,8 @@ loop, GIL released while it runs C++ code). It handles:
   (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (reason `marker_not_found`);
 - the recording (`record=PATH`) in the demonstration schema, with the execution's extras
   (`dlomimic.execution_recording`: the combined state of every sample, the result, the haptic
-  primitives' logs);
+  primitives' logs) and, when the robot is a `SimRobot`, the simulator state at 25 Hz for
+  `dlomimic.render` (`dlomimic.state_recording`, drained with every block);
 - an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
   between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
 - the progress bar and the result;
@@ -38,6 +39,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
+from ._core import sim as _sim
 from .force_figures import force_fields
 from .insertions import insertion_fields
 from .perception import MarkerNotFound
@@ -167,15 +169,24 @@ def _as_task_plan(plan) -> TaskPlan:
 
 
 class _Recording:
-    """The drained recording blocks: the writer (if recording), the step index per sample and the
-    last finite pose per arm (the hold pose of a non-finite state)."""
+    """The drained recording blocks: the writer (if recording), the step index per sample, the
+    last finite pose per arm (the hold pose of a non-finite state) and, for a simulated robot, the
+    simulator's state log (`simulator`, None otherwise)."""
 
-    def __init__(self, record, scene, overwrite: bool = False):
+    def __init__(self, record, scene, overwrite: bool = False, simulator=None, drain_interval: float = 0.0):
         self.writer = None
+        self.simulator = None
         if record is not None:
             from .demonstration import DemonstrationWriter
 
-            self.writer = DemonstrationWriter(record, scene if scene is not None else "{}", overwrite=overwrite)
+            state = {}
+            if simulator is not None:
+                from .state_recording import start_state_log
+
+                self.simulator = simulator
+                state = start_state_log(simulator, drain_interval)
+            self.writer = DemonstrationWriter(record, scene if scene is not None else "{}", overwrite=overwrite,
+                                              **state)
         self.steps: list[np.ndarray] = []
         self.last_pose: dict[str, np.ndarray] = {}
         self.seconds = 0.0  # spent draining [s]
@@ -196,7 +207,15 @@ class _Recording:
             self.last_pose[arm] = block[f"{arm}/pose"][-1].copy()
         if self.writer is not None:
             self.writer.append_block(block)
+            if self.simulator is not None:
+                from .state_recording import drain_state_log
+
+                drain_state_log(self.simulator, self.writer)
         runner.clear_block()
+
+    def stop_state_log(self) -> None:
+        if self.simulator is not None:
+            self.simulator.stop_state_log()
 
     def step_array(self) -> np.ndarray:
         return np.concatenate(self.steps) if self.steps else np.zeros(0, np.int32)
@@ -267,7 +286,11 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
     if timeout is not None:
         rp.timeout = timeout
     runner = TaskRunner(robot, task, rp)
-    recording = _Recording(record, scene, overwrite)
+    simulator = robot.simulator if isinstance(robot, _sim.SimRobot) else None
+    # The runner returns at least every _CHUNK_CYCLES cycles (or when its block is full): the
+    # state log holds that much simulated time.
+    drain_interval = _CHUNK_CYCLES * simulator.timestep if simulator is not None else 0.0
+    recording = _Recording(record, scene, overwrite, simulator, drain_interval)
     grasps: list[dict] = []
     constraint_events: list[dict] = []
     pacer = None
@@ -354,6 +377,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                                                                   " except: " + "; ".join(problems))
     else:
         recording.drain(runner)
+    recording.stop_state_log()
     wall = time.perf_counter() - wall0
     status = [None, None] if judge is None else [bool(c) for c in judge()]
     reached = int(sum(1 for t in runner.step_start_times if math.isfinite(t)))
@@ -390,6 +414,7 @@ def _stop_and_close(robot, runner, recording: _Recording, close: bool = True) ->
     try:
         recording.drain(runner)
     finally:
+        recording.stop_state_log()
         problems = _hold(robot, recording)
         if close and recording.writer is not None:
             recording.writer.close()

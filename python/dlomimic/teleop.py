@@ -132,6 +132,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     from . import ParameterError
     from . import sim as _sim
     from .demonstration import DemonstrationWriter
+    from .state_recording import drain_state_log, start_state_log
     from .view import save_screenshot, sleep_rest_of_frame
 
     if device not in ("keyboard", "spacemouse"):
@@ -145,7 +146,9 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     viewer = _sim.Viewer(simulator, width, height, "dlomimic teleop")
     if input_device is None:
         input_device = KeyboardDevice(viewer)
-    writer = (DemonstrationWriter(out, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite)
+    # The simulator state for dlomimic.render (sim_state/), drained with every frame's block.
+    writer = (DemonstrationWriter(out, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite,
+                                  **start_state_log(simulator, drain_interval=MAX_LAG_S))
               if out else None)
     base = np.asarray(simulator.base_pose())
     active = "right"
@@ -180,6 +183,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
                 samples += len(block["t"])
                 if writer is not None:
                     writer.append_block(block)
+                    drain_state_log(simulator, writer)
             viewer.clear_geoms()
             for arm in ("left", "right"):
                 p = np.asarray(session.pose(arm))
