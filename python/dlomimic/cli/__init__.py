@@ -21,7 +21,7 @@ import threading
 import warnings
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
-_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "inspect", "teleop"]
+_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "inspect", "render", "teleop"]
 
 #: Exit status of a command that failed on its input (as argparse's usage errors).
 EXIT_ERROR = 2
