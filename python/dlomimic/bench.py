@@ -218,19 +218,21 @@ import json, sys, time
 import dlomimic
 from dlomimic import sim
 demo, condition, seed, perception = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+record = sys.argv[5] if len(sys.argv) > 5 and sys.argv[5] else None  # a path: the execution is recorded
 demo = dlomimic.Demonstration.load(demo)
 # The scene as recorded, less the fields this build does not know (added since): their defaults.
 known = sim.SceneParams().to_dict()
 scene = sim.SceneParams.from_dict({k: v for k, v in demo.scene.items() if k in known})
 cpu0, wall0 = time.process_time(), time.perf_counter()
 if hasattr(dlomimic, "RunOptions"):  # the typed options (issue 12)
-    result = dlomimic.execute(demo, condition, seed, run=dlomimic.RunOptions(perception=perception), scene=scene)
+    run = dlomimic.RunOptions(perception=perception, record=record, overwrite=True)
+    result = dlomimic.execute(demo, condition, seed, run=run, scene=scene)
 else:
     result = dlomimic.execute(demo, condition, seed, perception=perception, scene=scene)
 print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
                   "cpu_s": time.process_time() - cpu0, "reason": result.reason,
                   "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
-                  "peak_force": result.peak_force}))
+                  "peak_force": result.peak_force, "recording_s": result.timing.get("recording_s")}))
 """
 
 
@@ -250,22 +252,37 @@ def ensure_demo(path: str | None) -> str:
     return demo
 
 
-def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perception: str = "vision") -> dict:
+def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perception: str = "vision",
+                      record: bool = False) -> dict:
     """One full execution of `demo` (the seed-0 virtual-operator demonstration by default), with
     MuJoCo's stage timers on: robot time, wall time, real-time factor, CPU seconds and the share of
-    the wall time of each part (ExecutionResult.timing)."""
+    the wall time of each part (ExecutionResult.timing). record: the execution is recorded (to a
+    temporary file, its size reported), as `execute --record` does."""
+    import tempfile
 
     from . import sim
     from .execution import execute
     from .execution_options import RunOptions
 
     sim.enable_stage_timers(True)
+    folder = tempfile.TemporaryDirectory()
+    path = os.path.join(folder.name, "execution.h5") if record else None
     try:
         cpu0 = time.process_time()
-        result = execute(demo, condition, seed, run=RunOptions(perception=perception))
+        result = execute(demo, condition, seed, run=RunOptions(perception=perception, record=path))
         cpu = time.process_time() - cpu0
+        recorded = None
+        if record:
+            import h5py
+
+            with h5py.File(path) as f:
+                recorded = {"file_mb": os.path.getsize(path) / 1e6, "samples": int(f["t"].shape[0]),
+                            "sim_state_samples": int(f["sim_state/t"].shape[0]) if "sim_state" in f else 0,
+                            "sim_state_mb": (sum(f[f"sim_state/{k}"].id.get_storage_size() for k in f["sim_state"])
+                                             / 1e6 if "sim_state" in f else 0.0)}
     finally:
         sim.enable_stage_timers(False)
+        folder.cleanup()
     t = result.timing
     wall = t["wall_s"]
     parts = {"physics": t["physics_s"], "control_ik": t["control_s"], "sensing": t["sense_s"],
@@ -283,6 +300,7 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
         "perception": perception,
         "outcome": {"reason": result.reason, "constraint_1": result.constraint_1,
                     "constraint_2": result.constraint_2, "peak_force": result.peak_force},
+        **({"recorded": recorded} if record else {}),
         "robot_time_s": result.time_s,
         "wall_time_s": wall,
         "real_time_factor": result.time_s / wall,
@@ -328,20 +346,26 @@ def build_revision(rev: str) -> Path:
     return root / "python"
 
 
-def timed_execution(python_dir, demo: str, condition: str, seed: int, perception: str) -> dict:
-    """Times one execution in a fresh interpreter that imports dlomimic from `python_dir`."""
+def timed_execution(python_dir, demo: str, condition: str, seed: int, perception: str,
+                    record: bool = False) -> dict:
+    """Times one execution in a fresh interpreter that imports dlomimic from `python_dir` (recorded
+    to a temporary file if `record`)."""
     import subprocess
     import sys
+    import tempfile
 
     env = dict(os.environ, PYTHONPATH=str(python_dir))
-    run = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception],
-                         capture_output=True, text=True, env=env)
+    with tempfile.TemporaryDirectory() as folder:
+        path = os.path.join(folder, "execution.h5") if record else ""
+        run = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception, path],
+                             capture_output=True, text=True, env=env)
     if run.returncode != 0:
         raise RuntimeError(f"the timed execution with dlomimic from {python_dir} failed:\n{run.stderr.strip()}")
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
-def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: str, repeats: int) -> dict:
+def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: str, repeats: int,
+                    record: bool = False) -> dict:
     """This checkout against `rev`, interleaved (this, rev, this, rev, ...) in one run so the load
     of the machine hits both alike: best and median wall time, real-time factor, and the ratios."""
     import statistics
@@ -350,14 +374,16 @@ def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: 
     here = Path(__file__).resolve().parents[1]
     runs = {"this": [], rev: []}
     for _ in range(repeats):
-        runs["this"].append(timed_execution(here, demo, condition, seed, perception))
-        runs[rev].append(timed_execution(other, demo, condition, seed, perception))
+        runs["this"].append(timed_execution(here, demo, condition, seed, perception, record))
+        runs[rev].append(timed_execution(other, demo, condition, seed, perception, record))
 
     def summary(rs):
         walls = [r["wall_time_s"] for r in rs]
         return {"robot_time_s": rs[0]["robot_time_s"], "wall_time_s_best": min(walls),
                 "wall_time_s_median": statistics.median(walls), "cpu_s_best": min(r["cpu_s"] for r in rs),
                 "real_time_factor_best": rs[0]["robot_time_s"] / min(walls),
+                **({"recording_s_best": min(r["recording_s"] for r in rs)}
+                   if record and all(r.get("recording_s") is not None for r in rs) else {}),
                 "outcome": {k: rs[0][k] for k in ("reason", "constraint_1", "constraint_2", "peak_force")}}
 
     this, that = summary(runs["this"]), summary(runs[rev])
@@ -368,13 +394,15 @@ def compare_figures(rev: str, demo: str, condition: str, seed: int, perception: 
 
 
 def execution_figures(demo: str | None = None, condition: str = "normal", seed: int = 0,
-                      perception: str = "vision", compare: str | None = None, repeats: int = 2) -> dict:
+                      perception: str = "vision", compare: str | None = None, repeats: int = 2,
+                      record: bool = False) -> dict:
     """`execution_profile` of `demo` (DEFAULT_DEMO, recorded if missing, for None); with `compare`
-    (a git revision) also `compare_figures` against that revision's build."""
+    (a git revision) also `compare_figures` against that revision's build; `record`: every
+    execution is recorded, as with `execute --record`."""
     demo = ensure_demo(demo)
-    figures = execution_profile(demo, condition, seed, perception)
+    figures = execution_profile(demo, condition, seed, perception, record)
     if compare:
-        figures["compare"] = compare_figures(compare, demo, condition, seed, perception, repeats)
+        figures["compare"] = compare_figures(compare, demo, condition, seed, perception, repeats, record)
     return figures
 
 

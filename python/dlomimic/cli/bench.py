@@ -21,13 +21,15 @@ def add_parser(subparsers) -> None:
                            help="also time the build of git revision REV, interleaved in the same run")
     execution.add_argument("--repeats", type=int, default=2,
                            help="executions per build in --compare (default 2)")
+    execution.add_argument("--record", action="store_true",
+                           help="record every execution (to a temporary file), as execute --record does")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     if args.target == "execution":
         figures = BENCHMARKS["execution"](args.demo, args.condition, args.seed, args.perception,
-                                          compare=args.compare, repeats=args.repeats)
+                                          compare=args.compare, repeats=args.repeats, record=args.record)
     else:
         figures = BENCHMARKS[args.target]()
     if args.json:
