@@ -192,8 +192,8 @@ def test_errors_are_typed_and_one_line(lift, tmp_path):
     with pytest.raises(dlomimic.ParameterError,
                        match=re.escape("render: unknown camera 'side'; valid cameras: 'head', 'free'")):
         render_frame(lift, 1.0, camera="side")
-    assert "argument --camera: invalid choice: 'side'" in error_line(
-        dlomimic_cli("render", lift, "--frame", 1, "--out", tmp_path / "x.png", "--camera", "side"))
+    assert error_line(dlomimic_cli("render", lift, "--frame", 1, "--out", tmp_path / "x.png", "--camera", "side")) == (
+        "dlomimic render: render: unknown camera 'side'; valid cameras: 'head', 'free'")
     missing = tmp_path / "no" / "such" / "clip.mp4"
     line = error_line(dlomimic_cli("render", lift, "--out", missing))
     assert line.startswith(f"dlomimic render: {missing}: No such file or directory") and not missing.parent.exists()

@@ -9,8 +9,6 @@ from .values import finite_float, positive_float, positive_int
 
 
 def add_parser(subparsers) -> None:
-    from ..render import CAMERAS
-
     parser = subparsers.add_parser(
         "render", help="render a video or a still of a recording (from its simulator state)",
         description="Rebuilds the scene of a recorded demonstration or execution, puts it in each "
@@ -25,7 +23,8 @@ def add_parser(subparsers) -> None:
                         help="robot time of the first frame [s] (default: the start)")
     parser.add_argument("--end", type=finite_float, metavar="T", default=None,
                         help="robot time of the last frame [s] (default: the end)")
-    parser.add_argument("--camera", choices=list(CAMERAS), default="head",
+    # Checked by the library (dlomimic.render.CAMERAS, which needs h5py: not loaded to parse).
+    parser.add_argument("--camera", metavar="head|free", default="head",
                         help="head: the robot's head camera; free: a fixed overview (default %(default)s)")
     parser.add_argument("--fps", type=positive_float, default=None,
                         help="frames per second of robot time (default: the state rate, 25)")
