@@ -766,6 +766,11 @@ class DemonstrationWriter:
             json.loads(self.scene_json)
         except ValueError as e:
             raise DemonstrationError(f"scene is not valid JSON: {e}") from None
+        if sim_state_nq is not None:  # checked before the file is opened
+            if not (isinstance(sim_state_nq, (int, np.integer)) and sim_state_nq >= 1):
+                raise DemonstrationError(f"sim_state_nq must be an integer >= 1, got {sim_state_nq!r}")
+            if sim_state_rate_hz is None or not (math.isfinite(sim_state_rate_hz) and sim_state_rate_hz > 0):
+                raise DemonstrationError(f"sim_state_rate_hz must be finite and > 0 Hz, got {sim_state_rate_hz!r}")
         check_target(self.path, self.overwrite)
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)  # like `mkdir -p`
         self.rate_hz = float(rate_hz)
@@ -788,13 +793,8 @@ class DemonstrationWriter:
         self._sim = _create_sim(self._file, centerline_nodes) if centerline_nodes is not None else None
         if self._sim is None:
             self._file.require_group("sim")  # groups cannot be created in SWMR mode
-        self._sim_state = None
-        if sim_state_nq is not None:
-            if not (isinstance(sim_state_nq, (int, np.integer)) and sim_state_nq >= 1):
-                raise DemonstrationError(f"sim_state_nq must be an integer >= 1, got {sim_state_nq!r}")
-            if sim_state_rate_hz is None or not (math.isfinite(sim_state_rate_hz) and sim_state_rate_hz > 0):
-                raise DemonstrationError(f"sim_state_rate_hz must be finite and > 0 Hz, got {sim_state_rate_hz!r}")
-            self._sim_state = _create_sim_state(self._file, int(sim_state_nq), float(sim_state_rate_hz))
+        self._sim_state = (_create_sim_state(self._file, int(sim_state_nq), float(sim_state_rate_hz))
+                           if sim_state_nq is not None else None)
         self._sim_attrs: dict[str, Any] = {}
         self._file.swmr_mode = True
         self._buffer = {p: np.empty(_expected_shape(self._capacity, cols)) for p, cols in STREAMS}

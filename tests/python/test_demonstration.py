@@ -524,6 +524,7 @@ def test_writer_rejects_bad_simulator_state(tmp_path):
             writer.append_sim_state(t, qpos, offset)
     with pytest.raises(DemonstrationError, match=re.escape("sim_state_rate_hz must be finite and > 0 Hz, got None")):
         DemonstrationWriter(tmp_path / "b.h5", SCENE, sim_state_nq=9)
+    assert not list(tmp_path.glob("b*"))  # refused before any file was opened
     with DemonstrationWriter(tmp_path / "c.h5", SCENE, sim_state_nq=9, sim_state_rate_hz=25.0) as writer:
         with pytest.raises(DemonstrationError, match=re.escape("sim_state/qpos of samples 0.. has shape (4, 8), expected (4, 9)")):
             writer.append_sim_state(t, qpos[:, :8], offset)

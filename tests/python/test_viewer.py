@@ -77,7 +77,7 @@ except Exception as e:
     assert lines["FULL"] == "Viewer::add_arrow: the extra-geom capacity (max_user_geoms=2) is full; call clear_geoms()"
     plain_blue, arrow_blue = map(int, lines["BLUE"].split())
     assert arrow_blue > plain_blue + 100
-    assert lines["CAMERA"] == "unknown camera 'nope'; valid cameras: 'head'"
+    assert lines["CAMERA"] == "unknown camera 'nope'; valid cameras: 'overview', 'head'"
     assert lines["PLATFORM"].startswith("Error this process already renders with OpenGL platform 'glfw' and cannot also use 'osmesa'")
 
 
