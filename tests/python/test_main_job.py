@@ -3,12 +3,16 @@ committed Table II results."""
 from __future__ import annotations
 
 import json
+import os
+
+import pytest
 
 from conftest import REPO_ROOT
 
 COMMITTED = REPO_ROOT / "docs" / "results" / "table2_offset_trials.jsonl"
 
 
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores for a worker pool")
 def test_executions_in_worker_processes_equal_the_committed_trial(demo_path, tmp_path):
     """`workers=2` runs the execution in a spawned process; its result must be the trial line that
     Table II's run committed for the same demonstration content, condition and seed (computed by
