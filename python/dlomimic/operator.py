@@ -104,7 +104,7 @@ def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
     grasp arc lengths. `overrides`: SceneParams fields to change (e.g. {"tube_segments": 20} for the
     discretisation study, docs/performance.md), checked like `dlomimic scene --set`; the markers are
     the operator's and cannot be overridden."""
-    from .scene import load_params
+    from .scene import scene_params
 
     params = params or OperatorParams()
     overrides = dict(overrides or {})
@@ -112,7 +112,7 @@ def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
         from . import ParameterError
 
         raise ParameterError("demo_scene: the markers are the operator's planned grasps; they cannot be overridden")
-    scene = load_params(None, [f"{k}={json.dumps(v)}" for k, v in overrides.items()], layout)
+    scene = scene_params(overrides, layout)
     default = list(scene.markers)
     arcs = sorted({round(params.s_right_1, 4), round(params.s_right_2, 4), round(params.s_right_3, 4),
                    round(params.s_left, 4)})

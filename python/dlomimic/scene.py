@@ -20,11 +20,8 @@ def load_params(params_file: str | None, overrides: list[str], layout: str | Non
     integer, a boolean, a list of ..., an object with the same keys) before it reaches C++:
     ParameterError names the field."""
     from . import ParameterError
-    from .sim import SceneParams, constraint_layout
 
-    defaults = SceneParams().to_dict()
-    fields = {} if layout is None else {"constraints": [{"x": c.x, "y": c.y, "yaw": c.yaw}
-                                                        for c in constraint_layout(layout)]}
+    fields = {}
     if params_file:
         with open(params_file) as f:
             try:
@@ -36,16 +33,30 @@ def load_params(params_file: str | None, overrides: list[str], layout: str | Non
                                  f"got {type(loaded).__name__}")
         fields.update(loaded)
     fields.update(parse_set(overrides))
-    for key, value in fields.items():
+    return scene_params(fields, layout)
+
+
+def scene_params(fields: dict, layout: str | None = None):
+    """SceneParams from defaults, an optional named layout, then `fields` (name -> JSON value),
+    each checked against the type of the field's default before it reaches C++ (ParameterError
+    names the field)."""
+    from . import ParameterError
+    from .sim import SceneParams, constraint_layout
+
+    defaults = SceneParams().to_dict()
+    merged = {} if layout is None else {"constraints": [{"x": c.x, "y": c.y, "yaw": c.yaw}
+                                                        for c in constraint_layout(layout)]}
+    merged.update(fields)
+    for key, value in merged.items():
         if key not in defaults:
             raise ParameterError(f"unknown SceneParams field '{key}'; valid: {', '.join(sorted(defaults))}")
         check_value(key, value, defaults[key])
-    return SceneParams.from_dict(fields)
+    return SceneParams.from_dict(merged)
 
 
 def parse_set(items: list[str]) -> dict:
     """`--set field=value` items as a dict, each value parsed as JSON (a bare word stays a
-    string); the values are checked by `load_params`."""
+    string); the values are checked by `scene_params`."""
     from . import ParameterError
 
     fields = {}
