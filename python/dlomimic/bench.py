@@ -232,7 +232,9 @@ else:
 print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
                   "cpu_s": time.process_time() - cpu0, "reason": result.reason,
                   "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
-                  "peak_force": result.peak_force, "recording_s": result.timing.get("recording_s")}))
+                  "peak_force": result.peak_force,
+                  # builds before the timing breakdown (2026-12-14) have no `timing`
+                  "recording_s": getattr(result, "timing", {}).get("recording_s")}))
 """
 
 
@@ -360,7 +362,8 @@ def timed_execution(python_dir, demo: str, condition: str, seed: int, perception
         run = subprocess.run([sys.executable, "-c", _TIMED_EXECUTION, demo, condition, str(seed), perception, path],
                              capture_output=True, text=True, env=env)
     if run.returncode != 0:
-        raise RuntimeError(f"the timed execution with dlomimic from {python_dir} failed:\n{run.stderr.strip()}")
+        from . import Error
+        raise Error(f"the timed execution with dlomimic from {python_dir} failed:\n{run.stderr.strip()}")
     return json.loads(run.stdout.strip().splitlines()[-1])
 
 
