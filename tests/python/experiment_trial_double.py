@@ -81,3 +81,54 @@ def stalling_trial(spec) -> dict:
     if spec.seed >= 2:
         time.sleep(60.0)
     return wall_insertion_trial(spec)
+
+
+# --- stand-ins with a known tolerance (tests/python/test_tolerance.py) ----------------------------
+
+#: Grid step of the stand-ins' tolerances [m] (the tolerance study's default grid).
+TOLERANCE_STEP = 0.005
+_CONDITION_OFFSET = {"zero": 0, "normal": 0, "high": 3, "replay": -4}
+_DIRECTION_OFFSET = {"x+": 2, "x-": -3}
+
+
+def known_tolerance_index(condition: str, seed: int, direction: str) -> int:
+    """The stand-in's tolerance as a grid index k in -1..17: it inserts at base errors
+    r <= k * TOLERANCE_STEP and at none above (-1: not even at 0; 17: beyond the default grid)."""
+    return (5 * seed + _CONDITION_OFFSET[condition] + _DIRECTION_OFFSET.get(direction, 0)) % 19 - 1
+
+
+def threshold_outcome(spec, inserts: bool) -> dict:
+    """A trial line's result with `execute`'s fields: success or, for a failure, a location that
+    depends on how far beyond the tolerance the error is (a safety stop in the left re-grasp, a lost
+    support, or the plan done without constraint 2)."""
+    error = 0.01 if spec.base_error is None else spec.base_error
+    beyond = error - TOLERANCE_STEP * known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    result = {"constraint_1": True, "constraint_2": True, "success": True, "time_s": 100.0 + 100.0 * error,
+              "peak_force_n": 30.0 + 100.0 * error, "reason": "done", "status": "done", "seed": spec.seed,
+              "condition": spec.condition, "safety_stop": None, "stop_step": None, "stop_state": None,
+              "constraint_2_time_s": 107.0, "states_reached": 10, "states_total": 10}
+    if inserts:
+        return result
+    if beyond > 0.02 + 1e-9:
+        return result | {"constraint_2": False, "success": False, "reason": "safety_stop", "status": "safety_stop",
+                         "constraint_2_time_s": None, "states_reached": 6, "stop_step": 5, "stop_state": "G_l S_r",
+                         "safety_stop": {"step": 5, "state": "G_l S_r", "arm": "left", "force_n": 95.0, "t_s": 55.0}}
+    if beyond > 0.01 + 1e-9:
+        return result | {"constraint_2": False, "success": False, "reason": "support_lost", "status": "support_lost",
+                         "constraint_2_time_s": None, "states_reached": 8, "stop_step": 7, "stop_state": "S_l G_r"}
+    return result | {"constraint_2": False, "success": False, "constraint_2_time_s": None}
+
+
+def threshold_trial(spec) -> dict:
+    """Inserts iff the base error is at most the known tolerance (monotone in the error)."""
+    error = 0.01 if spec.base_error is None else spec.base_error
+    k = known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    return threshold_outcome(spec, error <= k * TOLERANCE_STEP + 1e-9)
+
+
+def island_trial(spec) -> dict:
+    """Not monotone: inserts up to the known tolerance and again at exactly 20 mm beyond it."""
+    error = 0.01 if spec.base_error is None else spec.base_error
+    k = known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    island = abs(error - (k + 4) * TOLERANCE_STEP) < 1e-9
+    return threshold_outcome(spec, error <= k * TOLERANCE_STEP + 1e-9 or island)

@@ -4,6 +4,7 @@ the real `execute` runs in test_experiments_execution.py only."""
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import os
@@ -23,6 +24,7 @@ import dlomimic
 from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, TruncatedCacheWarning,
                                   admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
+from dlomimic.experiments.stats import mcnemar_exact, quartiles, wilcoxon_signed_rank
 from dlomimic.plots import plot_fig7, read_primitive_log
 from dlomimic.experiments.trials import resolve_value
 from dlomimic import ParameterError
@@ -544,6 +546,75 @@ def test_mcnemar_exact_matches_the_binomial_test():
     assert mcnemar_exact([True] * 3, [False] * 3)[2] == pytest.approx(0.25)  # 2 * (1/2)^3
     with pytest.raises(dlomimic.ParameterError, match=r"equal lengths; got 2 and 1"):
         mcnemar_exact([True, False], [True])
+
+
+def _enumerated_p(d):
+    """Two-sided exact p by enumerating all sign flips of the non-zero differences, Pratt ranks."""
+    d = [round(v, 9) for v in d]
+    ranks = scipy.stats.rankdata(np.abs(d))
+    nonzero = [r for r, v in zip(ranks, d) if v != 0]
+    observed = sum(r for r, v in zip(ranks, d) if v > 0)
+    sums = [sum(r for r, s in zip(nonzero, signs) if s) for signs in itertools.product((0, 1), repeat=len(nonzero))]
+    below = sum(1 for s in sums if s <= observed + 1e-9) / len(sums)
+    above = sum(1 for s in sums if s >= observed - 1e-9) / len(sums)
+    return min(1.0, 2 * min(below, above))
+
+def test_wilcoxon_without_ties_or_zeros_equals_scipys_exact_test():
+    rng = np.random.default_rng(4)
+    for n in (5, 9, 14):
+        x = rng.normal(size=n)
+        y = x + rng.normal(0.3, 1.0, size=n)
+        ours = wilcoxon_signed_rank(x, y)
+        theirs = scipy.stats.wilcoxon(x, y, method="exact")
+        assert ours.method == "exact" and ours.zeros == 0
+        assert ours.statistic == theirs.statistic
+        assert ours.p_value == pytest.approx(theirs.pvalue, rel=1e-12)
+
+def test_wilcoxon_with_ties_and_zeros_is_exact_by_enumeration_and_its_normal_p_is_scipys():
+    # Tolerances in mm on a 5 mm grid: many ties, several zero differences.
+    x = [40, 45, 35, 40, 60, 25, 40, 55, 50, 45, 30, 40]
+    y = [40, 35, 35, 30, 45, 30, 40, 40, 40, 35, 30, 35]
+    ours = wilcoxon_signed_rank(x, y)
+    d = np.subtract(x, y)
+    assert (ours.pairs, ours.zeros, ours.positive, ours.negative) == (12, 4, 7, 1)
+    ranks = scipy.stats.rankdata(np.abs(d))
+    assert ours.r_plus == ranks[d > 0].sum() and ours.r_minus == ranks[d < 0].sum()
+    assert ours.p_value == pytest.approx(_enumerated_p(d), rel=1e-12)
+    approx = scipy.stats.wilcoxon(x, y, zero_method="pratt", method="approx")
+    assert ours.statistic == approx.statistic and ours.p_normal == pytest.approx(approx.pvalue, rel=1e-12)
+    assert ours.median_difference == np.median(d)
+    # Floating-point grid values tie as decimals do (0.045 - 0.04 and 0.04 - 0.035).
+    metres = wilcoxon_signed_rank([0.045, 0.04, 0.05], [0.04, 0.035, 0.045])
+    assert (metres.r_plus, metres.positive) == (6.0, 3)
+    # All equal: no evidence either way.
+    assert wilcoxon_signed_rank([1, 2], [1, 2]).p_value == 1.0
+    with pytest.raises(dlomimic.ParameterError, match=r"equal lengths; got 2 and 1"):
+        wilcoxon_signed_rank([1, 2], [1])
+
+def test_quartiles_are_numpys_linear_percentiles():
+    for values in ([0.04], [0.04, 0.03], [-0.005, 0.0, 0.035, 0.04, 0.06, 0.08, 0.08]):
+        assert quartiles(values) == pytest.approx(tuple(np.percentile(values, [25, 50, 75])), abs=1e-15)
+
+
+def test_robustness_reports_mcnemar_against_normal_per_magnitude(tmp_path):
+    from experiment_trial_double import threshold_trial
+
+    demo = tmp_path / "demo.h5"
+    _fake_demo(demo, b"demo")
+    magnitudes = [0.0, 0.03, 0.06]
+    run_robustness(demo, tmp_path / "r", magnitudes=magnitudes, conditions=["normal", "high", "replay"], trials=8,
+                   direction="x+", trial_function=threshold_trial, progress=False)
+    text = (tmp_path / "r" / "robustness.md").read_text()
+    assert "| error [mm] | comparison | pairs |" in text
+    for m in magnitudes:
+        normal = [threshold_trial(TrialSpec("d", "normal", s, base_error=m, error_direction="x+"))["success"]
+                  for s in range(8)]
+        for other in ("high", "replay"):
+            mine = [threshold_trial(TrialSpec("d", other, s, base_error=m, error_direction="x+"))["success"]
+                    for s in range(8)]
+            n_ab, n_ba, p = mcnemar_exact(normal, mine)
+            (row,) = [line for line in text.splitlines() if line.startswith(f"| {m * 1000:g} | normal vs {other} | 8 |")]
+            assert row.endswith(f"| {n_ab} / {n_ba}, p = {p:.3g} |"), row  # the last column: both constraints
 
 
 def test_two_runs_cannot_share_a_cache(tmp_path):

@@ -9,8 +9,9 @@ its heading (`execute(..., base_error=r, error_direction=direction)`):
   the tube and a wall is in); "y": dy = +-r, along the tube;
 - "box": the paper's dx, dy ~ U(-r, r) (r is then a bound, not the magnitude).
 
-Writes `trials.jsonl`, `robustness.csv`, `robustness.md` (successes per magnitude and condition)
-and `robustness.png` (one curve per condition, 95% Wilson intervals) in `out/`.
+Writes `trials.jsonl`, `robustness.csv`, `robustness.md` (successes per magnitude and condition,
+and per magnitude the exact McNemar test of each condition against normal on the same seeds) and
+`robustness.png` (one curve per condition, 95% Wilson intervals) in `out/`.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from .._core import ParameterError
 from .executors import run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_robustness
-from .table2 import _fmt, format_peaks, format_safety_stops, provenance, write_csv
+from .table2 import _fmt, format_paired, format_peaks, format_safety_stops, paired_comparisons, provenance, write_csv
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
 
 __all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness", "read_robustness_csv"]
@@ -69,7 +70,10 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
         "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
         "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
         "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off"}
-    (out / "robustness.md").write_text(format_robustness(summaries, info))
+    paired = [row | {"base_error_m": magnitude} for magnitude in magnitudes
+              for row in paired_comparisons([r for r in records if r["spec"]["base_error"] == magnitude],
+                                            "normal", conditions)]
+    (out / "robustness.md").write_text(format_robustness(summaries, info, paired))
     return summaries
 
 
@@ -96,9 +100,11 @@ def read_robustness_csv(path: str | Path) -> dict[tuple[str, float], GroupSummar
     return summaries
 
 
-def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: dict | None = None) -> str:
+def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: dict | None = None,
+                      paired: Sequence[dict] = ()) -> str:
     """Markdown: one row per magnitude, per condition the successes of constraint 1 and 2 and the
-    execution statuses other than done."""
+    execution statuses other than done; the forces; the paired comparisons (`paired`: rows of
+    `table2.paired_comparisons` with their `base_error_m`)."""
     conditions = list(dict.fromkeys(c for c, _ in summaries))
     magnitudes = sorted({m for _, m in summaries})
     lines = ["# Robustness (dlomimic simulation)", ""] + [f"- {k}: {v}" for k, v in (info or {}).items()]
@@ -121,4 +127,8 @@ def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: di
         cells = [f"{format_peaks(summaries[(c, m)])}; {_fmt(summaries[(c, m)].internal_force_max_n)}; "
                  f"{format_safety_stops(summaries[(c, m)])}" for c in conditions]
         lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")
+    if paired:
+        lines += ["", "Paired comparisons per error (the same seeds, i.e. the same placements; exact McNemar test on "
+                  "the discordant pairs: seeds where only one of the two succeeded):", "",
+                  format_paired(paired).rstrip("\n")]
     return "\n".join(lines) + "\n"

@@ -1,4 +1,5 @@
-"""Statistics of trial outcomes: Wilson score intervals and per-group summaries."""
+"""Statistics of trial outcomes: Wilson score intervals, paired tests (exact McNemar on paired
+outcomes, exact Wilcoxon signed-rank on paired measurements), quartiles and per-group summaries."""
 from __future__ import annotations
 
 import math
@@ -9,7 +10,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from .._core import ParameterError
 from ..force_figures import KINDS, peak_by_kind
 
-__all__ = ["wilson_interval", "mcnemar_exact", "RateSummary", "InsertionSummary", "GroupSummary", "summarize"]
+__all__ = ["wilson_interval", "mcnemar_exact", "WilcoxonResult", "wilcoxon_signed_rank", "quartiles", "RateSummary", "InsertionSummary", "GroupSummary", "summarize"]
 
 
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -52,6 +53,134 @@ def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> tuple[int, int, float
         return 0, 0, 1.0
     tail = sum(math.comb(n, i) for i in range(min(n_ab, n_ba) + 1)) / 2.0 ** n
     return n_ab, n_ba, min(1.0, 2.0 * tail)
+
+
+#: Decimals the paired differences are rounded to before ranking (in the unit of the data): grid
+#: steps that are equal in decimal (40 - 35 and 45 - 40 mm) tie exactly, not to the last bit.
+DIFFERENCE_DECIMALS = 9
+#: Up to this many non-zero differences the p-value is exact (the distribution is counted); beyond,
+#: the normal approximation (the study's pairs are far fewer).
+EXACT_MAX_PAIRS = 200
+
+
+@dataclass(frozen=True)
+class WilcoxonResult:
+    """A paired Wilcoxon signed-rank test of x against y (differences d = x - y)."""
+
+    pairs: int  #: pairs compared
+    zeros: int  #: pairs with d = 0
+    positive: int  #: pairs with d > 0 (x larger)
+    negative: int  #: pairs with d < 0
+    r_plus: float  #: sum of the ranks of |d| over d > 0 (Pratt: zeros ranked, then dropped)
+    r_minus: float  #: the same over d < 0
+    statistic: float  #: min(r_plus, r_minus) (SciPy's two-sided statistic)
+    p_value: float  #: two-sided; exact (method "exact") or the normal approximation ("normal")
+    p_normal: float  #: the normal approximation's two-sided p (tie-corrected, Pratt-adjusted, no continuity correction)
+    method: str  #: "exact" or "normal" (how p_value was computed)
+    median_difference: float  #: median of d (the unit of the data); NaN for no pairs
+
+
+def wilcoxon_signed_rank(x: Sequence[float], y: Sequence[float]) -> WilcoxonResult:
+    """Two-sided Wilcoxon signed-rank test of paired measurements, zero differences by Pratt's
+    method: every |d| is ranked (mid-ranks for ties) with the zeros included, then the zeros' ranks
+    are dropped. The p-value is exact, conditional on the observed ranks: under the null hypothesis
+    each non-zero difference is positive or negative with probability 1/2 independently, so r_plus
+    is the sum of a random subset of the observed ranks; its distribution is counted exactly (all
+    2^m subsets, by dynamic programming over the doubled ranks, which are integers), ties and zeros
+    included, and p = min(1, 2 min(P[R+ <= r_plus], P[R+ >= r_plus])). Beyond EXACT_MAX_PAIRS
+    non-zero differences the normal approximation is used. All differences zero (or none): p = 1.
+
+    SciPy 1.10's `wilcoxon(..., method="exact")` assumes no ties and refuses zeros (it falls back
+    to the normal approximation); with no ties and no zeros the two agree. Differences are rounded
+    to DIFFERENCE_DECIMALS decimals first."""
+    if len(x) != len(y):
+        raise ParameterError(f"wilcoxon_signed_rank: paired samples must have equal lengths; got {len(x)} and {len(y)}")
+    d = [round(float(a) - float(b), DIFFERENCE_DECIMALS) for a, b in zip(x, y)]
+    if any(not math.isfinite(v) for v in d):
+        raise ParameterError(f"wilcoxon_signed_rank: the samples must be finite; got differences {d}")
+    n = len(d)
+    if n == 0:
+        return WilcoxonResult(0, 0, 0, 0, 0.0, 0.0, 0.0, 1.0, 1.0, "exact", math.nan)
+    ranks = _mid_ranks([abs(v) for v in d])
+    r_plus = sum(r for r, v in zip(ranks, d) if v > 0)
+    r_minus = sum(r for r, v in zip(ranks, d) if v < 0)
+    nonzero = [r for r, v in zip(ranks, d) if v != 0]
+    zeros = n - len(nonzero)
+    p_normal = _wilcoxon_normal_p(r_plus, ranks, zeros, n)
+    if not nonzero:
+        p, method = 1.0, "exact"
+    elif len(nonzero) <= EXACT_MAX_PAIRS:
+        p, method = _wilcoxon_exact_p(r_plus, nonzero), "exact"
+    else:
+        p, method = p_normal, "normal"
+    return WilcoxonResult(pairs=n, zeros=zeros, positive=sum(1 for v in d if v > 0),
+                          negative=sum(1 for v in d if v < 0), r_plus=r_plus, r_minus=r_minus,
+                          statistic=min(r_plus, r_minus), p_value=p, p_normal=p_normal, method=method,
+                          median_difference=statistics.median(d))
+
+
+def _mid_ranks(values: Sequence[float]) -> list[float]:
+    """Ranks 1..n of `values`, ties getting the mean of their ranks."""
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    ranks = [0.0] * len(values)
+    start = 0
+    while start < len(order):
+        end = start
+        while end + 1 < len(order) and values[order[end + 1]] == values[order[start]]:
+            end += 1
+        for position in range(start, end + 1):
+            ranks[order[position]] = (start + end) / 2.0 + 1.0
+        start = end + 1
+    return ranks
+
+
+def _wilcoxon_exact_p(r_plus: float, ranks: Sequence[float]) -> float:
+    """Two-sided exact p of r_plus when each of `ranks` counts towards R+ with probability 1/2."""
+    doubled = [int(round(2.0 * r)) for r in ranks]  # mid-ranks are multiples of 1/2
+    counts = [1] + [0] * sum(doubled)  # counts[s]: subsets whose doubled ranks sum to s (exact integers)
+    total = 0
+    for rank in doubled:
+        total += rank
+        for s in range(total, rank - 1, -1):
+            counts[s] += counts[s - rank]
+    observed = int(round(2.0 * r_plus))
+    below = sum(counts[:observed + 1])
+    above = sum(counts[observed:])
+    return min(1.0, 2.0 * min(below, above) / 2 ** len(ranks))
+
+
+def _wilcoxon_normal_p(r_plus: float, ranks: Sequence[float], zeros: int, n: int) -> float:
+    """The normal approximation's two-sided p of the statistic min(R+, R-) (SciPy's formula,
+    zero_method "pratt", correction=False): mean and variance of the n ranks less those of the zeros
+    (Cureton), less the tie correction over the non-zero ranks."""
+    nonzero_total = n * (n + 1) / 2.0 - zeros * (zeros + 1) / 2.0
+    statistic = min(r_plus, nonzero_total - r_plus)
+    mean = n * (n + 1) * 0.25 - zeros * (zeros + 1) * 0.25
+    variance = n * (n + 1) * (2 * n + 1) - zeros * (zeros + 1) * (2 * zeros + 1)
+    nonzero_ranks = sorted(ranks)[zeros:]  # the zeros have the smallest |d|, so the smallest ranks
+    for value in set(nonzero_ranks):
+        t = nonzero_ranks.count(value)
+        variance -= 0.5 * t * (t * t - 1)
+    if variance <= 0.0:
+        return 1.0
+    z = (statistic - mean) / math.sqrt(variance / 24.0)
+    return min(1.0, 2.0 * statistics.NormalDist().cdf(-abs(z)))
+
+
+def quartiles(values: Sequence[float]) -> tuple[float, float, float]:
+    """(first quartile, median, third quartile) of `values`, linearly interpolated between order
+    statistics (NumPy's default `percentile` method: position p (n - 1) in the sorted values)."""
+    ordered = sorted(float(v) for v in values)
+    if not ordered:
+        raise ParameterError("quartiles: no values")
+
+    def at(fraction: float) -> float:
+        position = fraction * (len(ordered) - 1)
+        low = math.floor(position)
+        high = min(low + 1, len(ordered) - 1)
+        return ordered[low] + (ordered[high] - ordered[low]) * (position - low)
+
+    return at(0.25), at(0.5), at(0.75)
 
 
 @dataclass(frozen=True)

@@ -108,13 +108,16 @@ def paired_comparisons(records: Sequence[dict], reference: str, others: Sequence
 
 
 def format_paired(rows: Sequence[dict]) -> str:
-    """Markdown: discordant pairs (reference only / other only) and the exact McNemar p-value."""
-    lines = ["| comparison | pairs | constraint 1: ref only / other only, p | constraint 2 | both |",
-             "|---|---|---|---|---|"]
+    """Markdown: discordant pairs (reference only / other only) and the exact McNemar p-value; a
+    first column "error [mm]" when the rows carry `base_error_m` (the robustness study's)."""
+    by_error = bool(rows) and "base_error_m" in rows[0]
+    lines = [("| error [mm] " if by_error else "") + "| comparison | pairs | constraint 1: ref only / other only, p "
+             "| constraint 2 | both |", "|---" * (6 if by_error else 5) + "|"]
     for r in rows:
         cells = [f"{r[f'{n}_reference_only']} / {r[f'{n}_other_only']}, p = {r[f'{n}_p']:.3g}"
                  for n in ("constraint_1", "constraint_2", "success")]
-        lines.append(f"| {r['reference']} vs {r['other']} | {r['pairs']} | " + " | ".join(cells) + " |")
+        lines.append((f"| {r['base_error_m'] * 1000:g} " if by_error else "")
+                     + f"| {r['reference']} vs {r['other']} | {r['pairs']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
