@@ -40,7 +40,7 @@ import numpy as np
 
 from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
 from ._core import sim as _sim
-from .force_figures import force_fields
+from .force_figures import force_fields, state_name
 from .insertions import insertion_fields
 from .perception import MarkerNotFound
 
@@ -114,6 +114,10 @@ class ExecutionResult:
     #: Where a safety stop happened: step (combined-state index), state ("G_l S_r"), arm (the one
     #: with the larger |f| in the stopping cycle), force_n [N], t_s (robot time [s]); None otherwise.
     safety_stop: dict | None = None
+    #: Where the session stopped when it did not run the plan to its end (reason other than
+    #: "done"): the combined-state index it was in and its name ("S_l G_r"); None after "done".
+    stop_step: int | None = None
+    stop_state: str | None = None
 
     @property
     def success(self) -> bool:
@@ -389,7 +393,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
         grasps=grasps, constraint_events=constraint_events, pacing=_pacing(pacer),
         timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events),
-        **force_fields(runner, task))
+        **force_fields(runner, task), **_stop_site(reason, runner, task))
     if annotate is not None:
         result = annotate(result)
     if recording.writer is not None:
@@ -398,6 +402,15 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
 
         recording.writer.close(finish=lambda path: write_execution_extras(path, steps, runner, task, result))
     return result
+
+
+def _stop_site(reason: str, runner, task) -> dict:
+    """ExecutionResult.stop_step / stop_state: the combined state the session stopped in (the
+    experiments' failure locations), None when the plan ran to its end."""
+    if reason == "done" or not task.steps:
+        return {"stop_step": None, "stop_state": None}
+    step = min(max(int(runner.current_step), 0), len(task.steps) - 1)
+    return {"stop_step": step, "stop_state": state_name(task, step)}
 
 
 def _timing(wall: float, loop_s: float, vision: list[dict], recording_s: float) -> dict:

@@ -259,6 +259,8 @@ def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening(tm
 
     result = run_plan(grasp_plan(), KinematicRobot(sense_grasp_point=False), Elsewhere(), params=params())
     assert result.reason == "grasp_failed"
+    # Where it stopped: the first combined state, the left Grasp beside the right Idle.
+    assert (result.stop_step, result.stop_state) == (0, "G_l I_r")
     g = TaskRunnerParams().grasp
     assert result.message == (
         "left grasp failed: no grasp point sensed and the gripper opening 0.0000 m is not the tube's "
@@ -444,6 +446,7 @@ def test_the_result_and_its_trial_line_report_the_force_of_each_primitive_kind()
     # The right hand never holds the tube: no internal force; no safety stop.
     assert result.internal_force_peak is None and result.internal_force_state is None
     assert result.safety_stop is None
+    assert result.stop_step is None and result.stop_state is None  # the plan ran to its end
     spec = TrialSpec(demo="d.h5", condition="normal", seed=0, demo_sha256="0" * 64)
     line = json.loads(record_line(spec, normalize_result(result.to_dict(), spec), wall_s=1.0))
     for name in ("peak_force_by_kind", "peak_force_total", "internal_force_peak", "internal_force_time_s",
