@@ -6,7 +6,9 @@
 - `plot_grasp_sequence`: the grasped intervals per arm and the force of a recording
   (`dlomimic inspect`, `dlomimic.inspection`);
 - `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
-  (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`).
+  (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`);
+- `plot_tolerance`: the tolerance study's curves, one panel per direction
+  (`dlomimic.experiments.tolerance`).
 
 Fig. 7 reads the first haptic primitive of an execution file written by
 `execute(..., run=RunOptions(record=path))`: group `/primitives/0000` (attr `arm`) with the
@@ -29,7 +31,7 @@ if TYPE_CHECKING:
     from .experiments.stats import GroupSummary
 
 __all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence",
-           "plot_robustness", "plot_sweep"]
+           "plot_robustness", "plot_sweep", "plot_tolerance"]
 
 #: Vertical order of the primitives in the state plot (paper Fig. 6, bottom).
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
@@ -274,7 +276,9 @@ def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray],
 ROBUSTNESS_X_LABELS = {"radial": "base position error magnitude, random heading [mm]",
                        "x": "base position error across the constraint walls (x) [mm]",
                        "y": "base position error along the tube (y) [mm]",
-                       "box": "bound r of the base error, dx, dy ~ U(-r, r) [mm]"}
+                       "box": "bound r of the base error, dx, dy ~ U(-r, r) [mm]",
+                       "x+": "base moved towards the testbed, across the walls (+x) [mm]",
+                       "x-": "base moved away from the testbed, across the walls (-x) [mm]"}
 
 
 def plot_robustness(summaries: Mapping[tuple[str, float], GroupSummary], path: str | Path, *,
@@ -346,6 +350,37 @@ def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
                     bright = image.norm(data[i, j]) > 0.6  # dark text on the bright end of the map
                     axis.text(j, i, fmt.format(data[i, j]), ha="center", va="center",
                               color="k" if bright else "w", fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def plot_tolerance(report, path: str | Path) -> None:
+    """One panel per direction of a `ToleranceReport`: per variant, the fraction of units whose
+    tolerance is >= r against the grid error r [mm] (under monotonicity the success rate at r) with
+    its 95% Wilson interval as a band."""
+    plt = pyplot()
+    directions = list(report.directions)
+    figure, axes = plt.subplots(1, len(directions), figsize=(5.5 * len(directions), 4.2), sharey=True, squeeze=False)
+    grid_mm = np.array(report.grid) * 1000.0
+    styles = ("-", "--", "-.", ":")
+    for axis, direction in zip(axes[0], directions):
+        for index, variant in enumerate(report.variants):
+            curve = report.curve(variant, direction)
+            if curve[0] is None:
+                continue
+            rate = np.array([c.rate for c in curve])
+            # Equal curves (zero and normal often are) stay visible: their own line style each.
+            line, = axis.plot(grid_mm, rate, styles[index % len(styles)], marker="o", markersize=3,
+                              label=f"{variant.label} (n = {curve[0].trials})")
+            axis.fill_between(grid_mm, [c.low for c in curve], [c.high for c in curve],
+                              color=line.get_color(), alpha=0.08, linewidth=0)
+        axis.set_title(f"{direction}: units with tolerance >= r (95% Wilson)")
+        axis.set_xlabel(ROBUSTNESS_X_LABELS.get(direction, f"base positioning error ({direction}) [mm]"))
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(alpha=0.3)
+    axes[0][0].set_ylabel("fraction inserting both constraints")
+    axes[0][-1].legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)

@@ -1,4 +1,5 @@
-"""`dlomimic experiment {table2,robustness,sweep,fig6,fig7,benchmark}` (`dlomimic.experiments`)."""
+"""`dlomimic experiment {table2,robustness,robustness-plot,tolerance,tolerance-report,sweep,fig6,fig7,benchmark}`
+(`dlomimic.experiments`)."""
 from __future__ import annotations
 
 import argparse
@@ -62,6 +63,22 @@ def _compliant_phases(parser: argparse.ArgumentParser) -> None:
                         help="force-limited grasp descent: close where |f| first exceeds N newtons (default: off)")
 
 
+def _directions(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names or any(n not in ERROR_DIRECTIONS for n in names) or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"directions must be distinct values among {','.join(ERROR_DIRECTIONS)}; "
+                                         f"got {text!r}")
+    return names
+
+
+def _tolerance_design(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--grid", default=None, metavar="R0,R1,...|START:STOP:STEP",
+                        help="grid of base errors [m] the bisection runs on (default 0:0.08:0.005)")
+    parser.add_argument("--directions", type=_directions, default=["x+", "x-"],
+                        help="comma-separated error directions, each its own units (default x+,x-: across the "
+                             "walls, towards and away from the testbed)")
+
+
 def _passivity_modes(text: str) -> list[str]:
     names = [v.strip() for v in text.split(",") if v.strip()]
     if not names or any(n not in PASSIVITY_MODES for n in names):
@@ -109,6 +126,27 @@ def add_parser(subparsers) -> None:
                         help="the study's --direction (the x axis label; default radial)")
     redraw.add_argument("--out", required=True, metavar="OUT.png", help="the figure to write")
     redraw.set_defaults(func=_run_robustness_plot)
+
+    tolerance = commands.add_parser("tolerance", help="per condition, seed and sign the largest base error that "
+                                    "still inserts both constraints, by bisection on a grid")
+    _common(tolerance, "results/tolerance", 20)
+    tolerance.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    _carry(tolerance)
+    _passivity(tolerance)
+    _compliant_phases(tolerance)
+    _tolerance_design(tolerance)
+    tolerance.set_defaults(func=_run_tolerance)
+
+    tolerance_report = commands.add_parser("tolerance-report", help="rewrite tolerance.md/.csv/.png from the trial "
+                                           "lines of a tolerance study (no execution)")
+    tolerance_report.add_argument("--out", required=True,
+                                  help="directory holding trials.jsonl (the report files are written there)")
+    tolerance_report.add_argument("--trials-file", default=None, metavar="TRIALS.jsonl",
+                                  help="read these trial lines instead of OUT/trials.jsonl (e.g. committed ones)")
+    tolerance_report.add_argument("--demo", default=None,
+                                  help="only the trials of this demonstration (default: every one in the lines)")
+    _tolerance_design(tolerance_report)
+    tolerance_report.set_defaults(func=_run_tolerance_report)
 
     sweep = commands.add_parser("sweep", help="grid over admittance / time-warp parameters")
     _common(sweep, "results/sweep", 5)
@@ -178,6 +216,43 @@ def _run_robustness_plot(args) -> int:
     plot_robustness(read_robustness_csv(args.csv), args.out, direction=args.direction)
     print(f"wrote {args.out}")
     return 0
+
+
+def _run_tolerance(args) -> int:
+    from ..experiments.tolerance import DEFAULT_GRID, parse_grid, run_tolerance
+
+    grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
+    report = run_tolerance(args.demo, args.out, grid=grid, directions=args.directions,
+                           conditions=args.conditions, trials=args.trials, first_seed=args.seed, workers=args.workers,
+                           scheduler=args.scheduler, trial_function=load_trial_function(args.trial_function),
+                           progress=not args.no_progress, perception=args.perception, carry=args.carry,
+                           passivity=args.passivity, grasp_retries=args.grasp_retries,
+                           grasp_contact_force=args.grasp_contact_force)
+    _print_tolerances(report)
+    print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
+    return 0
+
+
+def _run_tolerance_report(args) -> int:
+    from ..experiments.tolerance import DEFAULT_GRID, parse_grid, read_tolerance_report, write_tolerance_files
+    from ..experiments.trials import demo_digest
+
+    grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
+    report = read_tolerance_report(args.trials_file or args.out, grid, args.directions,
+                                   demo_digest(args.demo) if args.demo else None)
+    write_tolerance_files(report, args.out)
+    _print_tolerances(report)
+    print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png")
+    return 0
+
+
+def _print_tolerances(report) -> None:
+    for variant in report.variants:
+        for direction in report.directions:
+            s = report.summary(variant, direction)
+            median = ("-" if s.units == 0 else f"< {report.grid[0] * 1000:g} mm" if s.median_m < report.grid[0]
+                      else f"{s.median_m * 1000:g} mm")
+            print(f"{s.label:>24} {direction:>3}  {s.units} units, median tolerance {median}, {s.incomplete} incomplete")
 
 
 def _run_sweep(args) -> int:

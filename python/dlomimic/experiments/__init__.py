@@ -3,8 +3,10 @@
 - `trials`: `TrialSpec` (condition, seed, overrides), paired seeds, the real trial function.
 - `cache`: `TrialCache`, the crash-safe `trials.jsonl` that makes every run resumable.
 - `executors`: `run_trials` in-process, on spawned local processes, or on a Dask cluster.
-- `stats`: Wilson intervals and per-group summaries.
-- `table2`, `robustness`, `sweep`: the studies (`dlomimic experiment ...`, `dlomimic.cli.experiment`).
+- `stats`: Wilson intervals, exact McNemar and Wilcoxon signed-rank tests, per-group summaries.
+- `failures`: where a failing trial failed (one label per trial line).
+- `table2`, `robustness`, `tolerance`, `sweep`: the studies (`dlomimic experiment ...`,
+  `dlomimic.cli.experiment`).
 
 Fig. 7 and the throughput figure are drawn by `dlomimic.plots`; trials per hour are measured by
 `dlomimic.bench.measure_throughput`.
@@ -12,9 +14,12 @@ Fig. 7 and the throughput figure are drawn by `dlomimic.plots`; trials per hour 
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
 from .executors import TrialsInterrupted, WorkersReducedWarning, check_workers, run_trials
 from .robustness import DEFAULT_MAGNITUDES, plot_robustness, run_robustness
-from .stats import GroupSummary, InsertionSummary, RateSummary, summarize, wilson_interval
+from .failures import failure_location
+from .stats import (GroupSummary, InsertionSummary, RateSummary, WilcoxonResult, mcnemar_exact, summarize,
+                    wilcoxon_signed_rank, wilson_interval)
 from .sweep import plot_sweep, resolve_grid, run_sweep
 from .table2 import format_table2, run_table2
+from .tolerance import DEFAULT_GRID, ToleranceReport, read_tolerance_report, run_tolerance, tolerance_report
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialSpec,
                      admittance_params, paired_specs, run_execution_trial, time_warp)
 
@@ -34,6 +39,15 @@ __all__ = [
     "RateSummary",
     "summarize",
     "wilson_interval",
+    "mcnemar_exact",
+    "WilcoxonResult",
+    "wilcoxon_signed_rank",
+    "failure_location",
+    "DEFAULT_GRID",
+    "ToleranceReport",
+    "read_tolerance_report",
+    "run_tolerance",
+    "tolerance_report",
     "plot_sweep",
     "resolve_grid",
     "run_sweep",

@@ -127,8 +127,12 @@ def _progress(total: int, initial: int, enabled: bool, description: str):
 
 def run_trials(specs: Sequence[TrialSpec], trial_function: TrialFunction = run_execution_trial, *,
                cache: TrialCache | str | Path | None = None, workers: int = 1, scheduler: str | None = None,
-               progress: bool = True, description: str = "trials") -> list[dict]:
+               progress: bool = True, description: str = "trials", bar=None) -> list[dict]:
     """Records (see `TrialCache.append`) for `specs`, in order; runs only what `cache` lacks.
+
+    `bar`: an open tqdm progress bar to advance by one per trial (cached ones included) instead of
+    a bar of this call's own (`progress`, `description`); the caller closes it (the rounds of a
+    tolerance study's bisections share one).
 
     A trial that raises (or whose worker process dies) stops the run with `ExperimentError` naming
     its spec; trials not yet started are cancelled, those finished or running at that moment are
@@ -141,14 +145,14 @@ def run_trials(specs: Sequence[TrialSpec], trial_function: TrialFunction = run_e
     if scheduler is None:
         workers = check_workers(workers)
     if cache is None:
-        return _run(specs, trial_function, None, workers, scheduler, progress, description)
+        return _run(specs, trial_function, None, workers, scheduler, progress, description, bar)
     if not isinstance(cache, TrialCache):
         cache = TrialCache(cache)
     with cache.exclusive():
-        return _run(specs, trial_function, cache, workers, scheduler, progress, description)
+        return _run(specs, trial_function, cache, workers, scheduler, progress, description, bar)
 
 
-def _run(specs, trial_function, cache, workers, scheduler, progress, description) -> list[dict]:
+def _run(specs, trial_function, cache, workers, scheduler, progress, description, shared_bar=None) -> list[dict]:
     store: dict[str, dict] = {}
     pending: list[TrialSpec] = []
     seen: set[str] = set()
@@ -168,7 +172,11 @@ def _run(specs, trial_function, cache, workers, scheduler, progress, description
         else:
             store[spec.key] = TrialRecord(json.loads(record_line(spec, result, wall_s, cpu_s)))
 
-    bar = _progress(len(seen), len(seen) - len(pending), progress, description)
+    if shared_bar is None:
+        bar = _progress(len(seen), len(seen) - len(pending), progress, description)
+    else:
+        bar = shared_bar
+        bar.update(len(seen) - len(pending))
     try:
         if pending:
             if scheduler is not None:
@@ -180,12 +188,14 @@ def _run(specs, trial_function, cache, workers, scheduler, progress, description
             else:
                 _run_processes(pending, trial_function, workers, finish, bar)
     except KeyboardInterrupt:
-        bar.close()
+        if shared_bar is None:
+            bar.close()
         resume = ("re-run the same command to resume" if cache is not None
                   else "nothing was cached (run with a cache to resume)")
         raise TrialsInterrupted(f"interrupted after {len(store)} of {len(seen)} trials; {resume}") from None
     finally:
-        bar.close()
+        if shared_bar is None:
+            bar.close()
     return [store[spec.key] for spec in specs]
 
 

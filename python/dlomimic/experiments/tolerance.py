@@ -1,0 +1,710 @@
+"""Tolerance study: per condition, seed and sign, the largest base error that still inserts both
+constraints, found by bisection on a grid of errors (docs/experiments.md, "Tolerance study").
+
+A unit is (variant, seed, direction): a variant is a condition with its execution options (the
+compliant phases, the passivity, ...), the direction "x+" or "x-" (the base moved towards / away
+from the testbed, across the walls; any of `ERROR_DIRECTIONS` is accepted). Its trial at grid
+error r is the ordinary trial `paired_specs(..., base_error=r, error_direction=direction)`: the
+same TrialSpec and cache key as `experiment robustness` at that magnitude, so the two tools share
+one `trials.jsonl` and resume from each other's lines.
+
+**Monotonicity assumption**: for a fixed seed (the same dyaw, tracking error and depth noise, the
+base error only scaled), success is monotone in r: a unit inserts at every grid error up to its
+tolerance and at none beyond. Then the tolerance is found by bisection over the grid indices:
+`lo` is the largest index known to succeed (-1: none), `hi` the smallest known to fail (the grid's
+length: none); probe `(lo + hi) // 2` until `hi = lo + 1`. A grid of n points needs at most
+`n.bit_length()` = ceil(log2(n + 1)) probes per unit (5 for the default 17 points, against 17
+for the whole grid). The bisection alone never sees the assumption violated (it probes above its
+last success and below its last failure only); every other trial of the unit in the cache (a
+robustness run at other magnitudes, off-grid ones included) is checked against it, and each
+violation is reported: a failure at some error with a success at a larger one.
+
+Rounds: every round submits the next missing probe of every unfinished unit to the executor at
+once (so all workers stay busy), stores each result as it comes (the cache) and resumes from the
+cache after a kill. The report (`tolerance_report`) only reads trial lines: it replays every
+unit's bisection on the cached outcomes, so `experiment tolerance-report` redraws the files from
+the committed lines with no execution.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from .._core import ParameterError
+from .cache import TrialCache
+from .executors import run_trials
+from .failures import failure_location, step_names, succeeded
+from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
+from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialSpec, demo_digest, paired_specs, run_execution_trial
+
+__all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "parse_grid", "check_grid", "max_probes", "Bisection",
+           "Variant", "UnitResult", "ToleranceReport", "run_tolerance", "tolerance_report", "write_tolerance_files"]
+
+#: Grid of base errors [m]: 0 to 0.08 m in 5 mm steps.
+DEFAULT_GRID = tuple(round(0.005 * i, 4) for i in range(17))
+#: Across the walls, the signs apart by design: towards (+) and away from (-) the testbed.
+DEFAULT_DIRECTIONS = ("x+", "x-")
+#: The label of the rows that pool the directions (each (seed, direction) one unit).
+POOLED = "pooled"
+#: Most points a START:STOP:STEP grid may have (a typo in STEP should not allocate millions).
+MAX_GRID_POINTS = 1000
+#: How close a cached trial's base error must be to a grid value to count as that grid point [m].
+GRID_MATCH = 1e-9
+
+
+def parse_grid(text: str) -> tuple[float, ...]:
+    """A grid [m] from "0,0.04,0.08" (the values) or "START:STOP:STEP" (START, START + STEP, ...
+    up to STOP inclusive), each value rounded to 6 decimals: the double nearest to the decimal
+    number, equal to `float("0.035")` as the robustness study's --magnitudes read it."""
+    stripped = text.strip()
+    parts = stripped.split(":") if ":" in stripped else [v for v in stripped.split(",") if v.strip()]
+    try:
+        numbers = [float(v) for v in parts]
+    except ValueError:
+        numbers = []
+    if not numbers or (":" in stripped and len(numbers) != 3):
+        raise ParameterError(f"grid {text!r}: expected comma-separated errors [m] or START:STOP:STEP")
+    if ":" in stripped:
+        start, stop, step = numbers
+        if not (step > 0.0 and math.isfinite(step) and math.isfinite(start) and math.isfinite(stop)):
+            raise ParameterError(f"grid {text!r}: START, STOP must be finite and STEP > 0")
+        count = int(math.floor((stop - start) / step + 1e-9)) + 1
+        if count > MAX_GRID_POINTS:
+            raise ParameterError(f"grid {text!r} has {count} points; at most {MAX_GRID_POINTS}")
+        numbers = [start + i * step for i in range(count)]
+    return check_grid([round(v, 6) for v in numbers])
+
+
+def check_grid(grid: Sequence[float]) -> tuple[float, ...]:
+    """The grid as a tuple of floats; ParameterError unless it is strictly increasing, >= 0, finite."""
+    values = tuple(float(v) for v in grid)
+    if not values or any(not math.isfinite(v) or v < 0.0 for v in values):
+        raise ParameterError(f"the grid must be a non-empty list of finite errors >= 0 m; got {list(values)}")
+    if any(b <= a for a, b in zip(values, values[1:])):
+        raise ParameterError(f"the grid must be strictly increasing; got {list(values)}")
+    return values
+
+
+def max_probes(unknown: int) -> int:
+    """The most probes the bisection needs to resolve `unknown` grid points: ceil(log2(unknown + 1))."""
+    return int(unknown).bit_length()
+
+
+@dataclass
+class Bisection:
+    """The bisection of one unit over the indices 0..size-1 of the grid (see the module)."""
+
+    size: int  #: grid points
+    lo: int = -1  #: largest index known to insert (-1: none yet)
+    hi: int = -1  #: smallest index known to fail (size: none yet); set from size
+    probes: list = field(default_factory=list)  #: [(index, success)] in the order probed
+
+    def __post_init__(self) -> None:
+        if self.hi < 0:
+            self.hi = self.size
+
+    def next_index(self) -> int | None:
+        """The next grid index to probe; None when the tolerance is known."""
+        return None if self.hi - self.lo <= 1 else (self.lo + self.hi) // 2
+
+    def record(self, index: int, success: bool) -> None:
+        if index != self.next_index():
+            raise ParameterError(f"Bisection.record: expected the outcome at index {self.next_index()}, got {index}")
+        self.probes.append((index, bool(success)))
+        if success:
+            self.lo = index
+        else:
+            self.hi = index
+
+    @property
+    def remaining(self) -> int:
+        """The most probes still needed."""
+        return max_probes(self.hi - self.lo - 1)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A condition with its execution options: what a study compares (the seed, the error and its
+    direction aside)."""
+
+    condition: str
+    demo_sha256: str = ""
+    perception: str | None = None
+    carry: str | None = None
+    passivity: str | None = None
+    grasp_retries: int | None = None
+    grasp_contact_force: float | None = None
+    params: tuple = ()  #: sorted ((name, value), ...) admittance overrides
+    time_warp: tuple = ()  #: sorted ((name, value), ...) time-warp overrides
+
+    @classmethod
+    def of(cls, spec: TrialSpec) -> "Variant":
+        return cls(condition=spec.condition, demo_sha256=spec.demo_sha256, perception=spec.perception,
+                   carry=spec.carry, passivity=spec.passivity, grasp_retries=spec.grasp_retries,
+                   grasp_contact_force=spec.grasp_contact_force, params=tuple(sorted(spec.params.items())),
+                   time_warp=tuple(sorted(spec.time_warp.items())))
+
+    @property
+    def label(self) -> str:
+        """"normal", "normal (retries 2, contact 20 N, tank)", ... (the set-up options last)."""
+        extra = [f"{k}={v:g}" for k, v in self.params + self.time_warp]
+        if self.grasp_retries:
+            extra.append(f"retries {self.grasp_retries}")
+        if self.grasp_contact_force:
+            extra.append(f"contact {self.grasp_contact_force:g} N")
+        if self.passivity:
+            extra.append(self.passivity)
+        if self.carry:
+            extra.append(f"{self.carry} carry")
+        if self.perception:
+            extra.append(self.perception)
+        return self.condition + (f" ({', '.join(extra)})" if extra else "")
+
+    @property
+    def reference(self) -> "Variant":
+        """What this variant is compared with: "normal" on the same set-up (demonstration,
+        perception, carry) with the paper's phases and gains (no retries, no force-limited grasp,
+        no tank, no overrides)."""
+        return Variant(condition="normal", demo_sha256=self.demo_sha256, perception=self.perception, carry=self.carry)
+
+    @property
+    def setup(self) -> tuple:
+        return (self.demo_sha256, self.perception, self.carry)
+
+
+@dataclass
+class UnitResult:
+    """The tolerance of one (variant, seed, direction) from its trials."""
+
+    variant: Variant
+    seed: int
+    direction: str
+    grid: tuple
+    bisection: Bisection
+    #: every trial of the unit in the cache: [(base error [m], success, record)], by error
+    observations: list = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        return self.bisection.next_index() is None
+
+    @property
+    def tolerance_index(self) -> int | None:
+        """Index of the largest grid error that inserts (-1: none); None while incomplete."""
+        return self.bisection.lo if self.complete else None
+
+    @property
+    def tolerance_m(self) -> float | None:
+        """The tolerance [m]; a unit failing at every grid error counts one first step below
+        the grid (grid[0] - (grid[1] - grid[0]), or grid[0] - 0.005 for a one-point grid), one
+        inserting at every error counts as the grid's last value (censored: >= it)."""
+        index = self.tolerance_index
+        if index is None:
+            return None
+        if index >= 0:
+            return self.grid[index]
+        step = self.grid[1] - self.grid[0] if len(self.grid) > 1 else 0.005
+        return round(self.grid[0] - step, 9)
+
+    @property
+    def below_grid(self) -> bool:
+        return self.tolerance_index == -1
+
+    @property
+    def above_grid(self) -> bool:
+        return self.tolerance_index == len(self.grid) - 1
+
+    @property
+    def first_failure(self) -> dict | None:
+        """The record of the failing probe just above the tolerance (None: none, or incomplete)."""
+        index = self.tolerance_index
+        if index is None or index + 1 >= len(self.grid):
+            return None
+        return self._record_at(self.grid[index + 1])
+
+    def _record_at(self, error: float) -> dict | None:
+        for r, _, record in self.observations:
+            if abs(r - error) <= GRID_MATCH:
+                return record
+        return None
+
+    @property
+    def probe_records(self) -> list[dict]:
+        """The records of the bisection's probes, in the order probed."""
+        return [self._record_at(self.grid[i]) for i, _ in self.bisection.probes]
+
+    @property
+    def violations(self) -> list[tuple[float, float]]:
+        """(failing error, larger inserting error) pairs among the unit's trials [m]: the
+        monotonicity assumption seen violated (each failure with the largest success above it)."""
+        pairs = []
+        for r_fail, success, _ in self.observations:
+            if success:
+                continue
+            above = [r for r, ok, _ in self.observations if ok and r > r_fail + GRID_MATCH]
+            if above:
+                pairs.append((r_fail, max(above)))
+        return pairs
+
+
+def _grid_index(grid: Sequence[float], error: float) -> int | None:
+    for index, value in enumerate(grid):
+        if abs(value - error) <= GRID_MATCH:
+            return index
+    return None
+
+
+def replay_unit(variant: Variant, seed: int, direction: str, grid: Sequence[float],
+                observations: Iterable[tuple[float, bool, dict]]) -> UnitResult:
+    """The unit's bisection replayed on its cached outcomes (as far as they go)."""
+    observations = sorted(observations, key=lambda o: o[0])
+    by_index = {}
+    for error, success, _ in observations:
+        index = _grid_index(grid, error)
+        if index is not None:
+            by_index[index] = success
+    bisection = Bisection(len(grid))
+    while (index := bisection.next_index()) is not None and index in by_index:
+        bisection.record(index, by_index[index])
+    return UnitResult(variant, seed, direction, tuple(grid), bisection, observations)
+
+
+def units_of(records: Iterable[Mapping[str, Any]], grid: Sequence[float], directions: Sequence[str],
+             demo_sha256: str | None = None) -> list[UnitResult]:
+    """Every unit that the trial records hold a trial of at some grid error (directions among
+    `directions`, demonstration `demo_sha256` if given), its bisection replayed."""
+    grouped: dict[tuple, list] = {}
+    for record in records:
+        spec = TrialSpec.from_dict(record["spec"])
+        if spec.error_direction not in directions or spec.base_error is None:
+            continue
+        if demo_sha256 is not None and spec.demo_sha256 != demo_sha256:
+            continue
+        key = (Variant.of(spec), spec.seed, spec.error_direction)
+        grouped.setdefault(key, []).append((float(spec.base_error), succeeded(record["result"]), dict(record)))
+    units = [replay_unit(v, s, d, grid, obs) for (v, s, d), obs in grouped.items()
+             if any(_grid_index(grid, r) is not None for r, _, _ in obs)]
+    return sorted(units, key=lambda u: (TABLE2_CONDITIONS.index(u.variant.condition), u.variant.label,
+                                        directions.index(u.direction), u.seed))
+
+
+# --- running ------------------------------------------------------------------------------------
+
+def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = DEFAULT_GRID,
+                  directions: Sequence[str] = DEFAULT_DIRECTIONS, conditions: Sequence[str] = TABLE2_CONDITIONS,
+                  trials: int = 20, first_seed: int = 0, workers: int = 1, scheduler: str | None = None,
+                  trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                  demo_sha256: str | None = None, perception: str | None = None, carry: str | None = None,
+                  passivity: str | None = None, grasp_retries: int | None = None,
+                  grasp_contact_force: float | None = None) -> "ToleranceReport":
+    """Run (or resume) the bisections of every condition x seed x direction and write the files
+    (`write_tolerance_files`) in `out`; returns the report over every unit in its trials.jsonl."""
+    grid = check_grid(grid)
+    directions = _check_directions(directions)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    options = dict(perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
+                   grasp_contact_force=grasp_contact_force)
+
+    def spec_at(condition: str, seed: int, direction: str, index: int) -> TrialSpec:
+        return paired_specs(demo, [condition], 1, first_seed=seed, demo_sha256=sha, base_error=grid[index],
+                            error_direction=direction, **options)[0]
+
+    paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha)  # checks trials, conditions
+    units = [(c, first_seed + i, d) for i in range(trials) for d in directions for c in conditions]
+    bisections = {unit: Bisection(len(grid)) for unit in units}
+    cache = TrialCache(out / "trials.jsonl")
+    started, executed = time.perf_counter(), 0
+    bar = _bar(progress)
+    try:
+        while True:
+            pending: dict[str, tuple] = {}
+            for unit, bisection in bisections.items():
+                while (index := bisection.next_index()) is not None:
+                    spec = spec_at(*unit, index)
+                    record = cache.get(spec.key)
+                    if record is None:
+                        pending[spec.key] = (unit, index, spec)
+                        break
+                    bisection.record(index, succeeded(record["result"]))
+            done = sum(len(b.probes) for b in bisections.values())
+            bar.total = done + sum(b.remaining for b in bisections.values())
+            bar.n = done
+            bar.refresh()
+            if not pending:
+                break
+            records = run_trials([spec for _, _, spec in pending.values()], trial_function, cache=cache,
+                                 workers=workers, scheduler=scheduler, progress=False, bar=bar)
+            executed += len(pending)
+            for record in records:
+                unit, index, _ = pending[record["key"]]
+                bisections[unit].record(index, succeeded(record["result"]))
+    finally:
+        bar.close()
+    report = tolerance_report(cache.records.values(), grid, directions, demo_sha256=sha)
+    report.run_info = {"this run: executions": executed, "this run: wall time": _duration(time.perf_counter() - started),
+                       "executor": scheduler if scheduler else f"{workers} local process(es)"}
+    write_tolerance_files(report, out)
+    return report
+
+
+def _bar(enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=0, disable=not enabled, desc="tolerance", unit="probe", dynamic_ncols=True, smoothing=0.1)
+
+
+def _check_directions(directions: Sequence[str]) -> tuple[str, ...]:
+    directions = tuple(directions)
+    if not directions or any(d not in ERROR_DIRECTIONS for d in directions) or len(set(directions)) != len(directions):
+        raise ParameterError(f"directions must be distinct values among {', '.join(ERROR_DIRECTIONS)}; got {list(directions)}")
+    return directions
+
+
+def _duration(seconds: float) -> str:
+    minutes, secs = divmod(int(round(seconds)), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours} h {minutes} min {secs} s" if hours else f"{minutes} min {secs} s"
+
+
+# --- the report ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ToleranceSummary:
+    """The tolerances of one variant and direction (or POOLED) over its complete units."""
+
+    label: str
+    direction: str
+    units: int  #: complete units (seeds, or seed x direction when pooled)
+    incomplete: int  #: units whose bisection is not finished
+    below_grid: int  #: units failing at every grid error
+    above_grid: int  #: units inserting at every grid error (tolerance censored at the top)
+    q1_m: float  #: first quartile of the tolerances [m] (NaN: no unit)
+    median_m: float
+    q3_m: float
+    probes: int  #: trials the complete units' bisections used
+
+
+@dataclass
+class ToleranceReport:
+    """Everything `tolerance.md` / `.csv` / `.png` show, computed from trial lines."""
+
+    grid: tuple
+    directions: tuple
+    units: list
+    run_info: dict = field(default_factory=dict)
+
+    @property
+    def variants(self) -> list[Variant]:
+        return list(dict.fromkeys(u.variant for u in self.units))
+
+    def complete_units(self, variant: Variant, direction: str) -> list[UnitResult]:
+        """The complete units of `variant` in `direction` (POOLED: every direction)."""
+        return [u for u in self.units if u.variant == variant and u.complete
+                and (direction == POOLED or u.direction == direction)]
+
+    def summary(self, variant: Variant, direction: str) -> ToleranceSummary:
+        units = [u for u in self.units if u.variant == variant and (direction == POOLED or u.direction == direction)]
+        complete = [u for u in units if u.complete]
+        if complete:
+            q1, median, q3 = quartiles([u.tolerance_m for u in complete])
+        else:
+            q1 = median = q3 = math.nan
+        return ToleranceSummary(variant.label, direction, len(complete), len(units) - len(complete),
+                                sum(u.below_grid for u in complete), sum(u.above_grid for u in complete),
+                                q1, median, q3, sum(len(u.bisection.probes) for u in complete))
+
+    def curve(self, variant: Variant, direction: str) -> list[RateSummary | None]:
+        """Per grid error r: the fraction of complete units whose tolerance is >= r, with its 95%
+        Wilson interval (under monotonicity, the success rate at r); None without units."""
+        units = self.complete_units(variant, direction)
+        if not units:
+            return [None] * len(self.grid)
+        return [RateSummary.of([u.tolerance_index >= i for u in units]) for i in range(len(self.grid))]
+
+    def _paired(self, variant: Variant, reference: Variant, direction: str) -> tuple[list, list, list]:
+        mine = {(u.seed, u.direction): u for u in self.complete_units(variant, direction)}
+        theirs = {(u.seed, u.direction): u for u in self.complete_units(reference, direction)}
+        keys = sorted(set(mine) & set(theirs))
+        return keys, [mine[k] for k in keys], [theirs[k] for k in keys]
+
+    def wilcoxon(self, variant: Variant, direction: str) -> WilcoxonResult | None:
+        """The paired Wilcoxon test of `variant`'s tolerances against its reference's (normal) on
+        the units both completed (tolerances in mm); None if it is the reference or has no pairs."""
+        reference = variant.reference
+        if variant == reference:
+            return None
+        keys, mine, theirs = self._paired(variant, reference, direction)
+        if not keys:
+            return None
+        return wilcoxon_signed_rank([u.tolerance_m * 1000.0 for u in mine], [u.tolerance_m * 1000.0 for u in theirs])
+
+    def target(self) -> list[dict]:
+        """The issue's target, per replay variant: the smallest grid error at which the replay
+        inserts both constraints in at most half of its units (POOLED directions), and there every
+        other variant of the same set-up: its rate, interval, units, whether it reaches 90%, and
+        the exact McNemar test against normal's outcomes on the same units (implied by the
+        tolerances)."""
+        rows = []
+        for replay in [v for v in self.variants if v.condition == "replay"]:
+            curve = self.curve(replay, POOLED)
+            index = next((i for i, rate in enumerate(curve) if rate is not None and rate.rate <= 0.5), None)
+            row = {"replay": replay.label, "error_m": None if index is None else self.grid[index],
+                   "replay_rate": None if index is None else curve[index], "conditions": []}
+            if index is not None:
+                for variant in self.variants:
+                    if variant.condition == "replay" or variant.setup != replay.setup:
+                        continue
+                    rate = self.curve(variant, POOLED)[index]
+                    entry = {"label": variant.label, "rate": rate, "reaches_90": rate is not None and rate.rate >= 0.9}
+                    keys, mine, theirs = self._paired(variant, variant.reference, POOLED)
+                    if variant != variant.reference and keys:
+                        entry["mcnemar"] = mcnemar_exact([u.tolerance_index >= index for u in mine],
+                                                         [u.tolerance_index >= index for u in theirs])
+                    row["conditions"].append(entry)
+            rows.append(row)
+        return rows
+
+    def failures(self) -> dict[tuple[str, str], dict[str, int]]:
+        """{(variant label, direction): {location: count}} over the failing probes of the
+        bisections (every unit, complete or not; `dlomimic.experiments.failures`)."""
+        results = [record["result"] for u in self.units for _, _, record in u.observations]
+        names = step_names(results)
+        counts: dict[tuple[str, str], dict[str, int]] = {}
+        for unit in self.units:
+            for record in unit.probe_records:
+                location = failure_location(record["result"], names) if record else None
+                if location:
+                    bucket = counts.setdefault((unit.variant.label, unit.direction), {})
+                    bucket[location] = bucket.get(location, 0) + 1
+        return counts
+
+    def first_failure_location(self, unit: UnitResult, names: Mapping[int, str]) -> str | None:
+        record = unit.first_failure
+        return None if record is None else failure_location(record["result"], names)
+
+    def provenance(self) -> dict:
+        import datetime
+        import os
+        import platform
+
+        records = {id(record): record for u in self.units for _, _, record in u.observations}
+        used = {id(r): r for u in self.units for r in u.probe_records if r is not None}
+        wall = sum(float(r.get("wall_s", 0.0)) for r in used.values())
+        cpu = [float(r.get("cpu_s", math.nan)) for r in used.values()]
+        cpu = [c for c in cpu if math.isfinite(c)]
+        finished = sorted(str(r.get("finished")) for r in used.values() if r.get("finished"))
+        seeds = sorted({u.seed for u in self.units})
+        digests = sorted({u.variant.demo_sha256 for u in self.units})
+        info = {
+            "grid": f"{', '.join(f'{g * 1000:g}' for g in self.grid)} mm",
+            "directions": ", ".join(self.directions),
+            "seeds": _ranges(seeds) + " (paired across conditions and directions)",
+            "demo_sha256": ", ".join(digests),
+            "bisection probes (trials used)": f"{len(used)} of {len(records)} trial lines of these units",
+            "trial wall time (sum over the probes, in their workers)": _duration(wall),
+            "trial CPU time (sum)": _duration(sum(cpu)) if cpu else "-",
+            "probes finished": f"{finished[0]} .. {finished[-1]}" if finished else "-",
+            "report date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpus, {platform.platform()}",
+        }
+        return info | self.run_info
+
+
+def tolerance_report(records: Iterable[Mapping[str, Any]], grid: Sequence[float] = DEFAULT_GRID,
+                     directions: Sequence[str] = DEFAULT_DIRECTIONS, demo_sha256: str | None = None) -> ToleranceReport:
+    """The report of every unit the trial records hold (no execution)."""
+    grid, directions = check_grid(grid), _check_directions(directions)
+    return ToleranceReport(grid, directions, units_of(list(records), grid, directions, demo_sha256))
+
+
+def _ranges(values: Sequence[int]) -> str:
+    """"0..19" or "0..4, 7" for sorted ints."""
+    parts, start = [], None
+    for index, value in enumerate(values):
+        if start is None:
+            start = value
+        if index + 1 == len(values) or values[index + 1] != value + 1:
+            parts.append(f"{start}" if start == value else f"{start}..{value}")
+            start = None
+    return ", ".join(parts) or "-"
+
+
+# --- files ----------------------------------------------------------------------------------------
+
+def _mm(value: float | None, report: ToleranceReport) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if value < report.grid[0] - GRID_MATCH:
+        return f"< {report.grid[0] * 1000:g}"
+    return f"{value * 1000:g}"
+
+
+def _p(value: float) -> str:
+    return f"{value:.3g}"
+
+
+def _per_variant(report: ToleranceReport, directions: Sequence[str], row) -> list[str]:
+    """The table rows `row(variant, direction)` of every variant and direction (None: no row)."""
+    return [line for variant in report.variants for direction in directions
+            if (line := row(variant, direction)) is not None]
+
+
+def _tolerance_row(report: ToleranceReport, variant: Variant, direction: str) -> str:
+    s = report.summary(variant, direction)
+    return (f"| {s.label} | {direction} | {s.units} | {_mm(s.q1_m, report)} | {_mm(s.median_m, report)} "
+            f"| {_mm(s.q3_m, report)} | {s.below_grid} | {s.above_grid} | {s.incomplete} | {s.probes} |")
+
+
+def _wilcoxon_row(report: ToleranceReport, variant: Variant, direction: str) -> str | None:
+    w = report.wilcoxon(variant, direction)
+    if w is None:
+        return None
+    return (f"| {variant.label} | {direction} | {w.pairs} | {w.positive} / {w.negative} / {w.zeros} "
+            f"| {w.median_difference:+g} | {w.r_plus:g} / {w.r_minus:g} | {_p(w.p_value)} |")
+
+
+def _curve_tables(report: ToleranceReport, directions: Sequence[str]) -> list[str]:
+    lines = []
+    for direction in directions:
+        variants = [v for v in report.variants if report.complete_units(v, direction)]
+        if not variants:
+            continue
+        lines += [f"### {direction}", "", "| error [mm] | " + " | ".join(v.label for v in variants) + " |",
+                  "|---|" + "---|" * len(variants)]
+        curves = [report.curve(v, direction) for v in variants]
+        for index, r in enumerate(report.grid):
+            lines.append(f"| {r * 1000:g} | " + " | ".join(str(c[index]) for c in curves) + " |")
+        lines.append("")
+    return lines
+
+
+def _target_lines(report: ToleranceReport) -> list[str]:
+    targets = report.target()
+    if not targets:
+        return ["The replay baseline is not among the units: no target error."]
+    lines = []
+    for row in targets:
+        if row["error_m"] is None:
+            lines.append(f"- {row['replay']} inserts both constraints in more than half of its units at every grid "
+                         "error: no target error on this grid.")
+            continue
+        rate = row["replay_rate"]
+        lines.append(f"- Target error: {row['error_m'] * 1000:g} mm, the smallest grid error at which {row['replay']} "
+                     f"inserts both constraints in at most half of its units (both directions pooled): {rate}"
+                     + ("" if rate.trials >= 20 else f" (fewer than the issue's 20 trials: {rate.trials})") + ".")
+        for entry in row["conditions"]:
+            test = ""
+            if "mcnemar" in entry:
+                only_mine, only_normal, p = entry["mcnemar"]
+                test = f"; against normal (exact McNemar): {only_mine} only it / {only_normal} only normal, p = {_p(p)}"
+            lines.append(f"  - {entry['label']}: {entry['rate'] or '-'}"
+                         + (" **>= 90%**" if entry["reaches_90"] else "") + test)
+        reached = [e["label"] for e in row["conditions"] if e["reaches_90"]]
+        lines.append(f"- Reached (>= 90% there): {', '.join(reached) if reached else 'by no condition'}.")
+    return lines
+
+
+def _monotonicity_lines(report: ToleranceReport) -> list[str]:
+    violations = [(u, pair) for u in report.units for pair in u.violations]
+    if not violations:
+        checked = sum(len(u.observations) for u in report.units)
+        return [f"Not seen violated in the {checked} cached trials of these units (the bisection alone cannot see "
+                "it: other trials of a unit, e.g. a robustness run at other errors, are checked)."]
+    return ([f"The assumption was seen violated in {len({id(u) for u, _ in violations})} unit(s) "
+             "(a failure at an error with a success at a larger one, among the unit's cached trials):"]
+            + [f"- {u.variant.label} seed {u.seed} {u.direction}: fails at {f * 1000:g} mm, inserts at {s * 1000:g} mm"
+               for u, (f, s) in violations])
+
+
+def format_tolerance(report: ToleranceReport) -> str:
+    """tolerance.md: provenance, tolerances, Wilcoxon tests against normal, curves, the target,
+    failure locations, monotonicity."""
+    directions = list(report.directions) + ([POOLED] if len(report.directions) > 1 else [])
+    lines = ["# Tolerance study (dlomimic simulation)", ""]
+    lines += [f"- {k}: {v}" for k, v in report.provenance().items()]
+    lines += ["", "Per condition, seed and sign: the largest grid error at which the execution inserts both "
+              "constraints, by bisection, assuming success is monotone in the error (docs/experiments.md). "
+              f"A unit failing at every grid error counts as `< {report.grid[0] * 1000:g}` (one grid step below "
+              f"the first), one inserting at every error as {report.grid[-1] * 1000:g} mm (censored).", "",
+              "## Tolerances [mm]", "",
+              "| condition | direction | units | Q1 | median | Q3 | below grid | at the top | incomplete | probes |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    lines += _per_variant(report, directions, lambda v, d: _tolerance_row(report, v, d))
+    lines += ["", "## Paired Wilcoxon signed-rank tests against normal", "",
+              "Each condition's tolerances against those of normal on the same set-up with the paper's phases, "
+              "on the units both completed (the same seed and sign: the same placement). Two-sided, exact "
+              "(the sign-flip distribution of the observed ranks, ties included); zero differences by Pratt's "
+              "method (ranked, then dropped). higher / lower / equal: pairs where the condition's tolerance is "
+              "above / below / equal to normal's.", "",
+              "| condition | direction | pairs | higher / lower / equal | median difference [mm] | R+ / R- | p |",
+              "|---|---|---|---|---|---|---|"]
+    lines += _per_variant(report, directions, lambda v, d: _wilcoxon_row(report, v, d))
+    lines += ["", "## Success against the error", "",
+              "The fraction of units whose tolerance is >= r (under monotonicity: the rate of inserting both "
+              "constraints at r), with its 95% Wilson interval.", ""]
+    lines += _curve_tables(report, directions)
+    lines += ["## The target", ""] + _target_lines(report)
+    lines += ["", "## Where the failures happened", "",
+              "Every failing probe of the bisections by where it failed (`dlomimic.experiments.failures`: an early "
+              "stop's reason and combined state, or what was missing when the plan ran to its end).", "",
+              "| condition | direction | location | failing probes |", "|---|---|---|---|"]
+    for (label, direction), counts in sorted(report.failures().items()):
+        for location, count in sorted(counts.items(), key=lambda item: (-item[1], item[0])):
+            lines.append(f"| {label} | {direction} | {location} | {count} |")
+    lines += ["", "## Monotonicity", ""] + _monotonicity_lines(report)
+    return "\n".join(lines) + "\n"
+
+
+def write_tolerance_files(report: ToleranceReport, out: str | Path) -> None:
+    """tolerance.md, tolerance.csv (one row per unit), tolerance_curves.csv (one row per variant,
+    direction and grid error) and tolerance.png in `out`."""
+    import csv
+
+    from ..plots import plot_tolerance
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "tolerance.md").write_text(format_tolerance(report))
+    names = step_names(record["result"] for u in report.units for _, _, record in u.observations)
+    with open(out / "tolerance.csv", "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["condition", "variant", "direction", "seed", "tolerance_m", "below_grid", "above_grid",
+                         "probes", "probed", "first_failure_m", "first_failure_location", "violations"])
+        for u in report.units:
+            index = u.tolerance_index
+            writer.writerow([u.variant.condition, u.variant.label, u.direction, u.seed,
+                             "" if u.tolerance_m is None else u.tolerance_m, int(u.below_grid), int(u.above_grid),
+                             len(u.bisection.probes),
+                             " ".join(f"{u.grid[i]:g}:{'ok' if ok else 'fail'}" for i, ok in u.bisection.probes),
+                             "" if index is None or index + 1 >= len(u.grid) else u.grid[index + 1],
+                             report.first_failure_location(u, names) or "",
+                             " ".join(f"{f:g}<{s:g}" for f, s in u.violations)])
+    directions = list(report.directions) + ([POOLED] if len(report.directions) > 1 else [])
+    with open(out / "tolerance_curves.csv", "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["variant", "direction", "base_error_m", "units", "successes", "rate", "ci_low", "ci_high"])
+        for variant in report.variants:
+            for direction in directions:
+                for r, rate in zip(report.grid, report.curve(variant, direction)):
+                    if rate is not None:
+                        writer.writerow([variant.label, direction, r, rate.trials, rate.successes, rate.rate,
+                                         rate.low, rate.high])
+    plot_tolerance(report, out / "tolerance.png")
+
+
+def read_tolerance_report(out: str | Path, grid: Sequence[float] = DEFAULT_GRID,
+                          directions: Sequence[str] = DEFAULT_DIRECTIONS, demo_sha256: str | None = None) -> ToleranceReport:
+    """The report of `out/trials.jsonl` (or a trials file given as `out`), read only."""
+    path = Path(out)
+    path = path / "trials.jsonl" if path.is_dir() else path
+    if not path.exists():
+        raise ParameterError(f"no trial lines at {str(path)!r} (expected OUT/trials.jsonl of a tolerance or robustness run)")
+    report = tolerance_report(TrialCache(path).records.values(), grid, directions, demo_sha256)
+    if not report.units:
+        raise ParameterError(f"{path}: no trial at a grid error with direction {', '.join(report.directions)}")
+    return report

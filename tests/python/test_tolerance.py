@@ -1,0 +1,313 @@
+"""The tolerance study (dlomimic.experiments.tolerance): bisection, resume, shared trial lines, its
+statistics and its files, with stand-in trials of a known per-seed tolerance
+(experiment_trial_double.threshold_trial / island_trial). The Wilcoxon test itself is checked in
+test_experiments.py, the failure labels in test_failures.py."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import scipy.stats
+
+import dlomimic
+from dlomimic.experiments import ExperimentError, TrialSpec, run_robustness, run_tolerance
+from dlomimic.experiments.stats import mcnemar_exact, wilcoxon_signed_rank
+from dlomimic.experiments.tolerance import (DEFAULT_GRID, POOLED, Bisection, Variant, max_probes, parse_grid,
+                                            read_tolerance_report)
+
+from experiment_trial_double import island_trial, known_tolerance_index, threshold_trial
+
+CONDITIONS = ("zero", "normal", "high", "replay")
+DIRECTIONS = ("x+", "x-")
+
+
+@pytest.fixture()
+def demo(tmp_path):
+    path = tmp_path / "demo.h5"
+    with h5py.File(path, "w") as f:  # the stand-ins never read it; the trial key digests it
+        f.create_dataset("content", data=np.frombuffer(b"tolerance", dtype=np.uint8))
+    return path
+
+
+def expected_index(condition, seed, direction, grid_size=len(DEFAULT_GRID)):
+    """The tolerance index the bisection must find: the known one, capped at the grid's top."""
+    return min(known_tolerance_index(condition, seed, direction), grid_size - 1)
+
+
+def lines(path):
+    return [json.loads(line) for line in Path(path).read_text().splitlines()]
+
+
+class Counting:
+    """A trial function that records the keys it ran (in-process runs only)."""
+
+    def __init__(self, function=threshold_trial, fail_after=None):
+        self.function, self.fail_after, self.keys = function, fail_after, []
+
+    def __call__(self, spec):
+        if self.fail_after is not None and len(self.keys) >= self.fail_after:
+            raise RuntimeError("killed")
+        self.keys.append(spec.key)
+        return self.function(spec)
+
+
+# --- the bisection --------------------------------------------------------------------------------
+
+def test_bisection_finds_the_known_tolerance_in_log2_probes(demo, tmp_path):
+    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=6, trial_function=threshold_trial,
+                           progress=False)
+    assert len(report.units) == 4 * 6 * 2 and all(u.complete for u in report.units)
+    seen = set()
+    for unit in report.units:
+        k = expected_index(unit.variant.condition, unit.seed, unit.direction)
+        seen.add(k)
+        assert unit.tolerance_index == k, (unit.variant.label, unit.seed, unit.direction)
+        # 17 grid points, 18 possible answers: 4 or 5 probes (floor and ceil of log2 18).
+        assert 4 <= len(unit.bisection.probes) <= 5 == math.ceil(math.log2(18)) == max_probes(17)
+        probed = dict(unit.bisection.probes)
+        # The certificate: an insertion at the tolerance and a failure one grid step above it.
+        assert probed.get(k, True) is True and probed.get(k + 1, False) is False
+        assert (k == -1 or k in probed) and (k == 16 or k + 1 in probed)
+    assert {-1, 16} <= seen  # both ends of the grid occur (below it, censored at its top)
+    trial_lines = lines(tmp_path / "t" / "trials.jsonl")
+    assert len(trial_lines) == sum(len(u.bisection.probes) for u in report.units)
+    # Every probe is the robustness study's trial at that magnitude and direction.
+    first = trial_lines[0]["spec"]
+    assert first["base_error"] == 0.04 and first["error_direction"] in DIRECTIONS
+    rows = list(csv.DictReader((tmp_path / "t" / "tolerance.csv").open()))
+    assert len(rows) == len(report.units)
+    for row in rows:
+        k = expected_index(row["condition"], int(row["seed"]), row["direction"])
+        assert float(row["tolerance_m"]) == pytest.approx(0.005 * k) and row["below_grid"] == str(int(k == -1))
+
+
+def test_a_grid_of_seven_points_takes_exactly_three_probes(demo, tmp_path):
+    grid = parse_grid("0.02:0.05:0.005")
+    assert grid == (0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05)
+    report = run_tolerance(demo, tmp_path / "t", grid=grid, conditions=("normal", "high"), trials=8,
+                           trial_function=threshold_trial, progress=False)
+    for unit in report.units:  # 8 = 2^3 answers: every one is 3 probes away
+        assert len(unit.bisection.probes) == 3
+        k = known_tolerance_index(unit.variant.condition, unit.seed, unit.direction)
+        expected = max(-1, min(len(grid) - 1, math.floor((k * 0.005 - 0.02) / 0.005 + 1e-9)))
+        assert unit.tolerance_index == expected
+
+
+def test_bisection_object_checks_the_index_it_is_given():
+    bisection = Bisection(17)
+    assert bisection.next_index() == 8 and bisection.remaining == 5
+    bisection.record(8, False)
+    assert bisection.next_index() == 3
+    with pytest.raises(dlomimic.ParameterError, match=r"expected the outcome at index 3, got 8"):
+        bisection.record(8, True)
+
+
+def test_an_interrupted_study_resumes_without_running_a_probe_twice(demo, tmp_path):
+    killed = Counting(fail_after=30)
+    with pytest.raises(ExperimentError, match=r"failed: RuntimeError: killed"):
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=killed,
+                      progress=False)
+    before = {line["key"] for line in lines(tmp_path / "t" / "trials.jsonl")}
+    assert len(before) == 30
+    resumed = Counting()
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=resumed,
+                           progress=False)
+    assert resumed.keys and not set(resumed.keys) & before and len(resumed.keys) == len(set(resumed.keys))
+    fresh = run_tolerance(demo, tmp_path / "fresh", conditions=("normal", "replay"), trials=5,
+                          trial_function=threshold_trial, progress=False)
+    assert [(u.variant, u.seed, u.direction, u.bisection.probes) for u in report.units] == \
+        [(u.variant, u.seed, u.direction, u.bisection.probes) for u in fresh.units]
+    assert {line["key"] for line in lines(tmp_path / "t" / "trials.jsonl")} == \
+        {line["key"] for line in lines(tmp_path / "fresh" / "trials.jsonl")}
+    again = Counting()
+    run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=again, progress=False)
+    assert again.keys == []  # a finished study runs nothing
+
+
+def test_tolerance_and_robustness_share_their_trial_lines(demo, tmp_path):
+    out = tmp_path / "shared"
+    robustness = Counting()
+    run_robustness(demo, out, magnitudes=[0.04, 0.06], conditions=["normal"], trials=3, direction="x+",
+                   trial_function=robustness, progress=False)
+    assert len(robustness.keys) == 6
+    tolerance = Counting()
+    report = run_tolerance(demo, out, conditions=["normal"], trials=3, directions=["x+"], trial_function=tolerance,
+                           progress=False)
+    # Every unit's first probe is 40 mm, which the robustness run holds: not run again.
+    ran = [TrialSpec.from_dict(line["spec"]) for line in lines(out / "trials.jsonl") if line["key"] in tolerance.keys]
+    assert all(spec.base_error != 0.04 for spec in ran)
+    assert not set(tolerance.keys) & set(robustness.keys)
+    assert all(u.tolerance_index == expected_index("normal", u.seed, "x+") for u in report.units)
+    # And the other way: a robustness run at errors the bisections probed runs nothing.
+    probed = sorted({TrialSpec.from_dict(line["spec"]).base_error for line in lines(out / "trials.jsonl")
+                     if TrialSpec.from_dict(line["spec"]).seed == 0})
+    again = Counting()
+    run_robustness(demo, out, magnitudes=probed, conditions=["normal"], trials=1, direction="x+",
+                   trial_function=again, progress=False)
+    assert again.keys == []
+
+
+def test_a_non_monotone_outcome_is_reported(demo, tmp_path):
+    out = tmp_path / "island"
+    run_tolerance(demo, out, conditions=["normal"], trials=4, directions=["x+"], trial_function=island_trial,
+                  progress=False)
+    # The bisection alone never sees it; a robustness run over the whole grid does.
+    run_robustness(demo, out, magnitudes=list(DEFAULT_GRID), conditions=["normal"], trials=4, direction="x+",
+                   trial_function=island_trial, progress=False)
+    report = read_tolerance_report(out, directions=["x+"])
+    for unit in report.units:
+        k = known_tolerance_index("normal", unit.seed, "x+")
+        island = round((k + 4) * 0.005, 9)
+        expected = [] if island > 0.08 + 1e-9 else [(round((k + j) * 0.005, 9), island) for j in (1, 2, 3)
+                                                    if (k + j) * 0.005 >= -1e-9]
+        assert [(round(f, 9), round(s, 9)) for f, s in unit.violations] == expected, unit.seed
+    assert any(unit.violations for unit in report.units)
+    from dlomimic.experiments.tolerance import format_tolerance
+
+    text = format_tolerance(report)
+    assert "The assumption was seen violated in" in text
+    unit = next(u for u in report.units if u.violations)
+    f, s = unit.violations[0]
+    assert f"- normal seed {unit.seed} x+: fails at {f * 1000:g} mm, inserts at {s * 1000:g} mm" in text
+
+
+# --- statistics -----------------------------------------------------------------------------------
+
+def test_report_statistics_against_the_known_tolerances(demo, tmp_path):
+    seeds = range(10)
+    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=10, trial_function=threshold_trial,
+                           progress=False)
+    variants = {v.condition: v for v in report.variants}
+    for condition in CONDITIONS:
+        for direction in DIRECTIONS + (POOLED,):
+            dirs = DIRECTIONS if direction == POOLED else (direction,)
+            known = [expected_index(condition, s, d) for s in seeds for d in dirs]
+            metres = [0.005 * k for k in known]
+            summary = report.summary(variants[condition], direction)
+            assert summary.units == len(known)
+            assert (summary.q1_m, summary.median_m, summary.q3_m) == pytest.approx(
+                tuple(np.percentile(metres, [25, 50, 75])), abs=1e-12)
+            assert summary.below_grid == known.count(-1) and summary.above_grid == known.count(16)
+            for i, rate in enumerate(report.curve(variants[condition], direction)):
+                successes = sum(k >= i for k in known)
+                ci = scipy.stats.binomtest(successes, len(known)).proportion_ci(method="wilson")
+                assert (rate.successes, rate.trials) == (successes, len(known))
+                assert (rate.low, rate.high) == (pytest.approx(ci.low, abs=1e-12), pytest.approx(ci.high, abs=1e-12))
+    # Wilcoxon of high against normal, per direction, on the known tolerances in mm.
+    for direction in DIRECTIONS:
+        high = [5.0 * expected_index("high", s, direction) for s in seeds]
+        normal = [5.0 * expected_index("normal", s, direction) for s in seeds]
+        result = report.wilcoxon(variants["high"], direction)
+        assert result == wilcoxon_signed_rank(high, normal) and result.pairs == 10
+        assert result.p_normal == pytest.approx(
+            scipy.stats.wilcoxon(high, normal, zero_method="pratt", method="approx").pvalue, rel=1e-12)
+    assert report.wilcoxon(variants["normal"], "x+") is None  # the reference itself
+    # The target: the smallest grid error where replay (both directions) inserts in at most half.
+    replay = [expected_index("replay", s, d) for s in seeds for d in DIRECTIONS]
+    target = next(i for i in range(17) if sum(k >= i for k in replay) <= len(replay) / 2)
+    (row,) = report.target()
+    assert row["error_m"] == DEFAULT_GRID[target]
+    for entry in row["conditions"]:
+        condition = entry["label"]
+        known = [expected_index(condition, s, d) for s in seeds for d in DIRECTIONS]
+        assert entry["rate"].successes == sum(k >= target for k in known)
+        assert entry["reaches_90"] == (entry["rate"].rate >= 0.9)
+        if condition != "normal":
+            normal = [expected_index("normal", s, d) for s in seeds for d in DIRECTIONS]
+            assert entry["mcnemar"] == mcnemar_exact([k >= target for k in known], [k >= target for k in normal])
+    text = (tmp_path / "t" / "tolerance.md").read_text()
+    assert f"- Target error: {DEFAULT_GRID[target] * 1000:g} mm" in text
+    assert "bisection probes (trials used): " in text and "- this run: executions: " in text
+
+
+def test_report_counts_failures_by_location(demo, tmp_path):
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=6, trial_function=threshold_trial,
+                           progress=False)
+    expected: dict = {}
+    for unit in report.units:
+        k = known_tolerance_index("normal", unit.seed, unit.direction)
+        for index, ok in unit.bisection.probes:
+            if ok:
+                continue
+            beyond = DEFAULT_GRID[index] - 0.005 * k
+            location = ("safety stop in G_l S_r (left arm)" if beyond > 0.02 + 1e-9 else
+                        "support lost in S_l G_r" if beyond > 0.01 + 1e-9 else "plan done: c2 never inserted")
+            bucket = expected.setdefault(("normal", unit.direction), {})
+            bucket[location] = bucket.get(location, 0) + 1
+    assert report.failures() == expected
+    text = (tmp_path / "t" / "tolerance.md").read_text()
+    for (label, direction), counts in expected.items():
+        for location, count in counts.items():
+            assert f"| {label} | {direction} | {location} | {count} |" in text
+
+
+def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
+    out = tmp_path / "t"
+    run_tolerance(demo, out, conditions=("normal", "high"), trials=4, trial_function=threshold_trial, progress=False)
+    report = run_tolerance(demo, out, conditions=("high",), trials=4, grasp_retries=2, grasp_contact_force=20.0,
+                           trial_function=threshold_trial, progress=False)
+    labels = [v.label for v in report.variants]
+    assert labels == ["normal", "high", "high (retries 2, contact 20 N)"]
+    compliant = report.variants[2]
+    assert compliant.reference == report.variants[0]
+    assert report.wilcoxon(compliant, "x+").pairs == 4
+    assert Variant(condition="zero", perception="oracle").reference == Variant(condition="normal", perception="oracle")
+
+
+# --- files and the command line -------------------------------------------------------------------
+
+def test_cli_tolerance_and_the_report_from_the_lines_alone(demo, tmp_path, capsys):
+    from dlomimic import cli
+
+    out = tmp_path / "cli"
+    assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--conditions", "normal,replay", "--trials", "3",
+                     "--grid", "0,0.02,0.04,0.06,0.08", "--out", str(out), "--no-progress",
+                     "--trial-function", "experiment_trial_double:threshold_trial"]) == 0
+    printed = capsys.readouterr().out
+    assert "wrote " + str(out / "tolerance.md") in printed
+    for name in ("tolerance.md", "tolerance.csv", "tolerance_curves.csv", "tolerance.png"):
+        assert (out / name).exists(), name
+    assert (out / "tolerance.png").read_bytes()[:4] == b"\x89PNG"
+    csv_before = (out / "tolerance.csv").read_text()
+    curves_before = (out / "tolerance_curves.csv").read_text()
+    for name in ("tolerance.md", "tolerance.csv", "tolerance_curves.csv", "tolerance.png"):
+        (out / name).unlink()
+    assert cli.main(["experiment", "tolerance-report", "--out", str(out), "--grid", "0,0.02,0.04,0.06,0.08"]) == 0
+    assert (out / "tolerance.csv").read_text() == csv_before
+    assert (out / "tolerance_curves.csv").read_text() == curves_before
+    assert (out / "tolerance.png").exists() and "## The target" in (out / "tolerance.md").read_text()
+    capsys.readouterr()
+    assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--grid", "0.04,0.02"]) == 2
+    assert "the grid must be strictly increasing; got [0.04, 0.02]" in capsys.readouterr().err
+    assert cli.main(["experiment", "tolerance-report", "--out", str(tmp_path / "nowhere")]) == 2
+    assert "no trial lines at" in capsys.readouterr().err
+
+
+def test_grid_parsing():
+    assert parse_grid("0:0.08:0.005") == DEFAULT_GRID
+    assert parse_grid("0, 0.04,0.08") == (0.0, 0.04, 0.08)
+    assert parse_grid("0.035:0.035:0.005") == (0.035,)
+    assert parse_grid("0:0.08:0.005")[7] == float("0.035")  # the key of robustness's --magnitudes 0.035
+    with pytest.raises(dlomimic.ParameterError, match=r"expected comma-separated errors \[m\] or START:STOP:STEP"):
+        parse_grid("0:0.08")
+    with pytest.raises(dlomimic.ParameterError, match=r"finite errors >= 0 m; got \[-0.01\]"):
+        parse_grid("-0.01")
+    with pytest.raises(dlomimic.ParameterError, match=r"START, STOP must be finite and STEP > 0"):
+        parse_grid("0:0.08:0")
+
+
+
+
+def test_the_progress_bar_counts_the_probes(demo, tmp_path, capsys):
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial)
+    probes = sum(len(u.bisection.probes) for u in report.units)
+    err = capsys.readouterr().err
+    assert f"{probes}/{probes}" in err and "probe" in err
+    # Resumed, every probe comes from the cache: the bar starts full.
+    run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial)
+    assert f"{probes}/{probes}" in capsys.readouterr().err
