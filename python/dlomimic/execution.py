@@ -79,7 +79,11 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
-        `dlomimic.TaskPlan` (for the last two pass `scene`, default SceneParams()).
+        `dlomimic.TaskPlan` (for the last two pass `scene`, default SceneParams()). A `Plan`
+        alone runs without the Grasp carries and the Support motions (they are the
+        demonstration's recorded poses: each Grasp holds its pose, each Support the pose it
+        starts with); to execute an edited Plan as the demonstration would, pass
+        `dlomimic.task_plan.to_task_plan(plan, demo)`.
     condition: "zero" | "normal" | "high" (Table I).
     seed: the perturbation's seed (`perturbation.draw(seed)`).
     perturbation: the error model (`PerturbationModel()`: the paper's Sec. IV-B; `enabled=False`
