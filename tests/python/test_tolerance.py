@@ -311,3 +311,32 @@ def test_the_progress_bar_counts_the_probes(demo, tmp_path, capsys):
     # Resumed, every probe comes from the cache: the bar starts full.
     run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial)
     assert f"{probes}/{probes}" in capsys.readouterr().err
+
+
+def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, tmp_path):
+    """A study killed in its first round has no finished replay unit: the report says the target
+    error is not determined (not that the replay inserts everywhere); with some units finished it
+    says how many are not."""
+    from dlomimic.experiments.tolerance import format_tolerance
+
+    killed = Counting(fail_after=4)  # 2 conditions x 3 seeds x 2 signs = 12 units: the first round is cut
+    with pytest.raises(ExperimentError, match="killed"):
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=3, trial_function=killed,
+                      progress=False)
+    text = format_tolerance(read_tolerance_report(tmp_path / "t"))
+    assert "replay has no finished unit yet (" in text and "the target error is not determined" in text
+    assert "more than half of its" not in text
+
+    # A 3-point grid takes exactly 2 probes per unit, so no unit finishes in round 1 (6 probes: 3
+    # seeds x 2 signs) and each probe of round 2 finishes one: killed after 8 probes, 2 units of 6
+    # are finished.
+    grid = (0.0, 0.04, 0.08)
+    partly = Counting(fail_after=8)
+    with pytest.raises(ExperimentError, match="killed"):
+        run_tolerance(demo, tmp_path / "r", conditions=("replay",), trials=3, trial_function=partly, grid=grid,
+                      progress=False)
+    report = read_tolerance_report(tmp_path / "r", grid=grid)
+    summary = report.summary(next(v for v in report.variants if v.condition == "replay"), POOLED)
+    assert (summary.units, summary.incomplete) == (2, 4)
+    text = format_tolerance(report)
+    assert "4 of its units are not finished yet" in text or "Of replay's units, 4 are not finished yet" in text

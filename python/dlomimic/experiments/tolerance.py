@@ -589,10 +589,19 @@ def _target_lines(report: ToleranceReport) -> list[str]:
         return ["The replay baseline is not among the units: no target error."]
     lines = []
     for row in targets:
-        if row["error_m"] is None:
-            lines.append(f"- {row['replay']} inserts both constraints in more than half of its units at every grid "
-                         "error: no target error on this grid.")
+        replay = next(v for v in report.variants if v.label == row["replay"])
+        summary = report.summary(replay, POOLED)
+        unfinished = (f" ({summary.incomplete} of its units are not finished yet)" if summary.incomplete else "")
+        if row["error_m"] is None and summary.units == 0:
+            lines.append(f"- {row['replay']} has no finished unit yet{unfinished}: the target error is not determined.")
             continue
+        if row["error_m"] is None:
+            lines.append(f"- {row['replay']} inserts both constraints in more than half of its {summary.units} finished "
+                         f"units at every grid error{unfinished}: no target error on this grid.")
+            continue
+        if summary.incomplete:
+            lines.append(f"- Of {row['replay']}'s units, {summary.incomplete} are not finished yet: the rates below are "
+                         "over the finished units only.")
         rate = row["replay_rate"]
         lines.append(f"- Target error: {row['error_m'] * 1000:g} mm, the smallest grid error at which {row['replay']} "
                      f"inserts both constraints in at most half of its units (both directions pooled): {rate}"
