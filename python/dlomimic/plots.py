@@ -380,7 +380,8 @@ def plot_tolerance(report, path: str | Path) -> None:
         axis.set_ylim(-0.05, 1.05)
         axis.grid(alpha=0.3)
     axes[0][0].set_ylabel("fraction inserting both constraints")
-    axes[0][-1].legend(fontsize=8)
+    if axes[0][-1].get_legend_handles_labels()[0]:  # no finished unit yet: no curve to name
+        axes[0][-1].legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
