@@ -50,6 +50,7 @@ add_library(dlomimic_core STATIC
   cpp/src/execution/task_plan.cpp
   cpp/src/execution/arm_primitive.cpp
   cpp/src/execution/force_stats.cpp
+  cpp/src/execution/internal_force_regulator.cpp
   cpp/src/execution/task_runner.cpp
   cpp/src/execution/grip_check.cpp
   cpp/src/execution/cycle_pacer.cpp
@@ -155,6 +156,7 @@ if(DLOMIMIC_BUILD_TESTS)
     tests/cpp/test_bilateral_coupling.cpp
     tests/cpp/test_teleop_session.cpp
     tests/cpp/test_task_runner.cpp
+    tests/cpp/test_internal_force_regulator.cpp
     tests/cpp/test_recording_block.cpp
   )
   if(TARGET dlomimic_sim)

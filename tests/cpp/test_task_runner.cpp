@@ -1025,3 +1025,134 @@ TEST(GraspMotion, AForceLimitedDescentClosesWhereTheMeasuredForceExceedsTheConta
 
 }  // namespace
 }  // namespace dlomimic
+
+// ---- compliant bimanual phases: the internal-force band of a Support (internal_force_regulator.hpp)
+#include <algorithm>
+
+namespace dlomimic {
+namespace {
+
+// The FakeRobot whose grippers hold the tube whenever closed (grasp point tube_arc). While both
+// hold it, the tube is a spring of stiffness k and rest length d0 between the hands: the tension
+// T = k (|p_l - p_r| - d0) pulls each hand towards the other.
+class SpringTubeRobot : public FakeRobot {
+ public:
+  Status step() override {
+    const Status status = FakeRobot::step();
+    for (auto& s : state_) s.grasp_point = s.gripper_command > 0.0 ? tube_arc : 0.0;
+    if (state_[0].gripper_command > 0.0 && state_[1].gripper_command > 0.0) {
+      const Vector3 d = state_[0].pose.head<3>() - state_[1].pose.head<3>();
+      const Vector3 tension = k * (d.norm() - d0) * d.normalized();
+      state_[0].wrench.head<3>() = -tension;
+      state_[1].wrench.head<3>() = tension;
+    }
+    return status;
+  }
+
+  double k = 5000.0;  //!< [N/m]
+  double d0 = 0.2;    //!< [m]: the hands' distance when the right one closes
+};
+
+// The left grasps the tube at (0.5, 0.1, 0.05) and supports it (holding still) while the right
+// grasps it 0.2 m away and carries it as demonstrated by (0.15, -0.02, 0): the hands end 0.266 m
+// apart, the spring stretched by 66 mm (331 N), unless the Support yields.
+TaskPlan hand_over_plan() {
+  TaskPlan plan;
+  Trajectory::Poses poses(301, 7);
+  for (int i = 0; i <= 300; ++i) poses.row(i) = pose_at(0.65, -0.12, 0.05).transpose();
+  plan.chunks.emplace_back(poses, Eigen::MatrixXd::Zero(301, 6), 0.001);
+  const IdleSpec il{pose_at(0.4, 0.1, 0.3)}, ir{pose_at(0.4, -0.1, 0.3)};
+  const GraspSpec gl{pose_at(0.5, 0.1, 0.05), 0.25};
+  const GraspSpec gr{pose_at(0.5, -0.1, 0.05), 0.25, pose_at(0.65, -0.12, 0.05)};
+  plan.steps = {{0, 1, il, ir}, {1, 2, gl, ir}, {2, 3, SupportSpec{}, gr}, {3, 4, il, ManipulateSpec{0}}};
+  return plan;
+}
+
+struct HandOver {
+  std::vector<double> f_int;  // per recorded cycle of step 2 while both grippers are closed [N]
+  Vector3 left_end;           // left hand at the end of step 2
+  double offset_end = NAN;    // the regulator's d then [m]
+  double offset_peak = NAN;   // [m]
+  std::int64_t allocations = 0;
+};
+
+HandOver hand_over(bool regulate) {
+  SpringTubeRobot robot;
+  TaskRunnerParams params;
+  params.block_capacity = 400000;
+  params.grasp.motion.speed = 0.05;  // a 3 s carry: the stretch rate stays below max_speed
+  params.internal_force_band.enabled = regulate;
+  TaskRunner runner(robot, hand_over_plan(), params);
+  HandOver out;
+  RunReason r = RunReason::CyclesDone;
+  for (int pauses = 0; pauses < 4; ++pauses) {
+    {
+      dlomimic::testing::CountAllocations counter;
+      r = runner.run(1000000);
+      out.allocations += counter.count();
+    }
+    if (r != RunReason::NeedGraspTarget) break;
+    const Arm arm = runner.pending_grasp_arm();
+    EXPECT_EQ(runner.set_grasp_target(arm, arm == Arm::Left ? pose_at(0.5, 0.1, 0.05) : pose_at(0.5, -0.1, 0.05)),
+              Status::Ok);
+  }
+  EXPECT_EQ(r, RunReason::Done) << runner.message();
+  const RecordingBlock& rec = runner.recording();
+  for (int i = 0; i < runner.block_size(); ++i) {
+    if (rec.stream("step")(i, 0) != 2.0) continue;
+    ArmState left, right;
+    left.pose = rec.stream("left/pose").row(i).transpose();
+    right.pose = rec.stream("right/pose").row(i).transpose();
+    left.wrench = rec.stream("left/wrench").row(i).transpose();
+    right.wrench = rec.stream("right/wrench").row(i).transpose();
+    out.left_end = left.pose.head<3>();
+    if (rec.stream("left/gripper_command")(i, 0) > 0 && rec.stream("right/gripper_command")(i, 0) > 0) {
+      out.f_int.push_back(internal_force(left, right));
+    }
+  }
+  out.offset_peak = runner.internal_force_regulator().peak_offset();
+  // The regulator was reset when the next state's primitives started; its d at the end of step 2
+  // is how far the left hand went from its grasp pose (recorded).
+  out.offset_end = (out.left_end - Vector3(0.5, 0.1, 0.05)).norm();
+  return out;
+}
+
+TEST(TaskRunner, OffTheSupportHoldsStillAndTheCarryStretchesTheSpringTube) {
+  const HandOver off = hand_over(false);
+  ASSERT_FALSE(off.f_int.empty());
+  // The paper's Support: the left hand never moves, the tension ends at k (0.266 - 0.2) = 331 N.
+  EXPECT_TRUE(off.left_end.isApprox(Vector3(0.5, 0.1, 0.05), 1e-12)) << off.left_end.transpose();
+  const double stretched = 5000.0 * (std::hypot(0.15, 0.22) - 0.2);
+  EXPECT_NEAR(off.f_int.back(), stretched, 1e-6);
+  EXPECT_EQ(off.offset_peak, 0.0);
+  EXPECT_EQ(off.allocations, 0);
+}
+
+TEST(TaskRunner, AnInternalForceBandMakesTheSupportYieldToTheHandOverCarry) {
+  const HandOver off = hand_over(false);
+  const HandOver on = hand_over(true);
+  const InternalForceBand band;  // the defaults: [-10, 10] N, 0.005 m/(N s), 0.1 m, 0.1 m/s
+  const double k = 5000.0;
+  ASSERT_FALSE(on.f_int.empty());
+  EXPECT_EQ(on.allocations, 0);
+  // The carry stretches the tube at most at r_max [m/s] (from the unregulated run: f = k stretch);
+  // a first-order loop following a stretch of rate <= r_max stays within r_max / gain beyond the
+  // band: e' = -gain k e + k r  =>  e <= r_max / gain.
+  double r_max = 0.0;
+  for (std::size_t i = 1; i < off.f_int.size(); ++i) r_max = std::max(r_max, (off.f_int[i] - off.f_int[i - 1]) / (k * 0.001));
+  ASSERT_GT(r_max, 0.01);
+  ASSERT_LT(r_max, band.max_speed);  // so the rate limit does not act
+  const double peak = *std::max_element(on.f_int.begin(), on.f_int.end());
+  EXPECT_GT(peak, band.upper);
+  EXPECT_LE(peak, band.upper + 1.02 * r_max / band.gain);
+  EXPECT_LT(peak, 0.1 * off.f_int.back());  // against 331 N without
+  // The carry ends at rest: the tension settles on the band's edge and the Support has yielded by
+  // Hooke's law, d = (f_unregulated - f_edge) / k, towards the right hand.
+  EXPECT_NEAR(on.f_int.back(), band.upper, 0.5);
+  EXPECT_NEAR(on.offset_end, (off.f_int.back() - on.f_int.back()) / k, 2e-4);
+  EXPECT_NEAR(on.offset_peak, on.offset_end, 1e-9);  // tension only: d never decreased
+  EXPECT_LT(on.offset_peak, band.max_offset);
+}
+
+}  // namespace
+}  // namespace dlomimic

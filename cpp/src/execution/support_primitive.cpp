@@ -63,9 +63,7 @@ Status SupportPrimitive::step(const ArmState& state, double dt, ArmCommand& comm
                                                        : motion_.sample(time_);
   command.pose = setpoint_;
   command.gripper = params_.grip_force;
-  const bool holding = std::isnan(state.grasp_point) ? grip_check_.holding(state.gripper_opening)
-                                                     : state.grasp_point > 0.0;
-  empty_time_ = holding ? 0.0 : empty_time_ + dt;
+  empty_time_ = grip_check_.holds(state) ? 0.0 : empty_time_ + dt;
   if (empty_time_ > params_.loss_time) lost_ = true;
   return Status::Ok;
 }

@@ -42,6 +42,7 @@ void TaskRunnerParams::validate() const {
   require::that(block_capacity >= 1, "TaskRunnerParams.block_capacity", block_capacity, ">= 1");
   require::that(grasp_retries >= 0, "TaskRunnerParams.grasp_retries", grasp_retries, ">= 0");
   require::non_negative("TaskRunnerParams.retry_backoff", retry_backoff, " m");
+  internal_force_band.validate("TaskRunnerParams.internal_force_band");
   if (!base_pose.allFinite() || std::abs(base_pose.tail<4>().norm() - 1.0) > 1e-3) {
     throw ParameterError("TaskRunnerParams.base_pose must be a finite pose with a unit quaternion");
   }
@@ -93,6 +94,7 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
       block_(std::max(params.block_capacity, 1), /*with_step=*/true) {
   params_.validate();
   plan_.validate();
+  force_regulator_ = InternalForceRegulator(params_.internal_force_band);  // validated: names the field
   const TimeWarp warp(params_.delta_tau, params_.delta_tau_min, params_.p_tau);
   for (const Trajectory& chunk : plan_.chunks) {
     haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, warp));
@@ -206,6 +208,7 @@ Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, con
           },
           [&](const SupportSpec& support) {
             active_[a] = &support_[a];
+            force_regulator_.reset();  // from the measured pose, which holds the last offset
             return support_[a].start(state, support, params_.absolute_carry);
           },
           [&](const ManipulateSpec& manipulate) {
@@ -235,6 +238,21 @@ void TaskRunner::retry_grasp(std::size_t a, const ArmState& state) {
   presenting_ = true;
   entered_ = false;  // then: the new look (NeedGraspTarget), and only this arm's grasp restarts
   retrying_arm_ = static_cast<int>(a);
+}
+
+void TaskRunner::regulate_internal_force(const TaskStep& step, double dt) {
+  yielding_arm_ = -1;
+  if (!params_.internal_force_band.enabled) return;
+  for (Arm arm : kArms) {
+    if (is_support(spec_of(step, arm))) yielding_arm_ = idx(arm);
+  }
+  if (yielding_arm_ < 0) return;
+  const ArmState& left = robot_.state(Arm::Left);
+  const ArmState& right = robot_.state(Arm::Right);
+  // Measured holding, not the runner's: a hand that lets go while the Support presents the tube
+  // still holds it until its fingers have opened.
+  const bool both_hold = params_.grip_check.holds(left) && params_.grip_check.holds(right);
+  force_regulator_.step(both_hold ? internal_force(left, right) : std::numeric_limits<double>::quiet_NaN(), dt);
 }
 
 bool TaskRunner::step_finished() const {
@@ -305,6 +323,7 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
       if (r != RunReason::CyclesDone) return r;
     }
     const TaskStep& step = plan_.steps[static_cast<std::size_t>(step_)];
+    regulate_internal_force(step, dt);
     for (Arm arm : kArms) {
       const std::size_t a = static_cast<std::size_t>(idx(arm));
       const PrimitiveSpec& spec = spec_of(step, arm);
@@ -330,6 +349,9 @@ RunReason TaskRunner::run_cycles(std::int64_t max_cycles, CyclePacer* pacer) {
       if (primitive.kind() == Primitive::Manipulate) {
         const double f = state.wrench.head<3>().norm();
         if (f > peak_force_[a]) peak_force_[a] = f;
+      }
+      if (idx(arm) == yielding_arm_) {
+        cmd.pose.head<3>() += force_regulator_.displacement(state, robot_.state(arm == Arm::Left ? Arm::Right : Arm::Left));
       }
       robot_.command_pose(arm, cmd.pose);
       robot_.command_gripper(arm, cmd.gripper);

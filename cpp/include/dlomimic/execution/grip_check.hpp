@@ -11,6 +11,8 @@
 // 0.036-0.040 m (the silicone gives a little under the grip force), fully closed 0 m, open 0.07 m.
 #include <cmath>
 
+#include "dlomimic/robot/robot_interface.hpp"
+
 namespace dlomimic {
 
 struct GripCheck {
@@ -21,6 +23,11 @@ struct GripCheck {
   bool holding(double gripper_opening) const {
     return std::isfinite(gripper_opening) &&
            std::abs(gripper_opening - tube_diameter) <= opening_tolerance;
+  }
+  //! True if the hand of `state` holds the tube by what it measures: the grasp point (> 0), or
+  //! without contact sensing (grasp point NaN) the gripper opening. Per cycle, never throws.
+  bool holds(const ArmState& state) const {
+    return std::isnan(state.grasp_point) ? holding(state.gripper_opening) : state.grasp_point > 0.0;
   }
   //! Throws ParameterError naming the field and value unless tube_diameter > 0 and
   //! 0 < opening_tolerance < tube_diameter (else a fully closed gripper would pass).

@@ -39,6 +39,7 @@
 #include "dlomimic/execution/grasp_motion.hpp"
 #include "dlomimic/execution/grip_check.hpp"
 #include "dlomimic/execution/idle_primitive.hpp"
+#include "dlomimic/execution/internal_force_regulator.hpp"
 #include "dlomimic/execution/min_jerk_motion.hpp"
 #include "dlomimic/execution/support_primitive.hpp"
 #include "dlomimic/execution/task_plan.hpp"
@@ -89,6 +90,13 @@ struct TaskRunnerParams {
   //! starts again from there. The other arm's primitive runs on (a Support keeps holding).
   int grasp_retries = 0;
   double retry_backoff = 0.05;  //!< lift of the back-off above the failed grasp pose, base +z [m]
+  //! Internal-force regulation (beyond the paper; enabled = false: the paper's position-controlled
+  //! Support): while both hands hold the tube (measured: grasp point, or the gripper opening
+  //! without contact sensing), the arm in a Support yields along the line between the hands so
+  //! that f_int stays inside [lower, upper] (internal_force_regulator.hpp). That covers the
+  //! hand-over carry (the other arm's Grasp after its close) and the moving Support (presenting the
+  //! tube while the other hand still lets go of it).
+  InternalForceBand internal_force_band;
   Vector7 base_pose = (Vector7() << 0, 0, 0, 1, 0, 0, 0).finished();  //!< recorded base pose
                                      //!< in the world [x y z qw qx qy qz] (the base does not move)
 
@@ -153,6 +161,8 @@ class TaskRunner {
   int grasp_attempt() const { return grasp_attempt_; }
   //! Why the last retried grasp failed ("" if none did): "<arm> grasp failed: ...".
   const char* last_grasp_failure() const { return retry_failure_; }
+  //! The Support's internal-force regulation (internal_force_band): its offset d and largest |d|.
+  const InternalForceRegulator& internal_force_regulator() const { return force_regulator_; }
   //! Where the safety stop happened (step -1 if the run did not end in one).
   const SafetyStopSite& safety_stop() const { return safety_stop_; }
   //! Time each step started, robot time [s] (NaN for steps not reached).
@@ -216,7 +226,12 @@ class TaskRunner {
   //! Backs arm a off after its failed grasp and prepares the new look (grasp_retries).
   void retry_grasp(std::size_t a, const ArmState& state);
 
+  //! The Support arm's offset along the line between the hands this cycle (internal_force_band).
+  void regulate_internal_force(const TaskStep& step, double dt);
+
   ForceStats force_stats_;
+  InternalForceRegulator force_regulator_;
+  int yielding_arm_ = -1;     // the arm the regulator moves this cycle (-1: none)
   int grasp_attempt_ = 0;     // retries of the current state's grasp
   int retrying_arm_ = -1;     // the arm whose grasp restarts (stage 2 starts only it), -1: none
   char retry_failure_[240] = {0};
