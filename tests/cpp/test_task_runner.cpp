@@ -1023,6 +1023,57 @@ TEST(GraspMotion, AForceLimitedDescentClosesWhereTheMeasuredForceExceedsTheConta
   EXPECT_THROW(bad.validate(), ParameterError);
 }
 
+// A kinematic hand descending onto a stiff floor (1e5 N/m, `floor` above the grasp pose at
+// z = 0.05 m): the largest |f| of the whole Grasp (descent, close, verify, lift).
+double peak_on_a_stiff_floor(double contact_force, double floor) {
+  struct StiffFloor : FakeRobot {
+    double top = 0.0;
+    Status step() override {
+      const Status status = FakeRobot::step();
+      for (auto& s : state_) s.wrench[2] = 1e5 * std::max(0.0, top - s.pose[2]);
+      return status;
+    }
+  } robot;
+  robot.top = 0.05 + floor;
+  robot.tube_position = Vector3(0.5, 0.1, 0.05 + floor);  // the fingers find the tube where they stop
+  robot.latch_grasp = true;
+  GraspMotionParams params;
+  params.contact_force = contact_force;
+  params.tolerance = 1.0;
+  GraspMotion grasp(params);
+  Vector7 down = pose_at(0.5, 0.1, 0.05);
+  down.tail<4>() << 0, 1, 0, 0;  // the approach axis (tool z) is world -z
+  EXPECT_EQ(grasp.reset(robot.state(Arm::Left), down, 0.25), Status::Ok);
+  ArmCommand c;
+  double peak = 0.0;
+  for (int i = 0; i < 20000 && !grasp.failed() && !grasp.finished(); ++i) {
+    grasp.step(robot.state(Arm::Left), 0.001, c);
+    robot.command_pose(Arm::Left, c.pose);
+    robot.command_gripper(Arm::Left, c.gripper);
+    robot.step();
+    peak = std::max(peak, robot.state(Arm::Left).wrench.head<3>().norm());
+  }
+  return peak;
+}
+
+TEST(GraspMotion, OnAStiffFloorTheForceLimitedStopIsTheContactForcePlusOneCyclesIncrease) {
+  // Issue 15 item 2 asked whether the descent should run under admittance: the position-
+  // controlled stop already bounds the force by the contact force plus what one cycle of the
+  // descent adds, k v dt, at most k v_max dt with the minimum-jerk peak speed v_max = 1.875 x
+  // 0.08 m / 0.667 s = 0.225 m/s: 22.5 N on this floor. (An admittance's mass m meeting the floor
+  // at v would add about v sqrt(m k) instead: docs/execution.md, tools/grasp_descent_forces.py.)
+  const GraspMotionParams defaults;
+  const double duration = std::max(defaults.motion.min_duration, defaults.approach / defaults.motion.speed);
+  const double increase = 1e5 * 1.875 * defaults.approach / duration * 0.001;
+  for (double floor : {0.005, 0.01, 0.02, 0.04}) {
+    const double peak = peak_on_a_stiff_floor(15.0, floor);
+    EXPECT_GT(peak, 15.0) << floor;
+    EXPECT_LE(peak, 15.0 + increase) << floor;
+    EXPECT_GT(peak_on_a_stiff_floor(0.0, floor), 1e5 * floor - 1e-6) << floor;  // off: pushed to the grasp pose
+  }
+  EXPECT_LT(peak_on_a_stiff_floor(15.0, 0.005), 15.0 + 0.5 * increase);  // touched late, slowly
+}
+
 }  // namespace
 }  // namespace dlomimic
 
