@@ -179,6 +179,23 @@ void bind_task_runner(py::module_& m) {
         return p.chunks[static_cast<std::size_t>(i)];
       });
 
+  py::class_<InternalForceBand> band(
+      m, "InternalForceBand",
+      "TaskRunnerParams.internal_force_band: while both hands hold the tube, the Support yields along "
+      "the line between them so that f_int stays in [lower, upper] (d' = gain (f_int - clamp(f_int, "
+      "lower, upper)), |d'| <= max_speed, |d| <= max_offset; docs/execution.md).");
+  band.def(py::init<>())
+      .def_readwrite("enabled", &InternalForceBand::enabled, "regulate (False: the paper's Support)")
+      .def_readwrite("lower", &InternalForceBand::lower, "f_lo [N] (negative: compression)")
+      .def_readwrite("upper", &InternalForceBand::upper, "f_hi [N] (positive: tension)")
+      .def_readwrite("gain", &InternalForceBand::gain, "compliance along the line [m/(N s)]")
+      .def_readwrite("max_offset", &InternalForceBand::max_offset, "bound on |d| [m]")
+      .def_readwrite("max_speed", &InternalForceBand::max_speed, "bound on |d'| [m/s]")
+      .def(
+          "validate", [](const InternalForceBand& b) { b.validate("InternalForceBand"); },
+          "ParameterError naming the field unless lower <= upper and gain, max_offset, max_speed > 0");
+  bind_copy(band);
+
   py::class_<TaskRunnerParams> runner_params(m, "TaskRunnerParams", "Parameters of the task runner.");
   bind_copy(runner_params);
   runner_params.def(py::init<>())
@@ -212,6 +229,9 @@ void bind_task_runner(py::module_& m) {
                      "re-grasp retries per grasp after a failed verification (0: the paper's one try)")
       .def_readwrite("retry_backoff", &TaskRunnerParams::retry_backoff,
                      "lift of a retry's back-off above the failed grasp pose [m]")
+      .def_readwrite("internal_force_band", &TaskRunnerParams::internal_force_band,
+                     "InternalForceBand: the Support's internal-force regulation (enabled False: off, "
+                     "the paper's position-controlled Support)")
       .def("validate", &TaskRunnerParams::validate);
 
 
@@ -340,6 +360,13 @@ void bind_task_runner(py::module_& m) {
           },
           "{'step', 'arm', 'force' [N], 'time' [s]} of the safety stop (the arm with the larger |f| in "
           "the stopping cycle); None if the run did not end in one")
+      .def_property_readonly(
+          "internal_force_offset_peak",
+          [](const TaskRunner& self) -> py::object {
+            if (!self.params().internal_force_band.enabled) return py::none();
+            return py::cast(self.internal_force_regulator().peak_offset());
+          },
+          "largest |d| of the Support's internal-force regulation [m]; None when it is off")
       .def_property_readonly("step_start_times", &TaskRunner::step_start_times,
                              "robot time each step started [s] (NaN: not reached)")
       .def_property_readonly("block_size", &TaskRunner::block_size)

@@ -139,6 +139,11 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
         rp.grasp_retries = control.grasp_retries
     if control.grasp_contact_force is not None:
         rp.grasp.contact_force = float(control.grasp_contact_force)  # rp is a copy: in place
+    if control.internal_force_band is not None:
+        band = copy.copy(rp.internal_force_band)  # runner_params' gain and limits
+        band.enabled = True
+        band.lower, band.upper = control.internal_force_band
+        rp.internal_force_band = band
     rp.absolute_carry = control.carry == "absolute"
     rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
     rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius

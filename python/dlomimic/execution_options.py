@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
 
 __all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "ControlOptions", "RunOptions",
-           "with_passivity"]
+           "with_passivity", "force_band"]
 
 #: The admittance conditions of Table I (`AdmittanceParams.paper`).
 CONDITIONS = ("zero", "normal", "high")
@@ -42,6 +42,19 @@ def _check_type(owner: str, name: str, value, kind, what: str) -> None:
 def _check_flag(owner: str, name: str, value) -> None:
     if not isinstance(value, bool):
         raise ParameterError(f"{owner}.{name} must be True or False, got {value!r}")
+
+
+def force_band(owner: str, value, separator: str = ", ") -> tuple[float, float] | None:
+    """`value` as an internal-force band (lower, upper) of floats [N]; None stays None. Anything
+    but two finite numbers with lower <= upper raises ParameterError naming `owner`'s field."""
+    if value is None:
+        return None
+    numbers = isinstance(value, (tuple, list)) and len(value) == 2 and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+    if not numbers or value[0] > value[1]:
+        raise ParameterError(f"{owner}.internal_force_band must be (lower, upper): two finite forces [N] with "
+                             f"lower <= upper, or None{separator}got {value!r}")
+    return float(value[0]), float(value[1])
 
 
 @dataclass(frozen=True)
@@ -68,6 +81,11 @@ class ControlOptions:
     #: contact force [N] (GraspMotionParams.contact_force, beyond the paper); None: runner_params'
     #: own (default 0: off, the paper's descent to the grasp pose)
     grasp_contact_force: float | None = None
+    #: internal-force regulation (TaskRunnerParams.internal_force_band, beyond the paper): while
+    #: both hands hold the tube, the Support yields along the line between them so that f_int stays
+    #: in (lower, upper) [N] (e.g. (-10, 10)), at the band's default gain and limits; None:
+    #: runner_params' own (default off, the paper's position-controlled Support)
+    internal_force_band: tuple[float, float] | None = None
     #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
     runner_params: TaskRunnerParams | None = None
 
@@ -87,6 +105,7 @@ class ControlOptions:
                 or not (math.isfinite(self.grasp_contact_force) and self.grasp_contact_force >= 0)):
             raise ParameterError(f"ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, "
                                  f"got {self.grasp_contact_force!r}")
+        object.__setattr__(self, "internal_force_band", force_band("ControlOptions", self.internal_force_band))
         if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
             raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
                                  f"got {self.passivity!r}")

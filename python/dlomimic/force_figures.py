@@ -35,6 +35,7 @@ def force_fields(runner, task) -> dict[str, Any]:
         "internal_force_time_s": None if internal is None else internal["time"],
         "internal_force_step": None if internal is None else internal["step"],
         "internal_force_state": None if internal is None else state_name(task, internal["step"]),
+        "internal_force_offset_peak_m": runner.internal_force_offset_peak,
         "safety_stop": None if stop is None else {
             "step": stop["step"], "state": state_name(task, stop["step"]), "arm": stop["arm"],
             "force_n": stop["force"], "t_s": stop["time"]},

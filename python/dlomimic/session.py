@@ -111,6 +111,9 @@ class ExecutionResult:
     internal_force_time_s: float | None = None
     internal_force_step: int | None = None
     internal_force_state: str | None = None
+    #: With TaskRunnerParams.internal_force_band: the largest offset the Support yielded by along
+    #: the line between the hands [m]; None when the regulation is off.
+    internal_force_offset_peak_m: float | None = None
     #: Where a safety stop happened: step (combined-state index), state ("G_l S_r"), arm (the one
     #: with the larger |f| in the stopping cycle), force_n [N], t_s (robot time [s]); None otherwise.
     safety_stop: dict | None = None

@@ -132,6 +132,13 @@ def test_a_damaged_demonstration_is_one_line_too(tmp_path, synthetic_demo):
     (["replay", "x.h5", "--seconds", "inf"], "argument --seconds: expected a finite number of seconds > 0, got 'inf'"),
     (["execute", "x.h5", "--base-error", "-0.01"], "argument --base-error: expected a finite number >= 0, got '-0.01'"),
     (["plan", "x.h5", "--min-duration", "nan"], "argument --min-duration: expected a finite number >= 0, got 'nan'"),
+    (["execute", "x.h5", "--internal-force-band", "10,-10"],
+     "dlomimic execute: error: argument --internal-force-band: expected LO,HI: two finite forces [N] with LO <= HI, "
+     "got '10,-10'"),
+    (["execute", "x.h5", "--internal-force-band", "-10"], "argument --internal-force-band: expected LO,HI: two finite "
+     "forces [N] with LO <= HI, got '-10'"),
+    (["experiment", "robustness", "--demo", "x.h5", "--internal-force-band", "-5,nan"],
+     "argument --internal-force-band: expected LO,HI: two finite forces [N] with LO <= HI, got '-5,nan'"),
     (["nosuchcommand"], "dlomimic: error: argument COMMAND: invalid choice: 'nosuchcommand'"),
 ])
 def test_bad_option_values_are_one_line_usage_errors(args, text):
@@ -140,6 +147,18 @@ def test_bad_option_values_are_one_line_usage_errors(args, text):
     line = error_line(process)
     assert text in line, line
     assert line.endswith("--help')"), line
+
+
+def test_a_band_that_starts_with_a_minus_sign_is_a_value_not_an_option():
+    from dlomimic.cli import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(["execute", "x.h5", "--internal-force-band", "-10,10", "--seed", "2"])
+    assert args.internal_force_band == (-10.0, 10.0) and args.seed == 2
+    assert parser.parse_args(["execute", "x.h5"]).internal_force_band is None
+    for command in (["table2"], ["robustness", "--direction", "x-"]):
+        args = parser.parse_args(["experiment", *command, "--demo", "d.h5", "--internal-force-band", "-2.5e1,1e1"])
+        assert args.internal_force_band == (-25.0, 10.0)
 
 
 @pytest.mark.parametrize("setting, text", [

@@ -3,6 +3,8 @@ bad field is a ParameterError naming it, the error model draws what Perturbation
 and a TrialSpec builds the values its fields say."""
 from __future__ import annotations
 
+import json
+
 import pytest
 
 import dlomimic
@@ -24,6 +26,15 @@ from dlomimic.perturbation import Perturbation, PerturbationModel
     (lambda: dlomimic.ControlOptions(grasp_retries=1.5), "ControlOptions.grasp_retries must be an int >= 0 or None, got 1.5"),
     (lambda: dlomimic.ControlOptions(grasp_contact_force=float("inf")),
      "ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, got inf"),
+    (lambda: dlomimic.ControlOptions(internal_force_band=(10, -10)),
+     "ControlOptions.internal_force_band must be (lower, upper): two finite forces [N] with lower <= upper, or "
+     "None, got (10, -10)"),
+    (lambda: dlomimic.ControlOptions(internal_force_band=10.0),
+     "ControlOptions.internal_force_band must be (lower, upper): two finite forces [N] with lower <= upper, or "
+     "None, got 10.0"),
+    (lambda: dlomimic.ControlOptions(internal_force_band=(-10, float("nan"))),
+     "ControlOptions.internal_force_band must be (lower, upper): two finite forces [N] with lower <= upper, or "
+     "None, got (-10, nan)"),
     (lambda: dlomimic.RunOptions(perception="sonar"), "RunOptions.perception must be 'vision' or 'oracle'; got 'sonar'"),
     (lambda: dlomimic.RunOptions(record=3), "RunOptions.record must be a path or None, got int"),
     (lambda: dlomimic.RunOptions(timeout=0.0), "RunOptions.timeout must be a finite number of seconds > 0 or None, got 0.0"),
@@ -107,6 +118,50 @@ def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
     assert seen == [(0, 0.0), (2, 15.0)]
 
 
+def test_the_internal_force_band_reaches_the_task_runner(monkeypatch):
+    """ControlOptions(internal_force_band=(lo, hi)) enables TaskRunnerParams.internal_force_band with
+    that band and runner_params' own gain and limits; None leaves it as runner_params has it (off)."""
+    from dlomimic import execution, sim
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def capture(task, robot, locator, *, params, **kwargs):
+        band = params.internal_force_band
+        seen.append((band.enabled, band.lower, band.upper, band.gain))
+        raise Stop
+
+    monkeypatch.setattr(execution, "run_plan", capture)
+    simulator = sim.Simulator()
+    simulator.reset()
+    plan = sim.grasp_and_lift_plan(simulator)
+    own = dlomimic.TaskRunnerParams()
+    own.internal_force_band.gain = 0.002
+    for control in (None, dlomimic.ControlOptions(internal_force_band=(-5, 20)),
+                    dlomimic.ControlOptions(internal_force_band=[-10, 10], runner_params=own)):
+        with pytest.raises(Stop):
+            dlomimic.execute(plan, control=control, run=dlomimic.RunOptions(perception="oracle"))
+    default_gain = dlomimic.InternalForceBand().gain
+    assert seen == [(False, -10.0, 10.0, default_gain), (True, -5.0, 20.0, default_gain), (True, -10.0, 10.0, 0.002)]
+    assert own.internal_force_band.enabled is False  # the caller's params are copied, not changed
+
+
+def test_an_internal_force_band_is_checked_and_named():
+    band = dlomimic.InternalForceBand()
+    assert (band.enabled, band.lower, band.upper, band.max_offset, band.max_speed) == (False, -10.0, 10.0, 0.1, 0.1)
+    band.lower = 20.0
+    with pytest.raises(dlomimic.ParameterError, match=r"^InternalForceBand.upper must be finite and >= lower \(20 N\), "
+                                                      r"got 10$"):
+        band.validate()
+    params = dlomimic.TaskRunnerParams()
+    params.internal_force_band.gain = -1.0
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^TaskRunnerParams.internal_force_band.gain must be finite and > 0 m/\(N s\), got -1$"):
+        params.validate()
+
+
 def test_a_trial_spec_carries_the_compliant_phases_into_its_key_and_control():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
     paper = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, grasp_retries=0,
@@ -121,3 +176,18 @@ def test_a_trial_spec_carries_the_compliant_phases_into_its_key_and_control():
     assert TrialSpec.from_dict(compliant.to_dict()) == compliant
     with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.grasp_retries must be an int >= 0 or None; got -1$"):
         TrialSpec(demo="d.h5", condition="normal", seed=2, grasp_retries=-1)
+
+
+def test_a_trial_spec_keys_the_internal_force_band_only_when_set():
+    plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
+    assert "internal_force_band" not in plain.key  # the committed trial lines keep their keys
+    banded = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, internal_force_band=[-10, 10])
+    assert banded.internal_force_band == (-10.0, 10.0)
+    assert '"internal_force_band":[-10.0,10.0]' in banded.key and banded.key != plain.key
+    assert banded.control_options().internal_force_band == (-10.0, 10.0)
+    assert plain.control_options().internal_force_band is None
+    assert TrialSpec.from_dict(json.loads(json.dumps(banded.to_dict()))) == banded  # a trial line's list
+    assert "internal_force_band (-10.0, 10.0)" in repr(banded)
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.internal_force_band must be \(lower, upper\): two "
+                                                      r"finite forces \[N\] with lower <= upper, or None; got \(5, 1\)$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, internal_force_band=(5, 1))

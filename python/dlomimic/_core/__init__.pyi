@@ -371,6 +371,17 @@ class TaskPlan:
     def n_chunks(self) -> int: ...
     def chunk(self, i: int) -> Trajectory: ...
 
+class InternalForceBand:
+    enabled: bool
+    lower: float  # f_lo [N]
+    upper: float  # f_hi [N]
+    gain: float  # [m/(N s)]
+    max_offset: float  # [m]
+    max_speed: float  # [m/s]
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+    def __copy__(self) -> InternalForceBand: ...
+
 class TaskRunnerParams:
     admittance: AdmittanceParams
     delta_tau: float
@@ -388,6 +399,7 @@ class TaskRunnerParams:
     absolute_carry: bool
     grasp_retries: int
     retry_backoff: float  # [m]
+    internal_force_band: InternalForceBand
     base_pose: FloatArray  # (7,)
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
@@ -426,6 +438,7 @@ class TaskRunner:
     peak_force: list[float]  # [N]
     peak_force_by_kind: dict[str, dict[str, Optional[float]]]  # [N]
     internal_force_peak: Optional[dict[str, float]]  # force [N], time [s], step
+    internal_force_offset_peak: Optional[float]  # [m]; None: internal_force_band off
     safety_stop: Optional[dict[str, object]]  # step, arm, force [N], time [s]
     step_start_times: list[float]  # [s]
     block_size: int

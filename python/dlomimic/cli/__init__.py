@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import signal
 import sys
 import threading
@@ -29,9 +30,20 @@ EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
 
 
+#: What argparse takes for a value although it starts with "-": a minus sign before a digit (no
+#: option does), so also a list of numbers (`--internal-force-band -10,10`), which argparse alone
+#: would read as an unknown option; the option's type then checks the value.
+_NUMBERS = re.compile(r"^-\.?\d")
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """argparse with one-line usage errors: `dlomimic plan: error: ... (see 'dlomimic plan
-    --help')`, exit status 2."""
+    --help')`, exit status 2; a negative number or a comma-separated list of numbers that starts
+    with one (`-10,10`) is an option's value."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBERS  # argparse's own knows single numbers only
 
     def error(self, message: str):
         self.exit(EXIT_ERROR, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")

@@ -4,7 +4,7 @@ from __future__ import annotations
 from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, ControlOptions, RunOptions
 from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..strict_json import json_text
-from .values import non_negative_float, non_negative_int, seed as seed_value
+from .values import force_band, non_negative_float, non_negative_int, seed as seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -34,6 +34,11 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--grasp-contact-force", type=non_negative_float, default=0.0, metavar="N",
                         help="force-limited grasp descent: close where the measured force first exceeds N "
                              "newtons (e.g. 15; default 0: off, the paper's descent to the grasp pose)")
+    parser.add_argument("--internal-force-band", type=force_band, default=None, metavar="LO,HI",
+                        help="internal-force regulation: while both hands hold the tube, the supporting arm "
+                             "yields along the line between them so that the internal force stays in "
+                             "[LO, HI] newtons (+ pulling apart; e.g. -10,10; default: off, the paper's "
+                             "position-controlled support)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -51,7 +56,8 @@ def _run(args) -> int:
     result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
                      control=ControlOptions(carry=args.carry, passivity=args.passivity,
                                             grasp_retries=args.grasp_retries,
-                                            grasp_contact_force=args.grasp_contact_force),
+                                            grasp_contact_force=args.grasp_contact_force,
+                                            internal_force_band=args.internal_force_band),
                      run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
                                     progress=not args.json))
     if args.json:
@@ -86,6 +92,9 @@ def force_lines(result) -> list[str]:
         lines.append(f"internal force: {result.internal_force_peak:+.1f} N (+ pulling apart) at t = "
                      f"{result.internal_force_time_s:.2f} s in {result.internal_force_state} (state "
                      f"{result.internal_force_step})")
+    if result.internal_force_offset_peak_m is not None:
+        lines.append(f"internal-force band: the supporting arm yielded by up to "
+                     f"{result.internal_force_offset_peak_m * 1000:.1f} mm along the tube")
     if result.safety_stop is not None:
         stop = result.safety_stop
         lines.append(f"safety stop: {stop['arm']} arm, {stop['force_n']:.1f} N at t = {stop['t_s']:.2f} s in "

@@ -10,7 +10,7 @@ from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
-from .values import non_negative_float, non_negative_int, positive_int, seed
+from .values import force_band, non_negative_float, non_negative_int, positive_int, seed
 
 __all__ = ["add_parser"]
 
@@ -61,6 +61,9 @@ def _compliant_phases(parser: argparse.ArgumentParser) -> None:
                         help="re-grasp retries after a failed grasp verification (default: 0, the paper's single try)")
     parser.add_argument("--grasp-contact-force", type=non_negative_float, default=None, metavar="N",
                         help="force-limited grasp descent: close where |f| first exceeds N newtons (default: off)")
+    parser.add_argument("--internal-force-band", type=force_band, default=None, metavar="LO,HI",
+                        help="internal-force regulation of the supporting arm: keep the internal force in "
+                             "[LO, HI] newtons while both hands hold the tube (e.g. -10,10; default: off)")
 
 
 def _directions(text: str) -> list[str]:
@@ -187,7 +190,8 @@ def _run_table2(args) -> int:
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
                            perception=args.perception, carry=args.carry, passivity=args.passivity,
-                           grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force)
+                           grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
+                           internal_force_band=args.internal_force_band)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -202,7 +206,8 @@ def _run_robustness(args) -> int:
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
                                perception=args.perception, direction=args.direction, carry=args.carry,
                                passivity=args.passivity, grasp_retries=args.grasp_retries,
-                               grasp_contact_force=args.grasp_contact_force)
+                               grasp_contact_force=args.grasp_contact_force,
+                               internal_force_band=args.internal_force_band)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")

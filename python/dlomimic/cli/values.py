@@ -1,7 +1,7 @@
 """The values a `dlomimic` command reads: argparse types that check a value's type and range
 before it reaches the library (and C++): `seed` (an integer in 0..2^63-1, what every seeded
 generator takes), `positive_seconds` (finite, > 0), `positive_float`, `positive_int`, `non_negative_int`,
-`non_negative_float`, `finite_float`. A bad value is a one-line usage error naming the option and
+`non_negative_float`, `finite_float`, `force_band` ("LO,HI" [N]). A bad value is a one-line usage error naming the option and
 the value (`dlomimic.cli`). What the commands print as JSON is `dlomimic.strict_json.json_text`.
 """
 from __future__ import annotations
@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 import math
 
-__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_int", "non_negative_float", "finite_float"]
+__all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_int", "non_negative_float", "finite_float",
+           "force_band"]
 
 #: Largest seed: NumPy's generators take any integer >= 0, the C++ ones a uint64; 2^63 - 1 keeps
 #: every seed a signed 64-bit integer too (HDF5 attributes, JSON readers).
@@ -69,3 +70,15 @@ def non_negative_float(text: str) -> float:
 def finite_float(text: str) -> float:
     """Any finite number."""
     return _number(text, "a finite number")
+
+
+def force_band(text: str) -> tuple[float, float]:
+    """A force band "LO,HI" [N]: two finite numbers, LO <= HI (e.g. "-10,10")."""
+    parts = text.split(",")
+    try:
+        values = [float(part) for part in parts]
+    except ValueError:
+        values = []
+    if len(values) != 2 or not all(math.isfinite(v) for v in values) or values[0] > values[1]:
+        raise argparse.ArgumentTypeError(f"expected LO,HI: two finite forces [N] with LO <= HI, got {text!r}")
+    return values[0], values[1]

@@ -39,9 +39,10 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    trial_function: TrialFunction = run_execution_trial, progress: bool = True,
                    demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial",
                    carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
-                   grasp_contact_force: float | None = None) -> dict[tuple[str, float], GroupSummary]:
-    """Summaries by (condition, magnitude); writes the files in `out`. perception, carry: execute's
-    options (None: its defaults)."""
+                   grasp_contact_force: float | None = None,
+                   internal_force_band: tuple[float, float] | None = None) -> dict[tuple[str, float], GroupSummary]:
+    """Summaries by (condition, magnitude); writes the files in `out`. perception, carry, passivity,
+    grasp_retries, grasp_contact_force, internal_force_band: execute's options (None: its defaults)."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
@@ -54,7 +55,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
                                       base_error=magnitude, error_direction=direction, perception=perception,
                                       carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                                      grasp_contact_force=grasp_contact_force)]
+                                      grasp_contact_force=grasp_contact_force,
+                                      internal_force_band=internal_force_band)]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}
@@ -69,7 +71,9 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
     info = provenance(demo, trials, first_seed, workers, scheduler) | {
         "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
         "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
-        "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off"}
+        "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off",
+        "internal_force_band": "off" if internal_force_band is None else
+        f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N"}
     paired = [row | {"base_error_m": magnitude} for magnitude in magnitudes
               for row in paired_comparisons([r for r in records if r["spec"]["base_error"] == magnitude],
                                             "normal", conditions)]

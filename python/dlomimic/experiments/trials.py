@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, force_band
 from ..perturbation import ERROR_DIRECTIONS
 
 __all__ = [
@@ -83,6 +83,9 @@ class TrialSpec:
     #: force-limited grasp descent's contact force [N]; None: off (the paper's position control)
     grasp_retries: int | None = None
     grasp_contact_force: float | None = None
+    #: the Support's internal-force band (lower, upper) [N] (ControlOptions.internal_force_band);
+    #: None: off. In the key only when set, as a list [lower, upper].
+    internal_force_band: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -126,6 +129,7 @@ class TrialSpec:
             object.__setattr__(self, "grasp_retries", None)
         if self.grasp_contact_force is not None:
             object.__setattr__(self, "grasp_contact_force", float(self.grasp_contact_force) or None)
+        object.__setattr__(self, "internal_force_band", force_band("TrialSpec", self.internal_force_band, "; "))
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         # Canonical, hashable and picklable: plain sorted dicts of floats.
@@ -146,7 +150,8 @@ class TrialSpec:
         }
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
-        for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force"):  # likewise
+        for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
+                     "internal_force_band"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
@@ -156,7 +161,8 @@ class TrialSpec:
         if self.base_error is not None:
             extra.append(f"base_error {self.base_error:g} m")
         extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
-                                                                "grasp_retries", "grasp_contact_force")
+                                                                "grasp_retries", "grasp_contact_force",
+                                                                "internal_force_band")
                   if getattr(self, name) is not None]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
@@ -183,7 +189,7 @@ class TrialSpec:
         from ..execution_options import ControlOptions
 
         fields = {"carry": self.carry, "passivity": self.passivity, "grasp_retries": self.grasp_retries,
-                  "grasp_contact_force": self.grasp_contact_force}
+                  "grasp_contact_force": self.grasp_contact_force, "internal_force_band": self.internal_force_band}
         return ControlOptions(params=admittance_params(self), time_warp=time_warp(self),
                               replay=self.condition == "replay", **{k: v for k, v in fields.items() if v is not None})
 
