@@ -257,6 +257,11 @@ def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
     assert compliant.reference == report.variants[0]
     assert report.wilcoxon(compliant, "x+").pairs == 4
     assert Variant(condition="zero", perception="oracle").reference == Variant(condition="normal", perception="oracle")
+    banded = run_tolerance(demo, out, conditions=("normal",), trials=4, internal_force_band=(-10, 10),
+                           trial_function=threshold_trial, progress=False)
+    variant = [v for v in banded.variants if v.internal_force_band is not None]
+    assert [v.label for v in variant] == ["normal (band -10, 10 N)"]
+    assert variant[0].reference == report.variants[0]  # compared with the paper's normal
 
 
 # --- files and the command line -------------------------------------------------------------------

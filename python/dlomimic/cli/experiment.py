@@ -232,7 +232,8 @@ def _run_tolerance(args) -> int:
                            scheduler=args.scheduler, trial_function=load_trial_function(args.trial_function),
                            progress=not args.no_progress, perception=args.perception, carry=args.carry,
                            passivity=args.passivity, grasp_retries=args.grasp_retries,
-                           grasp_contact_force=args.grasp_contact_force)
+                           grasp_contact_force=args.grasp_contact_force,
+                           internal_force_band=args.internal_force_band)
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0

@@ -137,6 +137,7 @@ class Variant:
     passivity: str | None = None
     grasp_retries: int | None = None
     grasp_contact_force: float | None = None
+    internal_force_band: tuple | None = None  #: (lower, upper) [N] or None (off)
     params: tuple = ()  #: sorted ((name, value), ...) admittance overrides
     time_warp: tuple = ()  #: sorted ((name, value), ...) time-warp overrides
 
@@ -144,7 +145,8 @@ class Variant:
     def of(cls, spec: TrialSpec) -> "Variant":
         return cls(condition=spec.condition, demo_sha256=spec.demo_sha256, perception=spec.perception,
                    carry=spec.carry, passivity=spec.passivity, grasp_retries=spec.grasp_retries,
-                   grasp_contact_force=spec.grasp_contact_force, params=tuple(sorted(spec.params.items())),
+                   grasp_contact_force=spec.grasp_contact_force, internal_force_band=spec.internal_force_band,
+                   params=tuple(sorted(spec.params.items())),
                    time_warp=tuple(sorted(spec.time_warp.items())))
 
     @property
@@ -155,6 +157,8 @@ class Variant:
             extra.append(f"retries {self.grasp_retries}")
         if self.grasp_contact_force:
             extra.append(f"contact {self.grasp_contact_force:g} N")
+        if self.internal_force_band is not None:
+            extra.append(f"band {self.internal_force_band[0]:g}, {self.internal_force_band[1]:g} N")
         if self.passivity:
             extra.append(self.passivity)
         if self.carry:
@@ -299,7 +303,8 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
                   demo_sha256: str | None = None, perception: str | None = None, carry: str | None = None,
                   passivity: str | None = None, grasp_retries: int | None = None,
-                  grasp_contact_force: float | None = None) -> "ToleranceReport":
+                  grasp_contact_force: float | None = None,
+                  internal_force_band: tuple[float, float] | None = None) -> "ToleranceReport":
     """Run (or resume) the bisections of every condition x seed x direction and write the files
     (`write_tolerance_files`) in `out`; returns the report over every unit in its trials.jsonl."""
     grid = check_grid(grid)
@@ -308,7 +313,7 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     options = dict(perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                   grasp_contact_force=grasp_contact_force)
+                   grasp_contact_force=grasp_contact_force, internal_force_band=internal_force_band)
 
     def spec_at(condition: str, seed: int, direction: str, index: int) -> TrialSpec:
         return paired_specs(demo, [condition], 1, first_seed=seed, demo_sha256=sha, base_error=grid[index],
