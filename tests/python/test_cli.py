@@ -272,3 +272,27 @@ def test_ctrl_c_keeps_the_recording_under_its_temporary_name(tmp_path):
         demo = dlomimic.Demonstration.load(partial)
     assert demo.recovered is not None and demo.duration > 1.0
     print(f"\nCtrl-C of demo record: exit after {seconds:.2f} s, {demo.duration:.1f} s kept in {partial.name}")
+
+
+def test_execute_replay_runs_the_replay_baseline(monkeypatch, capsys):
+    """`dlomimic execute --replay` is Table II's replay row: ControlOptions(replay=True), the rest
+    of the options as given; without the flag the admittance runs."""
+    import dlomimic.execution
+    from dlomimic.cli import main
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def fake_execute(demo, condition, seed, *, perturbation=None, control=None, run=None, scene=None):
+        seen.append((demo, condition, seed, control))
+        raise Stop
+
+    monkeypatch.setattr(dlomimic.execution, "execute", fake_execute)
+    for argv in (["execute", "d.h5", "--replay", "--seed", "3", "--grasp-retries", "1"], ["execute", "d.h5"]):
+        with pytest.raises(Stop):
+            main(argv)
+    (_, condition, seed, replayed), (_, _, _, admittance) = seen
+    assert (condition, seed, replayed.replay, replayed.grasp_retries) == ("normal", 3, True, 1)
+    assert admittance.replay is False

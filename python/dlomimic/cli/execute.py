@@ -11,6 +11,10 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("execute", help="execute a demonstration's plan autonomously in the simulator")
     parser.add_argument("demo", help="demonstration file (.h5)")
     parser.add_argument("--condition", choices=CONDITIONS, default="normal", help="Table I parameter set")
+    parser.add_argument("--replay", action="store_true",
+                        help="the baseline of Table II's replay row: each Manipulate commands the demonstrated "
+                             "poses at the demonstrated speed (no admittance, no time warping); the rest of "
+                             "the execution as with the admittance")
     parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
     parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
     parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
@@ -54,7 +58,7 @@ def _run(args) -> int:
 
     # Errors go to the command's one handler (cli/__init__.py): one line, exit status 2.
     result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
-                     control=ControlOptions(carry=args.carry, passivity=args.passivity,
+                     control=ControlOptions(carry=args.carry, passivity=args.passivity, replay=args.replay,
                                             grasp_retries=args.grasp_retries,
                                             grasp_contact_force=args.grasp_contact_force,
                                             internal_force_band=args.internal_force_band),
@@ -65,7 +69,7 @@ def _run(args) -> int:
         print(json_text(out, indent=2))
     else:
         p = result.perturbation
-        print(f"condition {result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "
+        print(f"condition {'replay' if args.replay else result.condition}, seed {result.seed}: perturbation dx = {p['dx'] * 1000:+.2f} mm, "
               f"dy = {p['dy'] * 1000:+.2f} mm, dyaw = {p['dyaw'] * 1000:+.3f} mrad")
         for i in (1, 2):
             first = getattr(result, f"constraint_{i}_time_s")
