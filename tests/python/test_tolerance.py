@@ -345,3 +345,29 @@ def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, t
     assert (summary.units, summary.incomplete) == (2, 4)
     text = format_tolerance(report)
     assert "4 of its units are not finished yet" in text or "Of replay's units, 4 are not finished yet" in text
+
+
+def _inserts_only_off_zero_towards_the_testbed(spec):
+    """A stand-in of the offset layout's normal: x+ inserts for 0 < r <= 20 mm, nothing else does
+    (at r = 0 it fails, whatever the sign: the same execution)."""
+    r = spec.base_error
+    ok = spec.error_direction == "x+" and 1e-9 < r <= 0.02 + 1e-9
+    return {"constraint_1": ok, "constraint_2": ok, "success": ok, "status": "done", "reason": "done",
+            "time_s": 100.0, "peak_force": 10.0, "peak_force_n": 10.0, "message": "stand-in"}
+
+
+def test_the_zero_error_trial_of_the_other_sign_checks_monotonicity(demo, tmp_path):
+    """x+ and x- at 0 mm are one execution: the x- bisection's failure at 0 mm, with x+ inserting at
+    15-20 mm, is reported as a violation of the x+ units' monotonicity, while their bisection (which
+    never probes 0 mm) is left as it is."""
+    from dlomimic.experiments.tolerance import format_tolerance
+
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=2,
+                           trial_function=_inserts_only_off_zero_towards_the_testbed, progress=False)
+    plus = [u for u in report.units if u.direction == "x+"]
+    minus = [u for u in report.units if u.direction == "x-"]
+    assert [u.tolerance_m for u in plus] == [0.02, 0.02] and all(u.below_grid for u in minus)
+    assert all(u.zero_twin == [False] for u in plus) and all(u.violations == [(0.0, 0.02)] for u in plus)
+    assert all(u.violations == [] for u in minus)
+    text = format_tolerance(report)
+    assert "seen violated in 2 unit(s)" in text and "normal seed 0 x+: fails at 0 mm, inserts at 20 mm" in text

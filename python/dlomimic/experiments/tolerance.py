@@ -190,6 +190,10 @@ class UnitResult:
     bisection: Bisection
     #: every trial of the unit in the cache: [(base error [m], success, record)], by error
     observations: list = field(default_factory=list)
+    #: outcomes of the same variant and seed at zero error under the other sign (x+ <-> x-): the
+    #: very same execution (dx = +0 or -0), kept apart from the unit's own trials and used only to
+    #: check the monotonicity assumption from r = 0 on
+    zero_twin: list = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
@@ -245,10 +249,11 @@ class UnitResult:
         """(failing error, larger inserting error) pairs among the unit's trials [m]: the
         monotonicity assumption seen violated (each failure with the largest success above it)."""
         pairs = []
-        for r_fail, success, _ in self.observations:
+        outcomes = [(r, ok) for r, ok, _ in self.observations] + [(0.0, ok) for ok in self.zero_twin]
+        for r_fail, success in sorted(set(outcomes)):
             if success:
                 continue
-            above = [r for r, ok, _ in self.observations if ok and r > r_fail + GRID_MATCH]
+            above = [r for r, ok in outcomes if ok and r > r_fail + GRID_MATCH]
             if above:
                 pairs.append((r_fail, max(above)))
         return pairs
@@ -291,6 +296,11 @@ def units_of(records: Iterable[Mapping[str, Any]], grid: Sequence[float], direct
         grouped.setdefault(key, []).append((float(spec.base_error), succeeded(record["result"]), dict(record)))
     units = [replay_unit(v, s, d, grid, obs) for (v, s, d), obs in grouped.items()
              if any(_grid_index(grid, r) is not None for r, _, _ in obs)]
+    twins = {"x+": "x-", "x-": "x+"}
+    for unit in units:
+        if unit.direction in twins:
+            other = grouped.get((unit.variant, unit.seed, twins[unit.direction]), [])
+            unit.zero_twin = [ok for r, ok, _ in other if abs(r) <= GRID_MATCH]
     return sorted(units, key=lambda u: (TABLE2_CONDITIONS.index(u.variant.condition), u.variant.label,
                                         directions.index(u.direction), u.seed))
 
@@ -630,7 +640,8 @@ def _monotonicity_lines(report: ToleranceReport) -> list[str]:
         return [f"Not seen violated in the {checked} cached trials of these units (the bisection alone cannot see "
                 "it: other trials of a unit, e.g. a robustness run at other errors, are checked)."]
     return ([f"The assumption was seen violated in {len({id(u) for u, _ in violations})} unit(s) "
-             "(a failure at an error with a success at a larger one, among the unit's cached trials):"]
+             "(a failure at an error with a success at a larger one, among the unit's cached trials and, at 0 mm, the "
+             "other sign's trial, which is the same execution):"]
             + [f"- {u.variant.label} seed {u.seed} {u.direction}: fails at {f * 1000:g} mm, inserts at {s * 1000:g} mm"
                for u, (f, s) in violations])
 
