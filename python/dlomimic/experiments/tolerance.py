@@ -469,7 +469,8 @@ class ToleranceReport:
             curve = self.curve(replay, POOLED)
             index = next((i for i, rate in enumerate(curve) if rate is not None and rate.rate <= 0.5), None)
             row = {"replay": replay.label, "error_m": None if index is None else self.grid[index],
-                   "replay_rate": None if index is None else curve[index], "conditions": []}
+                   "replay_rate": None if index is None else curve[index],
+                   "replay_summary": self.summary(replay, POOLED), "conditions": []}
             if index is not None:
                 for variant in self.variants:
                     if variant.condition == "replay" or variant.setup != replay.setup:
@@ -604,8 +605,7 @@ def _target_lines(report: ToleranceReport) -> list[str]:
         return ["The replay baseline is not among the units: no target error."]
     lines = []
     for row in targets:
-        replay = next(v for v in report.variants if v.label == row["replay"])
-        summary = report.summary(replay, POOLED)
+        summary = row["replay_summary"]
         unfinished = (f" ({summary.incomplete} of its units are not finished yet)" if summary.incomplete else "")
         if row["error_m"] is None and summary.units == 0:
             lines.append(f"- {row['replay']} has no finished unit yet{unfinished}: the target error is not determined.")
