@@ -70,6 +70,15 @@ void bind_haptic_primitive(py::module_& m) {
           },
           py::arg("wrench"), py::arg("dt"),
           "One period dt [s] with the measured external wrench (6,) -> pose command (7,).")
+      .def_property(
+          "reference_offset", [](const HapticPrimitive& self) -> Vector3 { return self.reference_offset(); },
+          [](HapticPrimitive& self, const Array& offset) {
+            const Vector3 o = vector_arg<3>(offset, "HapticPrimitive", "reference_offset");
+            if (self.set_reference_offset(o) != Status::Ok) {
+              throw_invalid_sample("HapticPrimitive.reference_offset", "offset", py::handle(offset));
+            }
+          },
+          "(3,) every reference position moves by this [m] from the next step (kept by reset)")
       .def_property_readonly("tau", &HapticPrimitive::tau, "index into the reference [samples]")
       .def_property_readonly("finished", &HapticPrimitive::finished)
       .def_property_readonly("time", &HapticPrimitive::time, "time since reset [s]")

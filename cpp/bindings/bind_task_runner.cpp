@@ -232,6 +232,10 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("internal_force_band", &TaskRunnerParams::internal_force_band,
                      "InternalForceBand: the Support's internal-force regulation (enabled False: off, "
                      "the paper's position-controlled Support)")
+      .def_readwrite("register_references", &TaskRunnerParams::register_references,
+                     "reference registration: every Manipulate reference position moves by the x, y of "
+                     "the plan's first grasp's offset, vision-based - demonstrated grasp position "
+                     "(False: the paper's references as demonstrated)")
       .def("validate", &TaskRunnerParams::validate);
 
 
@@ -367,6 +371,17 @@ void bind_task_runner(py::module_& m) {
             return py::cast(self.internal_force_regulator().peak_offset());
           },
           "largest |d| of the Support's internal-force regulation [m]; None when it is off")
+      .def_property_readonly(
+          "reference_offset", [](const TaskRunner& self) -> Vector3 { return self.reference_offset(); },
+          "(3,) the reference registration's offset [m], base frame, z = 0 (zeros with "
+          "register_references off or before the first grasp)")
+      .def(
+          "grasp_offset",
+          [](const TaskRunner& self, const std::string& arm) -> Vector3 {
+            return self.grasp_offset(arm_from_name(arm));
+          },
+          py::arg("arm"),
+          "(3,) vision-based - demonstrated grasp position of the arm's last grasp [m] (zeros before it)")
       .def_property_readonly("step_start_times", &TaskRunner::step_start_times,
                              "robot time each step started [s] (NaN: not reached)")
       .def_property_readonly("block_size", &TaskRunner::block_size)

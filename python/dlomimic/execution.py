@@ -144,6 +144,8 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
         band.enabled = True
         band.lower, band.upper = control.internal_force_band
         rp.internal_force_band = band
+    if control.register_references is not None:
+        rp.register_references = control.register_references
     rp.absolute_carry = control.carry == "absolute"
     rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
     rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius

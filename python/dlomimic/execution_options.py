@@ -86,6 +86,11 @@ class ControlOptions:
     #: in (lower, upper) [N] (e.g. (-10, 10)), at the band's default gain and limits; None:
     #: runner_params' own (default off, the paper's position-controlled Support)
     internal_force_band: tuple[float, float] | None = None
+    #: reference registration (TaskRunnerParams.register_references, beyond the paper): every
+    #: Manipulate reference position moves by the x, y offset the plan's first vision-based grasp
+    #: measured (located - demonstrated grasp position: the base error seen from the base);
+    #: None: runner_params' own (default False, the references as demonstrated)
+    register_references: bool | None = None
     #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
     runner_params: TaskRunnerParams | None = None
 
@@ -106,6 +111,8 @@ class ControlOptions:
             raise ParameterError(f"ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, "
                                  f"got {self.grasp_contact_force!r}")
         object.__setattr__(self, "internal_force_band", force_band("ControlOptions", self.internal_force_band))
+        if self.register_references is not None:
+            _check_flag("ControlOptions", "register_references", self.register_references)
         if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
             raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
                                  f"got {self.passivity!r}")

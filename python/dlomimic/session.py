@@ -114,6 +114,9 @@ class ExecutionResult:
     #: With TaskRunnerParams.internal_force_band: the largest offset the Support yielded by along
     #: the line between the hands [m]; None when the regulation is off.
     internal_force_offset_peak_m: float | None = None
+    #: With TaskRunnerParams.register_references: the registration's offset [m] (base frame, (3,)
+    #: as a list: x, y of the first grasp's `grasps[i]["offset"]`, z = 0); None when it is off.
+    reference_offset_m: list | None = None
     #: Where a safety stop happened: step (combined-state index), state ("G_l S_r"), arm (the one
     #: with the larger |f| in the stopping cycle), force_n [N], t_s (robot time [s]); None otherwise.
     safety_stop: dict | None = None
@@ -352,6 +355,8 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                 grasps.append({"arm": arm, "arc_length": spec.arc_length,
                                "time": _robot("RobotInterface.time()", robot.time),
                                "position": pose[:3].tolist(),
+                               # located - demonstrated grasp position: the tube's offset [m]
+                               "offset": (pose[:3] - np.asarray(spec.grasp_pose, float)[:3]).tolist(),
                                "axis": None if axis is None else np.asarray(axis).tolist(),
                                "perception": getattr(locator, "name", type(locator).__name__)}
                               | ({} if runner.grasp_attempt == 0 else  # a re-grasp retry (grasp_retries)
@@ -396,7 +401,9 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
         grasps=grasps, constraint_events=constraint_events, pacing=_pacing(pacer),
         timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events),
-        **force_fields(runner, task), **_stop_site(reason, runner, task))
+        **force_fields(runner, task), **_stop_site(reason, runner, task),
+        reference_offset_m=(np.asarray(runner.reference_offset).tolist() if rp.register_references
+                            else None))
     if annotate is not None:
         result = annotate(result)
     if recording.writer is not None:

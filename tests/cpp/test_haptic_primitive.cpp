@@ -70,3 +70,31 @@ TEST(HapticPrimitive, FullLogCountsDroppedSteps) {
   EXPECT_EQ(primitive.log_size(), 3u);
   EXPECT_EQ(primitive.log_dropped(), 2u);
 }
+
+TEST(HapticPrimitive, AReferenceOffsetMovesTheWholeResponseByItsTranslation) {
+  // Eq. (1) is linear in the position error, so a primitive whose reference and start pose are
+  // both moved by o commands exactly the unmoved primitive's poses moved by o, with the same tau.
+  const Vector3 o(0.03, -0.02, 0.01);
+  HapticPrimitive plain(line(200), AdmittanceParams{}, TimeWarp{});
+  HapticPrimitive moved(line(200), AdmittanceParams{}, TimeWarp{});
+  ASSERT_EQ(moved.set_reference_offset(o), Status::Ok);
+  Vector7 start = line(200).poses().row(0).transpose();
+  start[1] += 0.01;  // an initial error, so that the admittance and the time warping both act
+  ASSERT_EQ(plain.reset(start), Status::Ok);
+  start.head<3>() += o;
+  ASSERT_EQ(moved.reset(start), Status::Ok);  // reset keeps the offset
+  Vector6 wrench;
+  wrench << 2.0, -1.0, 0.5, 0, 0, 0;
+  Vector7 a, b;
+  for (int i = 0; i < 300; ++i) {
+    plain.step(wrench, 1e-3, a);
+    moved.step(wrench, 1e-3, b);
+    ASSERT_NEAR((b.head<3>() - a.head<3>() - o).norm(), 0.0, 1e-12) << i;
+    ASSERT_TRUE(b.tail<4>().isApprox(a.tail<4>(), 1e-12)) << i;
+    ASSERT_DOUBLE_EQ(moved.tau(), plain.tau()) << i;
+    ASSERT_NEAR((moved.pose_d().head<3>() - plain.pose_d().head<3>() - o).norm(), 0.0, 1e-15) << i;
+  }
+  EXPECT_TRUE(moved.reference_offset().isApprox(o));
+  EXPECT_EQ(moved.set_reference_offset(Vector3(NAN, 0, 0)), Status::InvalidInput);
+  EXPECT_TRUE(moved.reference_offset().isApprox(o));  // unchanged
+}

@@ -1207,3 +1207,98 @@ TEST(TaskRunner, AnInternalForceBandMakesTheSupportYieldToTheHandOverCarry) {
 
 }  // namespace
 }  // namespace dlomimic
+
+namespace dlomimic {
+namespace {
+
+// The reference registration: the tube (and the testbed) moved by delta in the base frame, as a
+// base error moves them; the grasp target is where the tube really is.
+struct Registered {
+  std::vector<Vector3> m_commands;  // the left arm's recorded poses during M (step 2)
+  Vector3 offset = Vector3::Constant(NAN);
+  double first_error = NAN;         // |e| of the haptic primitive's first step [m]
+  Vector7 last_pose_d;
+};
+
+Registered registered_run(bool registration, bool replay, const Vector3& delta) {
+  FakeRobot robot;
+  robot.tube_position += delta;
+  TaskRunnerParams params;
+  params.block_capacity = 1000000;
+  params.replay = replay;
+  params.register_references = registration;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  EXPECT_EQ(runner.run(1000000), RunReason::NeedGraspTarget);
+  Vector7 target = pose_at(0.5, 0.1, 0.05);
+  target.head<3>() += delta;
+  EXPECT_EQ(runner.set_grasp_target(Arm::Left, target), Status::Ok);
+  EXPECT_EQ(runner.run(2000000), RunReason::Done) << runner.message();
+  Registered out;
+  for (int i = 0; i < runner.block_size(); ++i) {
+    if (runner.block(15)(i, 0) == 2.0) out.m_commands.push_back(runner.block(1).row(i).head<3>());
+  }
+  out.offset = runner.reference_offset();
+  EXPECT_TRUE(runner.grasp_offset(Arm::Left).isApprox(delta, 1e-12));  // measured either way
+  EXPECT_TRUE(runner.grasp_offset(Arm::Right).isZero());                // never grasped
+  if (!replay && runner.haptic(0).log_size() > 0) out.first_error = runner.haptic(0).log()(0, HapticPrimitive::kENorm);
+  out.last_pose_d = runner.haptic(0).pose_d();
+  return out;
+}
+
+TEST(TaskRunner, RegisteredReplayFollowsTheReferenceMovedByTheGraspOffset) {
+  const Vector3 delta(0.02, -0.01, 0.0);
+  const Registered on = registered_run(true, true, delta);
+  const Registered off = registered_run(false, true, delta);
+  EXPECT_TRUE(on.offset.isApprox(delta, 1e-12)) << on.offset.transpose();
+  EXPECT_TRUE(off.offset.isZero());
+  ASSERT_EQ(on.m_commands.size(), 300u);
+  ASSERT_EQ(off.m_commands.size(), 300u);
+  for (std::size_t k = 0; k < on.m_commands.size(); ++k) {
+    const Vector3 reference(0.5, 0.1 + 0.1 * static_cast<double>(k) / 300.0, 0.05);
+    ASSERT_TRUE(on.m_commands[k].isApprox(reference + delta, 1e-9)) << k << ": " << on.m_commands[k].transpose();
+    ASSERT_TRUE(off.m_commands[k].isApprox(reference, 1e-9)) << k;
+  }
+}
+
+TEST(TaskRunner, RegisteredHapticReferenceStartsWhereTheArmGraspedAndEndsMovedByTheOffset) {
+  const Vector3 delta(0.02, -0.01, 0.0);
+  const Registered on = registered_run(true, false, delta);
+  const Registered off = registered_run(false, false, delta);
+  // The arm starts M at the vision-based grasp pose = demonstrated grasp + delta: with the
+  // registration the admittance starts on its reference, without it off by |delta|.
+  EXPECT_NEAR(on.first_error, 0.0, 1e-9);
+  EXPECT_NEAR(off.first_error, delta.norm(), 1e-6);
+  // The last step samples the reference within one increment of its end (0.1 m / 300 samples).
+  EXPECT_LT((on.last_pose_d.head<3>() - Vector3(0.5, 0.2, 0.05) - delta).norm(), 1e-3 / 3.0) << on.last_pose_d.transpose();
+  EXPECT_LT((off.last_pose_d.head<3>() - Vector3(0.5, 0.2, 0.05)).norm(), 1e-3 / 3.0) << off.last_pose_d.transpose();
+}
+
+TEST(TaskRunner, TheRegistrationIsTheHorizontalOffsetOfThePlansFirstGrasp) {
+  FakeRobot robot;
+  robot.latch_grasp = true;
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  params.register_references = true;
+  TaskRunner runner(robot, carry_plan(), params);  // G_l (demo at 0.49, 0.12), then G_r (0.5, 0.1), M_r
+  const Vector3 tube(0.5, 0.1, 0.05);
+  const std::array<Vector3, 2> targets{tube + Vector3(0, 0, 0.002), tube + Vector3(0.003, 0.0, 0.0)};
+  RunReason r = runner.run(1000000);
+  for (int grasps = 0; r == RunReason::NeedGraspTarget && grasps < 3; ++grasps) {
+    const Arm arm = runner.pending_grasp_arm();
+    Vector7 target = pose_at(0, 0, 0);
+    target.head<3>() = targets[static_cast<std::size_t>(arm)];
+    EXPECT_EQ(runner.set_grasp_target(arm, target), Status::Ok);
+    r = runner.run(1000000);
+  }
+  ASSERT_EQ(r, RunReason::Done) << runner.message();
+  // Both grasps are measured; the registration is the first one's (the left's), without its height.
+  const Vector3 left = targets[0] - Vector3(0.49, 0.12, 0.05), right = targets[1] - tube;
+  EXPECT_TRUE(runner.grasp_offset(Arm::Left).isApprox(left, 1e-12));
+  EXPECT_TRUE(runner.grasp_offset(Arm::Right).isApprox(right, 1e-12));
+  const Vector3 expected(left.x(), left.y(), 0.0);
+  EXPECT_TRUE(runner.reference_offset().isApprox(expected, 1e-12)) << runner.reference_offset().transpose();
+  EXPECT_TRUE(runner.haptic(0).reference_offset().isApprox(expected, 1e-12));  // the right arm's M
+}
+
+}  // namespace
+}  // namespace dlomimic

@@ -94,9 +94,8 @@ def test_a_trial_spec_builds_the_values_of_its_fields():
     assert plain.control_options() == dlomimic.ControlOptions() and plain.execution_condition == "high"
 
 
-def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
-    """ControlOptions(grasp_retries, grasp_contact_force) set TaskRunnerParams.grasp_retries and
-    .grasp.contact_force of the execution; None keeps runner_params' own (the paper's: 0, 0)."""
+def runner_params_seen(monkeypatch, controls, read):
+    """`read(params)` of the TaskRunnerParams that `execute` hands run_plan, per ControlOptions."""
     from dlomimic import execution, sim
 
     seen = []
@@ -105,44 +104,37 @@ def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
         pass
 
     def capture(task, robot, locator, *, params, **kwargs):
-        seen.append((params.grasp_retries, params.grasp.contact_force))
+        seen.append(read(params))
         raise Stop
 
     monkeypatch.setattr(execution, "run_plan", capture)
     simulator = sim.Simulator()
     simulator.reset()
     plan = sim.grasp_and_lift_plan(simulator)
-    for control in (None, dlomimic.ControlOptions(grasp_retries=2, grasp_contact_force=15.0)):
+    for control in controls:
         with pytest.raises(Stop):
             dlomimic.execute(plan, control=control, run=dlomimic.RunOptions(perception="oracle"))
+    return seen
+
+
+def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
+    """ControlOptions(grasp_retries, grasp_contact_force) set TaskRunnerParams.grasp_retries and
+    .grasp.contact_force of the execution; None keeps runner_params' own (the paper's: 0, 0)."""
+    seen = runner_params_seen(monkeypatch, (None, dlomimic.ControlOptions(grasp_retries=2, grasp_contact_force=15.0)),
+                              lambda params: (params.grasp_retries, params.grasp.contact_force))
     assert seen == [(0, 0.0), (2, 15.0)]
 
 
 def test_the_internal_force_band_reaches_the_task_runner(monkeypatch):
     """ControlOptions(internal_force_band=(lo, hi)) enables TaskRunnerParams.internal_force_band with
     that band and runner_params' own gain and limits; None leaves it as runner_params has it (off)."""
-    from dlomimic import execution, sim
-
-    seen = []
-
-    class Stop(Exception):
-        pass
-
-    def capture(task, robot, locator, *, params, **kwargs):
-        band = params.internal_force_band
-        seen.append((band.enabled, band.lower, band.upper, band.gain))
-        raise Stop
-
-    monkeypatch.setattr(execution, "run_plan", capture)
-    simulator = sim.Simulator()
-    simulator.reset()
-    plan = sim.grasp_and_lift_plan(simulator)
     own = dlomimic.TaskRunnerParams()
     own.internal_force_band.gain = 0.002
-    for control in (None, dlomimic.ControlOptions(internal_force_band=(-5, 20)),
-                    dlomimic.ControlOptions(internal_force_band=[-10, 10], runner_params=own)):
-        with pytest.raises(Stop):
-            dlomimic.execute(plan, control=control, run=dlomimic.RunOptions(perception="oracle"))
+    controls = (None, dlomimic.ControlOptions(internal_force_band=(-5, 20)),
+                dlomimic.ControlOptions(internal_force_band=[-10, 10], runner_params=own))
+    seen = runner_params_seen(monkeypatch, controls, lambda params: (
+        params.internal_force_band.enabled, params.internal_force_band.lower, params.internal_force_band.upper,
+        params.internal_force_band.gain))
     default_gain = dlomimic.InternalForceBand().gain
     assert seen == [(False, -10.0, 10.0, default_gain), (True, -5.0, 20.0, default_gain), (True, -10.0, 10.0, 0.002)]
     assert own.internal_force_band.enabled is False  # the caller's params are copied, not changed
@@ -191,3 +183,31 @@ def test_a_trial_spec_keys_the_internal_force_band_only_when_set():
     with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.internal_force_band must be \(lower, upper\): two "
                                                       r"finite forces \[N\] with lower <= upper, or None; got \(5, 1\)$"):
         TrialSpec(demo="d.h5", condition="normal", seed=2, internal_force_band=(5, 1))
+
+
+def test_the_reference_registration_reaches_the_task_runner(monkeypatch):
+    """ControlOptions(register_references=True) sets TaskRunnerParams.register_references; None keeps
+    runner_params' own (default False); anything but a bool is named."""
+    own = dlomimic.TaskRunnerParams()
+    own.register_references = True
+    controls = (None, dlomimic.ControlOptions(register_references=True), dlomimic.ControlOptions(runner_params=own),
+                dlomimic.ControlOptions(register_references=False, runner_params=own))
+    seen = runner_params_seen(monkeypatch, controls, lambda params: params.register_references)
+    assert seen == [False, True, True, False]
+    assert own.register_references is True  # copied, not changed
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.register_references must be True or False, "
+                                                      r"got 'yes'$"):
+        dlomimic.ControlOptions(register_references="yes")
+
+
+def test_a_trial_spec_keys_the_registration_only_when_on():
+    plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
+    off = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, register_references=False)
+    on = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, register_references=True)
+    assert off.key == plain.key and "register_references" not in plain.key  # the committed lines keep their keys
+    assert '"register_references":true' in on.key
+    assert on.control_options().register_references is True and plain.control_options().register_references is None
+    assert TrialSpec.from_dict(on.to_dict()) == on
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.register_references must be True, False or None; "
+                                                      r"got 1$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, register_references=1)

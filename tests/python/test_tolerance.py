@@ -371,3 +371,54 @@ def test_the_zero_error_trial_of_the_other_sign_checks_monotonicity(demo, tmp_pa
     assert all(u.violations == [] for u in minus)
     text = format_tolerance(report)
     assert "seen violated in 2 unit(s)" in text and "normal seed 0 x+: fails at 0 mm, inserts at 20 mm" in text
+
+
+def _registered_always_inserts(spec):
+    """threshold_trial, except that a registered trial inserts at every error."""
+    result = threshold_trial(spec)
+    if spec.register_references:
+        result = result | {"constraint_1": True, "constraint_2": True, "success": True}
+    return result
+
+
+def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path):
+    """The target compares every variant at the replay's target error: a variant with one probe per
+    unit at that error (`--grid` of one point) has its observed outcomes there, the others what
+    their tolerances imply, and McNemar pairs them by seed and sign."""
+    out = tmp_path / "t"
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=threshold_trial, progress=False)
+    (row,) = read_tolerance_report(out).target()
+    target = row["error_m"]
+    counting = Counting(_registered_always_inserts)
+    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=counting, progress=False,
+                  grid=(target,), register_references=True)
+    assert len(counting.keys) == 12  # one probe per seed and sign
+    report = read_tolerance_report(out)
+    (row,) = report.target()
+    entries = {e["label"]: e for e in row["conditions"]}
+    registered = entries["normal (registered)"]
+    assert (registered["rate"].successes, registered["rate"].trials) == (12, 12) and registered["reaches_90"]
+    index = DEFAULT_GRID.index(target)
+    normal = [expected_index("normal", s, d) >= index for s in range(6) for d in DIRECTIONS]
+    assert registered["mcnemar"] == mcnemar_exact([True] * 12, normal)
+    assert entries["normal"]["rate"].successes == sum(normal)
+    from dlomimic.experiments.tolerance import format_tolerance
+    assert "normal (registered)" in format_tolerance(report).split("## The target")[1]
+
+
+def test_cli_param_overrides_and_the_registration_reach_the_trial_lines(demo, tmp_path):
+    from dlomimic import cli
+
+    out = tmp_path / "cli"
+    assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--conditions", "normal", "--trials", "1",
+                     "--grid", "0.03", "--out", str(out), "--no-progress", "--register-references",
+                     "--param", "p_k=x5", "--param", "p_tau=x0.5", "--param", "p_m=7",
+                     "--trial-function", "experiment_trial_double:threshold_trial"]) == 0
+    specs = [TrialSpec.from_dict(line["spec"]) for line in lines(out / "trials.jsonl")]
+    normal = dlomimic.AdmittanceParams.paper("normal")
+    assert len(specs) == 2 and {s.error_direction for s in specs} == set(DIRECTIONS)
+    for spec in specs:
+        assert spec.params == {"p_k": pytest.approx(5 * normal.p_k), "p_m": 7.0}
+        assert spec.time_warp == {"p_tau": pytest.approx(0.5 * dlomimic.TimeWarp().p_tau)}
+        assert spec.register_references is True and spec.base_error == 0.03
+    assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--param", "q=1"]) == 2

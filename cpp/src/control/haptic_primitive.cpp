@@ -27,9 +27,20 @@ Status HapticPrimitive::reset(const Vector7& pose, const Vector6& twist) {
   log_size_ = 0;
   log_dropped_ = 0;
   time_ = 0.0;
-  trajectory_.sample(0.0, pose_d_, wrench_d_);
+  sample_reference(0.0, pose_d_, wrench_d_);
   fault_ = "";
   return Status::Ok;
+}
+
+Status HapticPrimitive::set_reference_offset(const Vector3& offset) {
+  if (!offset.allFinite()) return Status::InvalidInput;
+  reference_offset_ = offset;
+  return Status::Ok;
+}
+
+void HapticPrimitive::sample_reference(double tau, Vector7& pose_d, Vector6& wrench_d) const {
+  trajectory_.sample(tau, pose_d, wrench_d);
+  pose_d.head<3>() += reference_offset_;
 }
 
 Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd) {
@@ -46,7 +57,7 @@ Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd
   const bool at_end = finished();
   Vector7 pose_d;
   Vector6 wrench_d;
-  trajectory_.sample(time_warp_.tau(), pose_d, wrench_d);  // tau is finite by construction
+  sample_reference(time_warp_.tau(), pose_d, wrench_d);  // tau is finite by construction
   const Status status = admittance_.step(pose_d, wrench_d, wrench, dt, pose_cmd);
   if (status != Status::Ok) {
     fault_ = admittance_.fault();

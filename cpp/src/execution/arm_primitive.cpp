@@ -42,11 +42,13 @@ void RunningSupport::explain(std::string& message) const {
   message.append(" arm lost the tube while supporting");
 }
 
-Status RunningManipulate::start(const ArmState& state, HapticPrimitive& haptic, bool replay, double grip_force) {
+Status RunningManipulate::start(const ArmState& state, HapticPrimitive& haptic, bool replay, double grip_force,
+                                const Vector3& reference_offset) {
   haptic_ = &haptic;
   replay_ = replay;
   replay_tau_ = 0.0;
   grip_force_ = grip_force;
+  if (haptic.set_reference_offset(reference_offset) != Status::Ok) return Status::InvalidInput;
   return haptic.reset(state.pose);
 }
 
@@ -54,7 +56,7 @@ PrimitiveStop RunningManipulate::step(const ArmState& state, double dt, ArmComma
   if (replay_) {
     const Trajectory& reference = haptic_->trajectory();
     Vector6 unused;
-    reference.sample(replay_tau_, command.pose, unused);
+    haptic_->sample_reference(replay_tau_, command.pose, unused);
     replay_tau_ = std::min(replay_tau_ + dt / reference.dt(), reference.last_index());
   } else if (haptic_->step(state.wrench, dt, command.pose) == Status::InvalidInput) {
     return PrimitiveStop::InvalidInput;

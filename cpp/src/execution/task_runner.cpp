@@ -102,6 +102,12 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
   step_times_.assign(plan_.steps.size(), std::numeric_limits<double>::quiet_NaN());
   message_.reserve(512);
   target_.fill(Vector7::Zero());
+  grasp_offset_.fill(Vector3::Zero());
+}
+
+Vector3 TaskRunner::reference_offset() const {
+  if (!params_.register_references) return Vector3::Zero();
+  return Vector3(first_grasp_offset_.x(), first_grasp_offset_.y(), 0.0);
 }
 
 const GraspSpec* TaskRunner::pending_grasp() const {
@@ -204,6 +210,11 @@ Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, con
       Overloaded{
           [&](const GraspSpec& grasp) {
             active_[a] = &grasp_[a];
+            grasp_offset_[a] = target_[a].head<3>() - grasp.grasp_pose.head<3>();
+            if (first_grasp_step_ < 0 || first_grasp_step_ == step_) {  // a retry looks again
+              first_grasp_step_ = step_;
+              first_grasp_offset_ = grasp_offset_[a];
+            }
             return grasp_[a].start(state, grasp, target_[a], params_.absolute_carry);
           },
           [&](const SupportSpec& support) {
@@ -214,7 +225,7 @@ Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, con
           [&](const ManipulateSpec& manipulate) {
             active_[a] = &manipulate_[a];
             return manipulate_[a].start(state, *haptic_[static_cast<std::size_t>(manipulate.chunk)],
-                                        params_.replay, params_.manipulate_grip_force);
+                                        params_.replay, params_.manipulate_grip_force, reference_offset());
           },
           [&](const IdleSpec& idle) {
             active_[a] = &idle_[a];

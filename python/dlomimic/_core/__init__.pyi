@@ -140,6 +140,7 @@ class HapticPrimitive:
                  log_capacity: int = 0) -> None: ...
     def reset(self, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...
     def step(self, wrench: ArrayLike, dt: float) -> FloatArray: ...  # (6,), [s] -> (7,)
+    reference_offset: FloatArray  # (3,) [m]; settable
     @property
     def tau(self) -> float: ...
     @property
@@ -400,6 +401,7 @@ class TaskRunnerParams:
     grasp_retries: int
     retry_backoff: float  # [m]
     internal_force_band: InternalForceBand
+    register_references: bool
     base_pose: FloatArray  # (7,)
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
@@ -439,6 +441,8 @@ class TaskRunner:
     peak_force_by_kind: dict[str, dict[str, Optional[float]]]  # [N]
     internal_force_peak: Optional[dict[str, float]]  # force [N], time [s], step
     internal_force_offset_peak: Optional[float]  # [m]; None: internal_force_band off
+    reference_offset: FloatArray  # (3,) [m]
+    def grasp_offset(self, arm: str) -> FloatArray: ...  # (3,) [m]
     safety_stop: Optional[dict[str, object]]  # step, arm, force [N], time [s]
     step_start_times: list[float]  # [s]
     block_size: int

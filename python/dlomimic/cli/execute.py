@@ -43,6 +43,10 @@ def add_parser(subparsers) -> None:
                              "yields along the line between them so that the internal force stays in "
                              "[LO, HI] newtons (+ pulling apart; e.g. -10,10; default: off, the paper's "
                              "position-controlled support)")
+    parser.add_argument("--register-references", action="store_true",
+                        help="reference registration: move every Manipulate reference by the x, y offset the "
+                             "first vision-based grasp measured (located - demonstrated grasp position; default: "
+                             "off, the references as demonstrated)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -61,7 +65,8 @@ def _run(args) -> int:
                      control=ControlOptions(carry=args.carry, passivity=args.passivity, replay=args.replay,
                                             grasp_retries=args.grasp_retries,
                                             grasp_contact_force=args.grasp_contact_force,
-                                            internal_force_band=args.internal_force_band),
+                                            internal_force_band=args.internal_force_band,
+                                            register_references=args.register_references or None),
                      run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
                                     progress=not args.json))
     if args.json:
@@ -99,6 +104,9 @@ def force_lines(result) -> list[str]:
     if result.internal_force_offset_peak_m is not None:
         lines.append(f"internal-force band: the supporting arm yielded by up to "
                      f"{result.internal_force_offset_peak_m * 1000:.1f} mm along the tube")
+    if result.reference_offset_m is not None:
+        offset = ", ".join(f"{v * 1000:+.1f}" for v in result.reference_offset_m)
+        lines.append(f"reference registration: the Manipulate references moved by ({offset}) mm")
     if result.safety_stop is not None:
         stop = result.safety_stop
         lines.append(f"safety stop: {stop['arm']} arm, {stop['force_n']:.1f} N at t = {stop['t_s']:.2f} s in "

@@ -64,6 +64,9 @@ def _compliant_phases(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--internal-force-band", type=force_band, default=None, metavar="LO,HI",
                         help="internal-force regulation of the supporting arm: keep the internal force in "
                              "[LO, HI] newtons while both hands hold the tube (e.g. -10,10; default: off)")
+    parser.add_argument("--register-references", action="store_const", const=True, default=None,
+                        help="reference registration: move every Manipulate reference by the x, y offset the "
+                             "first vision-based grasp measured (default: off, the references as demonstrated)")
 
 
 def _directions(text: str) -> list[str]:
@@ -137,6 +140,10 @@ def add_parser(subparsers) -> None:
     _carry(tolerance)
     _passivity(tolerance)
     _compliant_phases(tolerance)
+    tolerance.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                           help="override an admittance or time-warp parameter of every condition: a number or "
+                                "x<factor> of its value in Table I's normal row (e.g. p_k=x5, p_tau=x0.5); "
+                                "repeat for several")
     _tolerance_design(tolerance)
     tolerance.set_defaults(func=_run_tolerance)
 
@@ -191,7 +198,8 @@ def _run_table2(args) -> int:
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
                            perception=args.perception, carry=args.carry, passivity=args.passivity,
                            grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
-                           internal_force_band=args.internal_force_band)
+                           internal_force_band=args.internal_force_band,
+                           register_references=args.register_references)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -207,7 +215,8 @@ def _run_robustness(args) -> int:
                                perception=args.perception, direction=args.direction, carry=args.carry,
                                passivity=args.passivity, grasp_retries=args.grasp_retries,
                                grasp_contact_force=args.grasp_contact_force,
-                               internal_force_band=args.internal_force_band)
+                               internal_force_band=args.internal_force_band,
+                               register_references=args.register_references)
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
@@ -233,10 +242,31 @@ def _run_tolerance(args) -> int:
                            progress=not args.no_progress, perception=args.perception, carry=args.carry,
                            passivity=args.passivity, grasp_retries=args.grasp_retries,
                            grasp_contact_force=args.grasp_contact_force,
-                           internal_force_band=args.internal_force_band)
+                           internal_force_band=args.internal_force_band,
+                           register_references=args.register_references,
+                           params=_overrides(args.param, "admittance"), time_warp=_overrides(args.param, "time-warp"))
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0
+
+
+def _overrides(items: list[str], kind: str) -> dict[str, float]:
+    """--param NAME=VALUE items of one kind (admittance: ADMITTANCE_FIELDS, time-warp:
+    TIME_WARP_FIELDS) as {name: value}, "x<factor>" resolved against Table I's normal row (one
+    value for every condition, as `--conditions` may list several)."""
+    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value, resolve_value
+
+    fields = ADMITTANCE_FIELDS if kind == "admittance" else TIME_WARP_FIELDS
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
+            raise ParameterError(f"--param expects NAME=VALUE with NAME one of "
+                                 f"{', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}; got {item!r}")
+        if name in fields:
+            out[name] = resolve_value(name, value, base_value(name, "normal"))
+    return out
 
 
 def _run_tolerance_report(args) -> int:

@@ -40,7 +40,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial",
                    carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
                    grasp_contact_force: float | None = None,
-                   internal_force_band: tuple[float, float] | None = None) -> dict[tuple[str, float], GroupSummary]:
+                   internal_force_band: tuple[float, float] | None = None,
+                   register_references: bool | None = None) -> dict[tuple[str, float], GroupSummary]:
     """Summaries by (condition, magnitude); writes the files in `out`. perception, carry, passivity,
     grasp_retries, grasp_contact_force, internal_force_band: execute's options (None: its defaults)."""
     magnitudes = [float(m) for m in magnitudes]
@@ -56,7 +57,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                                       base_error=magnitude, error_direction=direction, perception=perception,
                                       carry=carry, passivity=passivity, grasp_retries=grasp_retries,
                                       grasp_contact_force=grasp_contact_force,
-                                      internal_force_band=internal_force_band)]
+                                      internal_force_band=internal_force_band,
+                                      register_references=register_references)]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}
@@ -73,7 +75,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
         "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
         "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off",
         "internal_force_band": "off" if internal_force_band is None else
-        f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N"}
+        f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N",
+        "register_references": "on" if register_references else "off"}
     paired = [row | {"base_error_m": magnitude} for magnitude in magnitudes
               for row in paired_comparisons([r for r in records if r["spec"]["base_error"] == magnitude],
                                             "normal", conditions)]

@@ -138,6 +138,7 @@ class Variant:
     grasp_retries: int | None = None
     grasp_contact_force: float | None = None
     internal_force_band: tuple | None = None  #: (lower, upper) [N] or None (off)
+    register_references: bool | None = None  #: the reference registration (None: off)
     params: tuple = ()  #: sorted ((name, value), ...) admittance overrides
     time_warp: tuple = ()  #: sorted ((name, value), ...) time-warp overrides
 
@@ -146,6 +147,7 @@ class Variant:
         return cls(condition=spec.condition, demo_sha256=spec.demo_sha256, perception=spec.perception,
                    carry=spec.carry, passivity=spec.passivity, grasp_retries=spec.grasp_retries,
                    grasp_contact_force=spec.grasp_contact_force, internal_force_band=spec.internal_force_band,
+                   register_references=spec.register_references,
                    params=tuple(sorted(spec.params.items())),
                    time_warp=tuple(sorted(spec.time_warp.items())))
 
@@ -153,6 +155,8 @@ class Variant:
     def label(self) -> str:
         """"normal", "normal (retries 2, contact 20 N, tank)", ... (the set-up options last)."""
         extra = [f"{k}={v:g}" for k, v in self.params + self.time_warp]
+        if self.register_references:
+            extra.append("registered")
         if self.grasp_retries:
             extra.append(f"retries {self.grasp_retries}")
         if self.grasp_contact_force:
@@ -239,6 +243,15 @@ class UnitResult:
                 return record
         return None
 
+    def outcome_at(self, index: int) -> bool | None:
+        """Whether the unit inserts both constraints at grid[index]: its trial there if it has one
+        (a bisection probe, or a direct probe such as `--grid` at the target error), else what its
+        complete bisection implies under monotonicity; None if neither is known."""
+        for r, success, _ in self.observations:
+            if abs(r - self.grid[index]) <= GRID_MATCH:
+                return success
+        return None if self.tolerance_index is None else self.tolerance_index >= index
+
     @property
     def probe_records(self) -> list[dict]:
         """The records of the bisection's probes, in the order probed."""
@@ -314,16 +327,22 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                   demo_sha256: str | None = None, perception: str | None = None, carry: str | None = None,
                   passivity: str | None = None, grasp_retries: int | None = None,
                   grasp_contact_force: float | None = None,
-                  internal_force_band: tuple[float, float] | None = None) -> "ToleranceReport":
+                  internal_force_band: tuple[float, float] | None = None,
+                  register_references: bool | None = None, params: Mapping[str, float] | None = None,
+                  time_warp: Mapping[str, float] | None = None) -> "ToleranceReport":
     """Run (or resume) the bisections of every condition x seed x direction and write the files
-    (`write_tolerance_files`) in `out`; returns the report over every unit in its trials.jsonl."""
+    (`write_tolerance_files`) in `out`; returns the report over every unit in its trials.jsonl.
+    perception .. register_references: execute's options (None: its defaults); params, time_warp:
+    admittance / time-warp overrides of every condition (TrialSpec.params, .time_warp)."""
     grid = check_grid(grid)
     directions = _check_directions(directions)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     options = dict(perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                   grasp_contact_force=grasp_contact_force, internal_force_band=internal_force_band)
+                   grasp_contact_force=grasp_contact_force, internal_force_band=internal_force_band,
+                   register_references=register_references, params=dict(params or {}),
+                   time_warp=dict(time_warp or {}))
 
     def spec_at(condition: str, seed: int, direction: str, index: int) -> TrialSpec:
         return paired_specs(demo, [condition], 1, first_seed=seed, demo_sha256=sha, base_error=grid[index],
@@ -462,8 +481,9 @@ class ToleranceReport:
         """The issue's target, per replay variant: the smallest grid error at which the replay
         inserts both constraints in at most half of its units (POOLED directions), and there every
         other variant of the same set-up: its rate, interval, units, whether it reaches 90%, and
-        the exact McNemar test against normal's outcomes on the same units (implied by the
-        tolerances)."""
+        the exact McNemar test against normal's outcomes on the same units. A unit's outcome there
+        is its trial at that error where it has one, else what its tolerance implies
+        (`UnitResult.outcome_at`), so a variant probed at the target error alone counts too."""
         rows = []
         for replay in [v for v in self.variants if v.condition == "replay"]:
             curve = self.curve(replay, POOLED)
@@ -475,15 +495,22 @@ class ToleranceReport:
                 for variant in self.variants:
                     if variant.condition == "replay" or variant.setup != replay.setup:
                         continue
-                    rate = self.curve(variant, POOLED)[index]
+                    outcomes = self._outcomes_at(variant, index)
+                    rate = RateSummary.of(list(outcomes.values())) if outcomes else None
                     entry = {"label": variant.label, "rate": rate, "reaches_90": rate is not None and rate.rate >= 0.9}
-                    keys, mine, theirs = self._paired(variant, variant.reference, POOLED)
-                    if variant != variant.reference and keys:
-                        entry["mcnemar"] = mcnemar_exact([u.tolerance_index >= index for u in mine],
-                                                         [u.tolerance_index >= index for u in theirs])
+                    if variant != variant.reference:
+                        normal = self._outcomes_at(variant.reference, index)
+                        keys = sorted(set(outcomes) & set(normal))
+                        if keys:
+                            entry["mcnemar"] = mcnemar_exact([outcomes[k] for k in keys], [normal[k] for k in keys])
                     row["conditions"].append(entry)
             rows.append(row)
         return rows
+
+    def _outcomes_at(self, variant: Variant, index: int) -> dict[tuple[int, str], bool]:
+        """{(seed, direction): inserts both at grid[index]} over the variant's units where known."""
+        outcomes = {(u.seed, u.direction): u.outcome_at(index) for u in self.units if u.variant == variant}
+        return {k: v for k, v in outcomes.items() if v is not None}
 
     def failures(self) -> dict[tuple[str, str], dict[str, int]]:
         """{(variant label, direction): {location: count}} over the failing probes of the

@@ -86,6 +86,9 @@ class TrialSpec:
     #: the Support's internal-force band (lower, upper) [N] (ControlOptions.internal_force_band);
     #: None: off. In the key only when set, as a list [lower, upper].
     internal_force_band: tuple[float, float] | None = None
+    #: the reference registration (ControlOptions.register_references); None: off. False is
+    #: stored as None (the same execution), so the key has it only when True.
+    register_references: bool | None = None
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -130,6 +133,11 @@ class TrialSpec:
         if self.grasp_contact_force is not None:
             object.__setattr__(self, "grasp_contact_force", float(self.grasp_contact_force) or None)
         object.__setattr__(self, "internal_force_band", force_band("TrialSpec", self.internal_force_band, "; "))
+        if self.register_references is not None and not isinstance(self.register_references, bool):
+            raise ParameterError(f"TrialSpec.register_references must be True, False or None; "
+                                 f"got {self.register_references!r}")
+        if self.register_references is False:
+            object.__setattr__(self, "register_references", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         # Canonical, hashable and picklable: plain sorted dicts of floats.
@@ -151,7 +159,7 @@ class TrialSpec:
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
         for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-                     "internal_force_band"):  # likewise
+                     "internal_force_band", "register_references"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
@@ -162,7 +170,7 @@ class TrialSpec:
             extra.append(f"base_error {self.base_error:g} m")
         extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
                                                                 "grasp_retries", "grasp_contact_force",
-                                                                "internal_force_band")
+                                                                "internal_force_band", "register_references")
                   if getattr(self, name) is not None]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
@@ -189,7 +197,8 @@ class TrialSpec:
         from ..execution_options import ControlOptions
 
         fields = {"carry": self.carry, "passivity": self.passivity, "grasp_retries": self.grasp_retries,
-                  "grasp_contact_force": self.grasp_contact_force, "internal_force_band": self.internal_force_band}
+                  "grasp_contact_force": self.grasp_contact_force, "internal_force_band": self.internal_force_band,
+                  "register_references": self.register_references}
         return ControlOptions(params=admittance_params(self), time_warp=time_warp(self),
                               replay=self.condition == "replay", **{k: v for k, v in fields.items() if v is not None})
 

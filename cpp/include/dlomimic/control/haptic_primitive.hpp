@@ -27,8 +27,17 @@ class HapticPrimitive {
   HapticPrimitive(Trajectory trajectory, const AdmittanceParams& params, const TimeWarp& time_warp,
                   std::size_t log_capacity = 0);
 
-  //! Admittance to pose at twist (see VariableAdmittance::reset), tau = 0, log cleared.
+  //! Admittance to pose at twist (see VariableAdmittance::reset), tau = 0, log cleared. Keeps the
+  //! reference offset.
   Status reset(const Vector7& pose, const Vector6& twist = Vector6::Zero());
+
+  //! Moves every reference position by `offset` (base frame) [m] from the next step (reset()
+  //! keeps it): the reference registration of TaskRunnerParams::register_references. Orientations
+  //! and wrenches are unchanged. InvalidInput (nothing changed) if it is not finite.
+  Status set_reference_offset(const Vector3& offset);
+  const Vector3& reference_offset() const { return reference_offset_; }
+  //! The reference at tau [samples], moved by the reference offset.
+  void sample_reference(double tau, Vector7& pose_d, Vector6& wrench_d) const;
 
   //! One control period dt [s] with the measured external wrench [N, Nm] (base frame). Writes the
   //! pose command. Returns Ok, Finished (the reference was at its last sample: the admittance
@@ -65,6 +74,7 @@ class HapticPrimitive {
   double time_ = 0.0;
   Vector7 pose_d_ = Vector7::Zero();
   Vector6 wrench_d_ = Vector6::Zero();
+  Vector3 reference_offset_ = Vector3::Zero();
   const char* fault_ = "";
 };
 

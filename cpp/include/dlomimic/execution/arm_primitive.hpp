@@ -77,8 +77,10 @@ class RunningManipulate final : public ArmPrimitive {
  public:
   //! The haptic primitive of the spec's chunk (reset to the current pose), or with `replay` the
   //! baseline of a pure position replay: the demonstrated poses at the demonstrated speed (tau
-  //! advances by dt / trajectory dt per cycle), ignoring the wrench. Holds `grip_force` [N].
-  Status start(const ArmState& state, HapticPrimitive& haptic, bool replay, double grip_force);
+  //! advances by dt / trajectory dt per cycle), ignoring the wrench. Holds `grip_force` [N]. Both
+  //! follow the reference moved by `reference_offset` (base frame) [m]: the registration.
+  Status start(const ArmState& state, HapticPrimitive& haptic, bool replay, double grip_force,
+               const Vector3& reference_offset = Vector3::Zero());
   Primitive kind() const override { return Primitive::Manipulate; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override;
