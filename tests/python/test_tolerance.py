@@ -422,3 +422,28 @@ def test_cli_param_overrides_and_the_registration_reach_the_trial_lines(demo, tm
         assert spec.time_warp == {"p_tau": pytest.approx(0.5 * dlomimic.TimeWarp().p_tau)}
         assert spec.register_references is True and spec.base_error == 0.03
     assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--param", "q=1"]) == 2
+
+
+def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tmp_path):
+    """A one-point run (the gain sweep's design) has units without bisection probes: the report
+    names the error, and per variant gives the rate there with McNemar against normal and zero on
+    the same seeds (observed outcomes where a unit has them, implied ones otherwise)."""
+    out = tmp_path / "t"
+    run_tolerance(demo, out, conditions=("zero", "normal"), trials=6, trial_function=threshold_trial, progress=False)
+    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=_registered_always_inserts,
+                  progress=False, grid=(0.02,), directions=("x-",), params={"p_k": 10.0}, register_references=True)
+    report = read_tolerance_report(out)
+    index = DEFAULT_GRID.index(0.02)
+    assert report.one_point_errors() == [(index, ("x-",))]
+    rows = {row["label"]: row for row in report.at_error(index, ("x-",))}
+    swept = rows["normal (p_k=10, registered)"]
+    assert (swept["rate"].successes, swept["rate"].trials) == (6, 6)
+    for name in ("normal", "zero"):
+        theirs = [expected_index(name, s, "x-") >= index for s in range(6)]
+        assert swept[name] == mcnemar_exact([True] * 6, theirs)
+        assert rows[name]["rate"].successes == sum(theirs)
+    assert "zero" not in rows["zero"] and "normal" not in rows["normal"]
+    from dlomimic.experiments.tolerance import format_tolerance
+
+    text = format_tolerance(report)  # tolerance-report's text on the study's grid
+    assert "## At 20 mm (x-): the one-point probes" in text and "| normal (p_k=10, registered) | 6/6 = 100%" in text

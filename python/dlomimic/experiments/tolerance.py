@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -507,10 +507,47 @@ class ToleranceReport:
             rows.append(row)
         return rows
 
-    def _outcomes_at(self, variant: Variant, index: int) -> dict[tuple[int, str], bool]:
-        """{(seed, direction): inserts both at grid[index]} over the variant's units where known."""
-        outcomes = {(u.seed, u.direction): u.outcome_at(index) for u in self.units if u.variant == variant}
+    def _outcomes_at(self, variant: Variant, index: int, directions: Sequence[str] | None = None
+                     ) -> dict[tuple[int, str], bool]:
+        """{(seed, direction): inserts both at grid[index]} over the variant's units where known
+        (in `directions`, if given)."""
+        outcomes = {(u.seed, u.direction): u.outcome_at(index) for u in self.units if u.variant == variant
+                    and (directions is None or u.direction in directions)}
         return {k: v for k, v in outcomes.items() if v is not None}
+
+    def one_point_errors(self) -> list[tuple[int, tuple[str, ...]]]:
+        """(grid index, directions) of the errors probed by one-point runs (`--grid` of one error:
+        units with trials but no bisection probe), sorted."""
+        found: dict[int, set] = {}
+        for u in self.units:
+            if u.bisection.probes:
+                continue
+            for r, _, _ in u.observations:
+                index = _grid_index(self.grid, r)
+                if index is not None:
+                    found.setdefault(index, set()).add(u.direction)
+        return [(i, tuple(d for d in self.directions if d in found[i])) for i in sorted(found)]
+
+    def at_error(self, index: int, directions: Sequence[str]) -> list[dict]:
+        """Every variant at grid[index] in `directions`: its rate of inserting both (the units'
+        trials there, else what their tolerances imply) and the exact McNemar tests against normal
+        and against zero of the same set-up on the units both have."""
+        rows = []
+        for variant in self.variants:
+            outcomes = self._outcomes_at(variant, index, directions)
+            if not outcomes:
+                continue
+            row = {"label": variant.label, "rate": RateSummary.of(list(outcomes.values()))}
+            for name in ("normal", "zero"):
+                other = replace(variant.reference, condition=name)
+                if other == variant:
+                    continue
+                theirs = self._outcomes_at(other, index, directions)
+                keys = sorted(set(outcomes) & set(theirs))
+                if keys:
+                    row[name] = mcnemar_exact([outcomes[k] for k in keys], [theirs[k] for k in keys])
+            rows.append(row)
+        return rows
 
     def failures(self) -> dict[tuple[str, str], dict[str, int]]:
         """{(variant label, direction): {location: count}} over the failing probes of the
@@ -660,6 +697,21 @@ def _target_lines(report: ToleranceReport) -> list[str]:
     return lines
 
 
+def _one_point_lines(report: ToleranceReport) -> list[str]:
+    lines = []
+    for index, directions in report.one_point_errors():
+        lines += ["", f"## At {report.grid[index] * 1000:g} mm ({', '.join(directions)}): the one-point probes", "",
+                  "Variants probed at this error alone (a `--grid` of one point, e.g. the gain sweep), beside every "
+                  "other variant's outcome here: a unit's trial at this error where it has one, else what its "
+                  "tolerance implies. Tests: exact McNemar against normal and against zero on the same seeds and "
+                  "signs (only it / only the other, p).", "",
+                  "| condition | both constraints [95% CI] | against normal | against zero |", "|---|---|---|---|"]
+        for row in report.at_error(index, directions):
+            tests = [f"{row[n][0]} / {row[n][1]}, p = {_p(row[n][2])}" if n in row else "-" for n in ("normal", "zero")]
+            lines.append(f"| {row['label']} | {row['rate']} | {tests[0]} | {tests[1]} |")
+    return lines
+
+
 def _monotonicity_lines(report: ToleranceReport) -> list[str]:
     violations = [(u, pair) for u in report.units for pair in u.violations]
     if not violations:
@@ -701,6 +753,7 @@ def format_tolerance(report: ToleranceReport) -> str:
               "constraints at r), with its 95% Wilson interval.", ""]
     lines += _curve_tables(report, directions)
     lines += ["## The target", ""] + _target_lines(report)
+    lines += _one_point_lines(report)
     lines += ["", "## Where the failures happened", "",
               "Every failing probe of the bisections by where it failed (`dlomimic.experiments.failures`: an early "
               "stop's reason and combined state, or what was missing when the plan ran to its end).", "",
