@@ -4,8 +4,9 @@
 - `/execution` attrs `result` (the ExecutionResult as JSON) and `states` (JSON list of the
   combined states, "G_l S_r", ...);
 - `/sim` attrs `constraint_1`, `constraint_2`: the task judge's verdict at the end (when judged);
-- `/primitives/<i:04d>` (attr `arm`): the haptic primitive logs (Fig. 7) of chunk i, time on the
-  recorded clock, then tau, e, e_norm, m, d, k and the energy account (docs/control.md).
+- `/primitives/<i:04d>` (attrs `arm`, `reference_offset` (3,) [m]: what the reference registration
+  moved the reference by, zeros when off): the haptic primitive logs (Fig. 7) of chunk i, time on
+  the recorded clock, then tau, e, e_norm, m, d, k and the energy account (docs/control.md).
 
 The demonstration reader (`dlomimic.Demonstration.load`) ignores these groups; `read_execution`
 gives them back.
@@ -54,6 +55,8 @@ def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan,
             log = runner.haptic_log(i)
             p = f.require_group("primitives").create_group(f"{i:04d}")
             p.attrs["arm"] = chunk_arm[i]
+            # Every Manipulate starts after the first grasp, which fixes the registration.
+            p.attrs["reference_offset"] = np.asarray(runner.reference_offset, float)
             for key, value in log.items():
                 p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))
 

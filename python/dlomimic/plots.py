@@ -114,6 +114,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
         log = {s: np.asarray(source[s] if s in source else group[s]) for s in _LOG}
         log |= {s: np.asarray(source[s]) for s in _ENERGY if s in source}
         arm = str(group.attrs.get("arm", "?"))
+        offset = np.asarray(group.attrs.get("reference_offset", np.zeros(3)), float)
         out: dict = {"log": log, "arm": arm}
         if all(s in group for s in _SIGNALS):
             out |= {s: np.asarray(group[s]) for s in _SIGNALS}
@@ -139,6 +140,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
     samples = [reference.sample(float(tau)) for tau in log["tau"]]
     out["time"] = log["time"]
     out["pose_d"] = np.array([pose for pose, _ in samples])
+    out["pose_d"][:, :3] += offset  # the reference registration's (TaskRunnerParams.register_references)
     out["wrench_d"] = np.array([wrench for _, wrench in samples])
     for signal, data in recorded.items():
         out[signal] = np.column_stack([np.interp(log["time"], t, data[:, j]) for j in range(data.shape[1])])

@@ -994,3 +994,39 @@ def test_trial_lines_from_before_the_force_figures_load_and_show_them_as_unknown
     assert math.isnan(summary.internal_force_max_n) and summary.safety_stops == {}
     assert summary.peak_force_max_n == max(r["peak_force_n"] for r in normal)  # the old figure stays
     assert f"| {summary.peak_force_mean_n:.1f} / {summary.peak_force_max_n:.1f} | - / - / - / - | - |" in format_table2([summary])
+
+
+def test_fig7_rebuilds_the_registered_reference_from_the_recorded_offset(tmp_path):
+    """A registered execution records its reference offset (/primitives/<i> attr reference_offset):
+    the log-only rebuild then gives exactly the pose_d the primitive tracked."""
+    from synthetic_demo import synthetic_demonstration
+
+    demo = synthetic_demonstration()
+    plan = dlomimic.extract_plan(demo)
+    arm, step = min(((arm, step) for arm in ("left", "right") for step in getattr(plan, arm)
+                     if step.primitive == "M"), key=lambda item: item[1].start)
+    offset = np.array([0.03, -0.01, 0.0])
+    primitive = dlomimic.HapticPrimitive(step.reference, dlomimic.AdmittanceParams.paper("normal"), dlomimic.TimeWarp())
+    primitive.reference_offset = offset
+    primitive.reset(step.reference.poses[0] + np.r_[offset, 0, 0, 0, 0])
+    n, dt, t0 = 200, 0.001, 10.0
+    poses, desired = [], []
+    for _ in range(n):
+        poses.append(primitive.step(np.zeros(6), dt))
+        desired.append(primitive.pose_d)
+    log = primitive.log
+    with h5py.File(tmp_path / "exec.h5", "w") as f:
+        f["t"] = t0 + np.arange(n) * dt
+        f[f"{arm}/pose"] = np.array(poses)
+        f[f"{arm}/wrench"] = np.zeros((n, 6))
+        g = f.create_group("primitives/0000")
+        g.attrs["arm"] = arm
+        g.attrs["reference_offset"] = offset
+        for name in ("tau", "e", "e_norm", "m", "d", "k"):
+            g[name] = log[name]
+        g["time"] = t0 + log["time"] - log["time"][0]
+    data = read_primitive_log(tmp_path / "exec.h5", 0, demo)
+    # The log's tau is after each step, pose_d the sample before it: compare from the second step on.
+    np.testing.assert_allclose(data["pose_d"][:-1, :3], np.array(desired)[1:, :3], atol=1e-12)
+    with pytest.raises(dlomimic.InvalidSample, match=r"reference_offset"):
+        primitive.reference_offset = [np.nan, 0.0, 0.0]
