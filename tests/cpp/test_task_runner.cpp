@@ -1300,5 +1300,24 @@ TEST(TaskRunner, TheRegistrationIsTheHorizontalOffsetOfThePlansFirstGrasp) {
   EXPECT_TRUE(runner.haptic(0).reference_offset().isApprox(expected, 1e-12));  // the right arm's M
 }
 
+TEST(TaskRunner, ARetryOfTheFirstGraspReplacesItsRegistrationOffset) {
+  FakeRobot robot;
+  robot.tube_present = false;  // the first try closes on nothing
+  TaskRunnerParams params;
+  params.block_capacity = 200000;
+  params.grasp_retries = 1;
+  params.register_references = true;
+  TaskRunner runner(robot, grasp_and_move_plan(pose_at(0.4, 0, 0.3), pose_at(0.4, -0.3, 0.3)), params);
+  ASSERT_EQ(runner.run(1000000), RunReason::NeedGraspTarget);
+  ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.52, 0.1, 0.05)), Status::Ok);  // a wrong look
+  ASSERT_EQ(runner.run(1000000), RunReason::NeedGraspTarget) << runner.message();
+  EXPECT_TRUE(runner.reference_offset().isApprox(Vector3(0.02, 0, 0), 1e-12));
+  robot.tube_present = true;
+  ASSERT_EQ(runner.set_grasp_target(Arm::Left, pose_at(0.501, 0.098, 0.05)), Status::Ok);  // the good one
+  ASSERT_EQ(runner.run(1000000), RunReason::Done) << runner.message();
+  EXPECT_TRUE(runner.reference_offset().isApprox(Vector3(0.001, -0.002, 0), 1e-9)) << runner.reference_offset().transpose();
+  EXPECT_TRUE(runner.haptic(0).reference_offset().isApprox(Vector3(0.001, -0.002, 0), 1e-9));
+}
+
 }  // namespace
 }  // namespace dlomimic
