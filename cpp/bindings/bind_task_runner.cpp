@@ -403,7 +403,19 @@ void bind_task_runner(py::module_& m) {
           },
           py::arg("chunk"),
           "The log of the haptic primitive of chunk i: time (n,) since its reset [s], tau (n,) "
-          "[samples], e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m].");
+          "[samples], e (n, 3) [m], e_norm (n,) [m], m, d, k (n,) along e [kg, Ns/m, N/m].")
+      .def(
+          "haptic_reference_offset",
+          [](const TaskRunner& self, int chunk) -> Vector3 {
+            if (chunk < 0 || chunk >= self.n_haptic()) {
+              throw ParameterError("TaskRunner.haptic_reference_offset: chunk " + std::to_string(chunk) +
+                                   " out of range [0, " + std::to_string(self.n_haptic()) + ")");
+            }
+            return self.haptic(chunk).reference_offset();
+          },
+          py::arg("chunk"),
+          "(3,) what the reference registration moved chunk i's reference by when it started [m] "
+          "(zeros: off, or not started)");
 }
 
 }  // namespace dlomimic::bindings

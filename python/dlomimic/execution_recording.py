@@ -55,8 +55,7 @@ def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan,
             log = runner.haptic_log(i)
             p = f.require_group("primitives").create_group(f"{i:04d}")
             p.attrs["arm"] = chunk_arm[i]
-            # Every Manipulate starts after the first grasp, which fixes the registration.
-            p.attrs["reference_offset"] = np.asarray(runner.reference_offset, float)
+            p.attrs["reference_offset"] = np.asarray(runner.haptic_reference_offset(i), float)
             for key, value in log.items():
                 p.create_dataset(key, data=value + (chunk_start[i] if key == "time" else 0.0))
 

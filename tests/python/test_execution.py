@@ -350,3 +350,26 @@ def test_execute_is_unchanged_on_seed_0(demo_path, tmp_path):
             before = np.concatenate([s[name] for s in streams])
             now = f["execution/step"][:] if name == "step" else f[name][:]
             assert now.shape == before.shape and np.array_equal(now, before), name
+
+
+def test_the_registered_reference_follows_the_grasp_offset_on_a_perturbed_base(tmp_path):
+    """register_references: the lift's reference moves by the first grasp's measured x, y offset
+    (here the oracle's: the base error seen from the base), the hand tracks the moved reference,
+    and the recording keeps the offset its primitive used."""
+    plan, grasp = grasp_and_lift_plan()
+    perturbation = Perturbation.from_seed(7)
+    path = tmp_path / "exec.h5"
+    result = execute(plan, "normal", seed=7, control=dlomimic.ControlOptions(register_references=True),
+                     run=dlomimic.RunOptions(record=path, perception="oracle"))
+    measured = np.array(result.grasps[0]["offset"])
+    np.testing.assert_allclose(result.reference_offset_m, [measured[0], measured[1], 0.0], atol=1e-12)
+    assert np.linalg.norm(measured[:2] + [perturbation.dx, perturbation.dy]) < 0.006
+    with h5py.File(path, "r") as f:
+        np.testing.assert_allclose(f["primitives/0000"].attrs["reference_offset"], result.reference_offset_m,
+                                   atol=1e-12)
+        step = np.asarray(f["execution/step"])
+        left = np.asarray(f["left/pose"])[step == 2]  # M_l I_r
+    moved = grasp[:2] + measured[:2]
+    assert np.linalg.norm(left[-1, :2] - moved) < 0.003 < np.linalg.norm(left[-1, :2] - grasp[:2])
+    plain = execute(plan, "normal", seed=7, run=dlomimic.RunOptions(perception="oracle"))
+    assert plain.reference_offset_m is None

@@ -208,6 +208,5 @@ def test_a_trial_spec_keys_the_registration_only_when_on():
     assert '"register_references":true' in on.key
     assert on.control_options().register_references is True and plain.control_options().register_references is None
     assert TrialSpec.from_dict(on.to_dict()) == on
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.register_references must be True, False or None; "
-                                                      r"got 1$"):
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.register_references must be True or False, got 1$"):
         TrialSpec(demo="d.h5", condition="normal", seed=2, register_references=1)

@@ -447,3 +447,46 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
 
     text = format_tolerance(report)  # tolerance-report's text on the study's grid
     assert "## At 20 mm (x-): the one-point probes" in text and "| normal (p_k=10, registered) | 6/6 = 100%" in text
+
+
+def test_at_zero_error_the_signs_are_one_execution(demo, tmp_path):
+    """At 0 mm x+ and x- are the same execution: a unit without its own 0 mm trial takes the other
+    sign's (not what its tolerance implies), and a one-point section counts one unit per seed."""
+    out = tmp_path / "t"
+    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_inserts_only_off_zero_towards_the_testbed,
+                  progress=False)
+    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_registered_always_inserts,
+                  progress=False, grid=(0.0,), directions=("x-",), register_references=True)
+    report = read_tolerance_report(out)
+    plus = [u for u in report.units if u.variant.condition == "normal" and not u.variant.register_references
+            and u.direction == "x+"]
+    assert all(u.tolerance_m == 0.02 and u.outcome_at(0) is False for u in plus)  # implied True, observed False
+    assert report.one_point_errors() == [(0, ("x-",))]
+    rows = {row["label"]: row for row in report.at_error(0, ("x+", "x-"))}
+    assert (rows["normal"]["rate"].successes, rows["normal"]["rate"].trials) == (0, 4)  # one per seed
+    assert rows["normal (registered)"]["normal"] == mcnemar_exact([True] * 4, [False] * 4)
+
+
+def test_one_point_errors_are_units_with_a_single_trial_on_the_grid(demo, tmp_path):
+    out = tmp_path / "t"
+    run_robustness(demo, out, magnitudes=[0.01, 0.02], conditions=("normal",), trials=2, direction="x+",
+                   trial_function=threshold_trial, progress=False)
+    assert read_tolerance_report(out).one_point_errors() == []  # two errors per unit: not a one-point probe
+    run_tolerance(demo, out, conditions=("zero",), trials=2, trial_function=threshold_trial, progress=False,
+                  grid=(0.04,), directions=("x+",))
+    assert read_tolerance_report(out).one_point_errors() == [(DEFAULT_GRID.index(0.04), ("x+",))]
+
+
+def test_admittance_overrides_do_not_apply_to_the_replay(demo, tmp_path, capsys):
+    from dlomimic import cli
+
+    with pytest.raises(dlomimic.ParameterError, match=r"^admittance / time-warp overrides \(params, time_warp, "
+                                                      r"--param\) do not apply to the replay"):
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=1, trial_function=threshold_trial,
+                      progress=False, params={"p_k": 10.0})
+    for argv, message in ((["--param", "p_k=x5", "--param", "p_k=x20"], "parameter 'p_k' given twice"),
+                          (["--param", "p_k"], "--param expects NAME=VALUE (e.g. p_k=x5); got 'p_k'"),
+                          (["--param", "q=1"], "unknown parameter 'q'; valid: m, d, k, p_m, p_d, p_k")):
+        assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--conditions", "normal", *argv,
+                         "--trial-function", "experiment_trial_double:threshold_trial"]) == 2
+        assert message in capsys.readouterr().err

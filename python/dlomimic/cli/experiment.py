@@ -234,6 +234,7 @@ def _run_robustness_plot(args) -> int:
 
 def _run_tolerance(args) -> int:
     from ..experiments.tolerance import DEFAULT_GRID, parse_grid, run_tolerance
+    from ..experiments.trials import split_overrides
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
     report = run_tolerance(args.demo, args.out, grid=grid, directions=args.directions,
@@ -244,29 +245,24 @@ def _run_tolerance(args) -> int:
                            grasp_contact_force=args.grasp_contact_force,
                            internal_force_band=args.internal_force_band,
                            register_references=args.register_references,
-                           params=_overrides(args.param, "admittance"), time_warp=_overrides(args.param, "time-warp"))
+                           **split_overrides(_param_items(args.param)))
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0
 
 
-def _overrides(items: list[str], kind: str) -> dict[str, float]:
-    """--param NAME=VALUE items of one kind (admittance: ADMITTANCE_FIELDS, time-warp:
-    TIME_WARP_FIELDS) as {name: value}, "x<factor>" resolved against Table I's normal row (one
-    value for every condition, as `--conditions` may list several)."""
-    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value, resolve_value
+def _param_items(items: list[str]) -> dict[str, float]:
+    """--param NAME=VALUE items as {name: value} ("x<factor>": of Table I's normal row, one value
+    for every condition); a malformed item, an unknown name or a repeat is a ParameterError."""
+    from ..experiments.trials import resolve_overrides
 
-    fields = ADMITTANCE_FIELDS if kind == "admittance" else TIME_WARP_FIELDS
-    out = {}
+    pairs = []
     for item in items:
         name, sep, value = item.partition("=")
-        name = name.strip()
-        if not sep or name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
-            raise ParameterError(f"--param expects NAME=VALUE with NAME one of "
-                                 f"{', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}; got {item!r}")
-        if name in fields:
-            out[name] = resolve_value(name, value, base_value(name, "normal"))
-    return out
+        if not sep:
+            raise ParameterError(f"--param expects NAME=VALUE (e.g. p_k=x5); got {item!r}")
+        pairs.append((name.strip(), value))
+    return resolve_overrides(pairs)
 
 
 def _run_tolerance_report(args) -> int:

@@ -43,7 +43,8 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    internal_force_band: tuple[float, float] | None = None,
                    register_references: bool | None = None) -> dict[tuple[str, float], GroupSummary]:
     """Summaries by (condition, magnitude); writes the files in `out`. perception, carry, passivity,
-    grasp_retries, grasp_contact_force, internal_force_band: execute's options (None: its defaults)."""
+    grasp_retries, grasp_contact_force, internal_force_band, register_references: execute's options (None:
+    its defaults)."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")

@@ -18,7 +18,7 @@ from ..plots import plot_sweep
 from .table2 import write_csv
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialSpec,
                      admittance_params, base_value, demo_digest, paired_specs, resolve_value,
-                     run_execution_trial, time_warp)
+                     run_execution_trial, split_overrides, time_warp)
 
 __all__ = ["resolve_grid", "run_sweep", "plot_sweep"]
 
@@ -46,12 +46,6 @@ def resolve_grid(parameters: Sequence[tuple[str, Sequence[str | float]]], condit
     return names, grids
 
 
-def _overrides(names: Sequence[str], point: Sequence[float]) -> dict:
-    params = {n: v for n, v in zip(names, point) if n in ADMITTANCE_FIELDS}
-    warp = {n: v for n, v in zip(names, point) if n in TIME_WARP_FIELDS}
-    return {"params": params, "time_warp": warp}
-
-
 def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[str | float]]], *,
               condition: str = "normal", trials: int = 5, workers: int = 1, scheduler: str | None = None,
               first_seed: int = 0, trial_function: TrialFunction = run_execution_trial,
@@ -64,7 +58,7 @@ def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str,
     specs_by_point: dict[tuple[float, ...], list[TrialSpec]] = {}
     for point in points:
         specs = paired_specs(demo, [condition], trials, first_seed=first_seed, demo_sha256=sha,
-                             perception=perception, **_overrides(names, point))
+                             perception=perception, **split_overrides(dict(zip(names, point))))
         try:  # validate every grid point before running anything (e.g. k_min > k after scaling)
             admittance_params(specs[0]), time_warp(specs[0])
         except ParameterError as error:

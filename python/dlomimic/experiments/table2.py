@@ -139,8 +139,8 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                internal_force_band: tuple[float, float] | None = None,
                register_references: bool | None = None) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
-    perception, carry, passivity, grasp_retries, grasp_contact_force, internal_force_band: execute's
-    options (None: its defaults, vision, relative, off, 0, 0, off)."""
+    perception, carry, passivity, grasp_retries, grasp_contact_force, internal_force_band,
+    register_references: execute's options (None: its defaults, vision, relative, off, 0, 0, off, off)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,

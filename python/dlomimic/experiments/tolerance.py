@@ -245,11 +245,14 @@ class UnitResult:
 
     def outcome_at(self, index: int) -> bool | None:
         """Whether the unit inserts both constraints at grid[index]: its trial there if it has one
-        (a bisection probe, or a direct probe such as `--grid` at the target error), else what its
-        complete bisection implies under monotonicity; None if neither is known."""
+        (a bisection probe, or a direct probe such as `--grid` at the target error), at 0 mm the
+        other sign's trial (the same execution), else what its complete bisection implies under
+        monotonicity; None if none is known."""
         for r, success, _ in self.observations:
             if abs(r - self.grid[index]) <= GRID_MATCH:
                 return success
+        if abs(self.grid[index]) <= GRID_MATCH and self.zero_twin:
+            return self.zero_twin[0]
         return None if self.tolerance_index is None else self.tolerance_index >= index
 
     @property
@@ -331,11 +334,16 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                   register_references: bool | None = None, params: Mapping[str, float] | None = None,
                   time_warp: Mapping[str, float] | None = None) -> "ToleranceReport":
     """Run (or resume) the bisections of every condition x seed x direction and write the files
-    (`write_tolerance_files`) in `out`; returns the report over every unit in its trials.jsonl.
+    (`write_tolerance_files`) in `out`, on `grid` (on DEFAULT_GRID for a one-point grid, which
+    probes each unit once); returns the report over every unit in its trials.jsonl.
     perception .. register_references: execute's options (None: its defaults); params, time_warp:
-    admittance / time-warp overrides of every condition (TrialSpec.params, .time_warp)."""
+    admittance / time-warp overrides of every condition (TrialSpec.params, .time_warp; not with
+    replay)."""
     grid = check_grid(grid)
     directions = _check_directions(directions)
+    if (params or time_warp) and "replay" in conditions:
+        raise ParameterError("admittance / time-warp overrides (params, time_warp, --param) do not apply to the "
+                             "replay, which has no admittance; leave replay out of the conditions")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
@@ -379,7 +387,9 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                 bisections[unit].record(index, succeeded(record["result"]))
     finally:
         bar.close()
-    report = tolerance_report(cache.records.values(), grid, directions, demo_sha256=sha)
+    # A one-point run (a probe at one error) is reported on the default grid, the study's.
+    report = tolerance_report(cache.records.values(), grid if len(grid) > 1 else DEFAULT_GRID, directions,
+                              demo_sha256=sha)
     report.run_info = {"this run: executions": executed, "this run: wall time": _duration(time.perf_counter() - started),
                        "executor": scheduler if scheduler else f"{workers} local process(es)"}
     write_tolerance_files(report, out)
@@ -510,22 +520,28 @@ class ToleranceReport:
     def _outcomes_at(self, variant: Variant, index: int, directions: Sequence[str] | None = None
                      ) -> dict[tuple[int, str], bool]:
         """{(seed, direction): inserts both at grid[index]} over the variant's units where known
-        (in `directions`, if given)."""
-        outcomes = {(u.seed, u.direction): u.outcome_at(index) for u in self.units if u.variant == variant
-                    and (directions is None or u.direction in directions)}
-        return {k: v for k, v in outcomes.items() if v is not None}
+        (in `directions`, if given). At 0 mm the signs are one execution: one entry per seed,
+        (seed, "0")."""
+        zero = abs(self.grid[index]) <= GRID_MATCH
+        outcomes: dict[tuple[int, str], bool] = {}
+        for u in self.units:
+            if u.variant != variant or (directions is not None and u.direction not in directions):
+                continue
+            outcome = u.outcome_at(index)
+            if outcome is not None:
+                outcomes.setdefault((u.seed, "0" if zero else u.direction), outcome)
+        return outcomes
 
     def one_point_errors(self) -> list[tuple[int, tuple[str, ...]]]:
-        """(grid index, directions) of the errors probed by one-point runs (`--grid` of one error:
-        units with trials but no bisection probe), sorted."""
+        """(grid index, directions) of the errors probed by one-point runs (`--grid` of one error,
+        or a robustness run at one magnitude): the incomplete units with exactly one trial on the
+        grid, sorted."""
         found: dict[int, set] = {}
         for u in self.units:
-            if u.bisection.probes:
+            on_grid = [i for i in (_grid_index(self.grid, r) for r, _, _ in u.observations) if i is not None]
+            if u.complete or len(on_grid) != 1:
                 continue
-            for r, _, _ in u.observations:
-                index = _grid_index(self.grid, r)
-                if index is not None:
-                    found.setdefault(index, set()).add(u.direction)
+            found.setdefault(on_grid[0], set()).add(u.direction)
         return [(i, tuple(d for d in self.directions if d in found[i])) for i in sorted(found)]
 
     def at_error(self, index: int, directions: Sequence[str]) -> list[dict]:
@@ -700,11 +716,12 @@ def _target_lines(report: ToleranceReport) -> list[str]:
 def _one_point_lines(report: ToleranceReport) -> list[str]:
     lines = []
     for index, directions in report.one_point_errors():
+        same = " (x+ and x- at 0 mm are one execution: one unit per seed)" if abs(report.grid[index]) <= GRID_MATCH else ""
         lines += ["", f"## At {report.grid[index] * 1000:g} mm ({', '.join(directions)}): the one-point probes", "",
                   "Variants probed at this error alone (a `--grid` of one point, e.g. the gain sweep), beside every "
                   "other variant's outcome here: a unit's trial at this error where it has one, else what its "
-                  "tolerance implies. Tests: exact McNemar against normal and against zero on the same seeds and "
-                  "signs (only it / only the other, p).", "",
+                  "tolerance implies" + same + ". Tests: exact McNemar against normal and against zero on the same "
+                  "seeds and signs (only it / only the other, p).", "",
                   "| condition | both constraints [95% CI] | against normal | against zero |", "|---|---|---|---|"]
         for row in report.at_error(index, directions):
             tests = [f"{row[n][0]} / {row[n][1]}, p = {_p(row[n][2])}" if n in row else "-" for n in ("normal", "zero")]

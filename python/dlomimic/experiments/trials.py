@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, force_band
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, _check_flag, force_band
 from ..perturbation import ERROR_DIRECTIONS
 
 __all__ = [
@@ -40,6 +40,8 @@ __all__ = [
     "admittance_params",
     "time_warp",
     "resolve_value",
+    "resolve_overrides",
+    "split_overrides",
     "run_execution_trial",
     "load_trial_function",
     "PASSIVITY_MODES",
@@ -133,9 +135,8 @@ class TrialSpec:
         if self.grasp_contact_force is not None:
             object.__setattr__(self, "grasp_contact_force", float(self.grasp_contact_force) or None)
         object.__setattr__(self, "internal_force_band", force_band("TrialSpec", self.internal_force_band, "; "))
-        if self.register_references is not None and not isinstance(self.register_references, bool):
-            raise ParameterError(f"TrialSpec.register_references must be True, False or None; "
-                                 f"got {self.register_references!r}")
+        if self.register_references is not None:
+            _check_flag("TrialSpec", "register_references", self.register_references)
         if self.register_references is False:
             object.__setattr__(self, "register_references", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
@@ -281,6 +282,26 @@ def paired_specs(demo: str | Path, conditions: Sequence[str], trials: int, *, fi
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     return [TrialSpec(demo=str(demo), condition=condition, seed=first_seed + i, demo_sha256=sha, **overrides)
             for i in range(trials) for condition in conditions]
+
+
+def split_overrides(values: Mapping[str, float]) -> dict[str, dict[str, float]]:
+    """{"params": the admittance overrides, "time_warp": the time-warp ones} of {name: value}
+    (TrialSpec's keyword arguments)."""
+    return {"params": {n: v for n, v in values.items() if n in ADMITTANCE_FIELDS},
+            "time_warp": {n: v for n, v in values.items() if n in TIME_WARP_FIELDS}}
+
+
+def resolve_overrides(items: Sequence[tuple[str, str]], condition: str = "normal") -> dict[str, float]:
+    """{name: value} of [(name, "x5" | "1000"), ...]: a factor scales the parameter's value in
+    `condition` (Table I, `base_value`). An unknown name or one given twice is a ParameterError."""
+    out: dict[str, float] = {}
+    for name, text in items:
+        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
+            raise ParameterError(f"unknown parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+        if name in out:
+            raise ParameterError(f"parameter {name!r} given twice")
+        out[name] = resolve_value(name, text, base_value(name, condition))
+    return out
 
 
 def resolve_value(name: str, text: str, base: float) -> float:

@@ -99,15 +99,13 @@ struct TaskRunnerParams {
   InternalForceBand internal_force_band;
   //! Reference registration (beyond the paper; false: the paper's references as demonstrated):
   //! every Manipulate reference position (haptic and replay) is moved by the horizontal (x, y)
-  //! offset of the plan's FIRST grasp, vision-based grasp position - demonstrated one (its last
-  //! try). The tube starts where it lay in the demonstration, so that offset is the base error
-  //! seen from the base (a base error e moves the testbed by -e); the registered references keep
-  //! their demonstrated placement relative to the testbed, as the relative carries do. Documented
-  //! choices (docs/execution.md): only the first grasp, because later grasps find the tube where
-  //! the execution left it, which differs from the demonstration by the execution's own
-  //! deviations (measured: 11-63 mm at zero base error); only x and y, because the base error is
-  //! planar (Sec. IV-B: dx, dy, dyaw) while the grasp target's height carries its own bias (3 mm
-  //! measured); the yaw error (1 mrad in the paper) is not estimated.
+  //! offset of the plan's FIRST grasp, located grasp position (set_grasp_target) - demonstrated
+  //! one (its last try). The tube starts where it lay in the demonstration, so that offset is the
+  //! base error seen from the base (a base error e moves the testbed by -e); the registered
+  //! references keep their demonstrated placement relative to the testbed, as the relative
+  //! carries do. Documented choices (docs/execution.md): only the first grasp (later ones find
+  //! the tube where the execution left it), only x and y (the base error is planar, the located
+  //! height has its own bias), no yaw.
   bool register_references = false;
   Vector7 base_pose = (Vector7() << 0, 0, 0, 1, 0, 0, 0).finished();  //!< recorded base pose
                                      //!< in the world [x y z qw qx qy qz] (the base does not move)
@@ -226,9 +224,9 @@ class TaskRunner {
   std::array<ArmCommand, 2> command_;
   std::array<bool, 2> have_target_{};
   std::array<Vector7, 2> target_;
-  std::array<Vector3, 2> grasp_offset_;  // located - demonstrated grasp position, last grasp of each arm
+  std::array<Vector3, 2> grasp_offset_;  // located - demonstrated grasp position [m], each arm's last grasp
   int first_grasp_step_ = -1;            // the step of the plan's first grasp (-1: none started yet)
-  Vector3 first_grasp_offset_ = Vector3::Zero();  // its offset (its last try)
+  Vector3 first_grasp_offset_ = Vector3::Zero();  // its offset [m] (its last try)
   int step_ = 0;
   bool entered_ = false;
   bool support_started_ = false;  // stage 1 of the current step begun
