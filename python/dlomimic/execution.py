@@ -164,7 +164,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     return run_plan(task, robot, locator, params=rp, record=run.record, progress=run.progress,
                     judge=simulator.constraint_status,
                     scene=json.dumps(scene_params.to_dict(), sort_keys=True),
-                    progress_label=f"execute {condition}", annotate=annotate, overwrite=run.overwrite)
+                    progress_label=f"execute {'replay' if control.replay else condition}", annotate=annotate, overwrite=run.overwrite)
 
 
 def _simulation_timing(robot, simulator, loop_s: float) -> dict:
