@@ -390,12 +390,13 @@ def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path)
     (row,) = read_tolerance_report(out).target()
     target = row["error_m"]
     counting = Counting(_registered_always_inserts)
-    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=counting, progress=False,
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, progress=False,
                   grid=(target,), register_references=True)
-    assert len(counting.keys) == 12  # one probe per seed and sign
+    assert len(counting.keys) == 24  # one probe per condition, seed and sign
     report = read_tolerance_report(out)
-    (row,) = report.target()
+    (row,) = report.target()  # the registered replay is a compared condition, not a second baseline
     entries = {e["label"]: e for e in row["conditions"]}
+    assert entries["replay (registered)"]["rate"].successes == 12
     registered = entries["normal (registered)"]
     assert (registered["rate"].successes, registered["rate"].trials) == (12, 12) and registered["reaches_90"]
     index = DEFAULT_GRID.index(target)
@@ -442,7 +443,7 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
         theirs = [expected_index(name, s, "x-") >= index for s in range(6)]
         assert swept[name] == mcnemar_exact([True] * 6, theirs)
         assert rows[name]["rate"].successes == sum(theirs)
-    assert "zero" not in rows["zero"] and "normal" not in rows["normal"]
+    assert "zero" not in rows["zero"] and "normal" not in rows["normal"] and "replay" not in swept  # no replay run
     from dlomimic.experiments.tolerance import format_tolerance
 
     text = format_tolerance(report)  # tolerance-report's text on the study's grid

@@ -47,6 +47,8 @@ __all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "parse_grid", "check_
 DEFAULT_GRID = tuple(round(0.005 * i, 4) for i in range(17))
 #: Across the walls, the signs apart by design: towards (+) and away from (-) the testbed.
 DEFAULT_DIRECTIONS = ("x+", "x-")
+#: What the one-point sections test every variant against (on the same set-up).
+COMPARED_WITH = ("normal", "zero", "replay")
 #: The label of the rows that pool the directions (each (seed, direction) one unit).
 POOLED = "pooled"
 #: Most points a START:STOP:STEP grid may have (a typo in STEP should not allocate millions).
@@ -181,6 +183,13 @@ class Variant:
     @property
     def setup(self) -> tuple:
         return (self.demo_sha256, self.perception, self.carry)
+
+    @property
+    def is_baseline(self) -> bool:
+        """The pure position replay of the paper (the target's baseline): replay on its set-up with
+        nothing of this project's (a registered replay is one of the compared conditions)."""
+        return self == Variant(condition="replay", demo_sha256=self.demo_sha256, perception=self.perception,
+                               carry=self.carry)
 
 
 @dataclass
@@ -488,14 +497,14 @@ class ToleranceReport:
         return wilcoxon_signed_rank([u.tolerance_m * 1000.0 for u in mine], [u.tolerance_m * 1000.0 for u in theirs])
 
     def target(self) -> list[dict]:
-        """The issue's target, per replay variant: the smallest grid error at which the replay
-        inserts both constraints in at most half of its units (POOLED directions), and there every
+        """The issue's target, per baseline replay (`Variant.is_baseline`): the smallest grid error
+        at which it inserts both constraints in at most half of its units (POOLED directions), and there every
         other variant of the same set-up: its rate, interval, units, whether it reaches 90%, and
         the exact McNemar test against normal's outcomes on the same units. A unit's outcome there
         is its trial at that error where it has one, else what its tolerance implies
         (`UnitResult.outcome_at`), so a variant probed at the target error alone counts too."""
         rows = []
-        for replay in [v for v in self.variants if v.condition == "replay"]:
+        for replay in [v for v in self.variants if v.is_baseline]:
             curve = self.curve(replay, POOLED)
             index = next((i for i, rate in enumerate(curve) if rate is not None and rate.rate <= 0.5), None)
             row = {"replay": replay.label, "error_m": None if index is None else self.grid[index],
@@ -503,7 +512,7 @@ class ToleranceReport:
                    "replay_summary": self.summary(replay, POOLED), "conditions": []}
             if index is not None:
                 for variant in self.variants:
-                    if variant.condition == "replay" or variant.setup != replay.setup:
+                    if variant == replay or variant.setup != replay.setup:
                         continue
                     outcomes = self._outcomes_at(variant, index)
                     rate = RateSummary.of(list(outcomes.values())) if outcomes else None
@@ -546,15 +555,15 @@ class ToleranceReport:
 
     def at_error(self, index: int, directions: Sequence[str]) -> list[dict]:
         """Every variant at grid[index] in `directions`: its rate of inserting both (the units'
-        trials there, else what their tolerances imply) and the exact McNemar tests against normal
-        and against zero of the same set-up on the units both have."""
+        trials there, else what their tolerances imply) and the exact McNemar tests against normal,
+        zero and the replay baseline of the same set-up on the units both have."""
         rows = []
         for variant in self.variants:
             outcomes = self._outcomes_at(variant, index, directions)
             if not outcomes:
                 continue
             row = {"label": variant.label, "rate": RateSummary.of(list(outcomes.values()))}
-            for name in ("normal", "zero"):
+            for name in COMPARED_WITH:
                 other = replace(variant.reference, condition=name)
                 if other == variant:
                     continue
@@ -720,12 +729,13 @@ def _one_point_lines(report: ToleranceReport) -> list[str]:
         lines += ["", f"## At {report.grid[index] * 1000:g} mm ({', '.join(directions)}): the one-point probes", "",
                   "Variants probed at this error alone (a `--grid` of one point, e.g. the gain sweep), beside every "
                   "other variant's outcome here: a unit's trial at this error where it has one, else what its "
-                  "tolerance implies" + same + ". Tests: exact McNemar against normal and against zero on the same "
-                  "seeds and signs (only it / only the other, p).", "",
-                  "| condition | both constraints [95% CI] | against normal | against zero |", "|---|---|---|---|"]
+                  "tolerance implies" + same + ". Tests: exact McNemar against normal, zero and the replay baseline on "
+                  "the same seeds and signs (only it / only the other, p).", "",
+                  "| condition | both constraints [95% CI] | against normal | against zero | against replay |",
+                  "|---|---|---|---|---|"]
         for row in report.at_error(index, directions):
-            tests = [f"{row[n][0]} / {row[n][1]}, p = {_p(row[n][2])}" if n in row else "-" for n in ("normal", "zero")]
-            lines.append(f"| {row['label']} | {row['rate']} | {tests[0]} | {tests[1]} |")
+            tests = [f"{row[n][0]} / {row[n][1]}, p = {_p(row[n][2])}" if n in row else "-" for n in COMPARED_WITH]
+            lines.append(f"| {row['label']} | {row['rate']} | " + " | ".join(tests) + " |")
     return lines
 
 
