@@ -244,6 +244,19 @@ def test_report_counts_failures_by_location(demo, tmp_path):
     for (label, direction), counts in expected.items():
         for location, count in counts.items():
             assert f"| {label} | {direction} | {location} | {count} |" in text
+    # A one-point run's failures count too (its units have no bisection probe).
+    run_tolerance(demo, tmp_path / "t", conditions=("zero",), trials=6, trial_function=threshold_trial,
+                  progress=False, grid=(0.06,))
+    for seed in range(6):
+        for direction in DIRECTIONS:
+            beyond = 0.06 - 0.005 * known_tolerance_index("zero", seed, direction)
+            if beyond > 1e-9:
+                location = ("safety stop in G_l S_r (left arm)" if beyond > 0.02 + 1e-9 else
+                            "support lost in S_l G_r" if beyond > 0.01 + 1e-9 else "plan done: c2 never inserted")
+                bucket = expected.setdefault(("zero", direction), {})
+                bucket[location] = bucket.get(location, 0) + 1
+    assert any(label == "zero" for label, _ in expected)
+    assert read_tolerance_report(tmp_path / "t").failures() == expected
 
 
 def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):

@@ -576,12 +576,14 @@ class ToleranceReport:
 
     def failures(self) -> dict[tuple[str, str], dict[str, int]]:
         """{(variant label, direction): {location: count}} over the failing probes of the
-        bisections (every unit, complete or not; `dlomimic.experiments.failures`)."""
+        bisections (every unit, complete or not) and the trials of the units without a bisection
+        probe (the one-point runs; `dlomimic.experiments.failures`)."""
         results = [record["result"] for u in self.units for _, _, record in u.observations]
         names = step_names(results)
         counts: dict[tuple[str, str], dict[str, int]] = {}
         for unit in self.units:
-            for record in unit.probe_records:
+            records = unit.probe_records if unit.bisection.probes else [r for _, _, r in unit.observations]
+            for record in records:
                 location = failure_location(record["result"], names) if record else None
                 if location:
                     bucket = counts.setdefault((unit.variant.label, unit.direction), {})
@@ -782,8 +784,9 @@ def format_tolerance(report: ToleranceReport) -> str:
     lines += ["## The target", ""] + _target_lines(report)
     lines += _one_point_lines(report)
     lines += ["", "## Where the failures happened", "",
-              "Every failing probe of the bisections by where it failed (`dlomimic.experiments.failures`: an early "
-              "stop's reason and combined state, or what was missing when the plan ran to its end).", "",
+              "Every failing probe of the bisections and of the one-point runs by where it failed "
+              "(`dlomimic.experiments.failures`: an early stop's reason and combined state, or what was missing when "
+              "the plan ran to its end).", "",
               "| condition | direction | location | failing probes |", "|---|---|---|---|"]
     for (label, direction), counts in sorted(report.failures().items()):
         for location, count in sorted(counts.items(), key=lambda item: (-item[1], item[0])):
