@@ -406,9 +406,12 @@ def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path)
     run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, progress=False,
                   grid=(target,), register_references=True)
     assert len(counting.keys) == 24  # one probe per condition, seed and sign
+    run_tolerance(demo, out, conditions=("high",), trials=2, trial_function=threshold_trial, progress=False,
+                  grid=(0.0,))  # probed elsewhere only: not among the target's conditions
     report = read_tolerance_report(out)
     (row,) = report.target()  # the registered replay is a compared condition, not a second baseline
     entries = {e["label"]: e for e in row["conditions"]}
+    assert "high" not in entries
     assert entries["replay (registered)"]["rate"].successes == 12
     registered = entries["normal (registered)"]
     assert (registered["rate"].successes, registered["rate"].trials) == (12, 12) and registered["reaches_90"]

@@ -515,8 +515,10 @@ class ToleranceReport:
                     if variant == replay or variant.setup != replay.setup:
                         continue
                     outcomes = self._outcomes_at(variant, index)
-                    rate = RateSummary.of(list(outcomes.values())) if outcomes else None
-                    entry = {"label": variant.label, "rate": rate, "reaches_90": rate is not None and rate.rate >= 0.9}
+                    if not outcomes:  # never run at (or around) the target error, e.g. a sweep elsewhere
+                        continue
+                    rate = RateSummary.of(list(outcomes.values()))
+                    entry = {"label": variant.label, "rate": rate, "reaches_90": rate.rate >= 0.9}
                     if variant != variant.reference:
                         normal = self._outcomes_at(variant.reference, index)
                         keys = sorted(set(outcomes) & set(normal))
