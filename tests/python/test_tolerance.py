@@ -464,6 +464,10 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
 
     text = format_tolerance(report)  # tolerance-report's text on the study's grid
     assert "## At 20 mm (x-): the one-point probes" in text and "| normal (p_k=10, registered) | 6/6 = 100%" in text
+    tolerances = text.split("## Tolerances")[1].split("## Paired")[0]
+    assert "| normal | x- | 6 |" in tolerances and "registered" not in tolerances  # no bisection: no tolerance row
+    summary = report.summary(next(v for v in report.variants if v.register_references), "x-")
+    assert (summary.units, summary.incomplete) == (0, 0)
 
 
 def test_at_zero_error_the_signs_are_one_execution(demo, tmp_path):

@@ -282,9 +282,14 @@ def _print_tolerances(report) -> None:
     for variant in report.variants:
         for direction in report.directions:
             s = report.summary(variant, direction)
+            if s.units + s.incomplete == 0:
+                continue
             median = ("-" if s.units == 0 else f"< {report.grid[0] * 1000:g} mm" if s.median_m < report.grid[0]
                       else f"{s.median_m * 1000:g} mm")
             print(f"{s.label:>24} {direction:>3}  {s.units} units, median tolerance {median}, {s.incomplete} incomplete")
+    for index, directions in report.one_point_errors():
+        for row in report.at_error(index, directions):
+            print(f"{row['label']:>24} at {report.grid[index] * 1000:g} mm ({','.join(directions)}): {row['rate']}")
 
 
 def _run_sweep(args) -> int:

@@ -461,7 +461,10 @@ class ToleranceReport:
                 and (direction == POOLED or u.direction == direction)]
 
     def summary(self, variant: Variant, direction: str) -> ToleranceSummary:
-        units = [u for u in self.units if u.variant == variant and (direction == POOLED or u.direction == direction)]
+        """The tolerances of the variant's bisections (units with a bisection probe: the
+        one-point probes have their own sections)."""
+        units = [u for u in self.units if u.variant == variant and (direction == POOLED or u.direction == direction)
+                 and u.bisection.probes]
         complete = [u for u in units if u.complete]
         if complete:
             q1, median, q3 = quartiles([u.tolerance_m for u in complete])
@@ -663,8 +666,10 @@ def _per_variant(report: ToleranceReport, directions: Sequence[str], row) -> lis
             if (line := row(variant, direction)) is not None]
 
 
-def _tolerance_row(report: ToleranceReport, variant: Variant, direction: str) -> str:
+def _tolerance_row(report: ToleranceReport, variant: Variant, direction: str) -> str | None:
     s = report.summary(variant, direction)
+    if s.units + s.incomplete == 0:  # no bisection (a one-point variant, or not in this direction)
+        return None
     return (f"| {s.label} | {direction} | {s.units} | {_mm(s.q1_m, report)} | {_mm(s.median_m, report)} "
             f"| {_mm(s.q3_m, report)} | {s.below_grid} | {s.above_grid} | {s.incomplete} | {s.probes} |")
 
