@@ -222,7 +222,7 @@ def test_report_statistics_against_the_known_tolerances(demo, tmp_path):
             assert entry["mcnemar"] == mcnemar_exact([k >= target for k in known], [k >= target for k in normal])
     text = (tmp_path / "t" / "tolerance.md").read_text()
     assert f"- Target error: {DEFAULT_GRID[target] * 1000:g} mm" in text
-    assert "bisection probes (trials used): " in text and "- this run: executions: " in text
+    assert "trials used (bisection and one-point probes): " in text and "- this run: executions: " in text
 
 
 def test_report_counts_failures_by_location(demo, tmp_path):

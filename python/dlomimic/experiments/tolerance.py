@@ -587,13 +587,18 @@ class ToleranceReport:
         names = step_names(results)
         counts: dict[tuple[str, str], dict[str, int]] = {}
         for unit in self.units:
-            records = unit.probe_records if unit.bisection.probes else [r for _, _, r in unit.observations]
-            for record in records:
+            for record in self._used_records(unit):
                 location = failure_location(record["result"], names) if record else None
                 if location:
                     bucket = counts.setdefault((unit.variant.label, unit.direction), {})
                     bucket[location] = bucket.get(location, 0) + 1
         return counts
+
+    @staticmethod
+    def _used_records(unit: UnitResult) -> list:
+        """The trials of a unit that the report uses: its bisection probes, or for a unit without
+        one (a one-point probe) its trials."""
+        return unit.probe_records if unit.bisection.probes else [r for _, _, r in unit.observations]
 
     def first_failure_location(self, unit: UnitResult, names: Mapping[int, str]) -> str | None:
         record = unit.first_failure
@@ -605,7 +610,7 @@ class ToleranceReport:
         import platform
 
         records = {id(record): record for u in self.units for _, _, record in u.observations}
-        used = {id(r): r for u in self.units for r in u.probe_records if r is not None}
+        used = {id(r): r for u in self.units for r in self._used_records(u) if r is not None}
         wall = sum(float(r.get("wall_s", 0.0)) for r in used.values())
         cpu = [float(r.get("cpu_s", math.nan)) for r in used.values()]
         cpu = [c for c in cpu if math.isfinite(c)]
@@ -617,8 +622,8 @@ class ToleranceReport:
             "directions": ", ".join(self.directions),
             "seeds": _ranges(seeds) + " (paired across conditions and directions)",
             "demo_sha256": ", ".join(digests),
-            "bisection probes (trials used)": f"{len(used)} of {len(records)} trial lines of these units",
-            "trial wall time (sum over the probes, in their workers)": _duration(wall),
+            "trials used (bisection and one-point probes)": f"{len(used)} of {len(records)} trial lines of these units",
+            "trial wall time (sum over those trials, in their workers)": _duration(wall),
             "trial CPU time (sum)": _duration(sum(cpu)) if cpu else "-",
             "probes finished": f"{finished[0]} .. {finished[-1]}" if finished else "-",
             "report date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
