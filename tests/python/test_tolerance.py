@@ -511,3 +511,23 @@ def test_admittance_overrides_do_not_apply_to_the_replay(demo, tmp_path, capsys)
         assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--conditions", "normal", *argv,
                          "--trial-function", "experiment_trial_double:threshold_trial"]) == 2
         assert message in capsys.readouterr().err
+
+
+def test_a_study_committed_in_parts_reports_as_one(demo, tmp_path, capsys):
+    """Trial lines split over several files (each under the repository's size limit) give the
+    report of the joined lines; a key in two parts counts once."""
+    from dlomimic import cli
+
+    out = tmp_path / "t"
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=3, trial_function=threshold_trial, progress=False)
+    text = (out / "trials.jsonl").read_text().splitlines(keepends=True)
+    half = len(text) // 2
+    (tmp_path / "a.jsonl").write_text("".join(text[:half + 1]))  # one line in both parts
+    (tmp_path / "b.jsonl").write_text("".join(text[half:]))
+    whole = read_tolerance_report(out)
+    parts = read_tolerance_report([tmp_path / "a.jsonl", tmp_path / "b.jsonl"])
+    assert [(u.variant, u.seed, u.direction, u.tolerance_m) for u in parts.units] == \
+           [(u.variant, u.seed, u.direction, u.tolerance_m) for u in whole.units]
+    assert cli.main(["experiment", "tolerance-report", "--out", str(tmp_path / "r"), "--trials-file",
+                     str(tmp_path / "a.jsonl"), "--trials-file", str(tmp_path / "b.jsonl")]) == 0
+    assert (tmp_path / "r" / "tolerance.csv").read_text() == (out / "tolerance.csv").read_text()

@@ -151,8 +151,9 @@ def add_parser(subparsers) -> None:
                                            "lines of a tolerance study (no execution)")
     tolerance_report.add_argument("--out", required=True,
                                   help="directory holding trials.jsonl (the report files are written there)")
-    tolerance_report.add_argument("--trials-file", default=None, metavar="TRIALS.jsonl",
-                                  help="read these trial lines instead of OUT/trials.jsonl (e.g. committed ones)")
+    tolerance_report.add_argument("--trials-file", action="append", default=None, metavar="TRIALS.jsonl",
+                                  help="read these trial lines instead of OUT/trials.jsonl (e.g. committed ones; "
+                                       "repeat for a study committed in parts)")
     tolerance_report.add_argument("--demo", default=None,
                                   help="only the trials of this demonstration (default: every one in the lines)")
     _tolerance_design(tolerance_report)

@@ -844,14 +844,21 @@ def write_tolerance_files(report: ToleranceReport, out: str | Path) -> None:
     plot_tolerance(report, out / "tolerance.png")
 
 
-def read_tolerance_report(out: str | Path, grid: Sequence[float] = DEFAULT_GRID,
+def read_tolerance_report(out: str | Path | Sequence[str | Path], grid: Sequence[float] = DEFAULT_GRID,
                           directions: Sequence[str] = DEFAULT_DIRECTIONS, demo_sha256: str | None = None) -> ToleranceReport:
-    """The report of `out/trials.jsonl` (or a trials file given as `out`), read only."""
-    path = Path(out)
-    path = path / "trials.jsonl" if path.is_dir() else path
-    if not path.exists():
-        raise ParameterError(f"no trial lines at {str(path)!r} (expected OUT/trials.jsonl of a tolerance or robustness run)")
-    report = tolerance_report(TrialCache(path).records.values(), grid, directions, demo_sha256)
+    """The report of `out/trials.jsonl` (or of a trials file given as `out`, or of several: a
+    study committed in parts), read only; a key in several files counts once (its first line)."""
+    paths = [Path(out)] if isinstance(out, (str, Path)) else [Path(p) for p in out]
+    paths = [p / "trials.jsonl" if p.is_dir() else p for p in paths]
+    records: dict[str, Mapping[str, Any]] = {}
+    for path in paths:
+        if not path.exists():
+            raise ParameterError(f"no trial lines at {str(path)!r} (expected OUT/trials.jsonl of a tolerance or "
+                                 "robustness run)")
+        for key, record in TrialCache(path).records.items():
+            records.setdefault(key, record)
+    report = tolerance_report(records.values(), grid, directions, demo_sha256)
     if not report.units:
-        raise ParameterError(f"{path}: no trial at a grid error with direction {', '.join(report.directions)}")
+        raise ParameterError(f"{', '.join(map(str, paths))}: no trial at a grid error with direction "
+                             f"{', '.join(report.directions)}")
     return report
