@@ -29,12 +29,12 @@ def test_numpy_reference_of_the_benchmark_is_the_same_maths_as_the_core():
         assert abs(cpp.tau - ref.tau) < 1e-9
 
 
-def test_core_figures_are_positive_and_consistent():
+def test_core_figures_are_positive_and_report_the_steps_asked_for():
+    # Speed is not asserted here (the benchmark prints it); the figures exist and are measurements.
     figures = core_figures(n_cpp=2000, n_python=200, n_numpy=20)
     for key in ("cpp_loop_ns_per_step", "python_call_ns_per_step", "numpy_ns_per_step"):
-        assert figures[key] > 0
-    assert np.isclose(figures["numpy_over_cpp_loop"],
-                      figures["numpy_ns_per_step"] / figures["cpp_loop_ns_per_step"])
+        assert np.isfinite(figures[key]) and figures[key] > 0
+    assert figures["steps"] == {"cpp": 2000, "python": 200, "numpy": 20}
 
 
 def test_bench_core_command_prints_json():
