@@ -161,25 +161,26 @@ def test_demo_scene_puts_markers_at_the_grasp_arc_lengths():
     assert arcs == sorted({p.s_left, p.s_right_1, p.s_right_2, p.s_right_3})
 
 
-def test_replay_runs_open_loop(demo_path):
+def test_replay_runs_open_loop(demo_recording):
     # The first 15 s (left grasp and carry, right grasp): the full replay takes as long as the
     # recording; `dlomimic replay demo.h5` does all of it.
-    report = replay_demonstration(demo_path, seconds=15.0)
+    report = replay_demonstration(demo_recording.path, seconds=15.0)
     print("\nreplay:", json.dumps(report))
-    demo = dlomimic.Demonstration.load(demo_path)
-    assert report["duration"] > 0
+    # No safety stop or physics error: the replay ran the whole 15 s.
+    assert report["fault"] == ""
+    assert report["duration"] == pytest.approx(15.0, abs=1e-3)
+    # Open loop in the same scene from the same start: the arms follow the recording. The
+    # commands are the recorded MEASURED poses, which the Cartesian controller (tracking gain
+    # 8 /s) follows with a lag of about v / 8 s: at the operator's peak hand speed (1.875 x
+    # 0.17 m/s = 0.32 m/s) up to 4 cm, on average a few millimetres.
     for arm in ("left", "right"):
         d = report["deviation"][arm]
-        assert np.isfinite(d["mean"]) and d["max"] >= d["mean"] >= 0.0
-    if not report["fault"]:
-        assert report["duration"] == pytest.approx(15.0, abs=1e-3)
-        # Open loop in the same scene from the same start: the arms follow the recording. The
-        # commands are the recorded MEASURED poses, which the Cartesian controller (tracking gain
-        # 8 /s) follows with a lag of about v / 8 s: at the operator's peak hand speed (1.875 x
-        # 0.17 m/s = 0.32 m/s) up to 4 cm, on average a few millimetres.
-        for arm in ("left", "right"):
-            assert report["deviation"][arm]["mean"] < 0.01
-            assert report["deviation"][arm]["max"] < 0.32 / 8.0
+        assert d["max"] >= d["mean"] >= 0.0
+        assert d["mean"] < 0.01
+        assert d["max"] < 0.32 / 8.0
+    # The task status at the end is the recording's at the same time (its last change before 15 s).
+    recorded = [e for e in demo_recording.constraint_events if e["t"] <= 15.0][-1]
+    assert report["constraints"] == [recorded["constraint_1"], recorded["constraint_2"]]
 
 
 def test_different_seeds_give_slightly_different_motions():
