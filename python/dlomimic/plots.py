@@ -1,4 +1,6 @@
 """Every figure of the project, in one place (matplotlib, Agg backend, PNG: no display needed).
+Each function returns its matplotlib Figure (its series readable from the artists) and writes it
+to a PNG file when given a path.
 
 - `plot_plan`: paper Fig. 6 from a demonstration (grasp sequence and extracted states);
 - `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`);
@@ -28,6 +30,8 @@ import numpy as np
 from ._core import ParameterError
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from .experiments.stats import GroupSummary
 
 __all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence",
@@ -37,13 +41,11 @@ __all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_bench
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
 
 
-def plot_plan(demo, segments, path: str | os.PathLike) -> None:
+def plot_plan(demo, segments, path: str | os.PathLike | None = None) -> Figure:
     """Paper Fig. 6: the grasp sequence (top: grasp point y [m] of each arm over time) and the
-    extracted states (bottom), left arm solid, right arm dashed. Writes `path` (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    extracted states (bottom), left arm solid, right arm dashed. Returns the Figure; writes it to
+    `path` (PNG) when given."""
+    plt = pyplot()
 
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(9, 5), constrained_layout=True)
     t = demo.t
@@ -63,8 +65,7 @@ def plot_plan(demo, segments, path: str | os.PathLike) -> None:
     bottom.set_title("extracted states")
     bottom.legend(loc="upper right")
     bottom.set_xlim(float(np.min(t)), float(np.max(t)))
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return _finish(plt, fig, path, dpi=100)
 
 
 _SIGNALS = ("time", "pose_d", "pose", "wrench_d", "wrench")
@@ -73,9 +74,21 @@ _LOG = ("time", "tau", "e", "e_norm", "m", "d", "k")
 _ENERGY = ("storage", "power_port", "power_reference", "power_dissipated", "power_gain", "power_numerical", "tank")
 
 
+def _finish(plt, figure: Figure, path, *, dpi: int, tight: bool = False) -> Figure:
+    """Writes `figure` to `path` (PNG) unless path is None, releases it from pyplot's registry (the
+    artists and their data stay readable) and returns it."""
+    if tight:
+        figure.tight_layout()
+    if path is not None:
+        figure.savefig(path, dpi=dpi)
+    plt.close(figure)
+    return figure
+
+
 def pyplot():
     """matplotlib.pyplot, on the non-interactive Agg backend unless pyplot is already in use (a
-    notebook keeps its inline backend); figures are always written to files."""
+    notebook keeps its inline backend); the plot functions return their Figure and write it to a
+    file when given a path."""
     import sys
 
     import matplotlib
@@ -147,12 +160,14 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
     return out
 
 
-def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 0, demo=None,
-              energy: bool = False) -> None:
+def plot_fig7(records: Mapping[str, str | Path], path: str | Path | None = None, index: int = 0, demo=None,
+              energy: bool = False) -> Figure:
     """Fig. 7 for each condition (columns, e.g. {"normal": file, "zero": file}): (a) y and (b) z
     position, desired dashed vs actual solid; (c) y and (d) z force; (e) m, d, k along the error.
     energy=True adds (f) the storage S and the tank [J] and (g) the power of the gain variation
-    [W] beside the dissipated power (docs/control.md); the records must hold those log columns."""
+    [W] beside the dissipated power (docs/control.md); the records must hold those log columns.
+    Returns the Figure (axes[row, column] in `figure.axes` order: row-major, then the twin axes);
+    writes it to `path` (PNG) when given."""
     plt = pyplot()
     columns = list(records.items())
     if not columns:
@@ -188,9 +203,7 @@ def plot_fig7(records: Mapping[str, str | Path], path: str | Path, index: int = 
         if energy:
             _plot_energy(axes[5, column], axes[6, column], tl, log, record)
         axes[rows - 1, column].set_xlabel("time since the primitive started [s]")
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=110, tight=True)
 
 
 def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
@@ -221,8 +234,9 @@ def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
     power_axis.grid(alpha=0.3)
 
 
-def plot_benchmark(rates: Mapping[int, float], path: str | Path, label: str) -> None:
-    """Bar chart of trials per hour against the number of workers, with the speed-up over 1."""
+def plot_benchmark(rates: Mapping[int, float], path: str | Path | None, label: str) -> Figure:
+    """Bar chart of trials per hour against the number of workers, with the speed-up over 1.
+    Returns the Figure; writes it to `path` (PNG) unless None."""
     plt = pyplot()
     workers = sorted(rates)
     figure, axis = plt.subplots(figsize=(5, 3.5))
@@ -234,16 +248,16 @@ def plot_benchmark(rates: Mapping[int, float], path: str | Path, label: str) -> 
     axis.set_xlabel("local worker processes")
     axis.set_ylabel("trials per hour")
     axis.set_title(label, fontsize=9)
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=110, tight=True)
 
 
-def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray], path: str | Path) -> None:
+def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray],
+                        path: str | Path | None = None) -> Figure:
     """The grasping sequence of a recording (`dlomimic inspect --plot`): top, a Gantt row per arm
     with a bar per holding run labelled with its arc length [m] (a run held to the end reaches the
     last sample); bottom, |f| [N] per arm over time with each arm's peak marked.
-    summary: a `dlomimic.inspection.RecordingSummary`; t (T,) [s]; force {arm: (T,) |f| [N]}."""
+    summary: a `dlomimic.inspection.RecordingSummary`; t (T,) [s]; force {arm: (T,) |f| [N]}.
+    Returns the Figure; writes it to `path` (PNG) when given."""
     plt = pyplot()
     figure, (gantt, forces) = plt.subplots(2, 1, sharex=True, figsize=(9, 4.8), gridspec_kw={"height_ratios": [1, 1.4]},
                                           constrained_layout=True)
@@ -270,8 +284,7 @@ def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray],
     forces.grid(alpha=0.3)
     if len(t):
         forces.set_xlim(float(t[0]), end)
-    figure.savefig(path, dpi=100)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=100)
 
 
 #: The x axis of the robustness figure per error direction (`Perturbation.from_seed`).
@@ -283,10 +296,11 @@ ROBUSTNESS_X_LABELS = {"radial": "base position error magnitude, random heading 
                        "x-": "base moved away from the testbed, across the walls (-x) [mm]"}
 
 
-def plot_robustness(summaries: Mapping[tuple[str, float], GroupSummary], path: str | Path, *,
-                    direction: str = "radial") -> None:
+def plot_robustness(summaries: Mapping[tuple[str, float], GroupSummary], path: str | Path | None = None, *,
+                    direction: str = "radial") -> Figure:
     """Two panels (constraint 1, constraint 2): success rate vs magnitude [mm], one curve per
-    condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap)."""
+    condition, 95% Wilson intervals as error bars (slightly offset so they do not overlap).
+    Returns the Figure; writes it to `path` (PNG) when given."""
     plt = pyplot()
     conditions = list(dict.fromkeys(c for c, _ in summaries))
     magnitudes = sorted({m for _, m in summaries})
@@ -305,15 +319,15 @@ def plot_robustness(summaries: Mapping[tuple[str, float], GroupSummary], path: s
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("success rate")
     axes[1].legend()
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=120, tight=True)
 
 
 def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
-               summaries: Mapping[tuple[float, ...], GroupSummary], path: str | Path, condition: str = "normal") -> None:
+               summaries: Mapping[tuple[float, ...], GroupSummary], path: str | Path | None = None,
+               condition: str = "normal") -> Figure:
     """One parameter: success rates (95% Wilson) and mean time against the value. Two: heat maps of
-    the success rate (both constraints) and of the mean time (rows: the first parameter)."""
+    the success rate (both constraints) and of the mean time (rows: the first parameter).
+    Returns the Figure; writes it to `path` (PNG) when given."""
     plt = pyplot()
     if len(names) == 1:
         values = grids[0]
@@ -352,15 +366,13 @@ def plot_sweep(names: Sequence[str], grids: Sequence[Sequence[float]],
                     bright = image.norm(data[i, j]) > 0.6  # dark text on the bright end of the map
                     axis.text(j, i, fmt.format(data[i, j]), ha="center", va="center",
                               color="k" if bright else "w", fontsize=8)
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=120, tight=True)
 
 
-def plot_tolerance(report, path: str | Path) -> None:
+def plot_tolerance(report, path: str | Path | None = None) -> Figure:
     """One panel per direction of a `ToleranceReport`: per variant, the fraction of units whose
     tolerance is >= r against the grid error r [mm] (under monotonicity the success rate at r) with
-    its 95% Wilson interval as a band."""
+    its 95% Wilson interval as a band. Returns the Figure; writes it to `path` (PNG) when given."""
     plt = pyplot()
     directions = list(report.directions)
     figure, axes = plt.subplots(1, len(directions), figsize=(5.5 * len(directions), 4.2), sharey=True, squeeze=False)
@@ -384,6 +396,4 @@ def plot_tolerance(report, path: str | Path) -> None:
     axes[0][0].set_ylabel("fraction inserting both constraints")
     if axes[0][-1].get_legend_handles_labels()[0]:  # no finished unit yet: no curve to name
         axes[0][-1].legend(fontsize=8)
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
+    return _finish(plt, figure, path, dpi=120, tight=True)
