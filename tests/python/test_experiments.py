@@ -31,6 +31,7 @@ from dlomimic import ParameterError
 
 import experiment_trial_double
 from experiment_trial_double import wall_insertion_trial
+from figure_data import assert_written, cell, errorbars_of, spy_on_figures
 
 TESTS = Path(__file__).resolve().parent
 SHA = "0" * 64  # a fixed demo digest: the trial double does not read the demonstration
@@ -366,15 +367,28 @@ def test_table2_files_agree_with_the_trials(tmp_path):
     assert summaries[3].peak_force_mean_n > 2 * summaries[1].peak_force_mean_n
 
 
-def test_robustness_and_sweep_write_their_figures(tmp_path):
+def assert_rates_plotted(axis, expected: dict[str, list[float]]) -> None:
+    """The error-bar curves of `axis` are `expected` ({label: rates}), in that order."""
+    curves = errorbars_of(axis)
+    assert [label for label, *_ in curves] == list(expected)
+    for (label, _, y, _, _), rates in zip(curves, expected.values()):
+        np.testing.assert_array_equal(y, rates, err_msg=label)
+
+
+def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
+    drawn = spy_on_figures(monkeypatch)
     robust = run_robustness(demo, tmp_path / "r", magnitudes=[0.0, 0.015, 0.03], conditions=["normal", "replay"],
                             trials=6, trial_function=wall_insertion_trial, progress=False)
     assert set(robust) == {(c, m) for c in ("normal", "replay") for m in (0.0, 0.015, 0.03)}
     # The replay baseline's peak force depends on the perturbation magnitude, so results differ per magnitude.
     assert robust[("replay", 0.0)].peak_force_mean_n != robust[("replay", 0.03)].peak_force_mean_n
-    assert (tmp_path / "r" / "robustness.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (figure,) = drawn["plot_robustness"]
+    assert_written(figure, tmp_path / "r" / "robustness.png", dpi=120)
+    for axis, name in zip(figure.axes, ("constraint_1", "constraint_2")):
+        assert_rates_plotted(axis, {c: [getattr(robust[(c, m)], name).rate for m in (0.0, 0.015, 0.03)]
+                                    for c in ("normal", "replay")})
     assert len(list(csv.DictReader((tmp_path / "r" / "robustness.csv").open()))) == 6
     markdown = (tmp_path / "r" / "robustness.md").read_text()
     assert "- direction: radial" in markdown and "| error [mm] | normal: c1, c2 | replay: c1, c2 |" in markdown
@@ -387,11 +401,17 @@ def test_robustness_and_sweep_write_their_figures(tmp_path):
     names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", ["x0.5", "x1", "x2"])], trials=3,
                                    trial_function=wall_insertion_trial, progress=False)
     assert grids == [[200.0, 400.0, 800.0]] and len(line) == 3
-    assert (tmp_path / "s1" / "sweep.png").exists()
+    assert_written(drawn["plot_sweep"][0], tmp_path / "s1" / "sweep.png", dpi=120)
+    assert_rates_plotted(drawn["plot_sweep"][0].axes[0], {
+        label: [getattr(line[(v,)], name).rate for v in grids[0]]
+        for label, name in (("constraint 1", "constraint_1"), ("constraint 2", "constraint_2"), ("both", "success"))})
     _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", ["0", "1000"]), ("p_tau", ["x1", "x4"])], trials=2,
                            trial_function=wall_insertion_trial, progress=False)
     assert set(grid) == {(0.0, 10.0), (0.0, 40.0), (1000.0, 10.0), (1000.0, 40.0)}
-    assert (tmp_path / "s2" / "sweep.png").read_bytes()[:4] == b"\x89PNG"
+    heat_map = drawn["plot_sweep"][1]
+    assert_written(heat_map, tmp_path / "s2" / "sweep.png", dpi=120)
+    np.testing.assert_array_equal(heat_map.axes[0].get_images()[0].get_array(),
+                                  [[grid[(r, c)].success.rate for c in (10.0, 40.0)] for r in (0.0, 1000.0)])
     rows = list(csv.DictReader((tmp_path / "s2" / "sweep.csv").open()))
     assert {(float(r["p_k"]), float(r["p_tau"])) for r in rows} == set(grid)
     with pytest.raises(dlomimic.ParameterError, match=r"sweep point \{'k': 10.0, 'k_min': 40.0\}"):
@@ -437,14 +457,59 @@ ENERGY_COLUMNS = ("storage", "power_port", "power_reference", "power_dissipated"
                   "power_numerical", "tank")
 
 
+def assert_fig7_column(figure, column: int, signals: dict, log: dict, title: str) -> None:
+    """Column `column` of Fig. 7 plots `signals` (time, pose_d, pose, wrench_d, wrench as recorded)
+    and the gains of `log`: (a) y, (b) z desired dashed then actual solid, (c) f_y, (d) f_z, (e)
+    d and k with m on a twin axis, all against the time since the primitive started."""
+    t = signals["time"] - signals["time"][0]
+    rows = [("pose", 1, "y [m]"), ("pose", 2, "z [m]"), ("wrench", 1, "f_y [N]"), ("wrench", 2, "f_z [N]")]
+    for row, (signal, index, label) in enumerate(rows):
+        (axis,) = cell(figure, row, column)
+        desired, actual = axis.get_lines()
+        assert (desired.get_linestyle(), actual.get_linestyle()) == ("--", "-")
+        for line, name in ((desired, f"{signal}_d"), (actual, signal)):
+            np.testing.assert_array_equal(line.get_xdata(), t)
+            np.testing.assert_array_equal(line.get_ydata(), signals[name][:, index], err_msg=f"{name}[:, {index}]")
+        assert axis.get_ylabel() == label
+    gains, mass = cell(figure, 4, column)
+    assert [line.get_label() for line in gains.get_lines()] == ["d [Ns/m]", "k [N/m]"]
+    for line, name in zip(gains.get_lines() + mass.get_lines(), ("d", "k", "m")):
+        np.testing.assert_array_equal(line.get_xdata(), log["time"] - signals["time"][0])
+        np.testing.assert_array_equal(line.get_ydata(), log[name], err_msg=name)
+    assert gains.get_ylabel() == "d, k along e" and mass.get_ylabel() == "m [kg]"
+    assert cell(figure, 0, column)[0].get_title() == title
+
+
+def recorded_signals(path) -> tuple[dict, dict]:
+    """The signals and the log of /primitives/0000, read with h5py alone."""
+    with h5py.File(path, "r") as f:
+        group = f["primitives/0000"]
+        signals = {name: group[name][:] for name in ("time", "pose_d", "pose", "wrench_d", "wrench")}
+        log = {name: group[f"log/{name}"][:] for name in group["log"]}
+    return signals, log
+
+
 def test_fig7_energy_rows_read_the_energy_columns_and_say_when_they_are_missing(tmp_path):
     tank = dlomimic.AdmittanceParams(p_m=500.0, p_d=2500.0, p_k=5000.0, passivity="tank")
     log = _write_record(tmp_path / "tank.h5", tank, names=LOG_COLUMNS + ENERGY_COLUMNS)
     data = read_primitive_log(tmp_path / "tank.h5")
     for name in ENERGY_COLUMNS:
         np.testing.assert_array_equal(data["log"][name], log[name])
-    plot_fig7({"high, tank": tmp_path / "tank.h5"}, tmp_path / "fig7.png", energy=True)
-    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    figure = plot_fig7({"high, tank": tmp_path / "tank.h5"}, tmp_path / "fig7.png", energy=True)
+    assert_written(figure, tmp_path / "fig7.png", dpi=110)
+    signals, _ = recorded_signals(tmp_path / "tank.h5")
+    assert_fig7_column(figure, 0, signals, log, "high, tank: first haptic primitive (right arm)")
+    (storage,), (power, dissipated) = cell(figure, 5, 0), cell(figure, 6, 0)
+    stored, tank_level, total, _supplied = (line.get_ydata() for line in storage.get_lines())
+    np.testing.assert_array_equal(stored, log["storage"])
+    np.testing.assert_array_equal(tank_level, log["tank"])
+    np.testing.assert_allclose(total, log["storage"] + log["tank"], rtol=0, atol=1e-12)
+    assert np.all(np.isfinite(log["tank"]))  # the tank ran: its level is a number
+    np.testing.assert_array_equal(power.get_lines()[0].get_ydata(), log["power_gain"])
+    np.testing.assert_array_equal(dissipated.get_lines()[0].get_ydata(), log["power_dissipated"])
+    assert (storage.get_ylabel(), power.get_ylabel(), dissipated.get_ylabel()) == (
+        "energy [J]", "gain power [W]", "dissipated [W]")
+    assert cell(figure, 6, 0)[0].get_xlabel() == "time since the primitive started [s]"
     _write_record(tmp_path / "old.h5", dlomimic.AdmittanceParams.paper("normal"))
     with pytest.raises(dlomimic.ParameterError, match=r"the haptic log lacks the energy columns \['storage'"):
         plot_fig7({"normal": tmp_path / "old.h5"}, tmp_path / "fig7.png", energy=True)
@@ -455,8 +520,17 @@ def test_fig7_from_recorded_executions(tmp_path):
     _write_record(tmp_path / "zero.h5", dlomimic.AdmittanceParams.paper("zero"))
     data = read_primitive_log(tmp_path / "normal.h5")
     assert data["arm"] == "right" and np.array_equal(data["log"]["k"], log["k"])
-    plot_fig7({"normal": tmp_path / "normal.h5", "zero": tmp_path / "zero.h5"}, tmp_path / "fig7.png")
-    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    figure = plot_fig7({"normal": tmp_path / "normal.h5", "zero": tmp_path / "zero.h5"}, tmp_path / "fig7.png")
+    assert_written(figure, tmp_path / "fig7.png", dpi=110)
+    assert len(figure.axes) == 2 * (5 + 1)  # five rows per condition, and the twin axis of m
+    for column, condition in enumerate(("normal", "zero")):
+        signals, recorded_log = recorded_signals(tmp_path / f"{condition}.h5")
+        assert_fig7_column(figure, column, signals, recorded_log,
+                           f"{condition}: first haptic primitive (right arm)")
+    # The zero condition's gains stay at m, d, k; normal's adapt along the error (eq. (3)).
+    zero_gains = [line.get_ydata() for line in cell(figure, 4, 1)[0].get_lines()]
+    assert np.all(zero_gains[0] == 600.0) and np.all(zero_gains[1] == 400.0)
+    assert np.ptp(cell(figure, 4, 0)[0].get_lines()[1].get_ydata()) > 1.0
     with h5py.File(tmp_path / "empty.h5", "w") as f:
         f.create_group("primitives")
     with pytest.raises(dlomimic.ParameterError, match=r"no group /primitives/0000 \(haptic primitives recorded: none\)"):
@@ -468,12 +542,13 @@ def test_fig7_from_recorded_executions(tmp_path):
 DOUBLE = "experiment_trial_double:wall_insertion_trial"
 
 
-def test_cli_sweep_robustness_and_fig6(tmp_path, capsys):
+def test_cli_sweep_robustness_and_fig6(tmp_path, capsys, monkeypatch):
     from dlomimic import cli
     from synthetic_demo import synthetic_demonstration
 
     demo = tmp_path / "demo.h5"
     synthetic_demonstration().save(demo)
+    drawn = spy_on_figures(monkeypatch)
     assert cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "p_tau", "--values", "x0.5,x1,15",
                      "--trials", "2", "--out", str(tmp_path / "sweep"), "--no-progress",
                      "--trial-function", DOUBLE]) == 0
@@ -482,10 +557,20 @@ def test_cli_sweep_robustness_and_fig6(tmp_path, capsys):
     assert cli.main(["experiment", "robustness", "--demo", str(demo), "--magnitudes", "0,0.02", "--conditions",
                      "normal,replay", "--trials", "2", "--out", str(tmp_path / "rob"), "--no-progress",
                      "--trial-function", DOUBLE]) == 0
-    assert (tmp_path / "rob" / "robustness.png").exists()
+    (robustness,) = drawn["plot_robustness"]
+    assert_written(robustness, tmp_path / "rob" / "robustness.png", dpi=120)
+    rows = list(csv.DictReader((tmp_path / "rob" / "robustness.csv").open()))
+    for axis, name in zip(robustness.axes, ("constraint_1", "constraint_2")):  # the figure shows the CSV's rates
+        assert_rates_plotted(axis, {c: [float(r[f"{name}_rate"]) for r in rows if r["condition"] == c]
+                                    for c in ("normal", "replay")})
     assert cli.main(["experiment", "fig6", "--demo", str(demo), "--out", str(tmp_path / "fig6")]) == 0
     assert "states: I_l I_r, G_l I_r, S_l G_r, I_l M_r" in capsys.readouterr().out
-    assert (tmp_path / "fig6" / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+    (fig6,) = drawn["plot_plan"]
+    assert_written(fig6, tmp_path / "fig6" / "fig6.png", dpi=100)
+    loaded = dlomimic.Demonstration.load(demo)
+    np.testing.assert_array_equal(fig6.axes[0].get_lines()[0].get_ydata(), loaded.left.grasp_point)
+    np.testing.assert_array_equal(fig6.axes[1].get_lines()[0].get_xdata()[:-1],
+                                  [s.start for s in dlomimic.extract_plan(loaded).segments])
     # dlomimic errors: one line naming the command, status 2; --debug raises them.
     assert cli.main(["experiment", "sweep", "--demo", str(demo), "--param", "k", "--param", "d", "--values", "1",
                      "--trial-function", DOUBLE]) == 2
@@ -530,8 +615,12 @@ def test_fig7_rebuilds_desired_and_actual_from_a_log_only_record(tmp_path):
     np.testing.assert_allclose(data["pose_d"][k, :3], (1 - w) * reference.poses[lo, :3] + w * reference.poses[hi, :3],
                                atol=1e-9)
     np.testing.assert_allclose(data["pose"], poses[: len(log["tau"])], atol=1e-9)  # log time = recorded t
-    plot_fig7({"normal": tmp_path / "exec.h5"}, tmp_path / "fig7.png", demo=demo)
-    assert (tmp_path / "fig7.png").read_bytes()[:4] == b"\x89PNG"
+    figure = plot_fig7({"normal": tmp_path / "exec.h5"}, tmp_path / "fig7.png", demo=demo)
+    assert_written(figure, tmp_path / "fig7.png", dpi=110)
+    assert_fig7_column(figure, 0, data, log | {"time": t0 + log["time"] - log["time"][0]},
+                       f"normal: first haptic primitive ({arm} arm)")
+    np.testing.assert_allclose(cell(figure, 0, 0)[0].get_lines()[1].get_ydata(), poses[: len(log["tau"]), 1],
+                               atol=1e-9)  # the actual y is the recorded arm stream
 
 
 def test_mcnemar_exact_matches_the_binomial_test():
@@ -856,7 +945,8 @@ def test_trial_records_have_short_reprs(tmp_path):
                           error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
 
 
-def test_robustness_figure_redraws_from_its_csv(tmp_path):
+def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
+    from dlomimic import cli
     from dlomimic.experiments.robustness import read_robustness_csv
 
     demo = tmp_path / "demo.h5"
@@ -866,11 +956,24 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path):
     assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
     committed = TESTS.parents[1] / "docs" / "results" / "robustness_x.csv"
     png = tmp_path / "redrawn.png"
-    process = _cli("robustness-plot", str(committed), "--direction", "x", "--out", str(png))
-    stdout, stderr = process.communicate(timeout=120)
-    assert process.returncode == 0, stderr
-    assert stdout.strip() == f"wrote {png}" and png.read_bytes()[:4] == b"\x89PNG"
+    drawn = spy_on_figures(monkeypatch)
+    assert cli.main(["experiment", "robustness-plot", str(committed), "--direction", "x", "--out", str(png)]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {png}"
     assert len(read_robustness_csv(committed)) == 24  # 4 conditions x 6 magnitudes
+    (figure,) = drawn["plot_robustness"]
+    assert_written(figure, png, dpi=120)
+    rows = list(csv.DictReader(committed.open()))
+    conditions = list(dict.fromkeys(r["condition"] for r in rows))
+    assert conditions == ["zero", "normal", "high", "replay"]
+    for axis, name in zip(figure.axes, ("constraint_1", "constraint_2")):  # the committed rates and intervals
+        curves = errorbars_of(axis)
+        assert [label for label, *_ in curves] == conditions
+        for (label, _, y, low, high), condition in zip(curves, conditions):
+            mine = sorted((r for r in rows if r["condition"] == condition), key=lambda r: float(r["base_error_m"]))
+            np.testing.assert_allclose(y, [float(r[f"{name}_rate"]) for r in mine], rtol=1e-15)
+            np.testing.assert_allclose(low, [float(r[f"{name}_ci_low"]) for r in mine], rtol=1e-12)
+            np.testing.assert_allclose(high, [float(r[f"{name}_ci_high"]) for r in mine], rtol=1e-12)
+        assert axis.get_xlabel() == "base position error across the constraint walls (x) [mm]"
 
 
 def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):

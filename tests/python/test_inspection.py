@@ -16,6 +16,8 @@ import pytest
 import dlomimic
 from dlomimic.strict_json import json_text
 
+from figure_data import assert_written, spy_on_figures
+
 TESTS = Path(__file__).resolve().parent
 
 
@@ -54,8 +56,35 @@ def check_against_streams(summary, path):
     assert (summary.constraint_1, summary.constraint_2) == flags
 
 
-def test_a_demonstration(demo_recording, demo_path, tmp_path):
+def check_sequence_figure(figure, path, png) -> None:
+    """The grasping-sequence figure of the recording `path`, against its streams read with h5py:
+    one bar per holding run (grasp point != 0) on the arm's row (left 1, right 0), and |f| of
+    each arm over time with its peak marked."""
+    assert_written(figure, png, dpi=100)
+    gantt, forces = figure.axes
+    with h5py.File(path, "r") as f:
+        t = f["t"][:]
+        bars = iter(gantt.collections)
+        for arm, row in (("left", 1), ("right", 0)):
+            held = np.concatenate([[0], (f[f"{arm}/grasp_point"][:] != 0).astype(int), [0]])
+            edges = np.flatnonzero(np.diff(held))
+            for start, stop in zip(edges[0::2], edges[1::2]):
+                (box,) = next(bars).get_paths()
+                expected = (t[start], t[stop] if stop < len(t) else t[-1])
+                np.testing.assert_allclose((box.vertices[:, 0].min(), box.vertices[:, 0].max()), expected, atol=1e-9)
+                assert box.vertices[:, 1].min() < row < box.vertices[:, 1].max()
+            force = np.sqrt((f[f"{arm}/wrench"][:, :3] ** 2).sum(axis=1))
+            curve, peak = (line for line in forces.get_lines() if line.get_label().startswith(f"{arm} "))
+            np.testing.assert_array_equal(curve.get_xdata(), t)
+            np.testing.assert_allclose(curve.get_ydata(), force, rtol=1e-12)
+            assert (peak.get_xdata()[0], peak.get_ydata()[0]) == pytest.approx((t[force.argmax()], force.max()))
+        assert next(bars, None) is None  # no other bar
+    assert forces.get_ylabel() == "|f| [N]" and forces.get_xlabel() == "t [s]"
+
+
+def test_a_demonstration(demo_recording, demo_path, tmp_path, monkeypatch):
     png = tmp_path / "sequence.png"
+    drawn = spy_on_figures(monkeypatch)
     summary = dlomimic.inspect_recording(demo_path, plot=png)
     assert summary.kind == "demonstration" and summary.outcome == {}
     check_against_streams(summary, demo_path)
@@ -66,14 +95,18 @@ def test_a_demonstration(demo_recording, demo_path, tmp_path):
     assert np.allclose([e.arc_length for e in summary.events], [e.arc_length for e in logged], atol=0.005)
     assert np.all(np.abs(np.array([e.t for e in summary.events]) - [e.t for e in logged]) < 1.5)
     assert [summary.constraint_1, summary.constraint_2] == list(demo_recording.constraints)
-    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 10_000
+    (figure,) = drawn["plot_grasp_sequence"]
+    check_sequence_figure(figure, demo_path, png)
+    assert len(figure.axes[0].collections) == sum(e.kind == "grasp" for e in logged)  # a bar per grasp made
     text = str(summary)
     assert text.splitlines()[0] == f"demonstration: {demo_path}"
     assert f"duration      {summary.duration:.3f} s ({summary.samples} samples at 1000 Hz)" in text
     assert text.count(" grasp   at arc length ") == sum(e.kind == "grasp" for e in logged)
 
 
-def test_an_execution_recording_and_the_command(tmp_path):
+def test_an_execution_recording_and_the_command(tmp_path, capsys, monkeypatch):
+    from dlomimic import cli
+
     from test_execution import ARC, grasp_and_lift_plan
 
     plan, _ = grasp_and_lift_plan()
@@ -91,10 +124,10 @@ def test_an_execution_recording_and_the_command(tmp_path):
     assert summary.arms["right"].grasps == []
 
     png = tmp_path / "out.png"
-    shown = dlomimic_command("inspect", path, "--json", "--plot", png)
-    assert shown.returncode == 0, shown.stderr
-    assert json.loads(shown.stdout) == json.loads(json_text(summary.to_dict()))
-    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 10_000
+    drawn = spy_on_figures(monkeypatch)
+    assert cli.main(["inspect", str(path), "--json", "--plot", str(png)]) == 0
+    assert json.loads(capsys.readouterr().out) == json.loads(json_text(summary.to_dict()))
+    check_sequence_figure(*drawn["plot_grasp_sequence"], path, png)
     text = dlomimic_command("inspect", path)
     assert text.returncode == 0 and text.stdout == str(summary) + "\n"
 

@@ -11,6 +11,8 @@ import pytest
 import dlomimic
 from dlomimic import cli
 
+from figure_data import assert_written, spy_on_figures
+
 _spec = importlib.util.spec_from_file_location("seg_tests", Path(__file__).with_name("test_segmentation.py"))
 seg_tests = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(seg_tests)
@@ -83,15 +85,24 @@ def test_grasp_support_and_idle_steps_carry_their_set_points(demo):
     np.testing.assert_array_equal(idle.setpoint, demo.right.pose[idle.end_index])
 
 
-def test_plan_command_prints_json_and_draws_fig6(demo, tmp_path, capsys):
+def test_plan_command_prints_json_and_draws_fig6(demo, tmp_path, capsys, monkeypatch):
     path = tmp_path / "demo.h5"
     demo.save(path)
     png = tmp_path / "fig6.png"
+    drawn = spy_on_figures(monkeypatch)
     assert cli.main(["plan", str(path), "--json", "--plot", str(png)]) == 0
     segments = json.loads(capsys.readouterr().out)
     expected = dlomimic.extract_plan(demo).segments
     assert segments == [{"start": s.start, "end": s.end, "left": s.left, "right": s.right} for s in expected]
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    # The file is Fig. 6 of this demonstration: its grasp points, and the states it printed.
+    (figure,) = drawn["plot_plan"]
+    assert_written(figure, png, dpi=100)
+    top, bottom = figure.axes
+    for line, arm in zip(top.get_lines(), ("left", "right")):
+        np.testing.assert_array_equal(line.get_ydata(), demo.arm(arm).grasp_point)
+    for line, arm in zip(bottom.get_lines(), ("left", "right")):
+        np.testing.assert_array_equal(line.get_xdata(), [s["start"] for s in segments] + [segments[-1]["end"]])
+        assert len(line.get_ydata()) == len(segments) + 1
     assert cli.main(["plan", str(path)]) == 0
     text = capsys.readouterr().out
     assert "10 segments" in text and "S_l G_r" in text

@@ -20,7 +20,8 @@ from dlomimic.experiments.stats import mcnemar_exact, wilcoxon_signed_rank
 from dlomimic.experiments.tolerance import (DEFAULT_GRID, POOLED, Bisection, Variant, max_probes, parse_grid,
                                             read_tolerance_report)
 
-from experiment_trial_double import island_trial, known_tolerance_index, threshold_trial
+from experiment_trial_double import TOLERANCE_STEP, island_trial, known_tolerance_index, threshold_trial
+from figure_data import assert_written, spy_on_figures
 
 CONDITIONS = ("zero", "normal", "high", "replay")
 DIRECTIONS = ("x+", "x-")
@@ -279,10 +280,11 @@ def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
 
 # --- files and the command line -------------------------------------------------------------------
 
-def test_cli_tolerance_and_the_report_from_the_lines_alone(demo, tmp_path, capsys):
+def test_cli_tolerance_and_the_report_from_the_lines_alone(demo, tmp_path, capsys, monkeypatch):
     from dlomimic import cli
 
     out = tmp_path / "cli"
+    drawn = spy_on_figures(monkeypatch)
     assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--conditions", "normal,replay", "--trials", "3",
                      "--grid", "0,0.02,0.04,0.06,0.08", "--out", str(out), "--no-progress",
                      "--trial-function", "experiment_trial_double:threshold_trial"]) == 0
@@ -290,7 +292,23 @@ def test_cli_tolerance_and_the_report_from_the_lines_alone(demo, tmp_path, capsy
     assert "wrote " + str(out / "tolerance.md") in printed
     for name in ("tolerance.md", "tolerance.csv", "tolerance_curves.csv", "tolerance.png"):
         assert (out / name).exists(), name
-    assert (out / "tolerance.png").read_bytes()[:4] == b"\x89PNG"
+    # The figure: per direction, per variant the fraction of the 3 seeds whose known tolerance
+    # reaches each grid error, in its own line style, with its Wilson band.
+    (figure,) = drawn["plot_tolerance"]
+    assert_written(figure, out / "tolerance.png", dpi=120)
+    grid = [0.0, 0.02, 0.04, 0.06, 0.08]
+    assert len(figure.axes) == len(DIRECTIONS)
+    for axis, direction in zip(figure.axes, DIRECTIONS):
+        assert [line.get_label() for line in axis.get_lines()] == ["normal (n = 3)", "replay (n = 3)"]
+        assert [line.get_linestyle() for line in axis.get_lines()] == ["-", "--"]
+        assert len(axis.collections) == 2  # one band per curve
+        for line, condition in zip(axis.get_lines(), ("normal", "replay")):
+            np.testing.assert_allclose(line.get_xdata(), [r * 1000 for r in grid], rtol=1e-15)
+            reaches = [[r <= known_tolerance_index(condition, seed, direction) * TOLERANCE_STEP + 1e-9
+                        for seed in range(3)] for r in grid]
+            np.testing.assert_allclose(line.get_ydata(), [np.mean(r) for r in reaches], atol=1e-15)
+        assert axis.get_title() == f"{direction}: units with tolerance >= r (95% Wilson)"
+    assert figure.axes[0].get_ylabel() == "fraction inserting both constraints"
     csv_before = (out / "tolerance.csv").read_text()
     curves_before = (out / "tolerance_curves.csv").read_text()
     for name in ("tolerance.md", "tolerance.csv", "tolerance_curves.csv", "tolerance.png"):
@@ -298,7 +316,13 @@ def test_cli_tolerance_and_the_report_from_the_lines_alone(demo, tmp_path, capsy
     assert cli.main(["experiment", "tolerance-report", "--out", str(out), "--grid", "0,0.02,0.04,0.06,0.08"]) == 0
     assert (out / "tolerance.csv").read_text() == csv_before
     assert (out / "tolerance_curves.csv").read_text() == curves_before
-    assert (out / "tolerance.png").exists() and "## The target" in (out / "tolerance.md").read_text()
+    assert "## The target" in (out / "tolerance.md").read_text()
+    redrawn = drawn["plot_tolerance"][1]  # from the lines alone: the same curves
+    assert_written(redrawn, out / "tolerance.png", dpi=120)
+    for before, after in zip(figure.axes, redrawn.axes):
+        assert [line.get_label() for line in after.get_lines()] == [line.get_label() for line in before.get_lines()]
+        for old, new in zip(before.get_lines(), after.get_lines()):
+            np.testing.assert_array_equal(new.get_ydata(), old.get_ydata())
     capsys.readouterr()
     assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--grid", "0.04,0.02"]) == 2
     assert "the grid must be strictly increasing; got [0.04, 0.02]" in capsys.readouterr().err
