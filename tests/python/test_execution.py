@@ -220,18 +220,23 @@ def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
         demo_path = request.getfixturevalue("demo_path")
     except pytest.FixtureLookupError:
         pytest.skip("the session fixture demo_path (virtual-operator demonstration) is not available")
+    from dlomimic.plan import extract_plan
+
     result = execute(demo_path, "normal", seed=0, perturbation=dlomimic.PerturbationModel(enabled=False))
     assert result.reason == "done", result.message
     assert result.constraint_1 and result.constraint_2
-    # Each insertion on its own (issue 14, offset layout): constraint 1 in the first Manipulate
-    # (combined state 3, I_l M_r), constraint 2 only in the second (state 8), neither lost again.
-    # The status is sampled every 2 s, so an insertion at the end of a Manipulate may be seen in
-    # the release after it (states 4, 9).
+    # Each insertion on its own (offset layout): constraint 1 in the right arm's first Manipulate,
+    # constraint 2 only in its second, neither lost again. The plan's structure says which combined
+    # states those are; the status is sampled every 2 s, so an insertion at the end of a Manipulate
+    # may be seen in the state right after it (the release).
+    states = extract_plan(dlomimic.Demonstration.load(demo_path)).states()
+    manipulates = [i for i, state in enumerate(states) if state.endswith("M_r")]
+    assert len(manipulates) == 2, states
     print(f"\nconstraint events {result.constraint_events}")
-    assert result.constraint_1_step in (3, 4) and result.constraint_2_step in (8, 9)
+    assert result.constraint_1_step in (manipulates[0], manipulates[0] + 1)
+    assert result.constraint_2_step in (manipulates[1], manipulates[1] + 1)
     assert result.constraint_1_time_s < result.constraint_2_time_s
     assert not result.constraint_1_lost and not result.constraint_2_lost
-    assert result.to_dict()["constraint_2_step"] == 8
 
 
 def test_plan_truncated_after_the_first_manipulate_inserts_into_constraint_1_only(request):
