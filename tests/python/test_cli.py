@@ -139,6 +139,11 @@ def test_a_damaged_demonstration_is_one_line_too(tmp_path, synthetic_demo):
      "forces [N] with LO <= HI, got '-10'"),
     (["experiment", "robustness", "--demo", "x.h5", "--internal-force-band", "-5,nan"],
      "argument --internal-force-band: expected LO,HI: two finite forces [N] with LO <= HI, got '-5,nan'"),
+    (["execute", "x.h5", "--timeout", "0"], "dlomimic execute: error: argument --timeout: expected a finite number of "
+     "seconds > 0, got '0'"),
+    (["run", "--conditions", "normal,replay"], "dlomimic run: error: argument --conditions: conditions must be distinct "
+     "values among zero,normal,high; got 'normal,replay'"),
+    (["run", "--conditions", "high,high"], "argument --conditions: conditions must be distinct values"),
     (["nosuchcommand"], "dlomimic: error: argument COMMAND: invalid choice: 'nosuchcommand'"),
 ])
 def test_bad_option_values_are_one_line_usage_errors(args, text):

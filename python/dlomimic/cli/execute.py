@@ -4,7 +4,7 @@ from __future__ import annotations
 from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, ControlOptions, RunOptions
 from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..strict_json import json_text
-from .values import force_band, non_negative_float, non_negative_int, seed as seed_value
+from .values import force_band, non_negative_float, non_negative_int, positive_seconds, seed as seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -47,6 +47,9 @@ def add_parser(subparsers) -> None:
                         help="reference registration: move every Manipulate reference by the x, y offset the "
                              "first vision-based grasp measured (located - demonstrated grasp position; default: "
                              "off, the references as demonstrated)")
+    parser.add_argument("--timeout", type=positive_seconds, default=None, metavar="S",
+                        help="robot-time limit [s]: the execution stops there with reason 'timeout' (default "
+                             "2.5 x the demonstration + 60 s)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -68,7 +71,7 @@ def _run(args) -> int:
                                             internal_force_band=args.internal_force_band,
                                             register_references=args.register_references or None),
                      run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
-                                    progress=not args.json))
+                                    progress=not args.json, timeout=args.timeout))
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
         print(json_text(out, indent=2))

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..execution_options import CONDITIONS
 from ..main_job import main_job
 from ..scene import LAYOUTS
 from .values import seed as seed_value
@@ -22,10 +23,20 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
                         help="testbed layout of the recorded demonstration: offset (default) or inline "
                         "(the layout before issue 14); a --demo file keeps its own")
+    parser.add_argument("--conditions", type=_conditions, default=list(CONDITIONS), metavar="C1,C2",
+                        help="comma-separated Table I conditions to execute (default zero,normal,high)")
     parser.add_argument("--workers", type=int, default=None,
-                        help="processes for the three executions (default: one per condition, at most the "
+                        help="processes for the executions (default: one per condition, at most the "
                         "cores; 1: one after the other in this process)")
     parser.set_defaults(func=_run)
+
+
+def _conditions(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names or any(n not in CONDITIONS for n in names) or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"conditions must be distinct values among {','.join(CONDITIONS)}; "
+                                         f"got {text!r}")
+    return names
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -34,7 +45,7 @@ def _run(args: argparse.Namespace) -> int:
     from .._core import Error
 
     try:
-        main_job(args.out, args.seed, args.demo, args.demo_seed, perception=args.perception,
+        main_job(args.out, args.seed, args.demo, args.demo_seed, conditions=args.conditions, perception=args.perception,
                  overwrite=args.overwrite, layout=args.layout, workers=args.workers)
     except Error as error:
         print(f"dlomimic run: {error}", file=sys.stderr)
