@@ -10,7 +10,7 @@ from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
-from .values import force_band, non_negative_float, non_negative_int, positive_int, seed
+from .values import distinct_names, force_band, non_negative_float, non_negative_int, positive_int, seed
 
 __all__ = ["add_parser"]
 
@@ -70,11 +70,7 @@ def _compliant_phases(parser: argparse.ArgumentParser) -> None:
 
 
 def _directions(text: str) -> list[str]:
-    names = [v.strip() for v in text.split(",") if v.strip()]
-    if not names or any(n not in ERROR_DIRECTIONS for n in names) or len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(f"directions must be distinct values among {','.join(ERROR_DIRECTIONS)}; "
-                                         f"got {text!r}")
-    return names
+    return distinct_names(text, ERROR_DIRECTIONS, "directions")
 
 
 def _tolerance_design(parser: argparse.ArgumentParser) -> None:

@@ -6,7 +6,7 @@ import argparse
 from ..execution_options import CONDITIONS
 from ..main_job import main_job
 from ..scene import LAYOUTS
-from .values import seed as seed_value
+from .values import distinct_names, seed as seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -32,11 +32,7 @@ def add_parser(subparsers) -> None:
 
 
 def _conditions(text: str) -> list[str]:
-    names = [v.strip() for v in text.split(",") if v.strip()]
-    if not names or any(n not in CONDITIONS for n in names) or len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(f"conditions must be distinct values among {','.join(CONDITIONS)}; "
-                                         f"got {text!r}")
-    return names
+    return distinct_names(text, CONDITIONS, "conditions")
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -1,7 +1,8 @@
 """The values a `dlomimic` command reads: argparse types that check a value's type and range
 before it reaches the library (and C++): `seed` (an integer in 0..2^63-1, what every seeded
 generator takes), `positive_seconds` (finite, > 0), `positive_float`, `positive_int`, `non_negative_int`,
-`non_negative_float`, `finite_float`, `force_band` ("LO,HI" [N]). A bad value is a one-line usage error naming the option and
+`non_negative_float`, `finite_float`, `force_band` ("LO,HI" [N]), `distinct_names` (a comma-separated
+subset of fixed names). A bad value is a one-line usage error naming the option and
 the value (`dlomimic.cli`). What the commands print as JSON is `dlomimic.strict_json.json_text`.
 """
 from __future__ import annotations
@@ -10,7 +11,7 @@ import argparse
 import math
 
 __all__ = ["SEED_MAX", "seed", "positive_seconds", "positive_float", "positive_int", "non_negative_int", "non_negative_float", "finite_float",
-           "force_band"]
+           "force_band", "distinct_names"]
 
 #: Largest seed: NumPy's generators take any integer >= 0, the C++ ones a uint64; 2^63 - 1 keeps
 #: every seed a signed 64-bit integer too (HDF5 attributes, JSON readers).
@@ -70,6 +71,14 @@ def non_negative_float(text: str) -> float:
 def finite_float(text: str) -> float:
     """Any finite number."""
     return _number(text, "a finite number")
+
+
+def distinct_names(text: str, choices, what: str) -> list[str]:
+    """Comma-separated distinct names among `choices` (at least one); `what` names them in the error."""
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names or any(n not in choices for n in names) or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"{what} must be distinct values among {','.join(choices)}; got {text!r}")
+    return names
 
 
 def force_band(text: str) -> tuple[float, float]:
