@@ -156,6 +156,7 @@ if(DLOMIMIC_BUILD_TESTS)
     tests/cpp/test_bilateral_coupling.cpp
     tests/cpp/test_teleop_session.cpp
     tests/cpp/test_task_runner.cpp
+    tests/cpp/test_cycle_pacer.cpp
     tests/cpp/test_internal_force_regulator.cpp
     tests/cpp/test_recording_block.cpp
   )

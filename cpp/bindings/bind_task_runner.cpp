@@ -246,11 +246,31 @@ void bind_task_runner(py::module_& m) {
       .def_readonly("p99_cycle", &CycleTiming::p99_cycle, "99th percentile of the cycle times [s]")
       .def_readonly("max_overrun", &CycleTiming::max_overrun, "longest overrun past a deadline [s]")
       .def_readonly("last_overrun", &CycleTiming::last_overrun, "overrun of the last cycle [s]");
+  py::class_<PacerClock>(m, "PacerClock",
+                         "The time source of a CyclePacer (monotonic, in integer nanoseconds); "
+                         "ManualPacerClock is the one to construct from Python (the wall clock "
+                         "is the default).");
+  py::class_<ManualPacerClock, PacerClock>(m, "ManualPacerClock",
+                                           "A fake clock for deterministic pacing: its time moves only "
+                                           "by advance() (a cycle's work) or by the pacer's sleep, "
+                                           "which jumps it to the deadline.")
+      .def(py::init<double>(), py::arg("start") = 0.0, "start [s]: finite and >= 0")
+      .def("advance", &ManualPacerClock::advance, py::arg("seconds"),
+           "moves the time forward by seconds >= 0 (rounded to 1 ns)")
+      .def_property_readonly("now", &ManualPacerClock::now, "the time [s]")
+      .def_property_readonly("now_ns", &ManualPacerClock::now_ns, "the time [ns]")
+      .def_property_readonly("sleeps", &ManualPacerClock::sleeps, "sleeps of a pacer on it so far");
   py::class_<CyclePacer>(m, "CyclePacer",
-                         "Real-time pacing to the wall clock: each cycle's work, then a sleep until "
-                         "its deadline one period later; overruns are not caught up.")
-      .def(py::init<double, double>(), py::arg("period"), py::arg("max_overrun"),
-           "period [s] > 0, max_overrun [s] >= 0 (an overrun beyond it fails the cycle)")
+                         "Real-time pacing to a clock (the wall clock unless `clock` is given): each "
+                         "cycle's work, then a sleep until its deadline one period later; overruns "
+                         "are not caught up.")
+      .def(py::init([](double period, double max_overrun, PacerClock* clock) {
+             return clock == nullptr ? std::make_unique<CyclePacer>(period, max_overrun)
+                                     : std::make_unique<CyclePacer>(period, max_overrun, *clock);
+           }),
+           py::arg("period"), py::arg("max_overrun"), py::arg("clock") = nullptr, py::keep_alive<1, 4>(),
+           "period [s] > 0, max_overrun [s] >= 0 (an overrun beyond it fails the cycle); clock: a "
+           "PacerClock (ManualPacerClock in tests), None for the wall clock")
       .def("start", &CyclePacer::start, "(re)starts the clock: the current cycle begins now")
       .def("finish_cycle", &CyclePacer::finish_cycle, py::call_guard<py::gil_scoped_release>(),
            "ends the current cycle's work and sleeps until its deadline; False if the overrun "

@@ -38,7 +38,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ._core import CyclePacer, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
+from ._core import CyclePacer, PacerClock, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
 from ._core import sim as _sim
 from .force_figures import force_fields, state_name
 from .insertions import insertion_fields
@@ -267,7 +267,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
              scene: Mapping[str, Any] | str | None = None, max_overrun: float = DEFAULT_MAX_OVERRUN,
              progress_label: str = "run_plan",
              annotate: Callable[[ExecutionResult], ExecutionResult] | None = None,
-             overwrite: bool = False) -> ExecutionResult:
+             overwrite: bool = False, clock: PacerClock | None = None) -> ExecutionResult:
     """Runs `plan` on `robot` to the end (or to the first failure) and returns the result.
 
     plan: a `dlomimic.TaskPlan` or a `dlomimic.Plan` (converted with `to_task_plan`).
@@ -280,6 +280,8 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         JSON text) is stored as its scene attribute. It is written under a temporary name and
         renamed when complete; an existing file is refused unless `overwrite`.
     realtime: pace the cycles to the wall clock; `max_overrun` [s] bounds a deadline overrun.
+        `clock`: the pacer's clock instead (a `dlomimic.ManualPacerClock`: deterministic pacing in
+        tests); only with realtime.
     judge: optional task judge ``judge() -> (bool, bool)`` (e.g. `Simulator.constraint_status`).
     annotate: optional ``annotate(result) -> result``, applied before the result is stored in the
         recording (`dlomimic.execute` adds the condition, the seed and the perturbation).
@@ -292,6 +294,9 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         raise ParameterError(f"run_plan: judge must be callable, got {type(judge).__name__}")
     if not (isinstance(max_overrun, (int, float)) and math.isfinite(max_overrun) and max_overrun >= 0):
         raise ParameterError(f"run_plan: max_overrun must be finite and >= 0 s, got {max_overrun!r}")
+    if clock is not None and not (realtime and isinstance(clock, PacerClock)):
+        raise ParameterError(f"run_plan: clock must be a dlomimic.PacerClock, with realtime=True; got "
+                             f"{type(clock).__name__} with realtime={realtime!r}")
     rp = copy.copy(params) if params is not None else TaskRunnerParams()
     if timeout is not None:
         rp.timeout = timeout
@@ -319,7 +324,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         chunk = _CHUNK_CYCLES
         if realtime:
             period = _robot("RobotInterface.period()", robot.period)
-            pacer = CyclePacer(period, max_overrun)
+            pacer = CyclePacer(period, max_overrun, clock)
             chunk = max(1, int(round(_REALTIME_CHUNK_S / period)))
         last_status = (False, False)
         while True:

@@ -697,26 +697,6 @@ TEST(TaskRunner, AnExceptionOfTheRobotLeavesRunAndStopsTheRunner) {
   EXPECT_EQ(runner.run(10), RunReason::RobotFault);
 }
 
-TEST(CyclePacer, PacesToTheWallClockAndReportsAnOverrun) {
-  using Clock = std::chrono::steady_clock;
-  // max_overrun far above a loaded machine's scheduling delays, far below the hiccup below.
-  CyclePacer pacer(0.002, 0.1);
-  const auto t0 = Clock::now();
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(pacer.finish_cycle());
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  EXPECT_GE(wall, 50 * 0.002 - 1e-4);  // it cannot run ahead of the clock
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // ~298 ms late > max_overrun
-  EXPECT_FALSE(pacer.finish_cycle());
-  const CycleTiming t = pacer.timing();
-  EXPECT_EQ(t.cycles, 51);
-  EXPECT_GE(t.overruns, 1);
-  EXPECT_GE(t.max_cycle, 0.3);
-  EXPECT_GE(t.max_overrun, 0.29);
-  EXPECT_LE(t.p99_cycle, t.max_cycle);
-  EXPECT_THROW(CyclePacer(0.0, 0.01), ParameterError);
-  EXPECT_THROW(CyclePacer(0.001, -1.0), ParameterError);
-}
-
 TEST(PerCycleAllocation, ThePacedRunnerWithoutGraspPointAndItsFaultPathNeverAllocate) {
   NoContactSensing robot;
   robot.nan_wrench_at = 6.0;  // after the grasp verified by the opening, while going to rest

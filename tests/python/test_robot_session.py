@@ -8,7 +8,6 @@ the tube (opening = the tube's diameter) when it closed within 5 mm of TUBE_POSI
 fully (opening 0); the grasp point is ARC when holding (or NaN with `sense_grasp_point=False`)."""
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -210,38 +209,52 @@ def test_a_nan_state_stops_the_session_before_it_is_recorded(tmp_path):
     np.testing.assert_array_equal(robot.command["left"], robot.pose["left"])
 
 
-class SlowStepRobot(KinematicRobot):
-    """step() blocks for 300 ms once, at cycle 200 (a driver hiccup)."""
+class ClockedRobot(KinematicRobot):
+    """Each step() is WORK s of work on the pacer's fake clock; the one at cycle `hiccup_at` blocks for
+    0.3 s (a driver hiccup)."""
+
+    WORK = 0.0002  # [s]
+    HICCUP = 0.3  # [s]
+
+    def __init__(self, clock, hiccup_at=None):
+        super().__init__()
+        self.clock, self.hiccup_at = clock, hiccup_at
 
     def step(self):
-        if self.k == 200:
-            time.sleep(0.3)
+        self.clock.advance(self.HICCUP if self.k == self.hiccup_at else self.WORK)
         super().step()
 
 
-def test_realtime_paces_to_the_wall_clock_and_an_overrun_is_a_fault(tmp_path):
-    robot = KinematicRobot()
-    wall0 = time.perf_counter()
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), realtime=True, max_overrun=1.0)
-    wall = time.perf_counter() - wall0
+def test_realtime_paces_every_cycle_to_its_deadline_on_a_fake_clock():
+    clock = dlomimic.ManualPacerClock()
+    robot = ClockedRobot(clock)
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), realtime=True, max_overrun=0.01,
+                      clock=clock)
     assert result.reason == "done", result.message
     t = result.pacing
-    # Every cycle is paced.
-    assert t["cycles"] == robot.calls["step"]
-    # Paced: the session cannot take less wall time than its robot time (cycles x period).
-    assert wall >= t["cycles"] * PERIOD
-    assert 0.0 < t["p99_cycle_s"] <= t["max_cycle_s"]
+    # Every cycle is paced, and each one ends asleep until its deadline: the clock ends at
+    # cycles x period (the look is instant here, and restarts the pacer).
+    assert t["cycles"] == robot.calls["step"] == clock.sleeps
+    assert clock.now_ns == t["cycles"] * round(PERIOD * 1e9)
+    assert t["overruns"] == 0 and t["max_overrun_s"] == 0.0
+    assert t["max_cycle_s"] == pytest.approx(ClockedRobot.WORK, abs=1e-15)
+    assert t["p99_cycle_s"] == pytest.approx(ClockedRobot.WORK, abs=1e-15)
 
-    slow = SlowStepRobot()
+
+def test_realtime_overrun_beyond_max_overrun_is_a_robot_fault(tmp_path):
+    clock = dlomimic.ManualPacerClock()
     path = tmp_path / "overrun.h5"
-    # (A bound far above this loaded machine's scheduling delays, far below the hiccup.)
-    result = run_plan(grasp_plan(), slow, TruthLocator(), params=params(), realtime=True,
-                      max_overrun=0.1, record=path)
+    result = run_plan(grasp_plan(), ClockedRobot(clock, hiccup_at=200), TruthLocator(), params=params(),
+                      realtime=True, max_overrun=0.1, record=path, clock=clock)
     assert result.reason == "robot_fault"
-    assert result.message.startswith("robot fault: deadline overrun of ")
-    assert "(max_overrun 100.0 ms) in the cycle ending at t = 0.201 s" in result.message
-    assert result.pacing["overruns"] >= 1 and result.pacing["max_cycle_s"] >= 0.3
-    assert result.pacing["max_overrun_s"] > 0.1
+    # The 201st cycle took 300 ms of a 1 ms period: 299 ms late.
+    assert result.message.startswith("robot fault: deadline overrun of 299.0 ms (max_overrun 100.0 ms) in the "
+                                     "cycle ending at t = 0.201 s")
+    assert result.pacing["cycles"] == 201 and result.pacing["overruns"] == 1
+    assert result.pacing["max_cycle_s"] == pytest.approx(0.3, abs=1e-15)
+    assert result.pacing["max_overrun_s"] == pytest.approx(0.299, abs=1e-15)
+    # 200 of the 201 cycles (>= 99 %) lie below the 201 us edge of the 200 us bin.
+    assert result.pacing["p99_cycle_s"] == pytest.approx(0.000201, abs=1e-15)
     assert dlomimic.Demonstration.load(path).t[-1] == pytest.approx(0.201, abs=1e-12)
 
 
@@ -307,6 +320,12 @@ def test_bad_arguments_of_run_plan():
         run_plan(grasp_plan(), KinematicRobot(), object())
     with pytest.raises(dlomimic.ParameterError, match=r"run_plan: max_overrun must be finite and >= 0 s, got -1"):
         run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), max_overrun=-1)
+    with pytest.raises(dlomimic.ParameterError, match=r"^run_plan: clock must be a dlomimic.PacerClock, with "
+                                                      r"realtime=True; got ManualPacerClock with realtime=False$"):
+        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), clock=dlomimic.ManualPacerClock())
+    with pytest.raises(dlomimic.ParameterError, match=r"^run_plan: clock must be a dlomimic.PacerClock, with "
+                                                      r"realtime=True; got float with realtime=True$"):
+        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), realtime=True, clock=0.0)
 
 
 class InterruptedRobot(KinematicRobot):
