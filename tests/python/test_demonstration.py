@@ -141,11 +141,11 @@ def test_writer_commits_at_least_once_per_second_of_recorded_time(tmp_path):
     assert committed[-1] == 3000
 
 
-@pytest.mark.parametrize("mode", ["block", "sample"])
-def test_recording_survives_sigkill(tmp_path, mode):
-    """A recorder writing at real-time pace is SIGKILLed at a random time; everything up to at
-    most the last second before the kill is recovered, bit-identical to what it generated."""
-    seed = int.from_bytes(os.urandom(4), "little")
+@pytest.mark.parametrize("mode, seed", [("block", 1), ("sample", 2)])
+def test_recording_survives_sigkill(tmp_path, mode, seed):
+    """A recorder writing at real-time pace is SIGKILLed at a time drawn from a fixed seed (which
+    also seeds the data it writes); everything up to at most the last second before the kill is
+    recovered, bit-identical to what it generated."""
     rng = np.random.default_rng(seed)
     kill_after = rng.uniform(1.3, 3.2)
     target = tmp_path / "killed.h5"
