@@ -54,19 +54,36 @@ def test_wrench_at_rest_is_below_half_a_newton(settled):
 
 
 def test_wrench_noise_is_seeded_gaussian():
-    s = sim.Simulator()
-    s.set_wrench_noise(0.3, 0.02, 11)
-    samples = []
-    for _ in range(400):
-        s.step(1)
-        samples.append(s.wrench("left"))
-    samples = np.array(samples)
-    assert samples[:, :3].std() == pytest.approx(0.3, rel=0.15)
-    assert samples[:, 3:].std() == pytest.approx(0.02, rel=0.15)
-    t = sim.Simulator()
-    t.set_wrench_noise(0.3, 0.02, 11)
-    t.step(1)
-    assert np.array_equal(t.wrench("left"), samples[0])
+    """The noise is what the noisy simulator's wrench differs by from a noise-free twin stepped
+    alike (the noise is added to the reading only, never to the physics): zero-mean, independent
+    normal samples of the set standard deviations, fresh every step, for each arm and axis. Bounds
+    of 5 standard errors of each estimate over n = 2 arms x 3 axes x 2000 steps."""
+    steps, force_std, torque_std = 2000, 0.3, 0.02
+    noisy, twin = sim.Simulator(), sim.Simulator()
+    noisy.set_wrench_noise(force_std, torque_std, 11)
+    noise = np.empty((steps, 2, 6))
+    for k in range(steps):
+        noisy.step(1)
+        twin.step(1)
+        for a, arm in enumerate(("left", "right")):
+            noise[k, a] = noisy.wrench(arm) - twin.wrench(arm)
+    np.testing.assert_array_equal(noisy.qpos, twin.qpos)  # the physics is untouched
+    n = noise[..., :3].size
+    for z in (noise[..., :3].ravel() / force_std, noise[..., 3:].ravel() / torque_std):
+        assert abs(z.mean()) < 5 / np.sqrt(n)
+        assert z.std() == pytest.approx(1.0, abs=5 / np.sqrt(2 * n))
+        p = 0.6826894921370859  # P(|z| < 1) of a standard normal
+        assert np.mean(np.abs(z) < 1.0) == pytest.approx(p, abs=5 * np.sqrt(p * (1 - p) / n))
+    # Independent across arms, axes and steps: correlations within 5 standard errors of 0.
+    flat = noise.reshape(steps, 12)
+    correlation = np.corrcoef(np.hstack([flat[1:], flat[:-1]]), rowvar=False)
+    assert np.abs(correlation[~np.eye(24, dtype=bool)]).max() < 5 / np.sqrt(steps)
+    # Seeded: the same seed repeats the first sample exactly.
+    again, again_twin = sim.Simulator(), sim.Simulator()
+    again.set_wrench_noise(force_std, torque_std, 11)
+    again.step(1)
+    again_twin.step(1)
+    np.testing.assert_array_equal(again.wrench("left") - again_twin.wrench("left"), noise[0, 0])
 
 
 def test_base_offset_moves_the_testbed_in_the_base_frame():
