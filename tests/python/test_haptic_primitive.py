@@ -57,8 +57,19 @@ def test_finishes_and_holds_the_final_set_point():
     while not primitive.finished:
         primitive.step(np.zeros(6), 0.001)
         steps += 1
-    # Without contact the error stays small, so about (T - 1) / 1.2 steps.
-    assert 40 <= steps <= 60
+    # As many steps as the NumPy loop of eq. (1) and eq. (4) (the paper's time-warp parameters)
+    # takes to reach the last sample: the lag behind the moving reference (up to 9 mm) slows tau
+    # down, so eq. (4) takes more steps than the (T - 1) / 1.2 of a constant increment.
+    reference = NumpyAdmittance(dlomimic.AdmittanceParams())
+    reference.reset(poses[0])
+    tau, expected = 0.0, 0
+    while tau < len(poses) - 1:
+        pose_d, wrench_d = sample(poses, wrenches, tau)
+        reference.step(pose_d, wrench_d, np.zeros(6), 0.001)
+        tau += time_warp_increment(np.linalg.norm(reference.error[:3]))
+        expected += 1
+    assert expected > math.ceil((len(poses) - 1) / 1.2)
+    assert steps == expected
     # The admittance keeps running on the final set-point and converges to it (slow pole ~ k/d).
     for _ in range(15000):
         cmd = primitive.step(np.zeros(6), 0.001)
