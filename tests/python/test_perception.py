@@ -80,8 +80,39 @@ def test_sim_camera_is_a_camera_seeded_per_capture(scene):
     assert not np.array_equal(a.capture()[1], first)  # the next capture draws new noise
     fx, fy, cx, cy = a.intrinsics
     assert (cx, cy) == ((64 - 1) / 2, (48 - 1) / 2) and fx == fy > 0
-    # The pose is in the base frame: the world pose of the frame moved by the inverse base pose.
-    assert a.pose().shape == (7,)
+
+
+def mjcf_pose_matrix(element):
+    """4x4 pose of an MJCF element from its `pos` and `xyaxes` (y made orthogonal to x, z = x cross y)."""
+    x, y = np.split(np.array(element.get("xyaxes").split(), float), 2)
+    x /= np.linalg.norm(x)
+    y -= (y @ x) * x
+    y /= np.linalg.norm(y)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, y, np.cross(x, y)])
+    T[:3, 3] = np.array(element.get("pos").split(), float)
+    return T
+
+
+def test_sim_camera_pose_is_the_head_camera_in_the_robot_base_frame():
+    """The truth from the scene's MJCF: the head camera is fixed in the robot's base body at `pos`,
+    `xyaxes`; with the base moved and turned, its world pose (the renderer's) is the base pose
+    composed with that, and SimCamera.pose() (the base frame) is that local pose."""
+    import xml.etree.ElementTree as ET
+
+    simulator = sim.Simulator()
+    simulator.set_base_offset(0.02, -0.03, 0.05)
+    simulator.reset()
+    head = ET.fromstring(simulator.mjcf).find(".//body[@name='base']/camera[@name='head']")
+    assert head is not None, "the head camera is not a child of the base body"
+    local = mjcf_pose_matrix(head)
+    world_base = pose_matrix(simulator.base_pose())
+    p = simulator.params
+    assert np.linalg.norm(world_base[:3, 3] - [p.base_x + 0.02, p.base_y - 0.03, 0.0]) < 1e-12  # moved
+    camera = sim.SimCamera(simulator, 64, 48)
+    camera.capture()
+    np.testing.assert_allclose(pose_matrix(simulator.render_rgbd("head").camera_pose), world_base @ local, atol=1e-9)
+    np.testing.assert_allclose(pose_matrix(camera.pose()), local, atol=1e-9)
 
 
 def test_bad_input():
