@@ -36,12 +36,32 @@ def test_log_and_exp_match_the_numpy_oracle_and_scipys_rotation_vector():
     q = random_quaternions(200)
     r = so3.log(q)
     np.testing.assert_allclose(r, [_log(x) for x in q], atol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(r, axis=1), np.linalg.norm(Rotation.from_quat(np.roll(q, -1, axis=1)).as_rotvec(), axis=1), atol=1e-12)
     np.testing.assert_allclose(so3.log(-q), r, atol=1e-12)  # shortest arc: q and -q are one rotation
     np.testing.assert_allclose(so3.exp(r), [_exp(x) for x in r], atol=1e-15)
     back = so3.exp(r)
     np.testing.assert_allclose(np.abs(np.sum(back * q, axis=1)), 1.0, atol=1e-12)
     np.testing.assert_allclose(so3.exp(np.zeros(3)), [1.0, 0.0, 0.0, 0.0], atol=0)
+
+
+def test_log_and_exp_are_scipys_rotation_vector_maps():
+    """Direction and magnitude, independently of the project's own mirror: so3.log is SciPy's
+    as_rotvec (the shortest arc, angle in [0, pi], for q and -q alike) and so3.exp its from_rotvec
+    (w = cos(|r| / 2), also beyond pi); SciPy's quaternions are [x y z w]."""
+    q = random_quaternions(300)  # w of either sign
+    expected = Rotation.from_quat(np.roll(q, -1, axis=1)).as_rotvec()
+    np.testing.assert_allclose(so3.log(q), expected, atol=1e-12)
+    np.testing.assert_allclose(so3.log(-q), expected, atol=1e-12)
+    np.testing.assert_allclose(so3.log(q[0]), expected[0], atol=1e-12)
+    axes = RNG.normal(size=(306, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    # Random angles up to 2 pi, and the edges: zero, tiny (series expansions), either side of pi, 3 pi.
+    angles = np.r_[RNG.uniform(0.0, 2.0 * np.pi, 300), 0.0, 1e-10, 1e-6, np.pi - 1e-6, np.pi + 1e-6, 3.0 * np.pi]
+    r = axes * angles[:, None]
+    np.testing.assert_allclose(so3.exp(r), scipy_wxyz(Rotation.from_rotvec(r)), atol=1e-15)
+    np.testing.assert_allclose(so3.exp(r[7]), scipy_wxyz(Rotation.from_rotvec(r[7])), atol=1e-15)
+    # Below pi, log inverts exp.
+    inside = angles < np.pi
+    np.testing.assert_allclose(so3.log(so3.exp(r[inside])), r[inside], atol=1e-9)
 
 
 def test_matrix_conversions_are_scipys_to_the_last_bit():
