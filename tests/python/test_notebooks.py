@@ -106,12 +106,24 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_make_notebook_starts_jupyter_with_the_project_kernel():
-    """`make notebook` as a user runs it (headless): the server lists the kernel "dlomimic", whose
-    interpreter is this project's .venv/bin/python."""
+def notebook_recipe(args: str) -> str:
+    """The commands `make notebook NOTEBOOK_ARGS=args` runs after its set-up, as make prints them
+    (-n: nothing is run; -o setup: the set-up, which would rebuild _core under the running suite,
+    is left out)."""
+    return subprocess.run(["make", "-s", "-n", "-o", "setup", "notebook", f"NOTEBOOK_ARGS={args}"], cwd=REPO,
+                          capture_output=True, text=True, check=True).stdout
+
+
+def test_make_notebooks_commands_start_jupyter_with_the_project_kernel():
+    """The commands of `make notebook` (without its set-up: the suite runs on a set-up tree), run as
+    a user runs them (headless): the server lists the kernel "dlomimic", whose interpreter is this
+    project's .venv/bin/python."""
     port, token = _free_port(), "dlomimic-test"
     args = f"--no-browser --port={port} --ip=127.0.0.1 --NotebookApp.token={token}"
-    process = subprocess.Popen(["make", "-s", "notebook", f"NOTEBOOK_ARGS={args}"], cwd=REPO,
+    recipe = notebook_recipe(args)
+    assert ".venv/bin/python -m ipykernel install --sys-prefix --name dlomimic" in recipe, recipe
+    assert "jupyter-notebook" in recipe and "cmake" not in recipe and "pip install" not in recipe, recipe
+    process = subprocess.Popen(["bash", "-euo", "pipefail", "-c", recipe], cwd=REPO,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         specs, deadline = None, time.monotonic() + 180
