@@ -2,7 +2,8 @@
 each key commands and its sign, Shift for 3x speed, G (gripper) and T (arm) on a press only; then
 the window loop itself (`teleoperate`, the real simulator and coupling) driven by scripted keys:
 the recorded hand moves the way the keys say, T switches the arm that moves, G closes and opens
-the active gripper with the documented force."""
+the active gripper with the documented force; and the SpaceMouse's axes and buttons, through a
+fake libspnav, mapped onto the same twist."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -178,3 +179,59 @@ def test_the_window_loop_moves_the_active_hand_as_the_keys_say(tmp_path, monkeyp
     command = demo.arm("left").gripper_command
     assert np.all(command[:phase[4]] == 0.0) and np.all(command[phase[4]:phase[5]] == teleop.GRASP_FORCE)
     assert np.all(command[phase[5]:] == 0.0) and np.all(demo.arm("right").gripper_command == 0.0)
+
+
+# --- the SpaceMouse (libspnav) ------------------------------------------------------------------------
+
+class FakeSpnav:
+    """libspnav's poll call: fills the event the device passes by reference, one queued event per call."""
+
+    def __init__(self, events):
+        self.events = list(events)
+
+    def spnav_poll_event(self, reference) -> int:
+        if not self.events:
+            return 0
+        kind, values = self.events.pop(0)
+        event = reference._obj  # ctypes.byref(...) keeps the object it points to
+        event.type = kind
+        target = event.motion if kind == 1 else event.button
+        for name, value in values.items():
+            setattr(target, name, value)
+        return 1
+
+
+def spacemouse(events):
+    device = teleop.SpaceMouseDevice.__new__(teleop.SpaceMouseDevice)  # no daemon: the poll alone
+    device.lib, device.u = FakeSpnav(events), np.zeros(6)
+    return device
+
+
+def motion(**axes):
+    return 1, {name: axes.get(name, 0) for name in ("x", "y", "z", "rx", "ry", "rz")}
+
+
+@pytest.mark.parametrize("axes, expected", [
+    # libspnav: x right, y up, z towards the user; the hand: +x away from the user, +y left, +z up.
+    ({"z": -175}, [0.5, 0, 0, 0, 0]),   # cap pushed away: forward, as W
+    ({"x": 175}, [0, -0.5, 0, 0, 0]),   # to the right: -y, as D
+    ({"y": 175}, [0, 0, 0.5, 0, 0]),    # pulled up: +z, as R
+    ({"ry": 175}, [0, 0, 0, 0.5, 0]),   # turned about the vertical: yaw, as Q
+    ({"rz": -175}, [0, 0, 0, 0, 0.5]),  # rolled about the axis pointing away: about the tube, as Z
+    ({"z": -700, "x": -1000}, [1, 1, 0, 0, 0]),  # beyond full deflection (350): clipped to the base speed
+])
+def test_the_spacemouse_axes_drive_the_same_twist_as_the_keys(axes, expected):
+    u, toggle, switch = spacemouse([motion(**axes)]).poll()
+    np.testing.assert_allclose(u, expected + [0], atol=1e-15)
+    assert not toggle and not switch
+
+
+def test_the_spacemouse_buttons_and_a_held_deflection():
+    device = spacemouse([motion(z=-350), (2, {"press": 1, "bnum": 0}), (2, {"press": 0, "bnum": 0})])
+    u, toggle, switch = device.poll()
+    np.testing.assert_array_equal(u, [1, 0, 0, 0, 0, 0])
+    assert (toggle, switch) == (True, False)  # button 0: the gripper; its release: nothing more
+    device.lib.events = [(2, {"press": 1, "bnum": 1})]
+    u, toggle, switch = device.poll()
+    np.testing.assert_array_equal(u, [1, 0, 0, 0, 0, 0])  # no new motion event: the cap is still deflected
+    assert (toggle, switch) == (False, True)  # button 1: the arm
