@@ -463,11 +463,11 @@ def assert_fig7_column(figure, column: int, signals: dict, log: dict, title: str
     d and k with m on a twin axis, all against the time since the primitive started."""
     t = signals["time"] - signals["time"][0]
     rows = [("pose", 1, "y [m]"), ("pose", 2, "z [m]"), ("wrench", 1, "f_y [N]"), ("wrench", 2, "f_z [N]")]
-    for row, (signal, index, label) in enumerate(rows):
+    for row, (stream, index, label) in enumerate(rows):
         (axis,) = cell(figure, row, column)
         desired, actual = axis.get_lines()
         assert (desired.get_linestyle(), actual.get_linestyle()) == ("--", "-")
-        for line, name in ((desired, f"{signal}_d"), (actual, signal)):
+        for line, name in ((desired, f"{stream}_d"), (actual, stream)):
             np.testing.assert_array_equal(line.get_xdata(), t)
             np.testing.assert_array_equal(line.get_ydata(), signals[name][:, index], err_msg=f"{name}[:, {index}]")
         assert axis.get_ylabel() == label
