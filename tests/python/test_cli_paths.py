@@ -1,8 +1,8 @@
 """The public command paths checked by what they produce, not by their exit status alone:
 `dlomimic execute` (JSON and text, the error-model flags, --carry, --passivity, --record), `dlomimic
 run` (the main job, against the committed Table II trial line), `experiment fig7` and `experiment
-benchmark`, `demo record` to completion, `replay` of a moving demonstration and the `bench`
-subcommands. Executions are cut short with --timeout where the check needs only their start; the
+benchmark`, `demo record` to completion, `replay` of a moving demonstration and every `bench`
+subcommand. Executions are cut short with --timeout where the check needs only their start; the
 session's demonstration (conftest.demo_path) is reused."""
 from __future__ import annotations
 
@@ -329,10 +329,14 @@ def test_replay_of_a_moving_demonstration_follows_it(demo_path):
 
 # --- dlomimic bench -------------------------------------------------------------------------------
 
-def bench(name: str) -> dict:
-    process = dlomimic_command("bench", name, "--json")
+def bench_with(name: str, *options) -> dict:
+    process = dlomimic_command("bench", name, "--json", *options)
     assert process.returncode == 0, process.stderr
     return json.loads(process.stdout)
+
+
+def bench(name: str) -> dict:
+    return bench_with(name)
 
 
 def test_bench_recording_figures_are_consistent():
@@ -391,3 +395,34 @@ def test_bench_robot_figures_are_consistent():
     assert figures["python_wrapper_cost_us_per_cycle"] == pytest.approx(
         figures["sim_robot_wrapped_us_per_cycle"] - figures["sim_robot_direct_us_per_cycle"], rel=1e-12, abs=1e-12)
     assert figures["python_robot_us_per_cycle"] > 0 and figures["sim_robot_direct_us_per_cycle"] > 0
+
+
+def test_bench_execution_profile_adds_up(demo_path, tmp_path):
+    """`bench execution --record` on the first 20 s of the session's demonstration (its first grasps
+    and hand-over: a complete plan of three states, a short execution): the parts, the stages and the
+    recording account for the execution they profile."""
+    from dlomimic.demonstration import ARM_DATASETS
+
+    demo = dlomimic.Demonstration.load(demo_path)
+    n = 20000
+    arm = lambda name: {k: getattr(demo.arm(name), k)[:n] for k in ARM_DATASETS}  # noqa: E731
+    short = tmp_path / "short.h5"
+    dlomimic.Demonstration.from_arrays(demo.t[:n], arm("left"), arm("right"), demo.base_pose[:n],
+                                       demo.testbed_pose[:n], demo.scene_json, rate_hz=demo.rate_hz).save(short)
+    assert dlomimic.extract_plan(dlomimic.Demonstration.load(short)).states() == ["I_l I_r", "G_l I_r", "S_l G_r"]
+    figures = bench_with("execution", "--demo", short, "--record", "--perception", "oracle")
+    assert (figures["demonstration"], figures["condition"], figures["seed"], figures["perception"]) == (
+        str(short), "normal", 0, "oracle")
+    assert figures["outcome"] == {"reason": "done", "constraint_1": False, "constraint_2": False, "peak_force": 0.0}
+    robot, wall = figures["robot_time_s"], figures["wall_time_s"]
+    assert figures["recorded"]["samples"] == round(robot * 1000.0)  # one recorded sample per 1 ms cycle
+    assert figures["us_per_cycle"] * figures["recorded"]["samples"] / 1e6 == pytest.approx(wall, rel=1e-9)
+    assert figures["real_time_factor"] == pytest.approx(robot / wall, rel=1e-12)
+    parts = figures["parts_s"]
+    assert figures["parts_share"] == pytest.approx({k: v / wall for k, v in parts.items()}, rel=1e-12)
+    stages = figures["physics_stages_s"]
+    assert sum(v for k, v in stages.items() if "/" not in k) == pytest.approx(parts["physics"], rel=1e-9)
+    assert figures["physics_stages_share_of_physics"] == pytest.approx(
+        {k: v / parts["physics"] for k, v in stages.items()}, rel=1e-12)
+    assert figures["vision"]["grasps"] == 2  # the plan's two grasps, one look each
+    assert 0 < figures["cpu_s"] and figures["recorded"]["file_mb"] > 0
