@@ -9,6 +9,7 @@ option(DLOMIMIC_BUILD_TESTS "Build the C++ unit tests (GoogleTest, CTest)" ON)
 option(DLOMIMIC_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" ON)
 option(DLOMIMIC_BUILD_PYTHON "Build the pybind11 module dlomimic._core" ON)
 option(DLOMIMIC_WITH_SIM "Build the MuJoCo simulation (needs libmujoco-dev)" ON)
+option(DLOMIMIC_WITH_REMOTE "Build the remote robot client (needs libzmq3-dev, cppzmq-dev)" ON)
 set(DLOMIMIC_MODULE_DIR "" CACHE PATH "Where to put the _core module (default: the build tree)")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -90,6 +91,20 @@ if(DLOMIMIC_WITH_SIM)
   target_compile_options(dlomimic_sim PRIVATE -Wall -Wextra -Wpedantic)
 endif()
 
+# ---- the remote robot: the robot protocol's client over ZeroMQ (cppzmq, libzmq) --------------------
+if(DLOMIMIC_WITH_REMOTE)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+  find_path(CPPZMQ_INCLUDE_DIR zmq.hpp REQUIRED)
+  add_library(dlomimic_remote STATIC
+    cpp/src/remote/protocol.cpp
+    cpp/src/remote/remote_robot.cpp
+  )
+  target_link_libraries(dlomimic_remote PUBLIC dlomimic_core PRIVATE PkgConfig::ZMQ)
+  target_include_directories(dlomimic_remote PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src ${CPPZMQ_INCLUDE_DIR})
+  target_compile_options(dlomimic_remote PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+
 # ---- Python bindings -----------------------------------------------------------
 if(DLOMIMIC_BUILD_PYTHON)
   find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)
@@ -127,6 +142,11 @@ if(DLOMIMIC_BUILD_PYTHON)
       cpp/bindings/bind_teleop_session.cpp
     )
     target_compile_definitions(_core PRIVATE DLOMIMIC_WITH_SIM=1)
+  endif()
+  if(TARGET dlomimic_remote)
+    target_link_libraries(_core PRIVATE dlomimic_remote)
+    target_sources(_core PRIVATE cpp/bindings/bind_remote.cpp)
+    target_compile_definitions(_core PRIVATE DLOMIMIC_WITH_REMOTE=1)
   endif()
   if(DLOMIMIC_MODULE_DIR)
     set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${DLOMIMIC_MODULE_DIR}")

@@ -75,6 +75,9 @@ void bind_sim_robot(py::module_& m) {
       .def_property_readonly("limits", [](const SimRobot& r) { return r.params().limits; },
                              "SafetyLimits (a copy)")
       .def_property_readonly("simulator", &SimRobot::simulator, py::return_value_policy::reference_internal)
+      .def_property_readonly("lockstep", [](const SimRobot&) { return true; },
+                             "True: the simulation advances only when stepped (run_plan's overrun policy, "
+                             "dlomimic.overrun_policy)")
       .def(
           "state", [](const SimRobot& r, const std::string& arm) { return r.state(arm_from_name(arm)); },
           py::arg("arm"), "ArmState of the arm at the current cycle (a copy)")

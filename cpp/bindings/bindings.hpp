@@ -45,5 +45,7 @@ void bind_sim_benchmark(pybind11::module_& sim);
 void bind_renderer(pybind11::module_& sim);
 void bind_viewer(pybind11::module_& sim);
 void bind_teleop_session(pybind11::module_& sim);
+// The remote robot (only built with DLOMIMIC_WITH_REMOTE); binds into dlomimic._core.remote.
+void bind_remote(pybind11::module_& remote);
 
 }  // namespace dlomimic::bindings

@@ -32,4 +32,8 @@ PYBIND11_MODULE(_core, m) {
   dlomimic::bindings::bind_viewer(sim);
   dlomimic::bindings::bind_teleop_session(sim);
 #endif
+#ifdef DLOMIMIC_WITH_REMOTE
+  auto remote = m.def_submodule("remote", "The robot protocol over ZeroMQ: the C++ client, the server's step.");
+  dlomimic::bindings::bind_remote(remote);
+#endif
 }

@@ -42,14 +42,12 @@ from ._core import CyclePacer, PacerClock, ParameterError, RobotError, TaskPlan,
 from ._core import sim as _sim
 from .force_figures import force_fields, state_name
 from .insertions import insertion_fields
+from .overrun_policy import DEFAULT_MAX_OVERRUN
 from .perception import MarkerNotFound
 
 __all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
 
 ARMS = ("left", "right")
-#: Default bound on a deadline overrun with realtime=True [s] (documented choice: 10 control
-#: periods at 1 kHz; a real arm's own controller rides through a few lost cycles, not tens).
-DEFAULT_MAX_OVERRUN = 0.01
 #: Cycles per `TaskRunner.run` call: the judge and the progress bar are updated between calls;
 #: realtime uses short chunks so that Ctrl-C stops the robot within 50 ms.
 _CHUNK_CYCLES = 2000
@@ -250,6 +248,13 @@ def _hold(robot, recording: _Recording) -> list[str]:
             robot.command_pose(arm, pose)
         except Exception as error:
             problems.append(f"command_pose('{arm}') of the hold raised {type(error).__name__}: {error}")
+    hold = getattr(robot, "hold", None)
+    if callable(hold):  # a driver that sends commands only with step() (RemoteRobot) sends the hold now
+        try:
+            if hold() is False:
+                problems.append("the robot did not acknowledge the hold (its own watchdog holds the arms)")
+        except Exception as error:
+            problems.append(f"hold() raised {type(error).__name__}: {error}")
     return problems
 
 
@@ -264,7 +269,7 @@ def _pacing(pacer) -> dict | None:
 def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
              record: str | os.PathLike | None = None, realtime: bool = False, progress: bool = False,
              timeout: float | None = None, judge: Callable[[], Sequence[bool]] | None = None,
-             scene: Mapping[str, Any] | str | None = None, max_overrun: float = DEFAULT_MAX_OVERRUN,
+             scene: Mapping[str, Any] | str | None = None, max_overrun: float | None = None,
              progress_label: str = "run_plan",
              annotate: Callable[[ExecutionResult], ExecutionResult] | None = None,
              overwrite: bool = False, clock: PacerClock | None = None) -> ExecutionResult:
@@ -279,7 +284,9 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
     record: path of an HDF5 file for the execution in the demonstration schema; `scene` (dict or
         JSON text) is stored as its scene attribute. It is written under a temporary name and
         renamed when complete; an existing file is refused unless `overwrite`.
-    realtime: pace the cycles to the wall clock; `max_overrun` [s] bounds a deadline overrun.
+    realtime: pace the cycles to the wall clock; `max_overrun` [s] bounds a deadline overrun
+        (math.inf: none ends the session); None: the robot's policy (`dlomimic.overrun_policy`: a
+        robot in lockstep, `robot.lockstep`, may wait; any other gets DEFAULT_MAX_OVERRUN).
         `clock`: the pacer's clock instead (a `dlomimic.ManualPacerClock`: deterministic pacing in
         tests); only with realtime.
     judge: optional task judge ``judge() -> (bool, bool)`` (e.g. `Simulator.constraint_status`).
@@ -292,8 +299,12 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                              f"{type(locator).__name__}")
     if judge is not None and not callable(judge):
         raise ParameterError(f"run_plan: judge must be callable, got {type(judge).__name__}")
-    if not (isinstance(max_overrun, (int, float)) and math.isfinite(max_overrun) and max_overrun >= 0):
-        raise ParameterError(f"run_plan: max_overrun must be finite and >= 0 s, got {max_overrun!r}")
+    if max_overrun is None:
+        from .overrun_policy import max_overrun_for
+
+        max_overrun = max_overrun_for(robot)
+    if not (isinstance(max_overrun, (int, float)) and not math.isnan(max_overrun) and max_overrun >= 0):
+        raise ParameterError(f"run_plan: max_overrun must be >= 0 s (math.inf: never), got {max_overrun!r}")
     if clock is not None and not (realtime and isinstance(clock, PacerClock)):
         raise ParameterError(f"run_plan: clock must be a dlomimic.PacerClock, with realtime=True; got "
                              f"{type(clock).__name__} with realtime={realtime!r}")
@@ -324,7 +335,8 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         chunk = _CHUNK_CYCLES
         if realtime:
             period = _robot("RobotInterface.period()", robot.period)
-            pacer = CyclePacer(period, max_overrun, clock)
+            # math.inf (never): the pacer takes finite bounds only, and no overrun reaches this one
+            pacer = CyclePacer(period, max_overrun if math.isfinite(max_overrun) else 1e300, clock)
             chunk = max(1, int(round(_REALTIME_CHUNK_S / period)))
         last_status = (False, False)
         while True:
@@ -396,7 +408,9 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         recording.drain(runner)
     recording.stop_state_log()
     wall = time.perf_counter() - wall0
-    status = [None, None] if judge is None else [bool(c) for c in judge()]
+    status = [None, None] if judge is None else _final_judge(judge, stop)
+    if stop is not None and judge is not None and status[0] is None:
+        message += "; the judge could not be asked (no flags)"
     reached = int(sum(1 for t in runner.step_start_times if math.isfinite(t)))
     elapsed = runner.last_time - runner.start_time if runner.cycles else 0.0
     result = ExecutionResult(
@@ -417,6 +431,17 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
 
         recording.writer.close(finish=lambda path: write_execution_extras(path, steps, runner, task, result))
     return result
+
+
+def _final_judge(judge, stop) -> list:
+    """The judge's flags at the end; after a robot fault a judge that cannot answer (the robot's
+    server is gone) gives no flags (None) instead of raising."""
+    try:
+        return [bool(c) for c in judge()]
+    except Exception:
+        if stop != "robot_fault":
+            raise
+        return [None, None]
 
 
 def _stop_site(reason: str, runner, task) -> dict:

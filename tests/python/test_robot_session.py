@@ -318,7 +318,7 @@ def test_bad_arguments_of_run_plan():
         run_plan("plan.h5", KinematicRobot(), TruthLocator())
     with pytest.raises(dlomimic.ParameterError, match="run_plan: locator must have a locate"):
         run_plan(grasp_plan(), KinematicRobot(), object())
-    with pytest.raises(dlomimic.ParameterError, match=r"run_plan: max_overrun must be finite and >= 0 s, got -1"):
+    with pytest.raises(dlomimic.ParameterError, match=r"run_plan: max_overrun must be >= 0 s \(math.inf: never\), got -1"):
         run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), max_overrun=-1)
     with pytest.raises(dlomimic.ParameterError, match=r"^run_plan: clock must be a dlomimic.PacerClock, with "
                                                       r"realtime=True; got ManualPacerClock with realtime=False$"):

@@ -35,7 +35,8 @@ def runtime_names(obj):
     return {n for n in dir(obj) if not n.startswith("_")} | ({"__version__"} if obj is _core else set())
 
 
-@pytest.mark.parametrize("module, stub", [(_core, "__init__.pyi"), (_core.sim, "sim.pyi"), (_core.so3, "so3.pyi")])
+@pytest.mark.parametrize("module, stub", [(_core, "__init__.pyi"), (_core.sim, "sim.pyi"), (_core.so3, "so3.pyi"),
+                                          (_core.remote, "remote.pyi")])
 def test_every_runtime_name_has_a_stub_and_every_stub_a_runtime_name(module, stub):
     names = stub_names(stub_tree(stub).body)
     runtime = runtime_names(module)
@@ -43,7 +44,7 @@ def test_every_runtime_name_has_a_stub_and_every_stub_a_runtime_name(module, stu
     assert names - runtime == set(), f"{stub}: stubs without a runtime name"
 
 
-@pytest.mark.parametrize("module, stub", [(_core.sim, "sim.pyi")])
+@pytest.mark.parametrize("module, stub", [(_core.sim, "sim.pyi"), (_core.remote, "remote.pyi")])
 def test_every_class_member_has_a_stub(module, stub):
     for node in stub_tree(stub).body:
         if not isinstance(node, ast.ClassDef):

@@ -15,6 +15,7 @@ __version__: str
 
 from . import sim as sim  # _core/sim.pyi (built with the simulation)
 from . import so3 as so3  # _core/so3.pyi
+from . import remote as remote  # _core/remote.pyi (built with ZeroMQ)
 
 # ---- errors (bind_error.cpp) --------------------------------------------------------------
 class Error(Exception): ...

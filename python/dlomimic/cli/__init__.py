@@ -22,7 +22,7 @@ import threading
 import warnings
 
 # Subcommand modules, in the order `dlomimic --help` lists them.
-_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "inspect", "render", "teleop"]
+_COMMANDS = ["bench", "scene", "view", "plan", "experiment", "execute", "run", "demo", "inspect", "render", "teleop", "robot"]
 
 #: Exit status of a command that failed on its input (as argparse's usage errors).
 EXIT_ERROR = 2

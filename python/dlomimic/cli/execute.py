@@ -16,13 +16,7 @@ def add_parser(subparsers) -> None:
                              "poses at the demonstrated speed (no admittance, no time warping); the rest of "
                              "the execution as with the admittance")
     parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
-    parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
-    parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
-                        help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
-    parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
-                        help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
-                             "x (across the constraint walls, random sign), x+ / x- (across them, the base moved "
-                             "towards / away from the testbed) or y (along the tube)")
+    add_perturbation_arguments(parser)
     parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
                         help="grasp carry / support motion: the demonstrated displacement from where the arm "
                              "is (relative, default) or to the demonstrated end position (absolute)")
@@ -52,6 +46,17 @@ def add_parser(subparsers) -> None:
                              "2.5 x the demonstration + 60 s)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
+
+
+def add_perturbation_arguments(parser) -> None:
+    """The perturbation options (`execute`, `robot serve`); `perturbation_model(args)` reads them."""
+    parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
+    parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
+                        help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
+    parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
+                        help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
+                             "x (across the constraint walls, random sign), x+ / x- (across them, the base moved "
+                             "towards / away from the testbed) or y (along the tube)")
 
 
 def perturbation_model(args) -> PerturbationModel:

@@ -1,0 +1,64 @@
+"""The simulated robot of a demonstration's scene behind the robot protocol (`dlomimic robot
+serve`), and what a client needs to run that demonstration's plan on it.
+
+The server's set-up is `dlomimic.execute`'s: the demonstration's scene, the robot base perturbed by
+`perturbation.draw(seed)` (Sec. IV-B), the simulated robot with the drawn testbed tracking error,
+the head camera with the drawn depth noise (or `depth_noise`), the simulator's constraint check
+as the judge. The client knows none of the perturbation: it sees the robot and the camera only.
+"""
+from __future__ import annotations
+
+import copy
+import logging
+import math
+
+from .._core import ParameterError, TaskRunnerParams
+from ..perturbation import PerturbationModel
+
+__all__ = ["simulated_server", "client_params"]
+
+log = logging.getLogger(__name__)
+
+
+def _scene(demo):
+    from .. import sim
+
+    return sim.SceneParams.from_dict(demo.scene) if demo.scene else sim.SceneParams()
+
+
+def simulated_server(demo, address: str, *, perturbation: PerturbationModel | None = None, seed: int = 0,
+                     depth_noise: float | None = None, hold_timeout_s: float | None = None):
+    """A `RobotServer` (bound at `address`) over the simulated robot in `demo`'s scene (a
+    Demonstration), perturbed like `dlomimic.execute(demo, seed=seed, perturbation=...)`; also
+    returns the drawn `Perturbation`. depth_noise [m] replaces the drawn depth noise."""
+    from .. import sim
+    from .server import DEFAULT_HOLD_TIMEOUT, RobotServer
+
+    model = perturbation if perturbation is not None else PerturbationModel()
+    if not isinstance(model, PerturbationModel):
+        raise ParameterError(f"simulated_server: perturbation must be a PerturbationModel, got {type(model).__name__}")
+    if depth_noise is not None and not (math.isfinite(depth_noise) and depth_noise >= 0):
+        raise ParameterError(f"simulated_server: depth_noise must be finite and >= 0 m, got {depth_noise!r}")
+    drawn = model.draw(seed)
+    scene = _scene(demo)
+    simulator = sim.Simulator(scene)
+    simulator.set_base_offset(drawn.dx, drawn.dy, drawn.dyaw)
+    simulator.reset()
+    robot = sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
+    camera = sim.SimCamera(simulator, scene.camera_width, scene.camera_height,
+                           depth_noise=drawn.depth_noise if depth_noise is None else depth_noise, seed=drawn.seed)
+    server = RobotServer(robot, address, camera=camera, judge=simulator.constraint_status, lockstep=True,
+                         hold_timeout_s=DEFAULT_HOLD_TIMEOUT if hold_timeout_s is None else hold_timeout_s)
+    server.simulator = simulator  # kept alive with the server (the robot and the camera refer to it)
+    return server, drawn
+
+
+def client_params(demo, params: TaskRunnerParams | None = None) -> TaskRunnerParams:
+    """TaskRunnerParams for running `demo`'s plan on a remote robot: the recorded base pose (the
+    demonstration's; the client does not know the perturbation), the grip check's tube diameter
+    from the scene, and the time limit `dlomimic.execute` uses (2.5 x the demonstration + 60 s)."""
+    rp = copy.copy(params) if params is not None else TaskRunnerParams()
+    rp.base_pose = demo.base_pose[0]
+    rp.grip_check.tube_diameter = 2.0 * _scene(demo).tube_radius
+    rp.timeout = 2.5 * float(demo.t[-1] - demo.t[0]) + 60.0
+    return rp
