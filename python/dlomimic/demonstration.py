@@ -26,6 +26,7 @@ import h5py
 import numpy as np
 
 from ._core import Error, __version__, recording_streams
+from .write_errors import H5_WRITE_OPTIONS, is_write_error, write_error
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -780,7 +781,7 @@ class DemonstrationWriter:
         #: The temporary file written until a complete close() renames it to `path`.
         self.partial_path = partial_path_for(self.path)
         try:
-            self._file = h5py.File(self.partial_path, "w", libver="latest")
+            self._file = h5py.File(self.partial_path, "w", libver="latest", **H5_WRITE_OPTIONS)
         except OSError as e:
             os.unlink(self.partial_path)
             raise DemonstrationError(f"{self.path}: cannot write {self.partial_path}: {e}") from None
@@ -803,6 +804,7 @@ class DemonstrationWriter:
         self._t_last = -math.inf  # last appended time
         self._t_committed = None  # time of the last committed sample
         self._sim_state_t_last = -math.inf  # last sim_state time
+        self._failure: OSError | None = None  # the write error that closed the file
         self._closed = False
 
     # ---- properties --------------------------------------------------------------------------
@@ -914,8 +916,8 @@ class DemonstrationWriter:
                 if frame.shape != ds.shape[1:]:
                     raise DemonstrationError(f"camera/{name} frame {k} has shape {_shape_text(frame.shape)}, "
                                              f"expected {_shape_text(ds.shape[1:])}")
-                _append_row(ds, k, frame)
-        _append_row(ds_t, k, float(t))  # t last: its length says how many samples are complete
+                self._write(_append_row, ds, k, frame)
+        self._write(_append_row, ds_t, k, float(t))  # t last: its length says how many samples are complete
 
     def append_sim(self, t: float, tube_centerline: np.ndarray) -> None:
         """Appends one ground-truth centerline sample (N, 3) [m]."""
@@ -928,8 +930,8 @@ class DemonstrationWriter:
             raise DemonstrationError(f"sim/tube_centerline sample {ds_t.shape[0]} has shape "
                                      f"{_shape_text(c.shape)}, expected {_shape_text(ds.shape[1:])}")
         k = ds_t.shape[0]
-        _append_row(ds, k, c)
-        _append_row(ds_t, k, float(t))
+        self._write(_append_row, ds, k, c)
+        self._write(_append_row, ds_t, k, float(t))
 
     def append_sim_state(self, t, qpos, base_offset) -> None:
         """Appends K simulator-state samples (`Simulator.take_state_log()`): t (K,) [s], qpos
@@ -954,9 +956,9 @@ class DemonstrationWriter:
                                      f"{t.tolist()} after {last!r}")
         _check_finite("sim_state/qpos", qpos, offset=k)
         _check_finite("sim_state/base_offset", base_offset, offset=k)
-        _append_rows(ds["qpos"], k, qpos.astype(np.float32))
-        _append_rows(ds["base_offset"], k, base_offset)
-        _append_rows(ds["t"], k, t)  # t last: its length says how many samples are complete
+        self._write(_append_rows, ds["qpos"], k, qpos.astype(np.float32))
+        self._write(_append_rows, ds["base_offset"], k, base_offset)
+        self._write(_append_rows, ds["t"], k, t)  # t last: its length says how many samples are complete
         self._sim_state_t_last = float(t[-1])
 
     def set_sim_attrs(self, **attrs) -> None:
@@ -967,6 +969,14 @@ class DemonstrationWriter:
     def _due(self, t: float) -> bool:
         reference = self._t_committed if self._t_committed is not None else float(self._buffer["t"][0]) - 1.0 / self.rate_hz
         return t - reference >= self.flush_interval
+
+    def _write(self, append, *args) -> None:
+        try:
+            append(*args)
+        except (OSError, RuntimeError) as error:
+            if not is_write_error(error):
+                raise
+            raise self._failed(error) from None
 
     def _commit_buffer(self) -> None:
         if self._buffered:
@@ -993,37 +1003,79 @@ class DemonstrationWriter:
             _check_finite(bad_path, arrays[bad_path], offset=offset)
         n0, n1 = self._committed, self._committed + m
         # Data first, each dataset flushed, then t: its length is the commit marker.
-        for p, _ in STREAMS:
-            ds = self._datasets[p]
-            ds.resize(n1, axis=0)
-            ds[n0:n1] = arrays[p]
-            ds.flush()
+        try:
+            for p, _ in STREAMS:
+                ds = self._datasets[p]
+                ds.resize(n1, axis=0)
+                ds[n0:n1] = arrays[p]
+                ds.flush()
+        except (OSError, RuntimeError) as error:
+            if not is_write_error(error):
+                raise
+            raise self._failed(error) from None
         self._committed = n1
         self._t_committed = float(arrays["t"][-1])
 
     def _check_open(self) -> None:
+        if self._failure is not None:
+            raise self._failure
         if self._closed:
             raise DemonstrationError(f"{self.path}: the writer is closed")
+
+    def _failed(self, error: BaseException) -> OSError:
+        """A write failed: the file is closed (every earlier commit stays loadable) and the error
+        to raise names it; every later call raises it again."""
+        self._buffered = 0
+        try:
+            self._file.close()
+        except Exception:  # what could not be written is lost; the commits before it are on disk
+            pass
+        self._closed = True
+        self._failure = write_error(self.partial_path, error, self._kept())
+        return self._failure
+
+    def _kept(self) -> str:
+        t = self._t_committed
+        if t is None:
+            return f"nothing was committed to {self.partial_path}"
+        return (f"the recording is kept in {self.partial_path} up to t = {t:.3f} s ({self._committed} samples; "
+                f"dlomimic.Demonstration.load reads it)")
 
     def close(self, complete: bool = True, finish: Callable[[str], None] | None = None) -> None:
         """Commits the buffer and closes the file. `complete`: a finished recording, marked
         `complete = 1` and renamed from `partial_path` to `path`, after `finish(partial_path)`
         (if given) has added its own groups to the closed file (e.g. an execution's logs).
         Otherwise the file keeps its temporary name, loadable as an interrupted recording."""
+        if self._failure is not None:
+            if complete:
+                raise self._failure
+            return
         if self._closed:
             return
         try:
             self._commit_buffer()
         finally:
-            self._file.close()
+            if self._failure is None:
+                try:
+                    self._file.close()
+                except (OSError, RuntimeError) as error:
+                    if not is_write_error(error):
+                        raise
+                    raise self._failed(error) from None
             self._closed = True
         if complete:
-            if finish is not None:
-                finish(self.partial_path)
-            with h5py.File(self.partial_path, "r+", libver="latest") as f:
-                for key, value in self._sim_attrs.items():
-                    f["sim"].attrs[key] = value
-                f.attrs["complete"] = np.int64(1)
+            try:
+                if finish is not None:
+                    finish(self.partial_path)
+                with h5py.File(self.partial_path, "r+", libver="latest", **H5_WRITE_OPTIONS) as f:
+                    for key, value in self._sim_attrs.items():
+                        f["sim"].attrs[key] = value
+                    f.attrs["complete"] = np.int64(1)
+            except (OSError, RuntimeError) as error:
+                if not is_write_error(error):
+                    raise
+                self._failure = write_error(self.partial_path, error, self._kept())
+                raise self._failure from None
             _move_into_place(self.partial_path, self.path, self.overwrite)
             _UNFINISHED.pop(self.partial_path, None)
 

@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from ._core import TaskPlan
+from .write_errors import H5_WRITE_OPTIONS
 
 __all__ = ["write_execution_extras", "read_execution"]
 
@@ -32,7 +33,7 @@ def write_execution_extras(path: str, steps: np.ndarray, runner, task: TaskPlan,
     started, `runner.haptic_log(i)`, time on the recorded clock)."""
     import h5py
 
-    with h5py.File(path, "r+") as f:
+    with h5py.File(path, "r+", **H5_WRITE_OPTIONS) as f:
         g = f.require_group("execution")
         g.create_dataset("step", data=steps)
         g.attrs["result"] = json.dumps(result.to_dict())

@@ -165,8 +165,19 @@ def write_still(path: str | os.PathLike, t: float, out: str | os.PathLike, **opt
     out = os.fspath(out)
     _check_output(out, STILL_SUFFIXES, "--frame output")
     image = render_frame(path, t, **options)
-    if not cv2.imwrite(out, image[:, :, ::-1]):
-        raise OSError(f"{out}: OpenCV could not write the image")
+    # Encoded in memory and written here: a failed write is an OSError with its errno (libpng
+    # writing the file itself would print its own error and give only a False).
+    encoded, data = cv2.imencode(os.path.splitext(out)[1], image[:, :, ::-1])
+    if not encoded:
+        raise ParameterError(f"render: OpenCV could not encode the image for {out}")
+    try:
+        with open(out, "wb") as stream:
+            stream.write(data.tobytes())
+    except OSError as error:
+        _remove(out)
+        from .write_errors import write_error
+
+        raise write_error(out, error, "the incomplete file is removed") from None
     return out
 
 
@@ -190,9 +201,12 @@ def render_clip(path: str | os.PathLike, out: str | os.PathLike, *, start: float
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and 0 < fps <= 240):
         raise ParameterError(f"render: fps must be in (0, 240] Hz, got {fps!r}")
     n = int(math.floor((end - start) * fps + 1e-9)) + 1
-    writer = cv2.VideoWriter(out, cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (renderer.width, renderer.height))
+    # FFmpeg only: where it cannot open the file (a full disk), OpenCV would try GStreamer next,
+    # which prints its own errors.
+    writer = cv2.VideoWriter(out, cv2.CAP_FFMPEG, cv2.VideoWriter_fourcc(*"mp4v"), float(fps),
+                             (renderer.width, renderer.height))
     if not writer.isOpened():
-        raise OSError(f"{out}: OpenCV cannot open a video writer (mp4v) for it")
+        raise _output_error(out, "OpenCV cannot open a video writer (FFmpeg, mp4v) for it")
     bar = None
     if progress:
         from tqdm import tqdm
@@ -208,6 +222,9 @@ def render_clip(path: str | os.PathLike, out: str | os.PathLike, *, start: float
         writer.release()
         if bar is not None:
             bar.close()
+    # OpenCV's video writer reports no write error: the file must be a whole MPEG-4 file.
+    if not _mp4_complete(out):
+        raise _output_error(out, f"the video of {n} frames is incomplete")
     return RenderedClip(path=out, frames=n, fps=float(fps), start=start, end=min(start + (n - 1) / fps, end),
                         width=renderer.width, height=renderer.height, camera=camera)
 
@@ -222,6 +239,59 @@ def _with_offscreen_size(mjcf: str, width: int, height: int) -> str:
         raise ParameterError("render: the generated MJCF has no <visual><global offwidth offheight>")
     w, h = max(width, int(match.group(1))), max(height, int(match.group(2)))
     return mjcf[:match.start()] + f'<global offwidth="{w}" offheight="{h}"' + mjcf[match.end():]
+
+
+def _mp4_complete(path: str) -> bool:
+    """True if `path` is a sequence of whole MPEG-4 boxes (ISO 14496-12) ending at its end, with
+    the index ('moov', written last by the mp4v writer) among them."""
+    import struct
+
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as stream:
+            offset, kinds = 0, set()
+            while offset < size:
+                stream.seek(offset)
+                head = stream.read(16)
+                if len(head) < 8:
+                    return False
+                length, kind = struct.unpack(">I4s", head[:8])
+                if length == 1:
+                    if len(head) < 16:
+                        return False
+                    length = struct.unpack(">Q", head[8:16])[0]
+                elif length == 0:
+                    length = size - offset
+                if length < 8 or offset + length > size:
+                    return False
+                kinds.add(kind)
+                offset += length
+    except OSError:
+        return False
+    return b"moov" in kinds
+
+
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def _output_error(out: str, what: str) -> OSError:
+    """The error of a clip OpenCV failed to write (its video writer gives no errno): a folder with
+    less than 1 MiB left is a full disk ("no space left on device"); the broken file is removed."""
+    from .write_errors import write_error
+
+    folder = os.path.dirname(os.path.abspath(out))
+    try:
+        stat = os.statvfs(folder)
+        full = stat.f_bavail * stat.f_frsize < 1 << 20
+    except OSError:
+        full = False
+    _remove(out)
+    cause = OSError(errno.ENOSPC if full else errno.EIO, what)
+    return write_error(out, cause, f"{what}; the incomplete file is removed")
 
 
 def _check_output(out: str, suffixes: tuple[str, ...], what: str) -> None:

@@ -131,13 +131,34 @@ class TrialCache:
         """Store one finished trial durably (one write, flush, fsync) and return its record."""
         line = record_line(spec, result, wall_s, cpu_s)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        with open(self.path, "ab") as stream:
-            stream.write(line)
-            stream.flush()
-            os.fsync(stream.fileno())
+        append_line(self.path, line)
         record = TrialRecord(json.loads(line))
         self.records[record["key"]] = record
         return record
+
+
+def append_line(path, line: bytes) -> None:
+    """Appends one line durably (write, fsync) or not at all: a failed write (a full disk) is cut
+    off again, so the file never ends in a torn line, and raises an OSError naming the file
+    ("no space left on device"; dlomimic.write_errors)."""
+    from ..write_errors import write_error
+
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        end = os.lseek(fd, 0, os.SEEK_END)
+        try:
+            view = memoryview(line)
+            while view:
+                view = view[os.write(fd, view):]
+            os.fsync(fd)
+        except OSError as error:
+            try:
+                os.ftruncate(fd, end)
+            except OSError:
+                pass
+            raise write_error(path, error, "the trial lines before it are kept, none is torn") from None
+    finally:
+        os.close(fd)
 
 
 def record_line(spec: TrialSpec, result: Mapping[str, Any], wall_s: float, cpu_s: float = float("nan")) -> bytes:
