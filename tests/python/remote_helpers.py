@@ -17,15 +17,10 @@ IDENTITY = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 
 
 def scene_demonstration(path, scene=None):
-    """A two-sample Demonstration whose only use is its scene (default SceneParams)."""
-    from dlomimic import sim
+    """A two-sample Demonstration file whose only use is its scene (default SceneParams)."""
+    from dlomimic.remote.simulation import scene_demonstration as write
 
-    scene = sim.SceneParams() if scene is None else scene
-    t = np.array([0.0, 0.001])
-    arm = {"pose": np.tile(IDENTITY, (2, 1)), "wrench": np.zeros((2, 6)), "gripper": np.full(2, 0.08),
-           "gripper_command": np.zeros(2), "grasp_point": np.zeros(2), "joint_positions": np.zeros((2, 7))}
-    base = np.tile(IDENTITY, (2, 1))
-    dlomimic.Demonstration.from_arrays(t, arm, arm, base, base, scene.to_dict()).save(path)
+    write(path, scene)
     return path
 
 

@@ -402,10 +402,34 @@ def test_the_overrun_policy_lets_a_lockstep_robot_wait_and_stops_any_other(locks
     robot, result = on_double(DoubleServer(late, lockstep=lockstep), realtime=True, seconds=0.5)
     assert robot.lockstep is lockstep
     assert max_overrun_for(robot) == (math.inf if lockstep else DEFAULT_MAX_OVERRUN)
-    assert result.pacing["max_overrun_s"] >= 0.03 - 0.001
     if lockstep:
-        assert result.reason == "done" and result.pacing["overruns"] >= 1
-    else:
+        assert result.reason == "done" and result.pacing["max_overrun_s"] >= 0.03 - 0.001
+    else:  # at the late reply, or at an earlier pause of this machine over 10 ms
         assert result.reason == "robot_fault" and "deadline overrun" in result.message
         assert "(max_overrun 10.0 ms)" in result.message
     assert max_overrun_for(sim.SimRobot(sim.Simulator(sim.SceneParams()))) == math.inf
+
+
+def test_the_bench_attributes_each_late_cycle_to_the_part_that_took_longest():
+    """A synthetic paced trace (1 ms period; 300 us round trip of which 200 us server step, 5 us
+    of client compute): one cycle with a 3 ms server step, one with 3 ms more transport, one with
+    3 ms of client compute, one inside a 5 ms pause of the machine."""
+    from dlomimic.remote.bench import _attribute
+
+    n, period = 200, 0.001
+    call = np.zeros(n)
+    sent, received, server = np.zeros(n), np.zeros(n), np.full(n, 200e-6)
+    t = 0.0
+    extra = {50: ("server", 3e-3), 100: ("transport", 3e-3), 150: ("client", 3e-3), 175: ("pause", 3e-3)}
+    for k in range(n):
+        kind, dt = extra.get(k, (None, 0.0))
+        call[k] = t + 5e-6 + (dt if kind in ("client", "pause") else 0.0)
+        sent[k] = call[k] + 1e-6
+        server[k] += dt if kind == "server" else 0.0
+        received[k] = sent[k] + 300e-6 + (dt if kind in ("server", "transport") else 0.0)
+        t = max(t + period, received[k] + 1e-6)  # the pacer: the next deadline, or at once when late
+    pauses = np.array([[call[175] - 4e-3, call[175] + 1e-3]])
+    out = _attribute(np.column_stack([call, sent, received, server]), period, pauses, [], 5e-6)
+    assert out["late_server_step"] == 1 and out["late_transport"] == 1
+    assert out["late_client_compute"] == 1 and out["late_machine_pause"] == 1
+    assert out["late_cycles"] == 4

@@ -9,11 +9,12 @@ from ..strict_json import json_text
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("bench", help="measure the speed of the core and the simulation")
-    parser.add_argument("target", choices=sorted(BENCHMARKS), help="what to measure")
+    parser.add_argument("target", choices=sorted([*BENCHMARKS, "remote"]), help="what to measure")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
-    execution = parser.add_argument_group("execution", "options of `bench execution`")
+    execution = parser.add_argument_group("execution", "options of `bench execution` (and `bench remote`)")
     execution.add_argument("--demo", help=f"demonstration to execute (default {DEFAULT_DEMO}, recorded "
-                                          "with seed 0 if missing)")
+                                          "with seed 0 if missing; bench remote: its whole task, default "
+                                          "a grasp and lift on the default scene)")
     execution.add_argument("--condition", default="normal", choices=("zero", "normal", "high"))
     execution.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
     execution.add_argument("--perception", default="vision", choices=("vision", "oracle"))
@@ -27,7 +28,11 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.target == "execution":
+    if args.target == "remote":
+        from ..remote.bench import remote_figures
+
+        figures = remote_figures(args.demo)
+    elif args.target == "execution":
         figures = BENCHMARKS["execution"](args.demo, args.condition, args.seed, args.perception,
                                           compare=args.compare, repeats=args.repeats, record=args.record)
     else:

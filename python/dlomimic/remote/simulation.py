@@ -15,7 +15,7 @@ import math
 from .._core import ParameterError, TaskRunnerParams
 from ..perturbation import PerturbationModel
 
-__all__ = ["simulated_server", "client_params"]
+__all__ = ["simulated_server", "client_params", "scene_demonstration"]
 
 log = logging.getLogger(__name__)
 
@@ -62,3 +62,21 @@ def client_params(demo, params: TaskRunnerParams | None = None) -> TaskRunnerPar
     rp.grip_check.tube_diameter = 2.0 * _scene(demo).tube_radius
     rp.timeout = 2.5 * float(demo.t[-1] - demo.t[0]) + 60.0
     return rp
+
+
+def scene_demonstration(path, scene=None):
+    """Writes a two-sample Demonstration whose only use is its scene (default SceneParams) to
+    `path`, for serving a scene without a recorded demonstration (tests, `bench remote`); returns
+    the loaded Demonstration."""
+    import numpy as np
+
+    from .. import sim
+    from ..demonstration import Demonstration
+
+    scene = sim.SceneParams() if scene is None else scene
+    pose = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (2, 1))
+    arm = {"pose": pose, "wrench": np.zeros((2, 6)), "gripper": np.full(2, 0.08), "gripper_command": np.zeros(2),
+           "grasp_point": np.zeros(2), "joint_positions": np.zeros((2, 7))}
+    demo = Demonstration.from_arrays(np.array([0.0, 0.001]), arm, arm, pose, pose, scene.to_dict())
+    demo.save(path)
+    return demo
