@@ -234,7 +234,8 @@ def _attribute(trace: np.ndarray, period: float, pauses: np.ndarray, looks, comp
 
 def _pacing(result) -> dict:
     pacing = result.pacing or {}
-    return {"reason": result.reason, "robot_time_s": result.time_s, "cycles": pacing.get("cycles"),
+    return {"reason": result.reason, "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
+            "robot_time_s": result.time_s, "wall_s": result.wall_time_s, "cycles": pacing.get("cycles"),
             "overruns": pacing.get("overruns"), "p99_cycle_us": 1e6 * pacing.get("p99_cycle_s", float("nan")),
             "max_cycle_ms": 1e3 * pacing.get("max_cycle_s", float("nan")),
             "max_overrun_ms": 1e3 * pacing.get("max_overrun_s", float("nan"))}
@@ -282,7 +283,8 @@ def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_c
                           "late_wakeup_p99.9_us": float(np.percentile(gaps - 0.0005, 99.9) * 1e6) if gaps.size else None,
                           "pauses_over_1ms": int((gaps > PAUSE).sum()), "pauses_over_10ms": int((gaps > 0.01).sum())}
     lockstep = _lockstep_figures(fast_trace, fast_looks)
-    figures["remote_lockstep"] = {"reason": fast.reason, "wall_s": fast.wall_time_s, **lockstep}
+    figures["remote_lockstep"] = {"reason": fast.reason, "constraint_1": fast.constraint_1, "constraint_2": fast.constraint_2,
+                                  "wall_s": fast.wall_time_s, **lockstep}
     figures["in_process_realtime"] = _pacing(local)
     period = 0.001
     compute_median = lockstep.get("client_compute_p50_us", 0.0) * 1e-6
