@@ -231,6 +231,26 @@ def test_a_trial_line_is_never_torn_on_a_full_disk(full_disk):
     assert data == line * written  # whole lines only
 
 
+def test_an_experiment_on_a_full_disk_stops_with_the_trials_file_named_and_its_lines_whole(full_disk):
+    """run_trials (what every experiment runs) with a trial double: the trial line that does not fit
+    stops the run with the OSError, every line before it is a whole, loadable trial."""
+    from dlomimic.experiments.cache import TrialCache
+    from dlomimic.experiments.executors import run_trials
+    from dlomimic.experiments.trials import TrialSpec
+
+    def trial(spec):
+        return {"constraint_1": True, "constraint_2": True, "padding": "x" * 4000, "seed": spec.seed}
+
+    specs = [TrialSpec(demo="demo.h5", condition="normal", seed=seed) for seed in range(1000)]
+    cache = full_disk / "out" / "trials.jsonl"
+    with pytest.raises(OSError) as raised:
+        run_trials(specs, trial, cache=cache, progress=False)
+    check_error(raised.value, cache)
+    kept = TrialCache(cache)  # reads back without a torn-line warning
+    assert 0 < len(kept) < len(specs)
+    assert cache.read_bytes().endswith(b"\n")
+
+
 def test_an_injected_short_write_of_a_trial_line_is_cut_off(tmp_path, monkeypatch):
     from dlomimic.experiments import cache
 
