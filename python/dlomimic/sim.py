@@ -10,8 +10,9 @@
   `tube_centerline(frame)` (N+1, 3) [m], `constraint_status()`, `testbed_pose()`.
   MuJoCo warnings raise `dlomimic.SimulationError` naming the time and the warning.
 - `SimRobot(simulator, ...)`: the simulated robot, a `dlomimic.RobotInterface` (run_plan drives it).
-- `SimCamera(simulator, width, height, depth_noise, seed)`: the head camera as a
-  `dlomimic.perception.Camera` (for `VisionLocator`).
+- `SimCamera(simulator, width, height, depth_noise, seed, sensor=..., ...)`: the head camera as a
+  `dlomimic.perception.Camera` (for `VisionLocator`), with an RGB-D sensor's depth faults (noise
+  growing with distance, quantisation, colour-depth misregistration, holes; `SENSOR_PRESETS`).
 """
 from __future__ import annotations
 
@@ -56,28 +57,91 @@ VIEWER_CONTROLS = _sim.VIEWER_CONTROLS
 Viewer = _sim.Viewer
 
 
+#: Named depth-sensor models for `SimCamera(sensor=...)` (docs/simulation.md#the-simulated-camera):
+#: "kinect_v1", the paper's Microsoft Kinect (structured light): axial noise 1.2 mm + 1.9 mm/m^2
+#: (z - 0.4 m)^2 (Nguyen, Izadi, Lovell, "Modeling Kinect Sensor Noise for Improved 3D
+#: Reconstruction and Tracking", 3DIMPVT 2012, for surfaces within 60 degrees of the optical axis),
+#: depth quantised in disparity, 1/8 pixel of disparity at f = 580 px and a 75 mm baseline:
+#: 1/z in steps of 0.125 / (580 * 0.075) = 2.874e-3 1/m (7 cm steps at 5 m as Khoshelham and
+#: Elberink, "Accuracy and Resolution of Kinect Depth Data for Indoor Mapping Applications",
+#: Sensors 12(2), 2012, measured). Holes and misregistration have no published figure for this
+#: scene; they stay options of their own.
+SENSOR_PRESETS = {
+    "kinect_v1": {"depth_noise": 0.0012, "noise_growth": 0.0019, "noise_origin": 0.4,
+                  "disparity_step": 0.125 / (580.0 * 0.075)},
+}
+#: Values a hole (a pixel without a depth reading) takes in `SimCamera(hole_value=...)`.
+HOLE_VALUES = (0.0, "nan")
+
+
 class SimCamera:
     """A camera of the simulator as a `dlomimic.perception.Camera`: ``capture()`` renders RGB-D of the
-    current state (``width`` x ``height`` px, default the scene's camera size) and adds Gaussian depth
-    noise of std ``depth_noise`` [m], seeded per capture (capture k uses ``seed * 1000 + k``, so a
-    session's frames are reproducible); ``pose()`` is the camera pose in the robot base frame at the
-    last capture (the head camera is on the robot, its pose is known exactly), in MuJoCo's optical
-    frame convention (``optical_frame = "opengl"``: x right, y up, looking along -z)."""
+    current state (``width`` x ``height`` px, default the scene's camera size); ``pose()`` is the
+    camera pose in the robot base frame at the last capture (the head camera is on the robot, its
+    pose is known exactly), in MuJoCo's optical frame convention (``optical_frame = "opengl"``:
+    x right, y up, looking along -z).
+
+    The depth image's faults, each seeded per capture (capture k of seed s draws from s and k, so a
+    session's frames are reproducible), applied in this order:
+
+    - noise: Gaussian of std sigma(z) = ``depth_noise`` + ``noise_growth`` (z - ``noise_origin``)^2
+      [m] at the true depth z [m] (noise_growth in 1/m). With ``noise_growth`` = 0 and no other
+      fault, the noise is the renderer's own (`RgbdFrame.add_depth_noise`, seed s * 1000 + k), so
+      the images are those of the camera before the other faults existed;
+    - quantisation: ``depth_step`` [m] rounds z to a multiple of it (time-of-flight sensors), or
+      ``disparity_step`` [1/m] rounds 1/z to a multiple of it (structured light and stereo: the
+      step in z grows as z^2 disparity_step);
+    - misregistration: ``depth_shift`` = (du, dv) [px] moves the depth image against the colour
+      image: depth'[v, u] = depth[v - dv, u - du]; the uncovered border is a hole;
+    - holes: ``hole_fraction`` of the pixels, drawn independently, read ``hole_value`` (0.0 or
+      "nan", what drivers report for no reading).
+
+    ``sensor``: a name of `SENSOR_PRESETS` whose values are the defaults of those options (an
+    option given explicitly wins)."""
 
     optical_frame = "opengl"
 
     def __init__(self, simulator, width: int | None = None, height: int | None = None,
-                 depth_noise: float = 0.0, seed: int = 0, *, camera: str = "head"):
+                 depth_noise: float | None = None, seed: int = 0, *, camera: str = "head",
+                 sensor: str | None = None, noise_growth: float | None = None, noise_origin: float | None = None,
+                 depth_step: float | None = None, disparity_step: float | None = None,
+                 depth_shift: tuple[int, int] | None = None, hole_fraction: float | None = None,
+                 hole_value: float | str | None = None):
         params = simulator.params
         self.width = int(params.camera_width if width is None else width)
         self.height = int(params.camera_height if height is None else height)
-        if not (np.isfinite(depth_noise) and depth_noise >= 0.0):
-            raise ParameterError(f"SimCamera: depth_noise must be finite and >= 0 m, got {depth_noise!r}")
+        if sensor is not None and sensor not in SENSOR_PRESETS:
+            raise ParameterError(f"SimCamera: sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")
+        preset = SENSOR_PRESETS.get(sensor, {})
+        given = {"depth_noise": depth_noise, "noise_growth": noise_growth, "noise_origin": noise_origin,
+                 "depth_step": depth_step, "disparity_step": disparity_step, "hole_fraction": hole_fraction}
+        values = {key: float(value if value is not None else preset.get(key, 0.0)) for key, value in given.items()}
+        for key, value in values.items():
+            if not (np.isfinite(value) and value >= 0.0) or (key == "hole_fraction" and value >= 1.0):
+                unit = {"noise_growth": "1/m", "disparity_step": "1/m", "hole_fraction": ""}.get(key, "m")
+                bound = "in [0, 1)" if key == "hole_fraction" else f">= 0 {unit}".rstrip()
+                raise ParameterError(f"SimCamera: {key} must be finite and {bound}, got {given[key]!r}")
+        if values["depth_step"] > 0 and values["disparity_step"] > 0:
+            raise ParameterError("SimCamera: depth_step and disparity_step are two quantisations; give one")
+        shift = tuple(preset.get("depth_shift", (0, 0)) if depth_shift is None else depth_shift)
+        if len(shift) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in shift):
+            raise ParameterError(f"SimCamera: depth_shift must be two integers (du, dv) [px], got {depth_shift!r}")
+        hole = preset.get("hole_value", 0.0) if hole_value is None else hole_value
+        if not (hole == "nan" or (isinstance(hole, (int, float)) and (hole == 0.0 or np.isnan(hole)))):
+            raise ParameterError(f"SimCamera: hole_value must be 0.0 or 'nan', got {hole_value!r}")
         if not (isinstance(seed, (int, np.integer)) and seed >= 0):
             raise ParameterError(f"SimCamera: seed must be a non-negative integer, got {seed!r}")
         self.simulator = simulator
         self.camera = camera
-        self.depth_noise = float(depth_noise)
+        self.sensor = sensor
+        self.depth_noise = values["depth_noise"]
+        self.noise_growth = values["noise_growth"]
+        self.noise_origin = values["noise_origin"]
+        self.depth_step = values["depth_step"]
+        self.disparity_step = values["disparity_step"]
+        self.depth_shift = (int(shift[0]), int(shift[1]))
+        self.hole_fraction = values["hole_fraction"]
+        self.hole_value = float("nan") if hole == "nan" else float(hole)
         self.seed = int(seed)
         self.captures = 0  #: frames captured so far
         self._renderer = Renderer(simulator, self.width, self.height)
@@ -91,13 +155,44 @@ class SimCamera:
         """(fx, fy, cx, cy) [px]."""
         return self._intrinsics
 
+    def _faulty(self) -> bool:
+        """Whether a fault beyond the renderer's constant-sigma noise is on."""
+        return bool(self.noise_growth > 0 or self.depth_step > 0 or self.disparity_step > 0
+                    or self.depth_shift != (0, 0) or self.hole_fraction > 0)
+
+    def _apply_faults(self, depth: np.ndarray, capture: int) -> None:
+        """The faults of the class docstring, in place on the frame's depth (H, W) float32."""
+        rng = np.random.default_rng((self.seed, capture))
+        z = depth.astype(np.float64)
+        sigma = self.depth_noise + self.noise_growth * (z - self.noise_origin) ** 2
+        if np.any(sigma > 0):
+            z = z + sigma * rng.standard_normal(z.shape)
+        if self.depth_step > 0:
+            z = np.round(z / self.depth_step) * self.depth_step
+        if self.disparity_step > 0:
+            with np.errstate(divide="ignore"):
+                levels = np.round((1.0 / z) / self.disparity_step)
+                z = np.where(levels > 0, 1.0 / (np.maximum(levels, 1.0) * self.disparity_step), self.hole_value)
+        du, dv = self.depth_shift
+        if (du, dv) != (0, 0):
+            shifted = np.full_like(z, self.hole_value)
+            h, w = z.shape
+            shifted[max(dv, 0):h + min(dv, 0), max(du, 0):w + min(du, 0)] = \
+                z[max(-dv, 0):h + min(-dv, 0), max(-du, 0):w + min(-du, 0)]
+            z = shifted
+        if self.hole_fraction > 0:
+            z[rng.random(z.shape) < self.hole_fraction] = self.hole_value
+        depth[...] = z.astype(np.float32)
+
     def capture(self) -> tuple[np.ndarray, np.ndarray]:
         """(rgb (H, W, 3) uint8, depth (H, W) float32 [m]) of the simulator's current state."""
         from .perception import pose_of
         from .vision import pose_matrix
 
         frame = self._renderer.render(self.simulator, self.camera)
-        if self.depth_noise > 0:
+        if self._faulty():
+            self._apply_faults(frame.depth, self.captures)
+        elif self.depth_noise > 0:
             frame.add_depth_noise(self.depth_noise, self.seed * 1000 + self.captures)
         self.captures += 1
         base_T_camera = np.linalg.inv(pose_matrix(self.simulator.base_pose())) @ pose_matrix(frame.camera_pose)
@@ -200,6 +295,8 @@ __all__ = [
     "HandParams",
     "TeleopSession",
     "SimCamera",
+    "SENSOR_PRESETS",
+    "HOLE_VALUES",
     "CartesianControllerParams",
     "SimRobot",
     "VIEWER_CONTROLS",

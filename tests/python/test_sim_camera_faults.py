@@ -43,3 +43,100 @@ def test_the_default_camera_is_unchanged(simulator):
     assert (sha(rgb), sha(depth)) == BEFORE["noise_2mm_seed3_capture1"]
     rgb, depth = sim.SimCamera(simulator, 160, 120, depth_noise=0.004, seed=1).capture()
     assert (sha(rgb), sha(depth)) == BEFORE["160x120_noise_4mm_seed1"]
+
+
+@pytest.fixture(scope="module")
+def clean(simulator):
+    rgb, depth = sim.SimCamera(simulator).capture()
+    return rgb.copy(), depth.astype(np.float64)
+
+
+def capture(simulator, **options):
+    rgb, depth = sim.SimCamera(simulator, seed=5, **options).capture()
+    return rgb.copy(), depth.astype(np.float64)
+
+
+def test_noise_grows_with_distance_as_a_plus_b_z_squared(simulator, clean):
+    a, b, z0 = 0.001, 0.004, 0.3
+    rgb, depth = capture(simulator, depth_noise=a, noise_growth=b, noise_origin=z0)
+    np.testing.assert_array_equal(rgb, clean[0])  # the colour image has no depth fault
+    error = depth - clean[1]
+    # In bands of true depth, the error's std is sigma(z) = a + b (z - z0)^2 within 5 % (each band
+    # holds thousands of pixels: the std's own sampling error is below 2 %), and its mean is ~0.
+    bands = np.quantile(clean[1], np.linspace(0.0, 0.9, 6))
+    for lo, hi in zip(bands[:-1], bands[1:]):
+        inside = (clean[1] >= lo) & (clean[1] < hi)
+        assert inside.sum() > 5000
+        expected = np.sqrt(np.mean((a + b * (clean[1][inside] - z0) ** 2) ** 2))
+        assert abs(error[inside].std() / expected - 1.0) < 0.05, (lo, hi)
+        assert abs(error[inside].mean()) < 0.1 * expected
+    # Seeded per capture: the same seed and capture index draw the same noise, the next capture new.
+    camera = sim.SimCamera(simulator, seed=5, depth_noise=a, noise_growth=b, noise_origin=z0)
+    np.testing.assert_array_equal(camera.capture()[1], depth.astype(np.float32))
+    assert not np.array_equal(camera.capture()[1], depth.astype(np.float32))
+
+
+@pytest.mark.parametrize("hole_value", [0.0, "nan"])
+def test_holes_drop_the_given_fraction_of_pixels(simulator, clean, hole_value):
+    _, depth = capture(simulator, hole_fraction=0.2, hole_value=hole_value)
+    holes = np.isnan(depth) if hole_value == "nan" else depth == 0.0
+    assert abs(holes.mean() - 0.2) < 0.005  # 307200 independent draws: std 0.0007
+    np.testing.assert_array_equal(depth[~holes], clean[1][~holes])  # the others are untouched
+
+
+def test_depth_quantisation_rounds_to_multiples_of_the_step(simulator, clean):
+    step = 0.004
+    _, depth = capture(simulator, depth_step=step)
+    k = depth / step
+    np.testing.assert_allclose(k, np.round(k), atol=1e-3)  # float32 storage
+    assert np.max(np.abs(depth - clean[1])) <= 0.5 * step + 1e-5
+    assert len(np.unique(np.round(k))) < len(np.unique(clean[1]))
+
+
+def test_disparity_quantisation_rounds_the_inverse_depth(simulator, clean):
+    step = sim.SENSOR_PRESETS["kinect_v1"]["disparity_step"]
+    _, depth = capture(simulator, disparity_step=step)
+    k = (1.0 / depth) / step
+    np.testing.assert_allclose(k, np.round(k), atol=1e-3)
+    # The step in depth grows as z^2 step: half of it bounds the rounding error at every pixel.
+    z = clean[1]
+    assert np.all(np.abs(depth - z) <= 0.5 * step * z ** 2 * 1.01 + 1e-5)
+    assert np.max(np.abs(depth - z)[z > 1.5]) > np.max(np.abs(depth - z)[z < 1.2])
+
+
+def test_misregistration_shifts_depth_against_colour(simulator, clean):
+    du, dv = 3, -2
+    rgb, depth = capture(simulator, depth_shift=(du, dv))
+    np.testing.assert_array_equal(rgb, clean[0])
+    h, w = depth.shape
+    np.testing.assert_array_equal(depth[0:h - 2, 3:w], clean[1][2:h, 0:w - 3])  # depth'[v, u] = depth[v - dv, u - du]
+    assert np.all(depth[:, :3] == 0.0) and np.all(depth[h - 2:, :] == 0.0)  # the uncovered border: holes
+
+
+def test_the_kinect_preset_is_its_published_figures(simulator, clean):
+    camera = sim.SimCamera(simulator, sensor="kinect_v1", seed=2)
+    assert (camera.depth_noise, camera.noise_growth, camera.noise_origin) == (0.0012, 0.0019, 0.4)
+    assert camera.disparity_step == pytest.approx(0.125 / (580 * 0.075))
+    assert sim.SimCamera(simulator, sensor="kinect_v1", depth_noise=0.0).depth_noise == 0.0  # explicit wins
+    _, depth = camera.capture()
+    error = depth.astype(np.float64) - clean[1]
+    z = clean[1]
+    # Noise of std sigma(z) plus the disparity rounding (uniform, of variance step_z^2 / 12).
+    sigma = 0.0012 + 0.0019 * (z - 0.4) ** 2
+    expected = np.sqrt(np.mean(sigma ** 2 + (camera.disparity_step * z ** 2) ** 2 / 12))
+    assert abs(error.std() / expected - 1.0) < 0.1
+
+
+def test_bad_fault_options(simulator):
+    with pytest.raises(dlomimic.ParameterError, match="SimCamera: sensor must be one of kinect_v1, got 'd435'"):
+        sim.SimCamera(simulator, sensor="d435")
+    with pytest.raises(dlomimic.ParameterError, match=r"SimCamera: hole_fraction must be finite and in \[0, 1\), got 1.0"):
+        sim.SimCamera(simulator, hole_fraction=1.0)
+    with pytest.raises(dlomimic.ParameterError, match="SimCamera: noise_growth must be finite and >= 0 1/m, got -1"):
+        sim.SimCamera(simulator, noise_growth=-1)
+    with pytest.raises(dlomimic.ParameterError, match="depth_step and disparity_step are two quantisations"):
+        sim.SimCamera(simulator, depth_step=0.001, disparity_step=0.001)
+    with pytest.raises(dlomimic.ParameterError, match=r"depth_shift must be two integers \(du, dv\) \[px\], got \(1.5, 0\)"):
+        sim.SimCamera(simulator, depth_shift=(1.5, 0))
+    with pytest.raises(dlomimic.ParameterError, match="hole_value must be 0.0 or 'nan', got -1"):
+        sim.SimCamera(simulator, hole_value=-1)
