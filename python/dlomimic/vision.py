@@ -22,10 +22,22 @@ arc length 0 and colour ``b`` on the half towards increasing arc length. The det
    depth noise), then 3 robust sigmas of the refit's own residuals (a tight gate around a wrong
    first axis keeps only the points that agree with it and anchors the refit to its error);
 4. the position is the point of the axis between the two halves (the mid-point of the two halves'
-   projections on the axis), the sign of the axis makes it point from colour a to colour b.
+   projections on the axis), the sign of the axis makes it point from colour a to colour b;
+5. the axis covariance: the weighted Gauss-Newton approximation sigma^2 (J^T W J)^-1 of the last
+   fit, reported as the 1-sigma angle ``axis_sigma_deg`` (the figure that says when to look again).
 
-A marker with fewer than ``min_pixels`` pixels in either colour raises :class:`MarkerNotFound`
-naming the marker and the pixel counts: a grasp never proceeds on a guess.
+The fit is an M-estimator (least squares with the soft-L1 loss, re-gated at 3 robust sigmas), not
+RANSAC: the outliers here are few and structured (mixed edge pixels, a finger or the table beside
+the tube, a misregistered depth edge), the start from the marker is within a few degrees, so a
+local robust fit converges to the same axis as a consensus search would, from all the inliers at
+once, without the random minimal samples (5 points for a cylinder) RANSAC would draw and refit.
+Pixels without a depth reading (0 or NaN: a sensor's holes) are left out.
+
+With ``marker_width`` given, a marker of which only one half is in view (the other behind a hand,
+say) is located from that half: the axis from the bare tube on its visible side, the position
+half a marker width inwards of the half's outer edge. Otherwise, a marker with fewer than
+``min_pixels`` pixels in either colour raises :class:`MarkerNotFound` naming the marker and the
+pixel counts: a grasp never proceeds on a guess.
 """
 from __future__ import annotations
 
@@ -60,6 +72,15 @@ class MarkerDetection:
     pixels_b: int  #: pixels of colour b used [-]
     residual_rms: float  #: RMS distance of the points from the fitted cylinder surface [m]
     quality: float  #: in [0, 1]: pixel balance min/max of the halves times (1 - residual_rms / radius)
+    #: 1-sigma angular uncertainty of `axis` [deg]: the largest of the two standard deviations of
+    #: the direction in the Gauss-Newton covariance of the robust cylinder fit (see `axis_covariance`)
+    axis_sigma_deg: float = float("nan")
+    #: (3, 3) covariance of the unit axis vector [rad^2] (rank 2: normal to the axis), from the
+    #: weighted Gauss-Newton approximation sigma^2 (J^T W J)^-1 at the solution, sigma^2 the
+    #: weighted residual variance: a figure that says when to look again
+    axis_covariance: Optional[np.ndarray] = None
+    halves: str = "ab"  #: the halves seen: "ab" both, "a" or "b" one (the other hidden)
+    tube_points: int = 0  #: bare-tube surface points that joined the axis fit
 
 
 def pose_matrix(pose: Sequence[float]) -> np.ndarray:
@@ -116,10 +137,11 @@ def color_mask(
     return (hue_distance <= hue_tolerance) & (hsv[..., 1] >= saturation_floor) & (hsv[..., 2] >= min_value)
 
 
-def _components(mask: np.ndarray, min_pixels: int) -> list[np.ndarray]:
+def _components(mask: np.ndarray, min_pixels: int, erode: bool = True) -> list[np.ndarray]:
     kernel = np.ones((3, 3), np.uint8)
     cleaned = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, kernel)
-    cleaned = cv2.erode(cleaned, kernel)
+    if erode:
+        cleaned = cv2.erode(cleaned, kernel)
     count, labels = cv2.connectedComponents(cleaned, connectivity=8)
     out = []
     for label in range(1, count):
@@ -130,9 +152,13 @@ def _components(mask: np.ndarray, min_pixels: int) -> list[np.ndarray]:
 
 
 def _points(frame, pixels: np.ndarray, transform: np.ndarray, optical_frame: str = "opengl") -> np.ndarray:
-    """(N, 3) points in the target frame of pixels (N, 2) [u, v] with their depth."""
+    """(N, 3) points in the target frame of the pixels (N, 2) [u, v] that have a depth reading
+    (pixels whose depth is 0 or not finite, a sensor's holes, are left out)."""
     fx, fy, cx, cy = (frame.intrinsics.fx, frame.intrinsics.fy, frame.intrinsics.cx, frame.intrinsics.cy)
     depth = np.asarray(frame.depth)[pixels[:, 1], pixels[:, 0]].astype(float)
+    valid = np.isfinite(depth) & (depth > 0.0)
+    if not valid.all():
+        pixels, depth = pixels[valid], depth[valid]
     if optical_frame == "opencv":  # x right, y down, looking along +z (ROS / OpenCV drivers)
         camera_points = np.stack(
             [(pixels[:, 0] - cx) / fx * depth, (pixels[:, 1] - cy) / fy * depth, depth], axis=1
@@ -145,6 +171,8 @@ def _points(frame, pixels: np.ndarray, transform: np.ndarray, optical_frame: str
 
 
 def _reject_depth_outliers(points: np.ndarray, camera_position: np.ndarray, radius: float) -> np.ndarray:
+    if len(points) == 0:
+        return points
     distance = np.linalg.norm(points - camera_position, axis=1)
     return points[np.abs(distance - np.median(distance)) <= 3.0 * radius]
 
@@ -153,26 +181,124 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def _normal_basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    e1 = _unit(np.cross(direction, [1.0, 0.0, 0.0] if abs(direction[0]) < 0.9 else [0.0, 1.0, 0.0]))
+    return e1, np.cross(direction, e1)
+
+
+def _cylinder_residuals(points, radius, point, direction, e1, e2, x):
+    """Distances of the points from the axis (point + x2 e1 + x3 e2, unit(direction + x0 e1 + x1 e2))
+    minus their radius."""
+    d = _unit(direction + x[0] * e1 + x[1] * e2)
+    rel = points - (point + x[2] * e1 + x[3] * e2)
+    return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1) - radius
+
+
 def _fit_cylinder(points, direction, point, radius, f_scale):
     """Robust fit of an axis (point, direction) such that the points lie at ``radius`` (scalar or
-    (N,)) from it; ``f_scale`` [m] is the residual beyond which a point counts as an outlier."""
+    (N,)) from it; ``f_scale`` [m] is the residual beyond which a point counts as an outlier.
+
+    The estimator is an M-estimator: least squares with the soft-L1 (pseudo-Huber) loss
+    rho(z) = 2 (sqrt(1 + z) - 1), z = (r / f_scale)^2, quadratic for residuals below f_scale
+    and linear beyond, so that the few gross outliers (mixed edge pixels, a finger or the table
+    next to the tube, a misregistered depth) weigh like their distance, not its square."""
     # Parametrise the direction by two angles around the initial one and the point by two offsets
     # in the plane normal to it, so that the problem has exactly 4 unknowns.
-    e1 = _unit(np.cross(direction, [1.0, 0.0, 0.0] if abs(direction[0]) < 0.9 else [0.0, 1.0, 0.0]))
-    e2 = np.cross(direction, e1)
-
-    def axis_of(x):
-        d = _unit(direction + x[0] * e1 + x[1] * e2)
-        return point + x[2] * e1 + x[3] * e2, d
+    e1, e2 = _normal_basis(direction)
 
     def residuals(x):
-        p, d = axis_of(x)
-        rel = points - p
-        return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1) - radius
+        return _cylinder_residuals(points, radius, point, direction, e1, e2, x)
 
     result = least_squares(residuals, np.zeros(4), loss="soft_l1", f_scale=f_scale)
-    p, d = axis_of(result.x)
+    d = _unit(direction + result.x[0] * e1 + result.x[1] * e2)
+    p = point + result.x[2] * e1 + result.x[3] * e2
     return p, d, float(np.sqrt(np.mean(residuals(result.x) ** 2)))
+
+
+def _axis_covariance(points, radius, point, direction, f_scale) -> np.ndarray:
+    """(4, 4) covariance of (two direction angles [rad], two offsets [m]) of the axis (point,
+    direction) fitted to the points with the soft-L1 loss: sigma^2 (J^T W J)^-1, W the loss's IRLS
+    weights 1 / sqrt(1 + (r / f_scale)^2), sigma^2 the weighted residual variance."""
+    e1, e2 = _normal_basis(direction)
+    r0 = _cylinder_residuals(points, radius, point, direction, e1, e2, np.zeros(4))
+    step = 1e-6
+    jacobian = np.empty((len(points), 4))
+    for i in range(4):
+        dx = np.zeros(4)
+        dx[i] = step
+        jacobian[:, i] = (_cylinder_residuals(points, radius, point, direction, e1, e2, dx)
+                          - _cylinder_residuals(points, radius, point, direction, e1, e2, -dx)) / (2 * step)
+    weights = 1.0 / np.sqrt(1.0 + (r0 / f_scale) ** 2)
+    sigma2 = float(np.sum(weights * r0 ** 2) / max(np.sum(weights) - 4.0, 1.0))
+    normal = (jacobian * weights[:, None]).T @ jacobian
+    try:
+        return sigma2 * np.linalg.inv(normal)
+    except np.linalg.LinAlgError:
+        return np.full((4, 4), np.inf)
+
+
+def _direction_uncertainty(covariance: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, float]:
+    """(3, 3) covariance of the unit axis vector and its largest 1-sigma angle [deg]."""
+    if not np.all(np.isfinite(covariance)):
+        return np.full((3, 3), np.inf), float("inf")
+    e1, e2 = _normal_basis(direction)
+    basis = np.stack([e1, e2], axis=1)
+    angles = covariance[:2, :2]
+    largest = float(np.max(np.linalg.eigvalsh(0.5 * (angles + angles.T))))
+    return basis @ angles @ basis.T, float(np.degrees(np.sqrt(max(largest, 0.0))))
+
+
+def _tube_candidates(frame, rgb, masks, window_pixels, margin, transform, optical_frame, tube_max_saturation):
+    """Points of the unsaturated, non-marker pixels (bare-tube candidates) within `margin` px of the
+    bounding box of `window_pixels` (N, 2)."""
+    (u0, v0), (u1, v1) = window_pixels.min(axis=0), window_pixels.max(axis=0)
+    height, width = np.asarray(frame.depth).shape
+    us, vs = np.meshgrid(np.arange(max(0, u0 - margin), min(width, u1 + margin + 1)),
+                         np.arange(max(0, v0 - margin), min(height, v1 + margin + 1)))
+    window = np.stack([us.ravel(), vs.ravel()], axis=1)
+    marker_pixel = masks[window[:, 1], window[:, 0]]
+    if tube_max_saturation is not None:
+        saturation = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)[..., 1]
+        marker_pixel |= saturation[window[:, 1], window[:, 0]] > tube_max_saturation
+    return _points(frame, window[~marker_pixel], transform, optical_frame)
+
+
+def _refine_with_tube(points, radius, around, axis_point, axis, residual_rms, tube_radius, tube_window,
+                      min_pixels, f_scale):
+    """The marker axis refined with the bare tube's surface points `around` (coarse-to-fine gates).
+    Returns axis_point, axis, residual_rms, the tube points used, and the points, radii and f_scale
+    of the last fit (for its covariance)."""
+    # Coarse to fine: the marker-only axis is a few degrees off under depth noise (its 30 mm
+    # are a short baseline), i.e. several mm off at the ends of the window. A tight gate around
+    # it would keep only the tube points that agree with that wrong axis (a selection bias that
+    # anchors the refit to the initial error), so the first gate is wide (half the tube radius),
+    # and each refit re-gates around the new axis at 3 robust sigmas (MAD) of its own residuals
+    # (the depth noise), never tighter than 10 % nor wider than 50 % of the radius.
+    fitted, radii, tube = points, radius, around[:0]
+    tolerance = 0.5 * tube_radius
+    for _ in range(3):
+        rel = around - axis_point
+        along = rel @ axis
+        residual = np.linalg.norm(rel - np.outer(along, axis), axis=1) - tube_radius
+        selected = (np.abs(along) < tube_window) & (np.abs(residual) < tolerance)
+        if selected.sum() < min_pixels:
+            break
+        tube = around[selected]
+        sigma = 1.4826 * np.median(np.abs(residual[selected] - np.median(residual[selected])))
+        fitted = np.vstack([points, tube])
+        radii = np.concatenate([np.full(len(points), radius), np.full(len(tube), tube_radius)])
+        f_scale = max(sigma, 0.05 * tube_radius)
+        axis_point, axis, residual_rms = _fit_cylinder(fitted, axis, axis_point, radii, f_scale)
+        tolerance = float(np.clip(3.0 * sigma, 0.1 * tube_radius, 0.5 * tube_radius))
+    return axis_point, axis, residual_rms, tube, fitted, radii, f_scale
+
+
+def _start_behind(points: np.ndarray, direction: np.ndarray, camera_position: np.ndarray, radius: float):
+    """A start point for the axis: the visible surface's centroid is in front of the axis (towards
+    the camera) by about 2 r / pi."""
+    towards_camera = camera_position - points.mean(axis=0)
+    towards_camera -= (towards_camera @ direction) * direction
+    return points.mean(axis=0) - _unit(towards_camera) * (2.0 / np.pi) * radius
 
 
 def detect_marker(
@@ -190,11 +316,14 @@ def detect_marker(
     tube_window: float = 0.08,
     tube_max_saturation: Optional[int] = 60,
     optical_frame: str = "opengl",
+    marker_width: Optional[float] = None,
+    tube_refinement: bool = True,
 ) -> MarkerDetection:
     """Detects a two-coloured ring marker in an RGB-D ``frame``.
 
     frame: an RGB-D frame as returned by ``render_rgbd`` (``rgb`` (H, W, 3) uint8, ``depth`` (H, W)
-        metres along the optical axis, ``intrinsics`` with fx, fy, cx, cy [px], ``camera_pose`` (7,)).
+        metres along the optical axis, 0 or NaN where there is no reading, ``intrinsics`` with fx,
+        fy, cx, cy [px], ``camera_pose`` (7,)).
     color_a, color_b: the marker's RGB(A) in [0, 1]; a is the half towards arc length 0.
     radius: the marker's outer radius [m] (the visible surface is fitted as a cylinder of it).
     camera_pose: the camera pose ``(7,)`` in the frame the result should be in (e.g. the robot base
@@ -208,26 +337,39 @@ def detect_marker(
         white/grey; marker colours need >= 60, see :func:`color_mask`); None: no colour test.
     optical_frame: the convention of the camera pose: "opengl" (x right, y up, looking along -z:
         MuJoCo's cameras, ``render_rgbd``, the default) or "opencv" (x right, y down, z forward).
+    marker_width: the marker's axial length [m] (both halves; ``SceneParams.marker_width``). When
+        given (with ``tube_radius``), a marker of which only one half is in view (the other hidden
+        by a finger, an arm or a wall) is still located when that half has ``min_pixels`` pixels:
+        the axis from the bare tube on the visible side, the position half a marker width inwards
+        of the half's outer edge (the edge next to the visible bare tube), ``halves`` "a" or "b".
+    tube_refinement: False: the axis of a marker seen whole comes from its own points alone even
+        when ``tube_radius`` is given (which then serves the one-half detection only).
     """
     if optical_frame not in ("opengl", "opencv"):
         raise ValueError(f"optical_frame must be 'opengl' or 'opencv', got {optical_frame!r}")
     if not radius > 0:
         raise ValueError(f"marker radius must be > 0 m, got {radius}")
+    if marker_width is not None and not (np.isfinite(marker_width) and marker_width > 0):
+        raise ValueError(f"marker_width must be finite and > 0 m, got {marker_width!r}")
+    if marker_width is not None and tube_radius is None:
+        raise ValueError("marker_width (one-half detection) needs tube_radius: the axis of a half-hidden "
+                         "marker comes from the bare tube beside it")
     transform = pose_matrix(frame.camera_pose if camera_pose is None else camera_pose)
     rgb = np.asarray(frame.rgb)
     mask_a = color_mask(rgb, color_a, hue_tolerance)
     mask_b = color_mask(rgb, color_b, hue_tolerance)
     blobs_a = _components(mask_a, min_pixels)
     blobs_b = _components(mask_b, min_pixels)
-    not_found = MarkerNotFound(
-        f"marker '{name}' not visible: {int(mask_a.sum())} pixels of colour a and {int(mask_b.sum())} "
-        f"pixels of colour b, no adjacent pair of blobs with at least {min_pixels} pixels each"
-    )
-    if not blobs_a or not blobs_b:
-        raise not_found
     camera_position = transform[:3, 3]
-    clouds_a = [_reject_depth_outliers(_points(frame, b, transform, optical_frame), camera_position, radius) for b in blobs_a]
-    clouds_b = [_reject_depth_outliers(_points(frame, b, transform, optical_frame), camera_position, radius) for b in blobs_b]
+
+    def clouds_of(blobs):
+        clouds = [_reject_depth_outliers(_points(frame, b, transform, optical_frame), camera_position, radius)
+                  for b in blobs]
+        keep = [i for i, c in enumerate(clouds) if len(c) >= 3]  # blobs seen (almost) only through holes
+        return [blobs[i] for i in keep], [clouds[i] for i in keep]
+
+    blobs_a, clouds_a = clouds_of(blobs_a)
+    blobs_b, clouds_b = clouds_of(blobs_b)
     # Pair the halves: adjacent rings have centroids a few radii apart at most.
     pairs = []
     for ia, pa in enumerate(clouds_a):
@@ -235,10 +377,15 @@ def detect_marker(
             gap = np.linalg.norm(pa.mean(axis=0) - pb.mean(axis=0))
             if gap < 6.0 * radius:
                 pairs.append((ia, ib))
+    near = None if near is None else np.asarray(near, dtype=float)
     if not pairs:
-        raise not_found
+        message = (f"marker '{name}' not visible: {int(mask_a.sum())} pixels of colour a and {int(mask_b.sum())} "
+                   f"pixels of colour b, no adjacent pair of blobs with at least {min_pixels} pixels each")
+        if marker_width is None:
+            raise MarkerNotFound(message)
+        return _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tube_radius, tube_window,
+                            tube_max_saturation, optical_frame, marker_width, transform, message)
     if near is not None:
-        near = np.asarray(near, dtype=float)
         key = lambda p: np.linalg.norm(np.vstack([clouds_a[p[0]], clouds_b[p[1]]]).mean(axis=0) - near)
     else:
         key = lambda p: -(len(clouds_a[p[0]]) + len(clouds_b[p[1]]))
@@ -252,12 +399,11 @@ def detect_marker(
     _, singular, vt = np.linalg.svd(centred, full_matrices=False)
     direction = vt[0] if singular[0] > 1.5 * singular[1] else a_to_b
     direction = direction if direction @ a_to_b >= 0 else -direction
-    # The visible surface centroid is in front of the axis (towards the camera): start behind it.
-    towards_camera = camera_position - points.mean(axis=0)
-    towards_camera -= (towards_camera @ direction) * direction
-    start = points.mean(axis=0) - _unit(towards_camera) * (2.0 / np.pi) * radius
-    axis_point, axis, residual_rms = _fit_cylinder(points, direction, start, radius, 0.3 * radius)
-    if tube_radius is not None:
+    start = _start_behind(points, direction, camera_position, radius)
+    f_scale = 0.3 * radius
+    axis_point, axis, residual_rms = _fit_cylinder(points, direction, start, radius, f_scale)
+    fitted, radii, tube = points, radius, points[:0]
+    if tube_radius is not None and tube_refinement:
         # The marker is short (about as long as wide); the bare tube next to it continues the same
         # axis over a longer baseline. Its surface points (within tube_window of the marker along the
         # axis, at tube_radius from it) join the fit for a better direction. Only unsaturated pixels
@@ -266,36 +412,10 @@ def detect_marker(
         # the axis 1-3 mm towards the camera and the table.
         pixels = np.vstack([blobs_a[ia], blobs_b[ib]])
         (u0, v0), (u1, v1) = pixels.min(axis=0), pixels.max(axis=0)
-        margin = 2 * max(u1 - u0, v1 - v0)
-        height, width = np.asarray(frame.depth).shape
-        us, vs = np.meshgrid(np.arange(max(0, u0 - margin), min(width, u1 + margin + 1)),
-                             np.arange(max(0, v0 - margin), min(height, v1 + margin + 1)))
-        window = np.stack([us.ravel(), vs.ravel()], axis=1)
-        marker_pixel = (mask_a | mask_b)[window[:, 1], window[:, 0]]
-        if tube_max_saturation is not None:
-            saturation = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)[..., 1]
-            marker_pixel |= saturation[window[:, 1], window[:, 0]] > tube_max_saturation
-        around = _points(frame, window[~marker_pixel], transform, optical_frame)
-        # Coarse to fine: the marker-only axis is a few degrees off under depth noise (its 30 mm
-        # are a short baseline), i.e. several mm off at the ends of the window. A tight gate around
-        # it would keep only the tube points that agree with that wrong axis (a selection bias that
-        # anchors the refit to the initial error), so the first gate is wide (half the tube radius),
-        # and each refit re-gates around the new axis at 3 robust sigmas (MAD) of its own residuals
-        # (the depth noise), never tighter than 10 % nor wider than 50 % of the radius.
-        tolerance = 0.5 * tube_radius
-        for _ in range(3):
-            rel = around - axis_point
-            along = rel @ axis
-            residual = np.linalg.norm(rel - np.outer(along, axis), axis=1) - tube_radius
-            selected = (np.abs(along) < tube_window) & (np.abs(residual) < tolerance)
-            if selected.sum() < min_pixels:
-                break
-            tube = around[selected]
-            sigma = 1.4826 * np.median(np.abs(residual[selected] - np.median(residual[selected])))
-            radii = np.concatenate([np.full(len(points), radius), np.full(len(tube), tube_radius)])
-            axis_point, axis, _ = _fit_cylinder(np.vstack([points, tube]), axis, axis_point, radii,
-                                                max(sigma, 0.05 * tube_radius))
-            tolerance = float(np.clip(3.0 * sigma, 0.1 * tube_radius, 0.5 * tube_radius))
+        around = _tube_candidates(frame, rgb, mask_a | mask_b, pixels, 2 * max(u1 - u0, v1 - v0), transform,
+                                  optical_frame, tube_max_saturation)
+        axis_point, axis, _, tube, fitted, radii, f_scale = _refine_with_tube(
+            points, radius, around, axis_point, axis, residual_rms, tube_radius, tube_window, min_pixels, f_scale)
     if axis @ a_to_b < 0:
         axis = -axis
     # Position: between the two halves along the axis.
@@ -304,6 +424,7 @@ def detect_marker(
     position = axis_point + 0.5 * (s_a + s_b) * axis
     balance = min(len(points_a), len(points_b)) / max(len(points_a), len(points_b))
     quality = float(balance * max(0.0, 1.0 - residual_rms / radius))
+    covariance, sigma_deg = _direction_uncertainty(_axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
     return MarkerDetection(
         name=name,
         position=position,
@@ -312,4 +433,77 @@ def detect_marker(
         pixels_b=len(points_b),
         residual_rms=residual_rms,
         quality=quality,
+        axis_sigma_deg=sigma_deg,
+        axis_covariance=covariance,
+        halves="ab",
+        tube_points=len(tube),
+    )
+
+
+def _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tube_radius, tube_window,
+                 tube_max_saturation, optical_frame, marker_width, transform, message) -> MarkerDetection:
+    """One half of the marker in view (the other hidden): its visible part, not eroded (a half
+    hidden but for a sliver a few pixels wide would vanish in the one-pixel erosion), the axis
+    from the bare tube next to it, the position from the half's outer edge."""
+    camera_position = transform[:3, 3]
+    candidates = []
+    for half, mask in (("a", mask_a), ("b", mask_b)):
+        for blob in _components(mask, min_pixels, erode=False):
+            cloud = _reject_depth_outliers(_points(frame, blob, transform, optical_frame), camera_position, radius)
+            if len(cloud) >= min_pixels:
+                candidates.append((half, blob, cloud))
+    if not candidates:
+        raise MarkerNotFound(f"{message}, nor one half with {min_pixels}")
+    if near is not None:
+        half, blob, points = min(candidates, key=lambda c: np.linalg.norm(c[2].mean(axis=0) - near))
+    else:
+        half, blob, points = max(candidates, key=lambda c: len(c[2]))
+    centroid = points.mean(axis=0)
+    depth = float(np.median(np.linalg.norm(points - camera_position, axis=1)))
+    margin = int(np.ceil(tube_window * frame.intrinsics.fx / depth)) + 2
+    around = _tube_candidates(frame, rgb, mask_a | mask_b, blob, margin, transform, optical_frame,
+                              tube_max_saturation)
+    # The bare tube's surface within tube_window of the half and at about the camera's distance of it:
+    # its principal direction is the first axis (the half alone is a ring a few pixels wide).
+    near_half = around[(np.linalg.norm(around - centroid, axis=1) < tube_window)
+                       & (np.abs(np.linalg.norm(around - camera_position, axis=1) - depth) < 2.0 * tube_radius)]
+    if len(near_half) < min_pixels:
+        raise MarkerNotFound(f"{message}; colour {half} alone is in view ({len(points)} pixels) but only "
+                             f"{len(near_half)} bare-tube pixels beside it, too few for its axis")
+    _, _, vt = np.linalg.svd(near_half - near_half.mean(axis=0), full_matrices=False)
+    direction = vt[0]
+    start = _start_behind(points, direction, camera_position, radius)
+    f_scale = 0.3 * radius
+    axis_point, axis, residual_rms, tube, fitted, radii, f_scale = _refine_with_tube(
+        points, radius, near_half, start, direction, float("nan"), tube_radius, tube_window, min_pixels, f_scale)
+    if len(tube) < min_pixels:
+        raise MarkerNotFound(f"{message}; colour {half} alone is in view ({len(points)} pixels) but its axis "
+                             f"does not fit the tube beside it")
+    # Which side of the half the bare tube is on: its outer side (the other half, hidden, is on the
+    # inner side; next to it the tube is hidden as well).
+    s_half = (points - axis_point) @ axis
+    s_tube = (tube - axis_point) @ axis - np.median(s_half)
+    plus = int(np.sum((s_tube > 0) & (s_tube < marker_width)))
+    minus = int(np.sum((s_tube < 0) & (s_tube > -marker_width)))
+    if max(plus, minus) < min_pixels or min(plus, minus) > 0.25 * max(plus, minus):
+        raise MarkerNotFound(f"{message}; colour {half} alone is in view ({len(points)} pixels) with bare tube "
+                             f"on both sides ({minus} and {plus} pixels): which half it is is ambiguous")
+    outer = -1.0 if minus > plus else 1.0  # along `axis`, the side of the visible bare tube
+    edge = np.percentile(s_half, 5.0) if outer < 0 else np.percentile(s_half, 95.0)
+    position = axis_point + (edge - outer * 0.5 * marker_width) * axis
+    # a -> b: from the outer side of a inwards; from the inner side of b outwards.
+    a_to_b = -outer * axis if half == "a" else outer * axis
+    covariance, sigma_deg = _direction_uncertainty(_axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
+    return MarkerDetection(
+        name=name,
+        position=position,
+        axis=a_to_b,
+        pixels_a=len(points) if half == "a" else 0,
+        pixels_b=len(points) if half == "b" else 0,
+        residual_rms=residual_rms,
+        quality=float(0.5 * max(0.0, 1.0 - residual_rms / radius)),
+        axis_sigma_deg=sigma_deg,
+        axis_covariance=covariance,
+        halves=half,
+        tube_points=len(tube),
     )
