@@ -9,15 +9,16 @@ simulator's constraint check as the judge. At the end it prints the result and t
 control cycle, simulation included (the wrapper's own Python cost is measured on its own in
 `dlomimic bench robot`).
 
-`AveragingCamera` is what a `dlomimic.perception.Camera` over an RGB-D driver looks like, with the
-temporal filter such drivers offer: the robot stands still during the look, so it returns the mean
-depth of 8 frames of the simulated head camera (2 mm depth noise each, as in the experiments).
-It matters on the offset layout: from one frame the tube axis at the marker comes out 1.5-3.5
-degrees off (8 seeds at the first look; 0.1-0.9 degrees from 8 frames), the grasp is turned by
-that much, and the second insertion then misses constraint 2, with or without the wrapper (the
-unwrapped SimRobot on camera seeds 0, 1 and 2 as well). The latency and the F/T noise do not change
-the outcome: with a noise-free camera the wrapped robot inserts into both constraints like the
-plain execution.
+The camera is the simulated head camera (2 mm depth noise, as in the experiments), and the
+locator averages the depth of 8 frames per look (`VisionLocator(..., frames=8)`: the robot stands
+still while it looks). It matters on the offset layout: from one frame the marker-only tube axis
+at the marker comes out 1.5-3.5 degrees off (8 seeds at the first look; 0.1-0.9 degrees from 8
+frames), the grasp is turned by that much, and the second insertion then misses constraint 2,
+with or without the wrapper (the unwrapped SimRobot on camera seeds 0, 1 and 2 as well).
+`VisionLocator(..., axis="tube")` refines the axis by the bare tube beside the marker and gets as
+close from one frame (docs/results.md#perception). The latency and the F/T noise do not change the
+outcome: with a noise-free camera the wrapped robot inserts into both constraints like the plain
+execution.
 
     python examples/02_drive_a_robot.py [--out DIR] [--quick] [--demo demo.h5]
 
@@ -90,24 +91,6 @@ class LaggyNoisyRobot(dlomimic.RobotInterface):
         return self.inner.fault()
 
 
-class AveragingCamera:
-    """A `dlomimic.perception.Camera` returning the mean depth of `frames` captures of another one
-    (a static scene: the robot holds still while it looks), the last colour image, its intrinsics,
-    pose and optical frame."""
-
-    def __init__(self, camera, frames: int = 8):
-        self.camera, self.frames = camera, frames
-        self.intrinsics = camera.intrinsics
-        self.optical_frame = getattr(camera, "optical_frame", "opencv")
-
-    def capture(self):
-        shots = [self.camera.capture() for _ in range(self.frames)]
-        return shots[-1][0], np.mean([depth for _, depth in shots], axis=0).astype(np.float32)
-
-    def pose(self):
-        return self.camera.pose()
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out"))
@@ -131,8 +114,8 @@ def main() -> None:
     plan = sim.grasp_and_lift_plan(simulator) if demo is None else dlomimic.to_task_plan(dlomimic.extract_plan(demo), demo)
 
     robot = LaggyNoisyRobot(sim.SimRobot(simulator, seed=0), seed=0)
-    camera = AveragingCamera(sim.SimCamera(simulator, depth_noise=0.002, seed=0))
-    locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
+    camera = sim.SimCamera(simulator, depth_noise=0.002, seed=0)
+    locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius, frames=8)
     params = dlomimic.TaskRunnerParams()
     params.base_pose = simulator.base_pose()
     params.grip_check.tube_diameter = 2 * simulator.params.tube_radius

@@ -374,7 +374,7 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
 
 def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_path, tmp_path):
     """examples/02_drive_a_robot.py: a Python RobotInterface wrapping a SimRobot (one cycle of sensor
-    latency, F/T noise), looking through a Camera of its own (the mean of 8 noisy depth frames),
+    latency, F/T noise), looking with VisionLocator(frames=8) (the mean of 8 noisy depth frames),
     runs the whole plan of the session's demonstration and inserts into both constraints, each in
     its own Manipulate (combined states 3 and 8, or the release after each: the judge is sampled
     every 2 s), like the plain execution of the same plan (test_execution.py)."""
