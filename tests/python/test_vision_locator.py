@@ -208,3 +208,20 @@ def test_bad_options(simulator):
                              ({"views": [object()]}, r"views\[0\] must have a capture\(\) method")):
         with pytest.raises(dlomimic.ParameterError, match="VisionLocator: " + message):
             locator(simulator, camera, **options)
+
+
+def test_survey_reports_which_markers_one_look_sees_and_how_well(simulator):
+    near = {k: spec(simulator, k).grasp_pose[:3] for k in range(4)}
+    camera = sim.SimCamera(simulator, depth_noise=0.002, seed=7)
+    rows = locator(simulator, camera, axis="tube", marker_width=simulator.params.marker_width).survey(near)
+    assert [(r["index"], r["found"], r["halves"]) for r in rows] == [(0, True, "a"), (1, True, "ab"),
+                                                                      (2, True, "ab"), (3, True, "b")]
+    for r in rows:
+        position, _ = truth(simulator, r["arc_length"])
+        assert np.linalg.norm(np.asarray(r["position"]) - position) < 0.003
+        assert 0.0 < r["quality"] <= 1.0 and 0.0 < r["axis_sigma_deg"] < 1.0
+    assert rows[1]["quality"] > rows[0]["quality"]  # one half seen: at most half the quality
+    # The default locator (no marker_width) sees the middle two only, and says why not the others.
+    rows = locator(simulator, camera).survey(near)
+    assert [r["found"] for r in rows] == [False, True, True, False]
+    assert rows[0]["reason"].startswith("marker 'marker0' not visible: ")
