@@ -216,6 +216,16 @@ class VisionLocator:
             raise ParameterError(f"VisionLocator: between_looks must be callable, got {type(between_looks).__name__}")
         self.camera = camera
         self.cameras = cameras
+        # A candidate nearer another marker of the same colours than this one is not this marker:
+        # half the arc length to the nearest such marker bounds how far from its expected position
+        # it may be seen (None when its colours are its own).
+        self._max_distance = []
+        for i, marker in enumerate(self.markers):
+            colours = (list(_marker_field(marker, "color_a"))[:3], list(_marker_field(marker, "color_b"))[:3])
+            gaps = [abs(float(_marker_field(m, "arc_length")) - float(_marker_field(marker, "arc_length")))
+                    for j, m in enumerate(self.markers) if j != i
+                    and (list(_marker_field(m, "color_a"))[:3], list(_marker_field(m, "color_b"))[:3]) == colours]
+            self._max_distance.append(0.5 * min(gaps) if gaps and min(gaps) > 0 else None)
         self.tube_radius = float(tube_radius)
         self.marker_thickness = float(marker_thickness)
         self.grasp_offset = float(grasp_offset)
@@ -251,7 +261,8 @@ class VisionLocator:
                              camera_pose=frame.camera_pose, near=near,
                              optical_frame=getattr(self.cameras[view], "optical_frame", "opencv"),
                              tube_radius=self.tube_radius if (self.axis == "tube" or self.marker_width) else None,
-                             marker_width=self.marker_width, tube_refinement=self.axis == "tube")
+                             marker_width=self.marker_width, tube_refinement=self.axis == "tube",
+                             max_distance=None if near is None else self._max_distance[k])
 
     def survey(self, near: Mapping[int, Sequence[float]] | None = None, view: int = 0) -> list[dict]:
         """Which markers one look of camera `view` sees, and how well: one dict per marker (index,

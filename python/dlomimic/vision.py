@@ -318,6 +318,7 @@ def detect_marker(
     optical_frame: str = "opengl",
     marker_width: Optional[float] = None,
     tube_refinement: bool = True,
+    max_distance: Optional[float] = None,
 ) -> MarkerDetection:
     """Detects a two-coloured ring marker in an RGB-D ``frame``.
 
@@ -344,6 +345,8 @@ def detect_marker(
         of the half's outer edge (the edge next to the visible bare tube), ``halves`` "a" or "b".
     tube_refinement: False: the axis of a marker seen whole comes from its own points alone even
         when ``tube_radius`` is given (which then serves the one-half detection only).
+    max_distance: with ``near``, candidates farther than this from it [m] are not this marker (e.g.
+        another marker of the same colours elsewhere on the tube); None: no limit.
     """
     if optical_frame not in ("opengl", "opencv"):
         raise ValueError(f"optical_frame must be 'opengl' or 'opencv', got {optical_frame!r}")
@@ -351,6 +354,8 @@ def detect_marker(
         raise ValueError(f"marker radius must be > 0 m, got {radius}")
     if marker_width is not None and not (np.isfinite(marker_width) and marker_width > 0):
         raise ValueError(f"marker_width must be finite and > 0 m, got {marker_width!r}")
+    if max_distance is not None and (near is None or not (np.isfinite(max_distance) and max_distance > 0)):
+        raise ValueError(f"max_distance must be finite and > 0 m, and needs near; got {max_distance!r}")
     if marker_width is not None and tube_radius is None:
         raise ValueError("marker_width (one-half detection) needs tube_radius: the axis of a half-hidden "
                          "marker comes from the bare tube beside it")
@@ -358,8 +363,6 @@ def detect_marker(
     rgb = np.asarray(frame.rgb)
     mask_a = color_mask(rgb, color_a, hue_tolerance)
     mask_b = color_mask(rgb, color_b, hue_tolerance)
-    blobs_a = _components(mask_a, min_pixels)
-    blobs_b = _components(mask_b, min_pixels)
     camera_position = transform[:3, 3]
 
     def clouds_of(blobs):
@@ -368,23 +371,33 @@ def detect_marker(
         keep = [i for i, c in enumerate(clouds) if len(c) >= 3]  # blobs seen (almost) only through holes
         return [blobs[i] for i in keep], [clouds[i] for i in keep]
 
-    blobs_a, clouds_a = clouds_of(blobs_a)
-    blobs_b, clouds_b = clouds_of(blobs_b)
-    # Pair the halves: adjacent rings have centroids a few radii apart at most.
-    pairs = []
-    for ia, pa in enumerate(clouds_a):
-        for ib, pb in enumerate(clouds_b):
-            gap = np.linalg.norm(pa.mean(axis=0) - pb.mean(axis=0))
-            if gap < 6.0 * radius:
-                pairs.append((ia, ib))
+    def paired(erode):
+        blobs_a, clouds_a = clouds_of(_components(mask_a, min_pixels, erode))
+        blobs_b, clouds_b = clouds_of(_components(mask_b, min_pixels, erode))
+        # Pair the halves: adjacent rings have centroids a few radii apart at most.
+        pairs = []
+        for ia, pa in enumerate(clouds_a):
+            for ib, pb in enumerate(clouds_b):
+                gap = np.linalg.norm(pa.mean(axis=0) - pb.mean(axis=0))
+                if gap < 6.0 * radius and (max_distance is None or np.linalg.norm(
+                        np.vstack([pa, pb]).mean(axis=0) - near) <= max_distance):
+                    pairs.append((ia, ib))
+        return blobs_a, clouds_a, blobs_b, clouds_b, pairs
+
     near = None if near is None else np.asarray(near, dtype=float)
+    blobs_a, clouds_a, blobs_b, clouds_b, pairs = paired(erode=True)
+    if not pairs and marker_width is not None:
+        # A marker seen small (far away, or mostly hidden) loses a third of its pixels or more to
+        # the one-pixel erosion: pair the halves as segmented before the one-half detection.
+        blobs_a, clouds_a, blobs_b, clouds_b, pairs = paired(erode=False)
     if not pairs:
         message = (f"marker '{name}' not visible: {int(mask_a.sum())} pixels of colour a and {int(mask_b.sum())} "
-                   f"pixels of colour b, no adjacent pair of blobs with at least {min_pixels} pixels each")
+                   f"pixels of colour b, no adjacent pair of blobs with at least {min_pixels} pixels each"
+                   + ("" if max_distance is None else f" within {max_distance:.2f} m of the expected position"))
         if marker_width is None:
             raise MarkerNotFound(message)
         return _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tube_radius, tube_window,
-                            tube_max_saturation, optical_frame, marker_width, transform, message)
+                            tube_max_saturation, optical_frame, marker_width, transform, message, max_distance)
     if near is not None:
         key = lambda p: np.linalg.norm(np.vstack([clouds_a[p[0]], clouds_b[p[1]]]).mean(axis=0) - near)
     else:
@@ -441,7 +454,8 @@ def detect_marker(
 
 
 def _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tube_radius, tube_window,
-                 tube_max_saturation, optical_frame, marker_width, transform, message) -> MarkerDetection:
+                 tube_max_saturation, optical_frame, marker_width, transform, message,
+                 max_distance=None) -> MarkerDetection:
     """One half of the marker in view (the other hidden): its visible part, not eroded (a half
     hidden but for a sliver a few pixels wide would vanish in the one-pixel erosion), the axis
     from the bare tube next to it, the position from the half's outer edge."""
@@ -450,7 +464,8 @@ def _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tub
     for half, mask in (("a", mask_a), ("b", mask_b)):
         for blob in _components(mask, min_pixels, erode=False):
             cloud = _reject_depth_outliers(_points(frame, blob, transform, optical_frame), camera_position, radius)
-            if len(cloud) >= min_pixels:
+            if len(cloud) >= min_pixels and (max_distance is None
+                                             or np.linalg.norm(cloud.mean(axis=0) - near) <= max_distance):
                 candidates.append((half, blob, cloud))
     if not candidates:
         raise MarkerNotFound(f"{message}, nor one half with {min_pixels}")

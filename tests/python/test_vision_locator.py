@@ -225,3 +225,18 @@ def test_survey_reports_which_markers_one_look_sees_and_how_well(simulator):
     rows = locator(simulator, camera).survey(near)
     assert [r["found"] for r in rows] == [False, True, True, False]
     assert rows[0]["reason"].startswith("marker 'marker0' not visible: ")
+
+
+def test_a_marker_of_the_same_colours_elsewhere_is_not_taken_for_it(simulator):
+    """Markers 0 and 3 share their colours. The overview camera (far: about 45 pixels per half)
+    sees marker 0 whole and too little of marker 3: marker 3 must not be located at marker 0,
+    0.8 m away along the tube, but fail; marker 0 is found (its halves paired as segmented, the
+    erosion would leave too few pixels)."""
+    overview = sim.SimCamera(simulator, camera="overview")
+    vision = locator(simulator, overview, axis="tube", marker_width=simulator.params.marker_width)
+    vision.locate("right", spec(simulator, 0))
+    assert vision.last_detection.halves == "ab"
+    assert np.linalg.norm(vision.last_detection.position - truth(simulator, 0.225)[0]) < 0.003
+    with pytest.raises(MarkerNotFound, match=r"marker 'marker3' not visible: .* within 0\.40 m of the expected "
+                                             r"position, nor one half with 30"):
+        vision.locate("left", spec(simulator, 3))
