@@ -21,9 +21,12 @@ outcome: with a noise-free camera the wrapped robot inserts into both constraint
 execution.
 
     python examples/02_drive_a_robot.py [--out DIR] [--quick] [--demo demo.h5]
+        [--axis marker|tube] [--frames N] [--camera-seed S]
 
 --demo: the demonstration to execute (default: record one with the virtual operator, seed 0, into
 DIR/demo.h5, about two minutes). --quick: a short grasp-and-lift plan on the default scene instead.
+--axis, --frames: VisionLocator's estimator and depth frames per look (default marker, 8);
+--axis tube also locates a half-hidden marker (marker_width). --camera-seed: the camera's noise seed.
 """
 from __future__ import annotations
 
@@ -35,7 +38,7 @@ import numpy as np
 
 import dlomimic
 from dlomimic import sim
-from dlomimic.perception import VisionLocator
+from dlomimic.perception import AXIS_ESTIMATORS, VisionLocator
 
 ARMS = ("left", "right")
 FORCE_NOISE = 0.3    # std of the force noise [N]
@@ -96,6 +99,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("out"))
     parser.add_argument("--quick", action="store_true", help="a short grasp-and-lift plan")
     parser.add_argument("--demo", type=Path, help="demonstration to execute (default: record one)")
+    parser.add_argument("--axis", choices=AXIS_ESTIMATORS, default="marker", help="VisionLocator's axis estimator")
+    parser.add_argument("--frames", type=int, default=8, help="depth frames averaged per look (default 8)")
+    parser.add_argument("--camera-seed", type=int, default=0, help="seed of the camera's depth noise")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
 
@@ -114,8 +120,10 @@ def main() -> None:
     plan = sim.grasp_and_lift_plan(simulator) if demo is None else dlomimic.to_task_plan(dlomimic.extract_plan(demo), demo)
 
     robot = LaggyNoisyRobot(sim.SimRobot(simulator, seed=0), seed=0)
-    camera = sim.SimCamera(simulator, depth_noise=0.002, seed=0)
-    locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius, frames=8)
+    camera = sim.SimCamera(simulator, depth_noise=0.002, seed=args.camera_seed)
+    locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius,
+                            frames=args.frames, axis=args.axis,
+                            marker_width=simulator.params.marker_width if args.axis == "tube" else None)
     params = dlomimic.TaskRunnerParams()
     params.base_pose = simulator.base_pose()
     params.grip_check.tube_diameter = 2 * simulator.params.tube_radius
