@@ -410,13 +410,21 @@ def detect_marker(
     a_to_b = _unit(centroid_b - centroid_a)
     centred = points - points.mean(axis=0)
     _, singular, vt = np.linalg.svd(centred, full_matrices=False)
-    direction = vt[0] if singular[0] > 1.5 * singular[1] else a_to_b
+    refine = tube_radius is not None and tube_refinement
+    if refine:
+        # Of the principal directions, the one along the halves' centroids: depth outliers (a
+        # misregistered depth image gives the ring's silhouette the table's depth behind it) can
+        # spread the points along the line of sight more than along the 30 mm marker, and a fit
+        # started across the tube does not come back.
+        direction = vt[int(np.argmax(np.abs(vt @ a_to_b)))]
+    else:
+        direction = vt[0] if singular[0] > 1.5 * singular[1] else a_to_b
     direction = direction if direction @ a_to_b >= 0 else -direction
     start = _start_behind(points, direction, camera_position, radius)
     f_scale = 0.3 * radius
     axis_point, axis, residual_rms = _fit_cylinder(points, direction, start, radius, f_scale)
     fitted, radii, tube = points, radius, points[:0]
-    if tube_radius is not None and tube_refinement:
+    if refine:
         # The marker is short (about as long as wide); the bare tube next to it continues the same
         # axis over a longer baseline. Its surface points (within tube_window of the marker along the
         # axis, at tube_radius from it) join the fit for a better direction. Only unsaturated pixels

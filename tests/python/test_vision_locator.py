@@ -240,3 +240,22 @@ def test_a_marker_of_the_same_colours_elsewhere_is_not_taken_for_it(simulator):
     with pytest.raises(MarkerNotFound, match=r"marker 'marker3' not visible: .* within 0\.40 m of the expected "
                                              r"position, nor one half with 30"):
         vision.locate("left", spec(simulator, 3))
+
+
+def test_the_tube_fit_keeps_the_axis_under_misregistered_depth(simulator):
+    """Depth 2 px off the colour image across the tube (`depth_shift`): the ring's silhouette pixels
+    read the table behind it, outliers along the line of sight. The tube-refined fit keeps the axis
+    within 0.5 deg (it starts from the principal direction along the halves, and the M-estimator
+    weighs the outliers by their distance); the misregistration itself moves the measured surface,
+    so the position is only within 8 mm."""
+    errors = []
+    for seed in range(3):
+        camera = sim.SimCamera(simulator, depth_noise=0.002, seed=seed, depth_shift=(0, 2), hole_fraction=0.1)
+        vision = locator(simulator, camera, axis="tube")
+        frame = vision.capture()
+        for k in (1, 2):
+            position, axis = truth(simulator, simulator.params.markers[k].arc_length)
+            found = vision.detect(frame, k, spec(simulator, k).grasp_pose[:3])
+            errors.append(angle_deg(found.axis, axis))
+            assert np.linalg.norm(found.position - position) < 0.008
+    assert max(errors) <= 0.5, errors
