@@ -16,7 +16,7 @@ at the marker comes out 1.5-3.5 degrees off (8 seeds at the first look; 0.1-0.9 
 frames), the grasp is turned by that much, and the second insertion then misses constraint 2,
 with or without the wrapper (the unwrapped SimRobot on camera seeds 0, 1 and 2 as well).
 `VisionLocator(..., axis="tube")` refines the axis by the bare tube beside the marker and gets as
-close from one frame (docs/results.md#perception). The latency and the F/T noise do not change the
+close from one frame (docs/results.md, "Perception"). The latency and the F/T noise do not change the
 outcome: with a noise-free camera the wrapped robot inserts into both constraints like the plain
 execution.
 

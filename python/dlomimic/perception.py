@@ -145,7 +145,8 @@ class VisionLocator:
         points (30 mm long: a short baseline, 1-3 degrees off from one frame at 2 mm depth noise);
         "tube": the same fit joined by the bare tube's surface points within 8 cm of the marker
         (`detect_marker(..., tube_radius=...)`), a robust M-estimator (soft-L1 loss, gates re-set
-        at 3 robust sigmas), which is what docs/results.md#perception measures best.
+        at 3 robust sigmas): within 0.3 deg from one frame at 2 mm of depth noise where the marker
+        alone is 2.7 deg off (docs/results.md, "Perception").
     frames: depth images averaged per look (the robot holds still while it looks): the per-pixel
         mean of the readings of `frames` captures (holes left out), the last colour image.
     marker_width: the markers' axial length [m] (``demo.scene["marker_width"]``); when given, a
