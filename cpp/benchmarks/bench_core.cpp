@@ -11,7 +11,7 @@ static void BM_OrientationError(benchmark::State& state) {
 }
 BENCHMARK(BM_OrientationError);
 
-// ---- the control core (issue 2) ---------------------------------------------------------------
+// ---- the control core ------------------------------------------------------------------------
 #include "dlomimic/control/haptic_primitive.hpp"
 
 namespace {

@@ -189,8 +189,8 @@ void bind_scene(py::module_& m) {
         py::arg("fovy"), "Pinhole intrinsics of a camera with vertical field of view fovy [deg].");
   m.def("home_posture", &sim::home_posture, py::arg("left"), "(7,) home joint angles [rad].");
   m.def("constraint_layout", &sim::constraint_layout, py::arg("name"),
-        "The constraints of a named testbed layout ('offset', the default, or 'inline', the layout "
-        "before issue 14): a list of ConstraintPlacement for SceneParams.constraints.");
+        "The constraints of a named testbed layout ('offset', the default, or 'inline', both on "
+        "one line): a list of ConstraintPlacement for SceneParams.constraints.");
   m.attr("CONSTRAINT_LAYOUTS") = sim::constraint_layout_names();
   m.attr("ARM_JOINT_LIMITS") = sim::kArmJointLimits;
   m.attr("ARM_JOINT_VELOCITY_LIMITS") = sim::kArmJointVelocityLimits;

@@ -1,4 +1,4 @@
-"""The force figures of an execution (issue 15, "honest force figures"), from the TaskRunner's
+"""The force figures of an execution, from the TaskRunner's
 statistics of every recorded cycle: the peak |f| per arm and primitive kind and over the whole
 execution, the peak internal force while both hands hold the tube, and where a safety stop
 happened. Definitions (the internal force's formula and sign): docs/execution.md.

@@ -1,4 +1,4 @@
-"""Each insertion on its own (issue 14): from the changes of `Simulator.constraint_status()` seen
+"""Each insertion on its own: from the changes of `Simulator.constraint_status()` seen
 during a run, when each constraint first held the tube and whether it let it go again.
 
 A run's success is the final configuration (both constraints hold the tube at the end:

@@ -137,7 +137,7 @@ const std::vector<SceneField>& scene_fields() {
       integer("tube_segments", &P::tube_segments, "-", "capsule segments (>= 20)"),
       integer("tube_root_segment", &P::tube_root_segment, "-",
               "segment carrying the tube's free joint: -1 = the middle one (default), 0 = the end "
-              "at arc length 0 (the tree before 2026-12-14)"),
+              "at arc length 0 (the tree of the oldest committed recordings)"),
       real("tube_bending_stiffness", &P::tube_bending_stiffness, "N m^2", "EI"),
       real("tube_damping", &P::tube_damping, "N m s/rad", "ball-joint damping"),
       real("tube_friction", &P::tube_friction, "-", "sliding friction of the tube"),

@@ -22,7 +22,7 @@ def add_parser(subparsers) -> None:
     demo.add_argument("--seed", type=seed, default=0, help="operator seed, 0..2^63-1 (default %(default)s)")
     demo.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
                       help="testbed layout of the constraints (docs/simulation.md): offset (default, each "
-                      "constraint needs its own insertion) or inline (the layout before issue 14)")
+                      "constraint needs its own insertion) or inline (both on one line)")
     demo.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
                       help="override one SceneParams field of the recorded scene (value as JSON), e.g. "
                       "tube_segments=20 for the discretisation study (docs/performance.md)")

@@ -21,8 +21,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--perception", choices=("vision", "oracle"), default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
-                        help="testbed layout of the recorded demonstration: offset (default) or inline "
-                        "(the layout before issue 14); a --demo file keeps its own")
+                        help="testbed layout of the recorded demonstration: offset (default: each constraint "
+                        "needs its own insertion) or inline (both on one line); a --demo file keeps its own")
     parser.add_argument("--conditions", type=_conditions, default=list(CONDITIONS), metavar="C1,C2",
                         help="comma-separated Table I conditions to execute (default zero,normal,high)")
     parser.add_argument("--workers", type=int, default=None,

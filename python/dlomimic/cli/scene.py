@@ -14,7 +14,7 @@ def add_parser(subparsers) -> None:
     what.add_argument("--json", action="store_true", help="facts of the built model as JSON")
     what.add_argument("--xml", action="store_true", help="the MJCF text that is loaded")
     parser.add_argument("--layout", choices=LAYOUTS, default=None,
-                        help="testbed layout of the constraints: offset (the default) or inline (before issue 14)")
+                        help="testbed layout of the constraints: offset (the default: each constraint needs its own insertion) or inline (both on one line)")
     parser.add_argument("--params", metavar="FILE", help="SceneParams as JSON (SceneParams.to_dict())")
     parser.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
                         help="override one SceneParams field (value as JSON)")

@@ -25,7 +25,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--width", type=positive_int, default=1200)
     parser.add_argument("--height", type=positive_int, default=800)
     parser.add_argument("--layout", choices=LAYOUTS, default=LAYOUTS[0],
-                        help="testbed layout of the constraints: offset (default) or inline (before issue 14)")
+                        help="testbed layout of the constraints: offset (default: each constraint needs its own insertion) or inline (both on one line)")
     parser.set_defaults(func=run)
 
 

@@ -319,7 +319,7 @@ class GroupSummary:
                        peak_force_max_n=float(row["peak_force_max_n"]), statuses=statuses,
                        insertions=tuple(InsertionSummary.from_row(c, row) for c in (1, 2)
                                         if f"constraint_{c}_reported" in row),
-                       # CSVs written before issue 15 have no force columns: NaN / empty
+                       # CSVs without force columns (older tables): NaN / empty
                        peak_force_by_kind_max_n={kind: float(row.get(f"peak_force_{kind}_max_n") or math.nan)
                                                  for kind in KINDS},
                        internal_force_max_n=float(row.get("internal_force_max_n") or math.nan),

@@ -55,8 +55,8 @@ def format_table2(summaries: Sequence[GroupSummary], info: dict | None = None) -
                      f"| {_fmt(s.time_mean_s)} ± {_fmt(s.time_std_s)} "
                      f"| {_fmt(s.peak_force_mean_n)} / {_fmt(s.peak_force_max_n)} | {format_peaks(s)} "
                      f"| {_fmt(s.internal_force_max_n)} | {statuses} | {format_safety_stops(s)} |")
-    lines += ["", "Peak force M is the Manipulate primitives' (both arms; the figure of the tables before "
-              "issue 15); peak G / S / M / I is the largest per-trial peak |f| of each primitive kind over "
+    lines += ["", "Peak force M is the Manipulate primitives' (both arms; the figure of the older "
+              "tables); peak G / S / M / I is the largest per-trial peak |f| of each primitive kind over "
               "every recorded cycle (`-`: not reported, trial lines from before); internal force is the "
               "signed f_int (+ the hands pull the tube apart, - they push it together) of the trial with "
               "the largest |f_int| while both hands held the tube (docs/execution.md)."]

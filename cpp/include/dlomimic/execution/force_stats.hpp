@@ -1,6 +1,6 @@
 #pragma once
 // The measured forces of an execution, from every recorded cycle (the robot's state after the
-// cycle's step, i.e. what the recording holds; issue 15's "honest force figures"):
+// cycle's step, i.e. what the recording holds):
 //   - the peak |f| (force part of ArmState::wrench) per arm and primitive kind, the kind being the
 //     arm's primitive in the combined state the cycle ran in (its look and present stages too);
 //   - the peak internal force while both hands hold the tube, the component of the two hands'

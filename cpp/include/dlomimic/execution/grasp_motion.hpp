@@ -25,7 +25,7 @@ struct GraspMotionParams {
   //! A carry that ends higher than the grasp rises straight up to its end height first and then
   //! moves across (as a hand lifts a held tube clear of walls before carrying it over them), instead
   //! of one straight line, on which the tube dragged over constraint 2's walls on the offset testbed
-  //! layout (issue 14). false: the straight line (results recorded before issue 14).
+  //! layout. false: the straight line (the inline layout's committed results).
   bool lift_first = true;
   double settle_time = 0.2;    //!< hold at the pre-grasp and the grasp pose before moving on [s]
   //! Force-limited descent (beyond the paper; 0 = off, the paper's position control): the descent

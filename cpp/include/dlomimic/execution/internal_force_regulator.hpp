@@ -1,6 +1,6 @@
 #pragma once
-// Internal-force regulation of a Support (beyond the paper; issue 15: "the 80-123 N stops come from
-// the two arms fighting over the tube"). While both hands hold the tube, the supporting arm (the
+// Internal-force regulation of a Support (beyond the paper: large safety stops came from the two
+// arms fighting over the tube). While both hands hold the tube, the supporting arm (the
 // position-controlled holder; the other hand carries the tube in its Grasp, or releases it while the
 // Support presents it) yields along the line between the hands so that the internal force f_int
 // (force_stats.hpp: + the hands pull the tube apart, - they push it together) stays inside the band

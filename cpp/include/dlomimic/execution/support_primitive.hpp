@@ -28,8 +28,8 @@ struct SupportParams {
   MinJerkParams motion = {0.08, 0.5, 0.5};  //!< speeds of the demonstrated support motion
   //! A support motion that ends higher rises straight up to its end height first and then moves
   //! across (the holding hand lifts the tube clear of the walls before carrying it over them; on the
-  //! offset testbed layout the straight line dragged it over constraint 2's walls, issue 14).
-  //! false: one straight line (results recorded before issue 14).
+  //! offset testbed layout the straight line dragged it over constraint 2's walls).
+  //! false: one straight line (the inline layout's committed results).
   bool lift_first = true;
 
   //! Throws ParameterError naming the field and value unless grip_force > 0, loss_time >= 0.

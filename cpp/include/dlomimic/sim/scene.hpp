@@ -30,11 +30,11 @@ struct ConstraintPlacement {
 };
 
 //! The named placements of the constraints c1, c2 (docs/simulation.md, "Testbed layout"):
-//! - "offset" (the default since issue 14): c1 at (0, -0.25), c2 at (-0.10, +0.25), both with walls
+//! - "offset" (the default): c1 at (0, -0.25), c2 at (-0.10, +0.25), both with walls
 //!   along y. c2 stands 0.10 m (twice the gap) towards the robot from c1's line, so a tube laid
 //!   straight through c1 passes beside c2, and the final configuration bends the tube (an S-bend
 //!   of 0.10 m over the 0.5 m between the gaps): each constraint needs its own insertion.
-//! - "inline" (before issue 14): c1 at (0, -0.25), c2 at (0, +0.25): one straight line, so the
+//! - "inline": c1 at (0, -0.25), c2 at (0, +0.25): one straight line, so the
 //!   first insertion threads both. Recordings store their constraints, so they replay on theirs.
 //! Throws ParameterError naming the valid names for any other name.
 std::vector<ConstraintPlacement> constraint_layout(const std::string& name);
@@ -73,7 +73,7 @@ struct SceneParams {
   int tube_segments = 25;        //!< capsule segments (>= 20) [-]
   //! The segment that carries the tube's free joint, the root of its kinematic tree; the other
   //! segments hang off it in two chains of ball joints [-]. -1 (default) = the middle segment
-  //! (tube_segments / 2), 0 = the end at arc length 0 (the tree before 2026-12-14). The same
+  //! (tube_segments / 2), 0 = the end at arc length 0 (the oldest committed recordings). The same
   //! bodies, joints, springs and contacts either way (the physics is the same; docs/performance.md
   //! shows the equivalence), but a contact on segment i spans the DoFs from the root to i, so the
   //! middle root halves the constraint Jacobian's fill and the mass matrix's.
