@@ -50,6 +50,8 @@ void bind_sim_robot(py::module_& m) {
       .def_readwrite("limit_clearance", &sim::CartesianControllerParams::limit_clearance,
                      "targets stay this far inside the joint limits [rad]");
 
+  m.attr("TESTBED_NOISE") = sim::SimRobotParams().testbed_noise;  // Sec. IV-B, once: sim_robot.hpp
+
   py::class_<SimRobot, RobotInterface, std::shared_ptr<SimRobot>>(
       m, "SimRobot",
       "The simulated robot (RobotInterface): commanded end-effector poses (base frame) -> "
@@ -69,9 +71,10 @@ void bind_sim_robot(py::module_& m) {
              return new SimRobot(simulator, p);
            }),
            py::arg("simulator"), py::arg("limits") = nullptr, py::arg("control") = nullptr,
-           py::arg("testbed_noise") = 0.005, py::arg("seed") = 0, py::keep_alive<1, 2>(),
+           py::arg("testbed_noise") = sim::SimRobotParams().testbed_noise, py::arg("seed") = 0,
+           py::keep_alive<1, 2>(),
            "SimRobot(simulator, limits=SafetyLimits(), control=CartesianControllerParams(), "
-           "testbed_noise=0.005 [m], seed=0). The simulator is kept alive by the robot.")
+           "testbed_noise=TESTBED_NOISE [m], seed=0). The simulator is kept alive by the robot.")
       .def_property_readonly("limits", [](const SimRobot& r) { return r.params().limits; },
                              "SafetyLimits (a copy)")
       .def_property_readonly("simulator", &SimRobot::simulator, py::return_value_policy::reference_internal)

@@ -18,13 +18,14 @@ import os
 import time
 from pathlib import Path
 
+from .execution_options import CONDITIONS
 from .strict_json import json_text
 
 __all__ = ["main_job"]
 
 
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
-             demo_seed: int = 0, conditions=("zero", "normal", "high"), progress: bool = True,
+             demo_seed: int = 0, conditions=CONDITIONS, progress: bool = True,
              perception: str = "vision", overwrite: bool = False, layout: str = "offset",
              workers: int | None = None) -> dict:
     """Runs the main job (see the module docstring); returns the summary written to table2.json.
@@ -100,7 +101,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     print(f"{'condition':<10} {'time':>8} {'constraint 1':>13} {'constraint 2':>13}  stop")
     for r in results:
         print(f"{r.condition:<10} {r.time_s:>6.1f} s {'success' if r.constraint_1 else 'fail':>13} "
-              f"{'success' if r.constraint_2 else 'fail':>13}  {r.reason}")
+              f"{'success' if r.constraint_2 else 'fail':>13}  {r.reason.name}")
     wall["total"] = time.perf_counter() - t0
     summary = {
         "demonstration": str(demo),

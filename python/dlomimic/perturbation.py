@@ -19,13 +19,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._core import ParameterError
+from ._core import sim as _sim
 
 __all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "ERROR_DIRECTIONS",
            "Perturbation", "PerturbationModel"]
 
 BASE_POSITION_ERROR = 0.01  #: bound of the base position error, Sec. IV-B [m]
 BASE_YAW_ERROR = 0.001  #: bound of the base yaw error, Sec. IV-B [rad]
-TRACKING_ERROR = 0.005  #: bound of the testbed estimate's tracking error, Sec. IV-B [m]
+#: bound of the testbed estimate's tracking error, Sec. IV-B [m] (the simulated robot's default)
+TRACKING_ERROR = _sim.TESTBED_NOISE
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
 #: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.

@@ -36,9 +36,20 @@ enable_stage_timers = _sim.enable_stage_timers
 HandParams = _sim.HandParams
 TeleopSession = _sim.TeleopSession
 # Cartesian control and the safety layer on the simulated robot (sim_robot.hpp): `SimRobot(sim,
-# limits=dlomimic.SafetyLimits(), control=CartesianControllerParams(), testbed_noise=0.005, seed=0)`.
+# limits=dlomimic.SafetyLimits(), control=CartesianControllerParams(), testbed_noise=TESTBED_NOISE, seed=0)`.
 CartesianControllerParams = _sim.CartesianControllerParams
 SimRobot = _sim.SimRobot
+
+
+def _session_hooks(robot) -> tuple:
+    """The simulated robot's `SessionHook`s, which `run_plan` asks every robot for: a recorded
+    session also keeps the simulator's state for `dlomimic.render` (`SimulatorStateLog`)."""
+    from .state_recording import SimulatorStateLog
+
+    return (SimulatorStateLog(robot.simulator),)
+
+
+SimRobot.session_hooks = _session_hooks
 camera_intrinsics = _sim.camera_intrinsics
 generate_mjcf = _sim.generate_mjcf
 home_posture = _sim.home_posture

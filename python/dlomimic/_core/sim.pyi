@@ -21,6 +21,7 @@ ARM_JOINT_VELOCITY_LIMITS: list
 CONSTRAINT_LAYOUTS: list
 #: Default rate of Simulator.start_state_log [Hz] (sim/state_log.hpp).
 STATE_LOG_RATE_HZ: float
+TESTBED_NOISE: float  # [m] SimRobot's default bound of the testbed estimate's tracking error (paper Sec. IV-B)
 
 class CameraIntrinsics:
     @property

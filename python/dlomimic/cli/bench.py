@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..bench import BENCHMARKS, DEFAULT_DEMO
+from ..execution_options import CONDITIONS, PERCEPTIONS
 from ..strict_json import json_text
 
 
@@ -15,9 +16,9 @@ def add_parser(subparsers) -> None:
     execution.add_argument("--demo", help=f"demonstration to execute (default {DEFAULT_DEMO}, recorded "
                                           "with seed 0 if missing; bench remote: its whole task, default "
                                           "a grasp and lift on the default scene)")
-    execution.add_argument("--condition", default="normal", choices=("zero", "normal", "high"))
+    execution.add_argument("--condition", default="normal", choices=CONDITIONS)
     execution.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
-    execution.add_argument("--perception", default="vision", choices=("vision", "oracle"))
+    execution.add_argument("--perception", default="vision", choices=PERCEPTIONS)
     execution.add_argument("--compare", metavar="REV",
                            help="also time the build of git revision REV, interleaved in the same run")
     execution.add_argument("--repeats", type=int, default=2,

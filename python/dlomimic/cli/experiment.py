@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
@@ -160,7 +160,7 @@ def add_parser(subparsers) -> None:
     sweep.add_argument("--param", action="append", required=True, help="parameter name (repeat for a 2-D grid)")
     sweep.add_argument("--values", action="append", required=True,
                        help="comma-separated values for the preceding --param: numbers or x<factor>")
-    sweep.add_argument("--condition", default="normal", choices=["zero", "normal", "high"])
+    sweep.add_argument("--condition", default="normal", choices=CONDITIONS)
     sweep.set_defaults(func=_run_sweep)
 
     fig6 = commands.add_parser("fig6", help="Fig. 6: grasping sequence and extracted states of the demonstration")
