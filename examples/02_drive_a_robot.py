@@ -117,24 +117,24 @@ def main() -> None:
         scene = sim.SceneParams.from_dict(demo.scene)
     simulator = sim.Simulator(scene)
     simulator.reset()
-    plan = sim.grasp_and_lift_plan(simulator) if demo is None else dlomimic.to_task_plan(dlomimic.extract_plan(demo), demo)
+    # The extracted plan carries the whole demonstrated task and its scene; the hand-built
+    # grasp-and-lift TaskPlan needs the scene passed along.
+    plan = sim.grasp_and_lift_plan(simulator) if demo is None else dlomimic.extract_plan(demo)
 
     robot = LaggyNoisyRobot(sim.SimRobot(simulator, seed=0), seed=0)
     camera = sim.SimCamera(simulator, depth_noise=0.002, seed=args.camera_seed)
     locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius,
                             frames=args.frames, axis=args.axis,
                             marker_width=simulator.params.marker_width if args.axis == "tube" else None)
-    params = dlomimic.TaskRunnerParams()
-    params.base_pose = simulator.base_pose()
-    params.grip_check.tube_diameter = 2 * simulator.params.tube_radius
-    duration = plan.steps[-1].end - plan.steps[0].start
-    result = dlomimic.run_plan(plan, robot, locator, params=params, record=args.out / "drive_a_robot.h5",
-                               judge=simulator.constraint_status, timeout=2.5 * duration + 60.0,
-                               scene=scene.to_dict())
+    steps = plan.steps if demo is None else plan.segments
+    duration = steps[-1].end - steps[0].start
+    options = dlomimic.SessionOptions(record=args.out / "drive_a_robot.h5", timeout=2.5 * duration + 60.0)
+    result = dlomimic.run_plan(plan, robot, locator, options=options, judge=simulator.constraint_status,
+                               scene=scene)
     summary = {key: value for key, value in result.to_dict().items() if key not in ("grasps", "constraint_events")}
     summary["wall_us_per_cycle"] = 1e6 * result.wall_time_s / max(result.time_s / robot.period(), 1.0)
     (args.out / "drive_a_robot.json").write_text(json.dumps(summary, indent=2))
-    print(f"reason: {result.reason} ({result.message})")
+    print(f"reason: {result.reason.name} ({result.message})")
     print(f"constraint_1: {result.constraint_1}")
     print(f"constraint_2: {result.constraint_2}")
     print(f"time_s: {result.time_s:.1f} robot, {result.wall_time_s:.1f} wall "

@@ -115,13 +115,13 @@ def simulated(contact_force: float) -> None:
             params.grasp.motion.speed = speed
             path = os.path.join(folder, f"{speed}_{force}.h5")
             result = dlomimic.run_plan(plan, sim.SimRobot(simulator), LoweredLocator(simulator, 0.03), params=params,
-                                       record=path)
+                                       options=dlomimic.SessionOptions(record=path), scene=simulator.params)
             with h5py.File(path, "r") as f:
                 magnitude = np.linalg.norm(f["left/wrench"][:, :3], axis=1)
                 grip = f["left/gripper_command"][:]
             last = int(np.argmax(magnitude))
             print(f"   {speed:.3f} m/s | {force:4.0f} N | {magnitude[last]:6.1f} N | {magnitude[last - 2]:5.1f}, "
-                  f"{magnitude[last - 1]:5.1f} N | {'closing' if grip[last] > 0 else 'open'} | {result.reason}")
+                  f"{magnitude[last - 1]:5.1f} N | {'closing' if grip[last] > 0 else 'open'} | {result.reason.name}")
 
 
 def main() -> None:

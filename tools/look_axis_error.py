@@ -39,8 +39,8 @@ def main() -> None:
     params = dlomimic.TaskRunnerParams()
     params.base_pose = simulator.base_pose()
     runner = dlomimic.TaskRunner(sim.SimRobot(simulator, seed=0),
-                                 dlomimic.to_task_plan(dlomimic.extract_plan(demo), demo), params)
-    while runner.run(2000) != "need_grasp_target":
+                                 dlomimic.to_task_plan(dlomimic.extract_plan(demo)), params)
+    while runner.run(2000) is not dlomimic.RunReason.need_grasp_target:
         runner.clear_block()
     arm, spec = runner.pending_grasp_arm, runner.pending_grasp
     oracle = OracleLocator(simulator)

@@ -24,7 +24,6 @@ import dlomimic
 from dlomimic import Trajectory, execution
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.plan import Plan, extract_plan
-from dlomimic.task_plan import to_task_plan
 
 
 def registered(plan: Plan, shift: np.ndarray) -> Plan:
@@ -54,10 +53,7 @@ def main() -> None:
     c, s = np.cos(-drawn.dyaw), np.sin(-drawn.dyaw)
     shift = -np.array([c * drawn.dx - s * drawn.dy, s * drawn.dx + c * drawn.dy, 0.0])
     run = dataclasses.replace(spec.run_options(), record=args.record, overwrite=True)
-    # The TaskPlan with the demonstration: execute(Plan) alone would drop the Grasp carries and the
-    # Support motions, which to_task_plan takes from the demonstration's recorded poses.
-    task = to_task_plan(registered(extract_plan(demo), shift), demo)
-    result = execution.execute(task, spec.execution_condition, args.seed,
+    result = execution.execute(registered(extract_plan(demo), shift), spec.execution_condition, args.seed,
                                perturbation=spec.perturbation_model(), control=spec.control_options(), run=run,
                                scene=demo.scene).to_dict()
     print(json.dumps({"condition": args.condition, "seed": args.seed, "base_error": args.base_error,

@@ -28,6 +28,17 @@ void bind_copy(py::class_<T>& c) {
 }  // namespace
 
 void bind_task_runner(py::module_& m) {
+  py::enum_<RunReason> reason(m, "RunReason",
+                              "Why TaskRunner.run returned or a session stopped (a pause: "
+                              "need_grasp_target, block_full, cycles_done; an end: the others). "
+                              "Members are named as recorded: RunReason.done.name == 'done'.");
+  for (RunReason r : {RunReason::NeedGraspTarget, RunReason::BlockFull, RunReason::CyclesDone,
+                      RunReason::Done, RunReason::Timeout, RunReason::SafetyStop,
+                      RunReason::PhysicsError, RunReason::InvalidInput, RunReason::GraspFailed,
+                      RunReason::SupportLost, RunReason::RobotFault, RunReason::MarkerNotFound,
+                      RunReason::Interrupted}) {
+    reason.value(to_string(r), r);
+  }
   py::class_<GripCheck> grip_check(m, "GripCheck",
                                    "Grasp check by the gripper opening where the grasp point is NaN "
                                    "(not measured): holding = |opening - tube_diameter| <= "
@@ -54,7 +65,7 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("lift", &GraspMotionParams::lift, "lift after the grasp [m]")
       .def_readwrite("lift_first", &GraspMotionParams::lift_first,
                      "a carry that ends higher rises straight up first, then moves across "
-                     "(false: one straight line, as before issue 14)")
+                     "(false: one straight line, the inline layout's committed results)")
       .def_readwrite("settle_time", &GraspMotionParams::settle_time, "[s]")
       .def_readwrite("contact_force", &GraspMotionParams::contact_force,
                      "force-limited descent: close where the measured |f| first exceeds it [N] (0: off, "
@@ -66,7 +77,7 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("loss_time", &SupportParams::loss_time, "[s]")
       .def_readwrite("lift_first", &SupportParams::lift_first,
                      "a support motion that ends higher rises straight up first, then moves across "
-                     "(false: one straight line, as before issue 14)");
+                     "(false: one straight line, the inline layout's committed results)");
   py::class_<IdleParams>(m, "IdleParams", "The Idle primitive.")
       .def(py::init<>())
       .def_readwrite("release_time", &IdleParams::release_time, "[s]")
@@ -297,14 +308,13 @@ void bind_task_runner(py::module_& m) {
             }
             // Ctrl-C during a C++ loop is seen here, once the loop has returned.
             if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-            return std::string(to_string(r));
+            return r;
           },
           py::arg("max_cycles"), py::arg("pacer") = nullptr,
           "Runs up to max_cycles control cycles (paced by `pacer`, a CyclePacer, if given); returns "
-          "why it stopped: 'need_grasp_target', 'block_full', 'cycles_done', 'done', 'timeout', "
-          "'safety_stop', 'physics_error', 'invalid_input', 'grasp_failed', 'support_lost', "
-          "'robot_fault' (a non-finite state or a deadline overrun beyond the pacer's bound; "
-          "message names it). An exception of the robot propagates (dlomimic.RobotError for a "
+          "why it stopped, a RunReason: need_grasp_target, block_full, cycles_done, done, timeout, "
+          "safety_stop, physics_error, invalid_input, grasp_failed, support_lost, robot_fault (a "
+          "non-finite state or a deadline overrun beyond the pacer's bound; message names it). An exception of the robot propagates (dlomimic.RobotError for a "
           "Python robot, naming the call) and stops the runner.")
       .def(
           "set_grasp_target",

@@ -31,6 +31,7 @@ from ._core import (
     time_haptic_primitive_steps,
     ArmState,
     RobotInterface,
+    RunReason,
     CyclePacer,
     CycleTiming,
     ManualPacerClock,
@@ -79,6 +80,7 @@ _LAZY = {
     "PlanStep": "plan",
     "extract_plan": "plan",
     "ExecutionResult": "session",
+    "SessionOptions": "session",
     "run_plan": "session",
     "to_task_plan": "task_plan",
     "Perturbation": "perturbation",
@@ -89,8 +91,8 @@ _LAZY = {
     "RecordingSummary": "inspection",
     "inspect_recording": "inspection",
 }
-#: Submodules that `import dlomimic` used to load eagerly: `dlomimic.sim.Simulator` keeps working
-#: after a bare `import dlomimic`.
+#: Submodules reachable as attributes after a bare `import dlomimic` (`dlomimic.sim.Simulator`),
+#: loaded on first use.
 _SUBMODULES = ("demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
                "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
                "bench", "replay", "so3", "render", "state_recording")
@@ -128,6 +130,7 @@ __all__ = [
     "time_haptic_primitive_steps",
     "ArmState",
     "RobotInterface",
+    "RunReason",
     "CyclePacer",
     "CycleTiming",
     "ManualPacerClock",
@@ -169,6 +172,7 @@ __all__ = [
     "PlanStep",
     "extract_plan",
     "ExecutionResult",
+    "SessionOptions",
     "run_plan",
     "to_task_plan",
     "Perturbation",

@@ -224,16 +224,17 @@ demo = dlomimic.Demonstration.load(demo)
 known = sim.SceneParams().to_dict()
 scene = sim.SceneParams.from_dict({k: v for k, v in demo.scene.items() if k in known})
 cpu0, wall0 = time.process_time(), time.perf_counter()
-if hasattr(dlomimic, "RunOptions"):  # the typed options (issue 12)
+if hasattr(dlomimic, "RunOptions"):  # a revision with the typed options
     run = dlomimic.RunOptions(perception=perception, record=record, overwrite=True)
     result = dlomimic.execute(demo, condition, seed, run=run, scene=scene)
 else:
     result = dlomimic.execute(demo, condition, seed, perception=perception, scene=scene)
 print(json.dumps({"robot_time_s": result.time_s, "wall_time_s": time.perf_counter() - wall0,
-                  "cpu_s": time.process_time() - cpu0, "reason": result.reason,
+                  "cpu_s": time.process_time() - cpu0,
+                  "reason": getattr(result.reason, "name", result.reason),  # a RunReason, or text in older builds
                   "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
                   "peak_force": result.peak_force,
-                  # builds before the timing breakdown (2026-12-14) have no `timing`
+                  # older builds have no timing breakdown
                   "recording_s": getattr(result, "timing", {}).get("recording_s")}))
 """
 
@@ -300,7 +301,7 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
         "condition": condition,
         "seed": seed,
         "perception": perception,
-        "outcome": {"reason": result.reason, "constraint_1": result.constraint_1,
+        "outcome": {"reason": result.reason.name, "constraint_1": result.constraint_1,
                     "constraint_2": result.constraint_2, "peak_force": result.peak_force},
         **({"recorded": recorded} if record else {}),
         "robot_time_s": result.time_s,
@@ -449,7 +450,7 @@ def teleop_figures(steps: int = 3000) -> dict:
 
 
 def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
-    """The Python cost per control cycle of a Python `RobotInterface` (issue 11), two ways:
+    """The Python cost per control cycle of a Python `RobotInterface`, two ways:
 
     - a do-nothing Python robot (returns a prebuilt ArmState, counts steps) under the TaskRunner
       running a Manipulate: the whole cycle is the ~10 calls into Python (GIL, arguments, ArmState

@@ -37,7 +37,6 @@ The options come as three typed values: `PerturbationModel` (the error model),
 from __future__ import annotations
 
 import copy
-import json
 import os
 from dataclasses import asdict, replace
 
@@ -48,7 +47,7 @@ from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, Contro
                                 with_passivity)
 from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
 from .perturbation import ERROR_DIRECTIONS, Perturbation, PerturbationModel
-from .session import ExecutionResult, run_plan
+from .session import ExecutionResult, ProgressBar, SessionHook, SessionOptions, run_plan
 from .task_plan import to_task_plan
 
 __all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "ControlOptions", "RunOptions",
@@ -56,11 +55,13 @@ __all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "C
            "to_task_plan"]
 
 
-def _scene_of(demo: Demonstration | None, scene):
+def _scene_of(plan, scene):
+    """The execution's SceneParams: `scene` if given, else the plan's own (the demonstration's),
+    else the default scene (a hand-built TaskPlan)."""
     if scene is not None:
         return scene if isinstance(scene, _sim.SceneParams) else _sim.SceneParams.from_dict(dict(scene))
-    if demo is not None and demo.scene:
-        return _sim.SceneParams.from_dict(demo.scene)
+    if getattr(plan, "scene", None):
+        return _sim.SceneParams.from_dict(plan.scene)
     return _sim.SceneParams()
 
 
@@ -78,12 +79,9 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     """Executes a plan autonomously in the simulator: builds and perturbs the scene, then
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
-    demo_or_plan: a Demonstration, a path to one, a `dlomimic.plan.Plan` or a hand-built
-        `dlomimic.TaskPlan` (for the last two pass `scene`, default SceneParams()). A `Plan`
-        alone runs without the Grasp carries and the Support motions (they are the
-        demonstration's recorded poses: each Grasp holds its pose, each Support the pose it
-        starts with); to execute an edited Plan as the demonstration would, pass
-        `dlomimic.task_plan.to_task_plan(plan, demo)`.
+    demo_or_plan: a Demonstration, a path to one, a `dlomimic.Plan` (`extract_plan(demo)`, edited
+        or not: it carries the whole task and its scene) or a hand-built `dlomimic.TaskPlan`
+        (with `scene`, default SceneParams()).
     condition: "zero" | "normal" | "high" (Table I).
     seed: the perturbation's seed (`perturbation.draw(seed)`).
     perturbation: the error model (`PerturbationModel()`: the paper's Sec. IV-B; `enabled=False`
@@ -93,7 +91,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     run: perception, recording, progress and time limit (`RunOptions()`: vision, not
         recorded). A recording is written under a temporary name and renamed when complete; an
         existing file is refused at once unless `run.overwrite`.
-    scene: SceneParams (or its dict) instead of the demonstration's scene.
+    scene: SceneParams (or its dict) instead of the plan's (the demonstration's) scene.
     """
     from .plan import Plan, extract_plan
 
@@ -104,23 +102,20 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
         raise ParameterError(f"condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
     if run.record is not None:
         check_target(run.record, run.overwrite)  # at once, not after the set-up
-    demo = None
     if isinstance(demo_or_plan, (str, os.PathLike)):
-        demo = Demonstration.load(demo_or_plan)
-        plan = extract_plan(demo)
-    elif isinstance(demo_or_plan, Demonstration):
-        demo = demo_or_plan
-        plan = extract_plan(demo)
+        demo_or_plan = Demonstration.load(demo_or_plan)
+    if isinstance(demo_or_plan, Demonstration):
+        plan = extract_plan(demo_or_plan)
     elif isinstance(demo_or_plan, Plan):
         plan = demo_or_plan
     elif isinstance(demo_or_plan, TaskPlan):
         plan = None
     else:
-        raise ParameterError(f"execute: expected a Demonstration, a path or a Plan, got "
+        raise ParameterError(f"execute: expected a Demonstration, a path, a Plan or a TaskPlan, got "
                              f"{type(demo_or_plan).__name__}")
-    task = to_task_plan(plan, demo) if plan is not None else demo_or_plan
+    task = to_task_plan(plan) if plan is not None else demo_or_plan
     task.validate()
-    scene_params = _scene_of(demo, scene)
+    scene_params = _scene_of(plan, scene)
     drawn = perturbation.draw(seed)
 
     simulator = _sim.Simulator(scene_params)
@@ -147,8 +142,6 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     if control.register_references is not None:
         rp.register_references = control.register_references
     rp.absolute_carry = control.carry == "absolute"
-    rp.base_pose = simulator.base_pose()  # recorded: the true base pose in the world
-    rp.grip_check.tube_diameter = 2.0 * scene_params.tube_radius
     robot = _sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
     if run.perception == "oracle":
         locator = OracleLocator(simulator)
@@ -157,14 +150,27 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
                                 depth_noise=drawn.depth_noise, seed=drawn.seed)
         locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
 
-    def annotate(result: ExecutionResult) -> ExecutionResult:
-        timing = dict(result.timing, **_simulation_timing(robot, simulator, result.timing["loop_s"]))
-        return replace(result, condition=condition, seed=int(seed), perturbation=asdict(drawn), timing=timing)
+    hooks = [_Annotation(condition, seed, drawn, robot, simulator)]
+    if run.progress:
+        hooks.insert(0, ProgressBar(f"execute {'replay' if control.replay else condition}"))
+    # recorded with every cycle: the true (perturbed) base pose in the world
+    options = SessionOptions(record=run.record, overwrite=run.overwrite, base_pose=simulator.base_pose())
+    return run_plan(task, robot, locator, params=rp, options=options, judge=simulator.constraint_status,
+                    scene=scene_params, hooks=hooks)
 
-    return run_plan(task, robot, locator, params=rp, record=run.record, progress=run.progress,
-                    judge=simulator.constraint_status,
-                    scene=json.dumps(scene_params.to_dict(), sort_keys=True),
-                    progress_label=f"execute {'replay' if control.replay else condition}", annotate=annotate, overwrite=run.overwrite)
+
+class _Annotation(SessionHook):
+    """The simulated execution's fields of its result: condition, seed, perturbation, and the
+    simulated robot's split of the loop's time."""
+
+    def __init__(self, condition: str, seed: int, drawn: Perturbation, robot, simulator):
+        self.condition, self.seed, self.drawn = condition, int(seed), drawn
+        self.robot, self.simulator = robot, simulator
+
+    def result(self, result: ExecutionResult) -> ExecutionResult:
+        timing = dict(result.timing, **_simulation_timing(self.robot, self.simulator, result.timing["loop_s"]))
+        return replace(result, condition=self.condition, seed=self.seed, perturbation=asdict(self.drawn),
+                       timing=timing)
 
 
 def _simulation_timing(robot, simulator, loop_s: float) -> dict:

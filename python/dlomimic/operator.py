@@ -1,4 +1,4 @@
-"""The virtual operator: the built-in demonstrator of the tube-mounting task (issue 4).
+"""The virtual operator: the built-in demonstrator of the tube-mounting task.
 
 A model of a human teleoperating the robot: per arm a hand pulls the master device of the bilateral
 coupling (`dlomimic.BilateralCoupling`, C++) towards intended waypoints that move along
@@ -40,6 +40,7 @@ from typing import Callable
 import numpy as np
 
 from . import sim as _sim
+from ._core import SafetyError, SimulationError, Status
 from .demonstration import DemonstrationWriter
 from .state_recording import drain_state_log, start_state_log
 
@@ -100,7 +101,7 @@ class DemonstrationResult:
 def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
                overrides: dict | None = None) -> "_sim.SceneParams":
     """The default scene on the testbed layout `layout` (`dlomimic.sim.CONSTRAINT_LAYOUTS`: "offset",
-    the default, or "inline", the layout before issue 14) with its markers at the operator's planned
+    the default, or "inline", both constraints on one line) with its markers at the operator's planned
     grasp arc lengths. `overrides`: SceneParams fields to change (e.g. {"tube_segments": 20} for the
     discretisation study, docs/performance.md), checked like `dlomimic scene --set`; the markers are
     the operator's and cannot be overridden."""
@@ -203,7 +204,7 @@ class VirtualOperator:
         # Offset layout (c2 off c1's line by more than the gap): an insertion has no other
         # constraint holding the tube on its line, and c2 stands in the way of the carries. The
         # operator then lifts before carrying and aligns higher; on the inline layout it moves
-        # exactly as in the demonstrations recorded before issue 14.
+        # directly, as the inline demonstrations committed under docs/results were recorded.
         self._free_ends = abs(self.constraint[1][0] - self.constraint[0][0]) > self.gap
 
     # ---- observing the scene (what a human sees) ---------------------------------------------
@@ -243,10 +244,8 @@ class VirtualOperator:
                     self.truth_sink(t, np.asarray(self.sim.tube_centerline("world")))
             if self.progress is not None and len(block["t"]):
                 self.progress(float(block["t"][-1]))
-            if str(self.session.status) != "Status.Ok":
-                from . import SafetyError, SimulationError
-                cls = SafetyError if "SafetyStop" in str(self.session.status) else SimulationError
-                raise cls(self.session.fault)
+            if self.session.status != Status.Ok:
+                raise (SafetyError if self.session.status == Status.SafetyStop else SimulationError)(self.session.fault)
 
     def _note_constraints(self, t: float) -> None:
         status = [bool(v) for v in self.sim.constraint_status()]
@@ -385,8 +384,8 @@ class VirtualOperator:
         y2 = c2[1] + p.side_offset  # left hand beside c2, outer side
         # Offset layout: the carries lift the tube first, so that it does not drag across the walls
         # of constraint 2 (which stands between the start line and constraint 1's line) and stay
-        # hooked there. The inline layout keeps the direct paths of the demonstrations recorded
-        # before issue 14, so that they are reproduced.
+        # hooked there. The inline layout keeps the direct paths, so that its committed
+        # demonstrations are reproduced.
         lift_first = self._free_ends
         self._run(0.5)
         # 1. left grasps at its outer marker and holds that end on constraint 1's line (x = c1's),

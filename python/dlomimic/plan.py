@@ -2,8 +2,11 @@
 
 `extract_plan(demo)` segments the demonstration into combined states (`dlomimic.segment`, rule in
 docs/plan_extraction.md) and gives each arm its primitive sequence: for M the reference chunk P_i
-as a `Trajectory` (poses (n, 7), wrenches (n, 6), dt = 1 / rate_hz); for G the arc length to grasp
-and the reference grasp pose at closing; for S and I the set-point pose.
+as a `Trajectory` (poses (n, 7), wrenches (n, 6), dt = 1 / rate_hz); for G the arc length to grasp,
+the reference grasp pose at closing and the carry (the pose at the end of the grasp state); for S
+the set-point pose and the demonstrated motion of every combined state it lasts through; for I the
+rest pose. The plan also keeps the scene it was demonstrated in (`Plan.scene`: the tube, its
+markers, the base pose), so a plan alone is everything its execution needs.
 """
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ import numpy as np
 from ._core import SegmentationParams, Trajectory, segment
 from .demonstration import Demonstration
 
-__all__ = ["PlanStep", "Plan", "extract_plan"]
+__all__ = ["PlanStep", "SupportMotion", "Plan", "extract_plan"]
 
 #: How long after a close the grasp point is read [s]: the median over this window ignores the
 #: first contact samples, where the fingers are still settling on the tube.
@@ -35,6 +38,11 @@ class PlanStep:
     grasp_pose: np.ndarray | None = None  #: G: (7,) end-effector pose at closing (reference grasp)
     close_index: int | None = None  #: G: sample of the close (a G step lasts through a hand-over)
     setpoint: np.ndarray | None = None  #: S: (7,) pose held; I: (7,) rest pose
+    #: G: (7,) the pose at the end of the grasp state, where the demonstration carried the tube
+    #: after closing (a hand-over); None: not known (`to_task_plan` refuses the step)
+    carry_to: np.ndarray | None = None
+    #: S: the demonstrated motion over each combined state the Support lasts through, in time order
+    motions: tuple = ()
 
     def __repr__(self) -> str:
         what = ""
@@ -56,9 +64,25 @@ class PlanStep:
             out["grasp_point"] = self.grasp_point
             out["grasp_pose"] = self.grasp_pose.tolist()
             out["close_index"] = self.close_index
+        if self.carry_to is not None:
+            out["carry_to"] = self.carry_to.tolist()
+        if self.motions:
+            out["motions"] = [{"start": m.start, "end": m.end, "start_pose": m.start_pose.tolist(),
+                               "end_pose": m.end_pose.tolist()} for m in self.motions]
         if self.setpoint is not None:
             out["setpoint"] = self.setpoint.tolist()
         return out
+
+
+@dataclass(frozen=True, eq=False)
+class SupportMotion:
+    """What a Support arm did during one combined state of the demonstration: it moved from
+    `start_pose` to `end_pose` (both (7,), base frame) between `start` and `end` [s]."""
+
+    start: float  #: [s], the combined state's start
+    end: float  #: [s], its end
+    start_pose: np.ndarray  #: (7,)
+    end_pose: np.ndarray  #: (7,)
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,6 +93,9 @@ class Plan:
     left: list = field(default_factory=list)  #: list[PlanStep] of the left arm
     right: list = field(default_factory=list)  #: list[PlanStep] of the right arm
     rate_hz: float = 1000.0
+    #: the scene the demonstration was recorded in (`Demonstration.scene`: tube radius, markers,
+    #: base pose, ...); {} when unknown (a hand-made plan), then `run_plan` needs `scene=`
+    scene: dict = field(default_factory=dict)
 
     def states(self) -> list[str]:
         """The combined states as "I_l I_r" strings."""
@@ -128,12 +155,20 @@ def _arm_steps(demo: Demonstration, segments, arm: str) -> list[PlanStep]:
             kw["close_index"] = close
             kw["grasp_point"] = float(np.median(window)) if window.size else float(streams.grasp_point[close])
             kw["grasp_pose"] = streams.pose[close].copy()
+            kw["carry_to"] = streams.pose[k1].copy()
         elif letter == "S":
             kw["setpoint"] = streams.pose[k0].copy()
+            kw["motions"] = tuple(_support_motion(t, streams.pose, s) for s in segments
+                                  if getattr(s, arm) == "S" and start <= s.start and s.end <= end)
         else:  # I: the rest pose is where the arm waits, at the end of the idle phase
             kw["setpoint"] = streams.pose[k1].copy()
         steps.append(PlanStep(letter, float(start), float(end), k0, k1, **kw))
     return steps
+
+
+def _support_motion(t: np.ndarray, poses: np.ndarray, segment) -> SupportMotion:
+    return SupportMotion(float(segment.start), float(segment.end), poses[_index(t, segment.start)].copy(),
+                         poses[_index(t, segment.end)].copy())
 
 
 def extract_plan(demo: Demonstration, params: SegmentationParams | None = None) -> Plan:
@@ -142,4 +177,4 @@ def extract_plan(demo: Demonstration, params: SegmentationParams | None = None) 
                        np.ascontiguousarray(demo.left.pose[:, :3]), np.ascontiguousarray(demo.right.pose[:, :3]),
                        params)
     return Plan(segments=segments, left=_arm_steps(demo, segments, "left"),
-                right=_arm_steps(demo, segments, "right"), rate_hz=demo.rate_hz)
+                right=_arm_steps(demo, segments, "right"), rate_hz=demo.rate_hz, scene=demo.scene)

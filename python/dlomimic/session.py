@@ -1,24 +1,28 @@
 """One session loop for any robot: ``run_plan(plan, robot, locator) -> ExecutionResult``.
 
-`run_plan` drives a task plan on a `dlomimic.RobotInterface` (the simulator's `SimRobot`, a C++
+`run_plan` drives a plan on a `dlomimic.RobotInterface` (the simulator's `SimRobot`, a C++
 hardware backend, or a Python subclass wrapping a vendor SDK) through the C++ `TaskRunner` (1 kHz
-loop, GIL released while it runs C++ code). It handles:
+loop, GIL released while it runs C++ code). A `Plan` from `extract_plan(demo)` carries the whole
+demonstrated task and its scene; a hand-built `TaskPlan` needs `scene=`. From the scene come the
+facts a session needs and no default may guess: the tube's diameter (the grip check) and the base
+pose (the frame of the plan's poses, recorded). It handles:
 
 - the look-and-move pauses: at the start of every Grasp the runner returns and the `locator`
-  (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (reason `marker_not_found`);
-- the recording (`record=PATH`) in the demonstration schema, with the execution's extras
+  (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (`RunReason.marker_not_found`);
+- the recording (`SessionOptions.record`) in the demonstration schema, with the execution's extras
   (`dlomimic.execution_recording`: the combined state of every sample, the result, the haptic
-  primitives' logs) and, when the robot is a `SimRobot`, the simulator state at 25 Hz for
-  `dlomimic.render` (`dlomimic.state_recording`, drained with every block);
+  primitives' logs); what a robot records beyond its streams comes through a `SessionHook` (the
+  simulator's state at 25 Hz for `dlomimic.render`: `dlomimic.state_recording.SimulatorStateLog`);
 - an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
   between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
-- the progress bar and the result;
-- real-time pacing (`realtime=True`): every cycle is paced to the wall clock at `robot.period()`
+- the hooks (`SessionHook`: a progress bar, the simulator's state log, a simulated execution's
+  fields) and the result, whose `reason` is a `dlomimic.RunReason`;
+- real-time pacing (`SessionOptions.realtime`): every cycle is paced to the wall clock at `robot.period()`
   (C++ CyclePacer); `result.pacing` gives cycles, deadline overruns, max and p99 cycle time;
 - where the wall time went, in `result.timing` (every run): the C++ loop, vision per grasp, the
   recording and the rest (`dlomimic.execute` adds the simulated robot's split of the loop);
 - fault containment: on an exception raised by the robot's methods, a non-finite state (pose,
-  wrench, gripper opening or command), an overrun longer than `max_overrun` (realtime only) or
+  wrench, gripper opening or command), an overrun longer than `SessionOptions.max_overrun` (realtime only) or
   Ctrl-C, both arms are commanded to hold their current pose (the last finite recorded pose if the
   state is not finite; grippers unchanged: no gripper command is sent), the recording is closed
   (it loads with every cycle up to the fault) and the result says `robot_fault` (or `interrupted`)
@@ -30,6 +34,7 @@ loop, GIL released while it runs C++ code). It handles:
 from __future__ import annotations
 
 import copy
+import json
 import math
 import os
 import time
@@ -38,23 +43,24 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ._core import CyclePacer, PacerClock, ParameterError, RobotError, TaskPlan, TaskRunner, TaskRunnerParams
-from ._core import sim as _sim
+from ._core import CyclePacer, PacerClock, ParameterError, RobotError, RunReason, TaskPlan, TaskRunner, TaskRunnerParams
 from .force_figures import force_fields, state_name
 from .insertions import insertion_fields
 from .overrun_policy import DEFAULT_MAX_OVERRUN
 from .perception import MarkerNotFound
 
-__all__ = ["ExecutionResult", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS"]
+__all__ = ["ExecutionResult", "SessionOptions", "SessionHook", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS",
+           "RunReason"]
 
 ARMS = ("left", "right")
 #: Cycles per `TaskRunner.run` call: the judge and the progress bar are updated between calls;
 #: realtime uses short chunks so that Ctrl-C stops the robot within 50 ms.
 _CHUNK_CYCLES = 2000
 _REALTIME_CHUNK_S = 0.05
-#: Every reason an ExecutionResult can carry.
-REASONS = ("done", "grasp_failed", "marker_not_found", "safety_stop", "physics_error", "timeout",
-           "support_lost", "invalid_input", "robot_fault", "interrupted")
+#: Every reason an ExecutionResult can carry (the runner's pauses never end a session).
+REASONS = (RunReason.done, RunReason.grasp_failed, RunReason.marker_not_found, RunReason.safety_stop,
+           RunReason.physics_error, RunReason.timeout, RunReason.support_lost, RunReason.invalid_input,
+           RunReason.robot_fault, RunReason.interrupted)
 
 
 @dataclass
@@ -68,7 +74,7 @@ class ExecutionResult:
     time_s: float  #: execution time (robot time from the first to the last cycle) [s]
     perturbation: dict  #: Perturbation as a dict (execute); {} otherwise
     peak_force: float  #: max |f| measured during Manipulate, both arms [N] (the figure of the old tables)
-    reason: str  #: why the session stopped: one of REASONS
+    reason: RunReason  #: why the session stopped: one of REASONS (to_dict() gives its name)
     message: str  #: the runner's message ("plan done", or what went wrong, with the robot time)
     states_reached: int  #: combined states entered (of states_total)
     states_total: int
@@ -123,6 +129,14 @@ class ExecutionResult:
     stop_step: int | None = None
     stop_state: str | None = None
 
+    def __post_init__(self) -> None:
+        if isinstance(self.reason, str):  # read back from a recording or a trial line
+            if self.reason not in RunReason.__members__:
+                raise ParameterError(f"ExecutionResult.reason must be a dlomimic.RunReason, got {self.reason!r}")
+            self.reason = RunReason.__members__[self.reason]
+        elif not isinstance(self.reason, RunReason):
+            raise ParameterError(f"ExecutionResult.reason must be a dlomimic.RunReason, got {self.reason!r}")
+
     @property
     def success(self) -> bool:
         return bool(self.constraint_1) and bool(self.constraint_2)
@@ -134,11 +148,12 @@ class ExecutionResult:
         return (f"ExecutionResult({self.condition or 'run_plan'}, seed {self.seed}: constraint 1 "
                 f"{flag(self.constraint_1)}, constraint 2 {flag(self.constraint_2)}, "
                 f"{self.time_s:.1f} s, peak force {self.peak_force:.1f} N, {self.states_reached}/"
-                f"{self.states_total} states, stop {self.reason}: {self.message}; wall {self.wall_time_s:.1f} s)")
+                f"{self.states_total} states, stop {self.reason.name}: {self.message}; wall {self.wall_time_s:.1f} s)")
 
     def to_dict(self) -> dict:
-        """Every field (perturbation, grasps, constraint events included), JSON-able."""
-        return asdict(self)
+        """Every field (perturbation, grasps, constraint events included), JSON-able; the reason
+        as its name ("done")."""
+        return asdict(self) | {"reason": self.reason.name}
 
 
 class _RobotFault(Exception):
@@ -176,25 +191,157 @@ def _as_task_plan(plan) -> TaskPlan:
     raise ParameterError(f"run_plan: plan must be a dlomimic.TaskPlan or a dlomimic.Plan, got {type(plan).__name__}")
 
 
-class _Recording:
-    """The drained recording blocks: the writer (if recording), the step index per sample, the
-    last finite pose per arm (the hold pose of a non-finite state) and, for a simulated robot, the
-    simulator's state log (`simulator`, None otherwise)."""
+@dataclass(frozen=True)
+class SessionOptions:
+    """How `run_plan` carries a session out and what it keeps (the defaults: as fast as the robot
+    steps, not recorded, the runner's own time limit)."""
 
-    def __init__(self, record, scene, overwrite: bool = False, simulator=None, drain_interval: float = 0.0):
+    #: HDF5 file for the session in the demonstration schema (written under a temporary name,
+    #: renamed when complete); None: not recorded
+    record: str | os.PathLike | None = None
+    #: replace an existing `record` file (refused otherwise, before anything runs)
+    overwrite: bool = False
+    #: pace every cycle to the wall clock at `robot.period()` (C++ CyclePacer)
+    realtime: bool = False
+    #: with `realtime`: the longest deadline overrun that does not end the session [s] (math.inf:
+    #: none ends it); None: the robot's policy (`dlomimic.overrun_policy`: a robot in lockstep,
+    #: `robot.lockstep`, may wait; any other gets DEFAULT_MAX_OVERRUN)
+    max_overrun: float | None = None
+    #: robot-time limit [s]; None: `params.timeout`
+    timeout: float | None = None
+    #: (7,) the robot base pose in the world, recorded with every cycle (`base_pose`); None: the
+    #: scene's (base_x, base_y, base_yaw), where the demonstration stood
+    base_pose: Sequence[float] | None = None
+    #: with `realtime`: the pacer's clock (a `dlomimic.ManualPacerClock`: deterministic pacing in
+    #: tests); None: the steady wall clock
+    clock: PacerClock | None = None
+
+    def __post_init__(self) -> None:
+        if self.record is not None and not isinstance(self.record, (str, os.PathLike)):
+            raise ParameterError(f"SessionOptions.record must be a path or None, got {type(self.record).__name__}")
+        for name in ("overwrite", "realtime"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(f"SessionOptions.{name} must be True or False, got {getattr(self, name)!r}")
+        if self.max_overrun is not None and not (
+                isinstance(self.max_overrun, (int, float)) and not isinstance(self.max_overrun, bool)
+                and not math.isnan(self.max_overrun) and self.max_overrun >= 0):
+            raise ParameterError(f"SessionOptions.max_overrun must be >= 0 s (math.inf: never) or None, "
+                                 f"got {self.max_overrun!r}")
+        if self.timeout is not None and not (isinstance(self.timeout, (int, float)) and math.isfinite(self.timeout)
+                                             and self.timeout > 0):
+            raise ParameterError(f"SessionOptions.timeout must be a finite number of seconds > 0 or None, "
+                                 f"got {self.timeout!r}")
+        if self.clock is not None and not (self.realtime and isinstance(self.clock, PacerClock)):
+            raise ParameterError(f"SessionOptions.clock must be a dlomimic.PacerClock, with realtime=True; got "
+                                 f"{type(self.clock).__name__} with realtime={self.realtime!r}")
+        if self.base_pose is not None:
+            pose = np.asarray(self.base_pose, float)
+            if pose.shape != (7,) or not np.all(np.isfinite(pose)):
+                raise ParameterError(f"SessionOptions.base_pose must be a finite (7,) pose, got {self.base_pose!r}")
+            object.__setattr__(self, "base_pose", pose)
+
+
+class SessionHook:
+    """An observer of a `run_plan` session: what a robot or a caller adds to the loop without the
+    loop knowing it (the simulator's state log, a progress bar, the fields of a simulated
+    execution). Every method is optional; run_plan calls them for each hook, in order."""
+
+    def recording_started(self, chunk_cycles: int) -> dict:
+        """The session is recorded; at most `chunk_cycles` cycles pass between two
+        `block_written` calls. Returns extra `DemonstrationWriter` keywords."""
+        return {}
+
+    def block_written(self, writer) -> None:
+        """A block of cycles went to the recording's `writer`."""
+
+    def chunk_done(self, demo_time_s: float, demo_duration_s: float) -> None:
+        """The runner returned, with the plan at `demo_time_s` of its `demo_duration_s` [s]."""
+
+    def session_ended(self) -> None:
+        """The loop ended (the robot is held or done); called before the result is made."""
+
+    def result(self, result: ExecutionResult) -> ExecutionResult:
+        """The result, which a hook may complete, before it is stored in the recording."""
+        return result
+
+
+class ProgressBar(SessionHook):
+    """A tqdm progress bar over the plan's demonstration time, on stderr."""
+
+    def __init__(self, label: str = "run_plan"):
+        self.label, self.bar = label, None
+
+    def chunk_done(self, demo_time_s: float, demo_duration_s: float) -> None:
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=round(demo_duration_s, 1), unit="s", desc=self.label, leave=False,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s(demo) [{elapsed}]")
+        self.bar.n = round(min(demo_time_s, demo_duration_s), 1)
+        self.bar.refresh()
+
+    def session_ended(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _scene_text(plan, scene) -> str:
+    """The session's scene as JSON text: `scene` (a mapping, JSON text or an object with
+    to_dict(), e.g. SceneParams), else the Plan's own; a TaskPlan without `scene` is refused."""
+    if scene is None:
+        scene = getattr(plan, "scene", None) or None
+    if scene is None:
+        raise ParameterError("run_plan: a TaskPlan carries no scene: pass scene= (the demonstration's scene, "
+                             "Demonstration.scene: tube_radius for the grip check, base_x, base_y, base_yaw)")
+    if hasattr(scene, "to_dict"):
+        scene = scene.to_dict()
+    text = scene if isinstance(scene, str) else json.dumps(dict(scene), sort_keys=True)
+    try:
+        parsed = json.loads(text)
+    except ValueError as error:
+        raise ParameterError(f"run_plan: scene is not valid JSON: {error}") from None
+    for key in ("tube_radius", "base_x", "base_y", "base_yaw"):
+        value = parsed.get(key) if isinstance(parsed, dict) else None
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
+            raise ParameterError(f"run_plan: the scene has no finite {key!r} (tube_radius: the grip check's tube "
+                                 f"diameter; base_x, base_y, base_yaw: the frame of the plan's poses)")
+    return text
+
+
+def _session_params(params: TaskRunnerParams | None, options: SessionOptions, scene: dict) -> TaskRunnerParams:
+    """The runner's parameters of a session: `params` (copied) with the scene's facts: the grip
+    check's tube diameter and the recorded base pose."""
+    rp = copy.copy(params) if params is not None else TaskRunnerParams()
+    if options.timeout is not None:
+        rp.timeout = options.timeout
+    grip = copy.copy(rp.grip_check)
+    grip.tube_diameter = 2.0 * float(scene["tube_radius"])
+    rp.grip_check = grip
+    if options.base_pose is not None:
+        rp.base_pose = options.base_pose
+    else:
+        yaw = float(scene["base_yaw"])
+        rp.base_pose = np.array([scene["base_x"], scene["base_y"], 0.0, math.cos(yaw / 2), 0.0, 0.0,
+                                 math.sin(yaw / 2)], float)
+    return rp
+
+
+class _Recording:
+    """The drained recording blocks: the writer (if recording), the step index per sample and the
+    last finite pose per arm (the hold pose of a non-finite state). Each hook sees every block
+    written."""
+
+    def __init__(self, record, scene: str, overwrite: bool, hooks: Sequence[SessionHook]):
         self.writer = None
-        self.simulator = None
+        self.hooks = hooks
         if record is not None:
             from .demonstration import DemonstrationWriter
 
-            state = {}
-            if simulator is not None:
-                from .state_recording import start_state_log
-
-                self.simulator = simulator
-                state = start_state_log(simulator, drain_interval)
-            self.writer = DemonstrationWriter(record, scene if scene is not None else "{}", overwrite=overwrite,
-                                              **state)
+            extra = {}
+            for hook in hooks:
+                extra.update(hook.recording_started(_CHUNK_CYCLES))
+            self.writer = DemonstrationWriter(record, scene, overwrite=overwrite, **extra)
         self.steps: list[np.ndarray] = []
         self.last_pose: dict[str, np.ndarray] = {}
         self.seconds = 0.0  # spent draining [s]
@@ -215,15 +362,9 @@ class _Recording:
             self.last_pose[arm] = block[f"{arm}/pose"][-1].copy()
         if self.writer is not None:
             self.writer.append_block(block)
-            if self.simulator is not None:
-                from .state_recording import drain_state_log
-
-                drain_state_log(self.simulator, self.writer)
+            for hook in self.hooks:
+                hook.block_written(self.writer)
         runner.clear_block()
-
-    def stop_state_log(self) -> None:
-        if self.simulator is not None:
-            self.simulator.stop_state_log()
 
     def step_array(self) -> np.ndarray:
         return np.concatenate(self.steps) if self.steps else np.zeros(0, np.int32)
@@ -267,76 +408,66 @@ def _pacing(pacer) -> dict | None:
 
 
 def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
-             record: str | os.PathLike | None = None, realtime: bool = False, progress: bool = False,
-             timeout: float | None = None, judge: Callable[[], Sequence[bool]] | None = None,
-             scene: Mapping[str, Any] | str | None = None, max_overrun: float | None = None,
-             progress_label: str = "run_plan",
-             annotate: Callable[[ExecutionResult], ExecutionResult] | None = None,
-             overwrite: bool = False, clock: PacerClock | None = None) -> ExecutionResult:
+             options: SessionOptions | None = None, judge: Callable[[], Sequence[bool]] | None = None,
+             scene: Mapping[str, Any] | str | None = None, hooks: Sequence[SessionHook] = ()) -> ExecutionResult:
     """Runs `plan` on `robot` to the end (or to the first failure) and returns the result.
 
-    plan: a `dlomimic.TaskPlan` or a `dlomimic.Plan` (converted with `to_task_plan`).
+    plan: a `dlomimic.Plan` (`extract_plan(demo)`: every part of the demonstrated task, and its
+        scene) or a hand-built `dlomimic.TaskPlan` (then `scene` is required).
     robot: a `dlomimic.RobotInterface` (C++ backend or Python subclass); its poses are in its base
         frame, and so are the plan's and the locator's.
     locator: ``locate(arm, grasp_spec) -> (7,)`` (dlomimic.perception.VisionLocator / OracleLocator).
-    params: TaskRunnerParams (copied; default TaskRunnerParams()). timeout [s] of robot time
-        overrides params.timeout.
-    record: path of an HDF5 file for the execution in the demonstration schema; `scene` (dict or
-        JSON text) is stored as its scene attribute. It is written under a temporary name and
-        renamed when complete; an existing file is refused unless `overwrite`.
-    realtime: pace the cycles to the wall clock; `max_overrun` [s] bounds a deadline overrun
-        (math.inf: none ends the session); None: the robot's policy (`dlomimic.overrun_policy`: a
-        robot in lockstep, `robot.lockstep`, may wait; any other gets DEFAULT_MAX_OVERRUN).
-        `clock`: the pacer's clock instead (a `dlomimic.ManualPacerClock`: deterministic pacing in
-        tests); only with realtime.
+    params: TaskRunnerParams (copied; default TaskRunnerParams()). Its grip check's tube diameter
+        and its base pose are the scene's (`SessionOptions.base_pose` overrides the latter).
+    options: SessionOptions: recording, real-time pacing (its clock and the overrun policy), time
+        limit, base pose.
     judge: optional task judge ``judge() -> (bool, bool)`` (e.g. `Simulator.constraint_status`).
-    annotate: optional ``annotate(result) -> result``, applied before the result is stored in the
-        recording (`dlomimic.execute` adds the condition, the seed and the perturbation).
+    scene: the scene the plan was demonstrated in (a mapping, JSON text or SceneParams;
+        default: `plan.scene`): the tube radius, the base pose, stored in the recording.
+    hooks: SessionHook observers (a progress bar, ...), after the robot's own
+        (`robot.session_hooks()` if it has one: the simulated robot's state log).
     """
+    options = options if options is not None else SessionOptions()
+    if not isinstance(options, SessionOptions):
+        raise ParameterError(f"run_plan: options must be a dlomimic.session.SessionOptions, got "
+                             f"{type(options).__name__}")
     task = _as_task_plan(plan)
+    scene_text = _scene_text(plan, scene)
     if not callable(getattr(locator, "locate", None)):
         raise ParameterError(f"run_plan: locator must have a locate(arm, grasp_spec) method, got "
                              f"{type(locator).__name__}")
     if judge is not None and not callable(judge):
         raise ParameterError(f"run_plan: judge must be callable, got {type(judge).__name__}")
+    # A robot may bring hooks of its own (the simulated robot: its state log); the loop asks, it
+    # does not know which robot it drives.
+    own = getattr(robot, "session_hooks", None)
+    hooks = (tuple(own()) if callable(own) else ()) + tuple(hooks)
+    for hook in hooks:
+        if not isinstance(hook, SessionHook):
+            raise ParameterError(f"run_plan: every hook must be a dlomimic.session.SessionHook, got "
+                                 f"{type(hook).__name__}")
+    rp = _session_params(params, options, json.loads(scene_text))
+    max_overrun = options.max_overrun
     if max_overrun is None:
         from .overrun_policy import max_overrun_for
 
         max_overrun = max_overrun_for(robot)
-    if not (isinstance(max_overrun, (int, float)) and not math.isnan(max_overrun) and max_overrun >= 0):
-        raise ParameterError(f"run_plan: max_overrun must be >= 0 s (math.inf: never), got {max_overrun!r}")
-    if clock is not None and not (realtime and isinstance(clock, PacerClock)):
-        raise ParameterError(f"run_plan: clock must be a dlomimic.PacerClock, with realtime=True; got "
-                             f"{type(clock).__name__} with realtime={realtime!r}")
-    rp = copy.copy(params) if params is not None else TaskRunnerParams()
-    if timeout is not None:
-        rp.timeout = timeout
     runner = TaskRunner(robot, task, rp)
-    simulator = robot.simulator if isinstance(robot, _sim.SimRobot) else None
-    # The runner returns at least every _CHUNK_CYCLES cycles (or when its block is full): the
-    # state log holds that much simulated time.
-    drain_interval = _CHUNK_CYCLES * simulator.timestep if simulator is not None else 0.0
-    recording = _Recording(record, scene, overwrite, simulator, drain_interval)
+    recording = _Recording(options.record, scene_text, options.overwrite, hooks)
     grasps: list[dict] = []
     constraint_events: list[dict] = []
     pacer = None
-    bar = None
     demo_duration = task.steps[-1].end - task.steps[0].start
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=round(demo_duration, 1), unit="s", desc=progress_label, leave=False,
-                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s(demo) [{elapsed}]")
     wall0 = time.perf_counter()
     loop_s = 0.0
     vision: list[dict] = []
-    reason, message, stop = "", None, None
+    reason, message, stop = None, None, None
     try:
         chunk = _CHUNK_CYCLES
-        if realtime:
+        if options.realtime:
             period = _robot("RobotInterface.period()", robot.period)
             # math.inf (never): the pacer takes finite bounds only, and no overrun reaches this one
-            pacer = CyclePacer(period, max_overrun if math.isfinite(max_overrun) else 1e300, clock)
+            pacer = CyclePacer(period, max_overrun if math.isfinite(max_overrun) else 1e300, options.clock)
             chunk = max(1, int(round(_REALTIME_CHUNK_S / period)))
         last_status = (False, False)
         while True:
@@ -353,60 +484,52 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
                                               "constraint_1": status_now[0], "constraint_2": status_now[1]})
                     last_status = status_now
             recording.drain(runner)
-            if bar is not None:
-                i = runner.current_step
-                bar.n = round(min(task.steps[i].start - task.steps[0].start, demo_duration), 1)
-                bar.refresh()
-            if reason == "need_grasp_target":
+            if hooks:
+                at = task.steps[min(runner.current_step, len(task.steps) - 1)].start - task.steps[0].start
+                for hook in hooks:
+                    hook.chunk_done(at, demo_duration)
+            if reason == RunReason.need_grasp_target:
                 arm, spec = runner.pending_grasp_arm, runner.pending_grasp
                 tick = time.perf_counter()
                 try:
                     pose = np.asarray(locator.locate(arm, spec), float)
                 except MarkerNotFound as error:
-                    reason, message = "marker_not_found", f"{arm} grasp at arc length {spec.arc_length:.3f} m: {error}"
+                    reason = RunReason.marker_not_found
+                    message = f"{arm} grasp at arc length {spec.arc_length:.3f} m: {error}"
                     break
                 finally:
                     vision.append({"total_s": time.perf_counter() - tick,
                                    **(getattr(locator, "last_timing", None) or {})})
-                axis = getattr(locator, "last_axis", None)
-                grasps.append({"arm": arm, "arc_length": spec.arc_length,
-                               "time": _robot("RobotInterface.time()", robot.time),
-                               "position": pose[:3].tolist(),
-                               # located - demonstrated grasp position: the tube's offset [m]
-                               "offset": (pose[:3] - np.asarray(spec.grasp_pose, float)[:3]).tolist(),
-                               "axis": None if axis is None else np.asarray(axis).tolist(),
-                               "perception": getattr(locator, "name", type(locator).__name__)}
-                              | ({} if runner.grasp_attempt == 0 else  # a re-grasp retry (grasp_retries)
-                                 {"attempt": runner.grasp_attempt, "after": runner.last_grasp_failure}))
+                grasps.append(_grasp_record(arm, spec, pose, locator, runner, robot))
                 runner.set_grasp_target(arm, pose)
                 if pacer is not None:
                     pacer.start()  # the look was a pause, not a late cycle
                 continue
-            if reason in ("block_full", "cycles_done"):
+            if reason in (RunReason.block_full, RunReason.cycles_done):
                 continue
-            if reason == "robot_fault":  # non-finite state or an overrun, found by the C++ loop
-                stop = "robot_fault"
+            if reason == RunReason.robot_fault:  # non-finite state or an overrun, found by the C++ loop
+                stop = reason
                 message = f"robot fault: {runner.message}"
             break
     except _RobotFault as fault:
-        reason, stop = "robot_fault", "robot_fault"
+        reason = stop = RunReason.robot_fault
         message = f"robot fault at t = {_fault_time(robot, runner):.3f} s: {fault.describe()}"
     except KeyboardInterrupt:
-        reason, stop = "interrupted", "interrupted"
+        reason = stop = RunReason.interrupted
         message = f"interrupted (Ctrl-C) at t = {_fault_time(robot, runner):.3f} s"
     except BaseException:
-        _stop_and_close(robot, runner, recording)
+        try:
+            _stop_and_close(robot, runner, recording)
+        finally:
+            _end(hooks)
         raise
-    finally:
-        if bar is not None:
-            bar.close()
     if stop is not None:
         problems = _stop_and_close(robot, runner, recording, close=False)
         message += "; both arms commanded to hold their poses" + ("" if not problems else
                                                                   " except: " + "; ".join(problems))
     else:
         recording.drain(runner)
-    recording.stop_state_log()
+    _end(hooks)
     wall = time.perf_counter() - wall0
     status = [None, None] if judge is None else _final_judge(judge, stop)
     if stop is not None and judge is not None and status[0] is None:
@@ -417,14 +540,15 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         condition="", seed=None, constraint_1=status[0], constraint_2=status[1], time_s=float(elapsed),
         perturbation={}, peak_force=float(max(runner.peak_force)), reason=reason,
         message=message if message is not None else runner.message, states_reached=reached,
-        states_total=len(task.steps), wall_time_s=wall, path=os.fspath(record) if record is not None else None,
+        states_total=len(task.steps), wall_time_s=wall,
+        path=os.fspath(options.record) if options.record is not None else None,
         grasps=grasps, constraint_events=constraint_events, pacing=_pacing(pacer),
         timing=_timing(wall, loop_s, vision, recording.seconds), **insertion_fields(constraint_events),
         **force_fields(runner, task), **_stop_site(reason, runner, task),
         reference_offset_m=(np.asarray(runner.reference_offset).tolist() if rp.register_references
                             else None))
-    if annotate is not None:
-        result = annotate(result)
+    for hook in hooks:
+        result = hook.result(result)
     if recording.writer is not None:
         steps = recording.step_array()
         from .execution_recording import write_execution_extras
@@ -439,15 +563,33 @@ def _final_judge(judge, stop) -> list:
     try:
         return [bool(c) for c in judge()]
     except Exception:
-        if stop != "robot_fault":
+        if stop != RunReason.robot_fault:
             raise
         return [None, None]
+
+
+def _grasp_record(arm: str, spec, pose: np.ndarray, locator, runner, robot) -> dict:
+    """ExecutionResult.grasps' entry of one look: where the locator put the grasp."""
+    axis = getattr(locator, "last_axis", None)
+    return ({"arm": arm, "arc_length": spec.arc_length, "time": _robot("RobotInterface.time()", robot.time),
+             "position": pose[:3].tolist(),
+             # located - demonstrated grasp position: the tube's offset [m]
+             "offset": (pose[:3] - np.asarray(spec.grasp_pose, float)[:3]).tolist(),
+             "axis": None if axis is None else np.asarray(axis).tolist(),
+             "perception": getattr(locator, "name", type(locator).__name__)}
+            | ({} if runner.grasp_attempt == 0 else  # a re-grasp retry (grasp_retries)
+               {"attempt": runner.grasp_attempt, "after": runner.last_grasp_failure}))
+
+
+def _end(hooks: Sequence[SessionHook]) -> None:
+    for hook in hooks:
+        hook.session_ended()
 
 
 def _stop_site(reason: str, runner, task) -> dict:
     """ExecutionResult.stop_step / stop_state: the combined state the session stopped in (the
     experiments' failure locations), None when the plan ran to its end."""
-    if reason == "done" or not task.steps:
+    if reason == RunReason.done or not task.steps:
         return {"stop_step": None, "stop_state": None}
     step = min(max(int(runner.current_step), 0), len(task.steps) - 1)
     return {"stop_step": step, "stop_state": state_name(task, step)}
@@ -467,7 +609,6 @@ def _stop_and_close(robot, runner, recording: _Recording, close: bool = True) ->
     try:
         recording.drain(runner)
     finally:
-        recording.stop_state_log()
         problems = _hold(robot, recording)
         if close and recording.writer is not None:
             recording.writer.close()

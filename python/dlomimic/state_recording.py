@@ -13,8 +13,9 @@ import math
 import warnings
 
 from ._core import sim as _sim
+from .session import SessionHook
 
-__all__ = ["STATE_RATE_HZ", "start_state_log", "drain_state_log"]
+__all__ = ["STATE_RATE_HZ", "start_state_log", "drain_state_log", "SimulatorStateLog"]
 
 #: Sampling rate of the recorded simulator state [Hz] (the C++ StateLog's default: every 40th
 #: 1 ms physics step, a video frame rate).
@@ -38,3 +39,28 @@ def drain_state_log(simulator, writer) -> None:
         warnings.warn(f"{writer.path}: the simulator state log overflowed and lost samples of sim_state/ "
                       f"(drained too rarely)", RuntimeWarning, stacklevel=2)
     writer.append_sim_state(log["t"], log["qpos"], log["base_offset"])
+
+
+class SimulatorStateLog(SessionHook):
+    """The simulated robot's hook of a `run_plan` session (`dlomimic.session.SessionHook`): a
+    recorded session also keeps the simulator's state (`sim_state/`), drained with every block
+    and stopped when the session ends."""
+
+    def __init__(self, simulator):
+        self.simulator = simulator
+        self.active = False
+
+    def recording_started(self, chunk_cycles: int) -> dict:
+        # The runner returns at least every chunk_cycles cycles (or when its block is full): the
+        # state log holds that much simulated time.
+        self.active = True
+        return start_state_log(self.simulator, chunk_cycles * self.simulator.timestep)
+
+    def block_written(self, writer) -> None:
+        if self.active:
+            drain_state_log(self.simulator, writer)
+
+    def session_ended(self) -> None:
+        if self.active:
+            self.simulator.stop_state_log()
+            self.active = False

@@ -1,10 +1,11 @@
 """The C++ TaskPlan of a `dlomimic.plan.Plan` (`to_task_plan`): what `run_plan` executes.
 
 One TaskStep per combined state of the plan; per arm the spec of its primitive: GraspSpec (the
-demonstrated grasp pose and the arc length; with the demonstration, the carry to the pose at the end
-of the grasp state), SupportSpec (with the demonstration, the demonstrated support motion),
-ManipulateSpec (the chunk of the segment's own reference samples), IdleSpec (the rest pose). No
-simulator is needed.
+demonstrated grasp pose, the arc length and the carry to the pose at the end of the grasp state),
+SupportSpec (the demonstrated support motion of that combined state), ManipulateSpec (the chunk of
+the segment's own reference samples), IdleSpec (the rest pose). Every part comes from the plan
+itself (`extract_plan` puts them there); a plan that lacks one is refused with a ParameterError
+naming the step, never executed with the part left out. No simulator is needed.
 """
 from __future__ import annotations
 
@@ -22,10 +23,20 @@ def _step_at(steps, start: float, end: float):
     raise ParameterError(f"no primitive of the plan covers the segment [{start}, {end}] s")
 
 
-def to_task_plan(plan, demo=None) -> TaskPlan:
+def _motion_at(step, arm: str, start: float):
+    for motion in step.motions:
+        if abs(motion.start - start) <= 1e-9:
+            return motion
+    raise ParameterError(f"to_task_plan: the {arm} Support at {step.start:.3f}-{step.end:.3f} s has no motion for the "
+                         f"combined state starting at {start:.3f} s (PlanStep.motions); extract_plan(demo) records "
+                         f"it, or build a TaskPlan by hand with SupportSpec()")
+
+
+def to_task_plan(plan) -> TaskPlan:
     """The C++ TaskPlan of a `dlomimic.plan.Plan`: one TaskStep per combined state; per arm G
-    (reference grasp pose, arc length; with `demo`, the carry to the pose at the end of the grasp
-    state), S, M (the chunk of the segment's own samples), I (rest)."""
+    (reference grasp pose, arc length, the carry to the pose at the end of the grasp state), S (the
+    demonstrated motion), M (the chunk of the segment's own samples), I (rest). Raises
+    ParameterError if a Grasp has no carry or a Support no motion."""
     task = TaskPlan()
     for seg in plan.segments:
         specs = {}
@@ -42,19 +53,18 @@ def to_task_plan(plan, demo=None) -> TaskPlan:
             elif letter == "G":
                 # The pose at the end of the grasp state (a hand-over: carried while the other arm
                 # still supports), repeated relative to the vision-based grasp.
-                end_pose = (None if demo is None
-                            else demo.arm(arm).pose[min(step.end_index, demo.n_samples - 1)].copy())
+                if step.carry_to is None:
+                    raise ParameterError(f"to_task_plan: the {arm} Grasp at {step.start:.3f}-{step.end:.3f} s has no "
+                                         f"carry (PlanStep.carry_to); extract_plan(demo) records it, or build a "
+                                         f"TaskPlan by hand with GraspSpec(carry_to=None)")
                 specs[arm] = GraspSpec(grasp_pose=np.asarray(step.grasp_pose, float),
-                                       arc_length=float(step.grasp_point), carry_to=end_pose)
-            elif letter == "S" and demo is None:
-                specs[arm] = SupportSpec()  # holds the pose the state begins with
+                                       arc_length=float(step.grasp_point), carry_to=np.array(step.carry_to, float))
             elif letter == "S":
                 # The demonstrated support motion (presenting the tube), repeated relative to the
                 # current pose before the other arm looks and grasps.
-                k0 = min(int(np.searchsorted(demo.t, seg.start)), demo.n_samples - 1)
-                k1 = min(int(np.searchsorted(demo.t, seg.end)), demo.n_samples - 1)
-                poses = demo.arm(arm).pose
-                specs[arm] = SupportSpec(motion_start=poses[k0].copy(), motion_end=poses[k1].copy())
+                motion = _motion_at(step, arm, float(seg.start))
+                specs[arm] = SupportSpec(motion_start=np.array(motion.start_pose, float),
+                                         motion_end=np.array(motion.end_pose, float))
             else:
                 specs[arm] = IdleSpec(rest=np.asarray(step.setpoint, float))
         task.add_step(float(seg.start), float(seg.end), specs["left"], specs["right"])

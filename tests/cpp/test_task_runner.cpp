@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cmath>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "dlomimic/execution/grasp_motion.hpp"
@@ -1297,6 +1299,20 @@ TEST(TaskRunner, ARetryOfTheFirstGraspReplacesItsRegistrationOffset) {
   ASSERT_EQ(runner.run(1000000), RunReason::Done) << runner.message();
   EXPECT_TRUE(runner.reference_offset().isApprox(Vector3(0.001, -0.002, 0), 1e-9)) << runner.reference_offset().transpose();
   EXPECT_TRUE(runner.haptic(0).reference_offset().isApprox(Vector3(0.001, -0.002, 0), 1e-9));
+}
+
+TEST(RunReason, EveryReasonHasANameOfItsOwn) {
+  // The names are the Python members' (dlomimic.RunReason) and the recorded text.
+  std::set<std::string> names;
+  const int last = static_cast<int>(RunReason::Interrupted);
+  for (int i = 0; i <= last; ++i) {
+    const std::string name = to_string(static_cast<RunReason>(i));
+    EXPECT_NE(name, "?") << i;
+    names.insert(name);
+  }
+  EXPECT_EQ(names.size(), static_cast<std::size_t>(last + 1));
+  EXPECT_STREQ(to_string(RunReason::Done), "done");
+  EXPECT_STREQ(to_string(RunReason::MarkerNotFound), "marker_not_found");
 }
 
 }  // namespace

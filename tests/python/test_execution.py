@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic import RunReason, sim
 from dlomimic.execution import GRASP_OFFSET, Perturbation, execute
 from dlomimic.vision import pose_matrix
 
@@ -149,7 +149,7 @@ def test_bad_input_errors():
 
 
 def _check_grasp_and_lift(result, path, grasp_truth):
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     assert result.states_reached == result.states_total == 4
     with h5py.File(path, "r") as f:
         t = f["t"][:]
@@ -223,7 +223,7 @@ def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
     from dlomimic.plan import extract_plan
 
     result = execute(demo_path, "normal", seed=0, perturbation=dlomimic.PerturbationModel(enabled=False))
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     assert result.constraint_1 and result.constraint_2
     # Each insertion on its own (offset layout): constraint 1 in the right arm's first Manipulate,
     # constraint 2 only in its second, neither lost again. The plan's structure says which combined
@@ -254,9 +254,9 @@ def test_plan_truncated_after_the_first_manipulate_inserts_into_constraint_1_onl
     assert plan.states()[: first_m + 2] == ["I_l I_r", "G_l I_r", "S_l G_r", "I_l M_r", "I_l I_r"]
     # The first insertion and the release after it (the right hand lets go of the tube).
     truncated = Plan(segments=plan.segments[: first_m + 2], left=plan.left, right=plan.right, rate_hz=plan.rate_hz)
-    result = execute(to_task_plan(truncated, demo), "normal", seed=0, scene=demo.scene)
+    result = execute(to_task_plan(truncated), "normal", seed=0, scene=demo.scene)
     print(f"\ntruncated plan: {result.reason}, {result.constraint_events}")
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     assert result.states_reached == result.states_total == first_m + 2
     assert (result.constraint_1, result.constraint_2) == (True, False)
     assert result.constraint_2_time_s is None
@@ -298,7 +298,7 @@ def _execute_as_before(demo, condition, seed, timeout):
         q = np.array([w, x, y, z])
         return q / np.linalg.norm(q)
 
-    task = to_task_plan(dlomimic.extract_plan(demo), demo)
+    task = to_task_plan(dlomimic.extract_plan(demo))
     scene = sim.SceneParams.from_dict(demo.scene)
     p = Perturbation.from_seed(seed)
     simulator = sim.Simulator(scene)
@@ -315,7 +315,7 @@ def _execute_as_before(demo, condition, seed, timeout):
         if runner.block_size:
             streams.append(runner.block())
             runner.clear_block()
-        if reason == "need_grasp_target":
+        if reason == RunReason.need_grasp_target:
             arm, spec = runner.pending_grasp_arm, runner.pending_grasp
             markers = list(simulator.params.markers)
             k = int(np.argmin([abs(m.arc_length - spec.arc_length) for m in markers]))
@@ -327,12 +327,12 @@ def _execute_as_before(demo, condition, seed, timeout):
                                   name=f"marker{k}", camera_pose=np.r_[T[:3, 3], quat(T[:3, :3])],
                                   near=spec.grasp_pose[:3])
             except MarkerNotFound:
-                return streams, grasps, "marker_not_found", runner
+                return streams, grasps, RunReason.marker_not_found, runner
             R = np.asarray(dlomimic.grasp_orientation(pose_matrix(spec.grasp_pose)[:3, :3], d.axis))
             pose = np.r_[d.position - GRASP_OFFSET * R[:, 2], quat(R)]
             grasps.append({"arm": arm, "position": pose[:3].tolist(), "axis": d.axis.tolist()})
             runner.set_grasp_target(arm, pose)
-        elif reason not in ("block_full", "cycles_done"):
+        elif reason not in (RunReason.block_full, RunReason.cycles_done):
             return streams, grasps, reason, runner
 
 
@@ -344,7 +344,7 @@ def test_execute_is_unchanged_on_seed_0(demo_path, tmp_path):
     streams, grasps, reason, runner = _execute_as_before(demo, "normal", 0, timeout=25.0)
     path = tmp_path / "now.h5"
     result = execute(demo, "normal", 0, run=dlomimic.RunOptions(timeout=25.0, record=path))
-    assert result.reason == reason == "timeout"
+    assert result.reason == reason == RunReason.timeout
     assert len(result.grasps) == len(grasps) >= 1
     for now, before in zip(result.grasps, grasps):
         assert (now["arm"], now["position"], now["axis"]) == (before["arm"], before["position"], before["axis"])

@@ -115,7 +115,7 @@ def test_an_execution_recording_and_the_command(tmp_path, capsys, monkeypatch):
     summary = dlomimic.inspect_recording(path)
     assert summary.kind == "execution"
     check_against_streams(summary, path)
-    assert summary.outcome == {"condition": "normal", "seed": 3, "reason": result.reason, "message": result.message}
+    assert summary.outcome == {"condition": "normal", "seed": 3, "reason": result.reason.name, "message": result.message}
     assert (summary.constraint_1, summary.constraint_2) == (result.constraint_1, result.constraint_2)
     # The one grasp of the plan, by the left arm at the marker, after the look that asked for it.
     grasps = [e for e in summary.events if e.kind == "grasp"]

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic import RunReason, sim
 from dlomimic.perception import OracleLocator
 from dlomimic.render import NoSimStateError, RecordingRenderer, render_clip, render_frame
 from dlomimic.state_recording import STATE_RATE_HZ
@@ -41,10 +41,10 @@ def lift(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("render") / "lift.h5"
     simulator = sim.Simulator(sim.SceneParams())
     plan = sim.grasp_and_lift_plan(simulator, lift=0.15, duration=2.0)
-    result = dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator), record=path,
-                               judge=simulator.constraint_status,
+    result = dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator),
+                               options=dlomimic.SessionOptions(record=path), judge=simulator.constraint_status,
                                scene=json.dumps(simulator.params.to_dict(), sort_keys=True))
-    assert result.reason == "done", result
+    assert result.reason == RunReason.done, result
     assert simulator.state_log_rate_hz is None  # run_plan stopped the log
     return path
 

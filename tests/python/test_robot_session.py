@@ -13,12 +13,15 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, GraspSpec, IdleSpec, ManipulateSpec, RobotInterface, TaskPlan, TaskRunnerParams, run_plan
+from dlomimic import ArmState, RobotInterface, RunReason, SessionOptions, run_plan
+from dlomimic.core import GraspSpec, IdleSpec, ManipulateSpec, TaskPlan, TaskRunnerParams
 
 PERIOD = 0.001
 TUBE_POSITION = np.array([0.5, 0.1, 0.05])
 ARC = 0.25
 DIAMETER = 0.04
+#: The kinematic robot's set-up: a tube of DIAMETER, the base at the world origin.
+SCENE = {"tube_radius": DIAMETER / 2, "base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}
 OPEN = 0.07
 Q = np.array([1.0, 0.0, 0.0, 0.0])
 START = {"left": np.r_[0.4, 0.0, 0.3, Q], "right": np.r_[0.4, -0.3, 0.3, Q]}
@@ -96,7 +99,7 @@ def grasp_plan(manipulate_seconds=0.5):
     n = int(manipulate_seconds / PERIOD) + 1
     poses = np.tile(np.r_[TUBE_POSITION, Q], (n, 1))
     poses[:, 0] += np.linspace(0.0, 0.02, n)
-    chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), PERIOD))
+    chunk = plan.add_chunk(dlomimic.core.Trajectory(poses, np.zeros((n, 6)), PERIOD))
     rest_l, rest_r = IdleSpec(rest=START["left"]), IdleSpec(rest=START["right"])
     plan.add_step(0.0, 1.0, GraspSpec(grasp_pose=np.r_[TUBE_POSITION, Q], arc_length=ARC), rest_r)
     plan.add_step(1.0, 1.0 + manipulate_seconds, ManipulateSpec(chunk=chunk), rest_r)
@@ -125,8 +128,9 @@ def test_arm_state_is_built_with_keywords_and_checks_shapes():
 def test_a_python_robot_runs_a_plan_to_the_end(tmp_path):
     robot = KinematicRobot()
     path = tmp_path / "session.h5"
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
-    assert result.reason == "done", result.message
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(),
+                      options=SessionOptions(record=path), scene=SCENE)
+    assert result.reason == RunReason.done, result.message
     assert result.states_reached == result.states_total == 3
     assert result.constraint_1 is None and result.pacing is None  # no judge, not realtime
     assert result.grasps[0]["arm"] == "left" and result.grasps[0]["perception"] == "truth"
@@ -171,8 +175,9 @@ class FailingStepRobot(KinematicRobot):
 def test_a_robot_whose_step_raises_at_20_s_is_held_and_the_recording_loads(tmp_path):
     robot = FailingStepRobot()
     path = tmp_path / "fault.h5"
-    result = run_plan(grasp_plan(manipulate_seconds=30.0), robot, TruthLocator(), params=params(), record=path)
-    assert result.reason == "robot_fault"
+    result = run_plan(grasp_plan(manipulate_seconds=30.0), robot, TruthLocator(), params=params(),
+                      options=SessionOptions(record=path), scene=SCENE)
+    assert result.reason == RunReason.robot_fault
     assert result.message.startswith(
         "robot fault at t = 20.000 s: RobotInterface.step() raised RuntimeError: driver connection lost")
     assert result.message.endswith("both arms commanded to hold their poses")
@@ -197,8 +202,9 @@ class NanWrenchRobot(KinematicRobot):
 def test_a_nan_state_stops_the_session_before_it_is_recorded(tmp_path):
     robot = NanWrenchRobot()
     path = tmp_path / "nan.h5"
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
-    assert result.reason == "robot_fault"
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(),
+                      options=SessionOptions(record=path), scene=SCENE)
+    assert result.reason == RunReason.robot_fault
     assert result.message.startswith(
         "robot fault: non-finite state: the left arm's wrench is not finite at t = 1.000 s")
     assert "hold their poses" in result.message
@@ -226,11 +232,11 @@ class ClockedRobot(KinematicRobot):
 
 
 def test_realtime_paces_every_cycle_to_its_deadline_on_a_fake_clock():
-    clock = dlomimic.ManualPacerClock()
+    clock = dlomimic.core.ManualPacerClock()
     robot = ClockedRobot(clock)
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), realtime=True, max_overrun=0.01,
-                      clock=clock)
-    assert result.reason == "done", result.message
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(),
+                      options=SessionOptions(realtime=True, max_overrun=0.01, clock=clock), scene=SCENE)
+    assert result.reason == RunReason.done, result.message
     t = result.pacing
     # Every cycle is paced, and each one ends asleep until its deadline: the clock ends at
     # cycles x period (the look is instant here, and restarts the pacer).
@@ -242,11 +248,11 @@ def test_realtime_paces_every_cycle_to_its_deadline_on_a_fake_clock():
 
 
 def test_realtime_overrun_beyond_max_overrun_is_a_robot_fault(tmp_path):
-    clock = dlomimic.ManualPacerClock()
+    clock = dlomimic.core.ManualPacerClock()
     path = tmp_path / "overrun.h5"
     result = run_plan(grasp_plan(), ClockedRobot(clock, hiccup_at=200), TruthLocator(), params=params(),
-                      realtime=True, max_overrun=0.1, record=path, clock=clock)
-    assert result.reason == "robot_fault"
+                      options=SessionOptions(realtime=True, max_overrun=0.1, record=path, clock=clock), scene=SCENE)
+    assert result.reason == RunReason.robot_fault
     # The 201st cycle took 300 ms of a 1 ms period: 299 ms late.
     assert result.message.startswith("robot fault: deadline overrun of 299.0 ms (max_overrun 100.0 ms) in the "
                                      "cycle ending at t = 0.201 s")
@@ -260,8 +266,8 @@ def test_realtime_overrun_beyond_max_overrun_is_a_robot_fault(tmp_path):
 
 def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening(tmp_path):
     robot = KinematicRobot(sense_grasp_point=False)
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=tmp_path / "nan.h5")
-    assert result.reason == "done", result.message
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), options=SessionOptions(record=tmp_path / "nan.h5"), scene=SCENE)
+    assert result.reason == RunReason.done, result.message
     # Recorded as not measured, and the recording loads.
     demo = dlomimic.Demonstration.load(tmp_path / "nan.h5")
     assert np.isnan(demo.arm("left").grasp_point).all() and np.isfinite(demo.arm("left").gripper).all()
@@ -270,8 +276,8 @@ def test_without_contact_sensing_the_grasp_is_verified_by_the_gripper_opening(tm
         def locate(self, arm, spec):
             return np.r_[TUBE_POSITION + [0.02, 0.0, 0.0], spec.grasp_pose[3:]]
 
-    result = run_plan(grasp_plan(), KinematicRobot(sense_grasp_point=False), Elsewhere(), params=params())
-    assert result.reason == "grasp_failed"
+    result = run_plan(grasp_plan(), KinematicRobot(sense_grasp_point=False), Elsewhere(), params=params(), scene=SCENE)
+    assert result.reason == RunReason.grasp_failed
     # Where it stopped: the first combined state, the left Grasp beside the right Idle.
     assert (result.stop_step, result.stop_state) == (0, "G_l I_r")
     g = TaskRunnerParams().grasp
@@ -288,8 +294,8 @@ class RaisingStateRobot(KinematicRobot):
 
 
 def test_an_exception_in_state_and_a_wrong_return_type_name_the_call():
-    result = run_plan(grasp_plan(), RaisingStateRobot(), TruthLocator(), params=params())
-    assert result.reason == "robot_fault"
+    result = run_plan(grasp_plan(), RaisingStateRobot(), TruthLocator(), params=params(), scene=SCENE)
+    assert result.reason == RunReason.robot_fault
     assert result.message.startswith(
         "robot fault at t = 0.500 s: RobotInterface.state() raised ValueError: encoder read failed")
     # The hold could not read the state: it used the last recorded poses.
@@ -299,8 +305,8 @@ def test_an_exception_in_state_and_a_wrong_return_type_name_the_call():
         def testbed_pose_estimate(self):
             return [0.0, 1.0]
 
-    result = run_plan(grasp_plan(), WrongType(), TruthLocator(), params=params())
-    assert result.reason == "robot_fault"
+    result = run_plan(grasp_plan(), WrongType(), TruthLocator(), params=params(), scene=SCENE)
+    assert result.reason == RunReason.robot_fault
     assert "RobotInterface.testbed_pose_estimate() must return a (7,) pose, got [0.0, 1.0]" in result.message
 
 
@@ -314,18 +320,22 @@ def test_a_subclass_missing_a_method_is_reported():
 
 
 def test_bad_arguments_of_run_plan():
-    with pytest.raises(dlomimic.ParameterError, match="run_plan: plan must be a dlomimic.TaskPlan or a dlomimic.Plan, got str"):
-        run_plan("plan.h5", KinematicRobot(), TruthLocator())
+    with pytest.raises(dlomimic.ParameterError, match="run_plan: plan must be a dlomimic.core.TaskPlan or a dlomimic.Plan, got str"):
+        run_plan("plan.h5", KinematicRobot(), TruthLocator(), scene=SCENE)
     with pytest.raises(dlomimic.ParameterError, match="run_plan: locator must have a locate"):
-        run_plan(grasp_plan(), KinematicRobot(), object())
-    with pytest.raises(dlomimic.ParameterError, match=r"run_plan: max_overrun must be >= 0 s \(math.inf: never\), got -1"):
-        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), max_overrun=-1)
-    with pytest.raises(dlomimic.ParameterError, match=r"^run_plan: clock must be a dlomimic.PacerClock, with "
-                                                      r"realtime=True; got ManualPacerClock with realtime=False$"):
-        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), clock=dlomimic.ManualPacerClock())
-    with pytest.raises(dlomimic.ParameterError, match=r"^run_plan: clock must be a dlomimic.PacerClock, with "
-                                                      r"realtime=True; got float with realtime=True$"):
-        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), realtime=True, clock=0.0)
+        run_plan(grasp_plan(), KinematicRobot(), object(), scene=SCENE)
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^SessionOptions.max_overrun must be >= 0 s \(math.inf: never\) or None, got -1$"):
+        SessionOptions(max_overrun=-1)
+    with pytest.raises(dlomimic.ParameterError, match=r"^SessionOptions.clock must be a dlomimic.core.PacerClock, "
+                                                      r"with realtime=True; got ManualPacerClock with realtime=False$"):
+        SessionOptions(clock=dlomimic.core.ManualPacerClock())
+    with pytest.raises(dlomimic.ParameterError, match=r"^SessionOptions.clock must be a dlomimic.core.PacerClock, "
+                                                      r"with realtime=True; got float with realtime=True$"):
+        SessionOptions(realtime=True, clock=0.0)
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^run_plan: options must be a dlomimic.session.SessionOptions, got dict$"):
+        run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), options={"realtime": True}, scene=SCENE)
 
 
 class InterruptedRobot(KinematicRobot):
@@ -338,8 +348,9 @@ class InterruptedRobot(KinematicRobot):
 def test_ctrl_c_ends_the_session_as_interrupted_with_the_arms_held(tmp_path):
     robot = InterruptedRobot()
     path = tmp_path / "interrupted.h5"
-    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(), record=path)
-    assert result.reason == "interrupted"
+    result = run_plan(grasp_plan(), robot, TruthLocator(), params=params(),
+                      options=SessionOptions(record=path), scene=SCENE)
+    assert result.reason == RunReason.interrupted
     assert result.message == "interrupted (Ctrl-C) at t = 0.300 s; both arms commanded to hold their poses"
     np.testing.assert_array_equal(robot.command["left"], robot.pose["left"])
     assert dlomimic.Demonstration.load(path).n_samples == 300
@@ -364,9 +375,9 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
     robot = sim.SimRobot(simulator)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
-    result = run_plan(plan, robot, OracleLocator(simulator), params=params())
+    result = run_plan(plan, robot, OracleLocator(simulator), params=params(), scene=simulator.params)
     timer.join()
-    assert result.reason == "interrupted", result.message
+    assert result.reason == RunReason.interrupted, result.message
     assert result.message.startswith("interrupted (Ctrl-C) at t = ")
     for arm in ("left", "right"):
         np.testing.assert_allclose(robot.commanded_pose(arm), robot.state(arm).pose, atol=1e-12)
@@ -422,9 +433,9 @@ def test_a_session_without_vision_loads_no_opencv_and_its_locator_may_raise_mark
             "class Blind(t.TruthLocator):\n"
             "    def locate(self, arm, spec):\n"
             "        raise MarkerNotFound('marker0 not visible')\n"
-            "done = run_plan(t.grasp_plan(), t.KinematicRobot(), t.TruthLocator(), params=t.params())\n"
-            "blind = run_plan(t.grasp_plan(), t.KinematicRobot(), Blind(), params=t.params())\n"
-            "print(done.reason, blind.reason, blind.message)\n"
+            "done = run_plan(t.grasp_plan(), t.KinematicRobot(), t.TruthLocator(), params=t.params(), scene=t.SCENE)\n"
+            "blind = run_plan(t.grasp_plan(), t.KinematicRobot(), Blind(), params=t.params(), scene=t.SCENE)\n"
+            "print(done.reason.name, blind.reason.name, blind.message)\n"
             "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.vision') if m in sys.modules))\n"
             "import dlomimic.vision\n"
             "print(dlomimic.vision.MarkerNotFound is MarkerNotFound)\n")
@@ -456,8 +467,8 @@ def test_the_result_and_its_trial_line_report_the_force_of_each_primitive_kind()
     from dlomimic.experiments.table2 import format_table2
     from dlomimic.experiments.trials import normalize_result
 
-    result = run_plan(grasp_plan(), WeighedRobot(), TruthLocator(), params=params())
-    assert result.reason == "done", result.message
+    result = run_plan(grasp_plan(), WeighedRobot(), TruthLocator(), params=params(), scene=SCENE)
+    assert result.reason == RunReason.done, result.message
     # Left: G_l (holding from the close on), M_l, then I_l releases at once (gripper opened in its
     # first cycle: nothing held in any recorded I sample); right: I throughout.
     assert result.peak_force_by_kind == {"left": {"G": 7.0, "S": None, "M": 7.0, "I": 0.0},
@@ -507,8 +518,9 @@ def test_a_failed_grasp_is_retried_after_a_new_look_and_each_retry_is_in_the_res
     p = params()
     p.grasp_retries = 1
     path = tmp_path / "retry.h5"
-    result = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=p, record=path)
-    assert result.reason == "done", result.message
+    result = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=p,
+                      options=SessionOptions(record=path), scene=SCENE)
+    assert result.reason == RunReason.done, result.message
     assert [g.get("attempt", 0) for g in result.grasps] == [0, 1]
     assert result.grasps[1]["after"].startswith("left grasp failed: the gripper closed on nothing")
     assert result.grasps[1]["time"] > result.grasps[0]["time"]
@@ -519,7 +531,7 @@ def test_a_failed_grasp_is_retried_after_a_new_look_and_each_retry_is_in_the_res
         assert json.loads(f["execution"].attrs["result"])["grasps"][1]["attempt"] == 1
     # Without retries (the default, the paper's single try) the same run stops at the first failure.
     robot = LateTubeRobot()
-    once = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=params())
-    assert once.reason == "grasp_failed" and len(once.grasps) == 1
+    once = run_plan(grasp_plan(), robot, LateTubeLocator(robot), params=params(), scene=SCENE)
+    assert once.reason == RunReason.grasp_failed and len(once.grasps) == 1
     with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.grasp_retries must be an int >= 0 or None, got -1$"):
         dlomimic.ControlOptions(grasp_retries=-1)

@@ -14,7 +14,7 @@ import hashlib
 import numpy as np
 
 import dlomimic
-from dlomimic import ArmState, RobotInterface, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
+from dlomimic import ArmState, RobotInterface, RunReason, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
 
 Q = np.array([1.0, 0.0, 0.0, 0.0])
 TUBE = np.array([0.5, 0.1, 0.05])
@@ -115,8 +115,8 @@ def fingerprint(replay: bool) -> dict:
             digest.update(np.ascontiguousarray(block[name], float).tobytes())
 
     reason = runner.run(10**7)
-    while reason in ("need_grasp_target", "block_full"):
-        if reason == "need_grasp_target":
+    while reason in (RunReason.need_grasp_target, RunReason.block_full):
+        if reason == RunReason.need_grasp_target:
             runner.set_grasp_target(runner.pending_grasp_arm, pose(0.5, 0.1, 0.05))
         drain()
         reason = runner.run(10**7)
@@ -124,7 +124,7 @@ def fingerprint(replay: bool) -> dict:
     log = runner.haptic_log(0)
     for name in sorted(log):
         digest.update(np.ascontiguousarray(log[name], float).tobytes())
-    assert reason == "done", runner.message
+    assert reason == RunReason.done, runner.message
     return {"cycles": runner.cycles, "step_start_times": list(runner.step_start_times), "sha256": digest.hexdigest()}
 
 

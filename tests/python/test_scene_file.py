@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic import RunReason, sim
 from dlomimic.perception import OracleLocator
 
 # Another arm: the upper arm 3 cm longer, the forearm 2 cm shorter than the LWR-like default.
@@ -64,9 +64,9 @@ def test_a_scene_file_with_includes_meshes_and_another_arm_runs_a_grasp(tmp_path
     plan = sim.grasp_and_lift_plan(simulator)
     arc = plan.steps[0].left.arc_length
     record = tmp_path / "grasp.h5"
-    result = dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator), record=record,
-                               timeout=30.0)
-    assert result.reason == "done", result.message
+    result = dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator),
+                               options=dlomimic.SessionOptions(record=record, timeout=30.0), scene=simulator.params)
+    assert result.reason == RunReason.done, result.message
     demo = dlomimic.Demonstration.load(record)
     with h5py.File(record) as f:
         step = f["execution/step"][:]

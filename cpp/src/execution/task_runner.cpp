@@ -23,6 +23,8 @@ const char* to_string(RunReason reason) {
     case RunReason::GraspFailed: return "grasp_failed";
     case RunReason::SupportLost: return "support_lost";
     case RunReason::RobotFault: return "robot_fault";
+    case RunReason::MarkerNotFound: return "marker_not_found";
+    case RunReason::Interrupted: return "interrupted";
   }
   return "?";
 }

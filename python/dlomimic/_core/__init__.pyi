@@ -34,7 +34,23 @@ class Status(enum.Enum):
     SafetyStop: int
     PhysicsError: int
 
-# ---- control core (issue 2) ---------------------------------------------------------------
+class RunReason(enum.Enum):
+    """Why TaskRunner.run returned or a session stopped; members are named as recorded."""
+    need_grasp_target: int
+    block_full: int
+    cycles_done: int
+    done: int
+    timeout: int
+    safety_stop: int
+    physics_error: int
+    invalid_input: int
+    grasp_failed: int
+    support_lost: int
+    robot_fault: int
+    marker_not_found: int
+    interrupted: int
+
+# ---- control core ------------------------------------------------------------------------
 class AdmittanceParams:
     """Eqs. (1)-(3). Defaults: the paper's normal condition, k_min = 0.1 k, d_min = 0.5 d."""
     def __init__(self, *, m: float = 8.0, d: float = 600.0, k: float = 400.0, p_m: float = 100.0,
@@ -171,7 +187,7 @@ def time_haptic_primitive_steps(primitive: HapticPrimitive, wrench: ArrayLike, d
 def grasp_orientation(R_ref: ArrayLike, n: ArrayLike) -> FloatArray:
     """(3, 3), (3,) -> (3, 3) with columns (n s a)."""
 
-# ---- segmentation (bind_segmentation.cpp, issue 5) -------------------------------------------
+# ---- segmentation (bind_segmentation.cpp) ----------------------------------------------------
 Letter = Literal["G", "S", "M", "I"]
 
 class SegmentationParams:
@@ -250,7 +266,7 @@ class DifferentialIkParams:
     limit_gain: float  # [1/s]
     def __init__(self) -> None: ...
 
-# ---- teleoperation (issue 4): cpp/include/dlomimic/teleop/
+# ---- teleoperation: cpp/include/dlomimic/teleop/
 class BilateralCouplingParams:
     mass: float
     damping: float
@@ -281,7 +297,7 @@ class BilateralCoupling:
     @property
     def params(self) -> BilateralCouplingParams: ...
 
-# ---- execution (bind_task_runner.cpp, issue 5 / 11): cpp/include/dlomimic/execution/
+# ---- execution (bind_task_runner.cpp): cpp/include/dlomimic/execution/
 class GripCheck:
     tube_diameter: float  # [m]
     opening_tolerance: float  # [m]
@@ -438,7 +454,7 @@ class CyclePacer:
 
 class TaskRunner:
     def __init__(self, robot: RobotInterface, plan: TaskPlan, params: TaskRunnerParams = ...) -> None: ...
-    def run(self, max_cycles: int, pacer: Optional[CyclePacer] = None) -> str: ...
+    def run(self, max_cycles: int, pacer: Optional[CyclePacer] = None) -> RunReason: ...
     def set_grasp_target(self, arm: Arm, pose: ArrayLike) -> None: ...
     pending_grasp_arm: str
     pending_grasp: Optional[GraspSpec]

@@ -90,7 +90,7 @@ def _run(args) -> int:
                    f"first held at t = {first:.1f} s (state {getattr(result, f'constraint_{i}_step')})"
                    + (", lost again" if getattr(result, f"constraint_{i}_lost") else ", kept"))
             print(f"constraint_{i}: {getattr(result, f'constraint_{i}')}  ({how})")
-        print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason}: "
+        print(f"time_s: {result.time_s:.1f}  (wall {result.wall_time_s:.1f} s, stop: {result.reason.name}: "
               f"{result.message})")
         for line in force_lines(result):
             print(line)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
+from .._core import RunReason
+
 __all__ = ["failure_location", "step_names", "succeeded"]
 
 
@@ -51,10 +53,11 @@ def failure_location(result: Mapping[str, Any], names: Mapping[int, str] | None 
     if succeeded(result):
         return None
     names = names or {}
-    reason = str(result.get("reason") or result.get("status") or "")
-    if reason and reason != "done":
+    name = str(result.get("reason") or result.get("status") or "")
+    reason = RunReason.__members__.get(name)  # None: a line without one, or an executor's error
+    if name and reason != RunReason.done:
         stop = result.get("safety_stop")
-        if reason == "safety_stop" and stop:
+        if reason == RunReason.safety_stop and stop:
             return f"safety stop in {stop.get('state') or _state(stop.get('step'), names)} ({stop.get('arm', '?')} arm)"
         if result.get("stop_state"):
             where = str(result["stop_state"])
@@ -64,7 +67,7 @@ def failure_location(result: Mapping[str, Any], names: Mapping[int, str] | None 
             where = _state(int(result["states_reached"]) - 1, names)
         else:
             where = "an unknown state"
-        return f"{reason.replace('_', ' ')} in {where}"
+        return f"{name.replace('_', ' ')} in {where}"
     missing = []
     for constraint in (1, 2):
         if result.get(f"constraint_{constraint}"):
@@ -74,7 +77,7 @@ def failure_location(result: Mapping[str, Any], names: Mapping[int, str] | None 
             missing.append(f"c{constraint} never inserted")
         else:
             missing.append(f"c{constraint} lost in {_state(lost_step, names)}")
-    return ("plan done: " if reason == "done" else "") + (", ".join(missing) or "not both constraints")
+    return ("plan done: " if reason == RunReason.done else "") + (", ".join(missing) or "not both constraints")
 
 
 def _lost_step(events: Iterable[Mapping[str, Any]], constraint: int) -> int | None:

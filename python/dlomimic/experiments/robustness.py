@@ -20,7 +20,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .._core import ParameterError
+from .._core import ParameterError, RunReason
 from .executors import run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_robustness
@@ -122,7 +122,7 @@ def format_robustness(summaries: dict[tuple[str, float], GroupSummary], info: di
         cells = []
         for c in conditions:
             s = summaries[(c, m)]
-            other = ", ".join(f"{k or '?'} {v}" for k, v in sorted(s.statuses.items()) if k != "done")
+            other = ", ".join(f"{k or '?'} {v}" for k, v in sorted(s.statuses.items()) if k != RunReason.done.name)
             cells.append(f"{s.constraint_1.successes}/{s.trials}, {s.constraint_2.successes}/{s.trials}"
                          + (f" ({other})" if other else ""))
         lines.append(f"| {m * 1000:g} | " + " | ".join(cells) + " |")

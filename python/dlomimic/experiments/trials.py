@@ -230,7 +230,7 @@ def demo_digest(path: str | Path) -> str:
     cached trial results to the demonstration they came from, so that the same demonstration
     recorded again (on a fresh machine, by a build that also records more ground truth) continues
     from committed trial lines; a file SHA would differ in the timestamp alone. Trial lines keyed by
-    the file SHA before 2026-12-15 are re-keyed by tools/rekey_trials.py."""
+    the file SHA (`file_sha256`) are re-keyed by tools/rekey_trials.py."""
     import h5py
     import numpy as np
 
@@ -260,7 +260,7 @@ def demo_digest(path: str | Path) -> str:
 
 
 def file_sha256(path: str | Path) -> str:
-    """SHA-256 of a file's bytes, hex (the trial key's demo digest before 2026-12-15)."""
+    """SHA-256 of a file's bytes, hex (the demo digest of the oldest trial keys)."""
     digest = hashlib.sha256()
     try:
         with open(path, "rb") as stream:

@@ -123,10 +123,15 @@ struct SafetyStopSite {
   double time = ForceStats::kNone;   //!< robot time [s]
 };
 
+//! Why `TaskRunner::run` returned, or why a session stopped. The first three are pauses of a
+//! session (the runner wants a grasp target, its block is full, its cycles are done); the rest
+//! end it. `MarkerNotFound` and `Interrupted` are never returned by the runner: the session loop
+//! (Python `run_plan`) stops with them when the locator cannot see a marker or on Ctrl-C.
 enum class RunReason {
   NeedGraspTarget = 0, BlockFull, CyclesDone, Done, Timeout, SafetyStop, PhysicsError,
-  InvalidInput, GraspFailed, SupportLost, RobotFault
+  InvalidInput, GraspFailed, SupportLost, RobotFault, MarkerNotFound, Interrupted
 };
+//! The reason's name as recorded and bound to Python ("need_grasp_target", "done", ...).
 const char* to_string(RunReason reason);
 
 class TaskRunner {
@@ -163,7 +168,7 @@ class TaskRunner {
   const TaskPlan& plan() const { return plan_; }
   const TaskRunnerParams& params() const { return params_; }
   //! Peak |f| of the measured wrench during Manipulate, per arm [N] (the state a cycle starts
-  //! from, as the figures before issue 15; force_stats() has every kind, from the recorded cycles).
+  //! from, the figure of the older tables; force_stats() has every kind, from the recorded cycles).
   const std::array<double, 2>& peak_force() const { return peak_force_; }
   //! Peak |f| per arm and primitive kind and the peak internal force, from every recorded cycle.
   const ForceStats& force_stats() const { return force_stats_; }
