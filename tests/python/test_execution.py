@@ -102,7 +102,7 @@ def test_bad_input_errors():
     plan, _ = grasp_and_lift_plan()
     with pytest.raises(dlomimic.ParameterError, match="condition must be one of zero, normal, high; got 'medium'"):
         execute(plan, "medium")
-    with pytest.raises(dlomimic.ParameterError, match="expected a Demonstration, a path or a Plan, got int"):
+    with pytest.raises(dlomimic.ParameterError, match="^execute: expected a Demonstration, a path, a Plan or a TaskPlan, got int$"):
         execute(42)
     with pytest.raises(dlomimic.ParameterError, match="perception must be 'vision' or 'oracle'; got 'sonar'"):
         execute(plan, run=dlomimic.RunOptions(perception="sonar"))
