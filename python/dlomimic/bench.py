@@ -16,12 +16,15 @@ never asserted in tests.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 from typing import Sequence
 
+log = logging.getLogger(__name__)
 
 def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_000) -> dict:
     """ns per HapticPrimitive.step: a C++ loop (GIL released), one Python call per step, and the
@@ -250,7 +253,7 @@ def ensure_demo(path: str | None) -> str:
         from .operator import record_demonstration
 
         os.makedirs(os.path.dirname(demo) or ".", exist_ok=True)
-        print(f"recording the seed-0 virtual-operator demonstration to {demo} ...", file=sys.stderr, flush=True)
+        log.info("recording the seed-0 virtual-operator demonstration to %s ...", demo)
         record_demonstration(demo, seed=0)
     return demo
 
@@ -338,7 +341,7 @@ def build_revision(rev: str) -> Path:
         if not root.exists():
             subprocess.run(["git", "-C", str(top), "worktree", "add", "--detach", str(root), sha], check=True,
                            capture_output=True)
-        print(f"building {rev} ({sha[:12]}) in {root} ...", file=sys.stderr, flush=True)
+        log.info("building %s (%s) in %s ...", rev, sha[:12], root)
         build = root / "build"
         subprocess.run(["cmake", "-S", str(root), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
                         "-DDLOMIMIC_BUILD_TESTS=OFF", "-DDLOMIMIC_BUILD_BENCHMARKS=OFF",

@@ -2,18 +2,21 @@
 
 1. record a virtual-operator demonstration (`dlomimic.operator.record_demonstration`) to
    OUT/demo.h5 (or use `--demo FILE`);
-2. extract the plan (`dlomimic.extract_plan`), print the segments and draw Fig. 6 (OUT/fig6.png);
+2. extract the plan (`dlomimic.extract_plan`) and draw Fig. 6 (OUT/fig6.png);
 3. execute the plan once per condition (zero, normal, high) on ONE perturbation (`--seed`), each
    recorded to OUT/execution_<condition>.h5; the executions are independent, so they run in
    `workers` processes at once (default: one per condition, at most the machine's cores);
-4. print a small Table II (condition, time, constraint 1, constraint 2) and write OUT/table2.json
-   with the results, the perturbation and the wall times of every stage.
+4. write OUT/table2.json with the results, the perturbation, the state sequence and the wall times
+   of every stage (`dlomimic run` prints it as a small Table II: `format_summary`).
+
+Each stage is logged (`logging.getLogger("dlomimic.main_job")`, INFO) as it ends.
 
 The recordings of an earlier run in OUT are refused before anything starts, unless `overwrite`
 (`--overwrite`; `make run` passes it: it re-creates out/).
 """
 from __future__ import annotations
 
+import logging
 import os
 import time
 from pathlib import Path
@@ -21,7 +24,9 @@ from pathlib import Path
 from .execution_options import CONDITIONS
 from .strict_json import json_text
 
-__all__ = ["main_job"]
+__all__ = ["main_job", "format_summary"]
+
+log = logging.getLogger(__name__)
 
 
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
@@ -61,21 +66,21 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
 
         recorded = record_demonstration(demo, seed=demo_seed, progress=tick, overwrite=overwrite, layout=layout)
         bar.close()
-        print(f"demonstration: {recorded.duration:.1f} s recorded in {recorded.wall_time:.1f} s wall, "
-              f"constraints {recorded.constraints} -> {demo}")
+        log.info("demonstration: %.1f s recorded in %.1f s wall, constraints %s -> %s", recorded.duration,
+                 recorded.wall_time, recorded.constraints, demo)
     wall["demonstration"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
     demonstration = Demonstration.load(demo)
     plan = extract_plan(demonstration)
-    print("extracted state sequence: S = (" + ", ".join(plan.states()) + ")")
+    log.info("extracted state sequence: S = (%s)", ", ".join(plan.states()))
     plot_plan(demonstration, plan.segments, out / "fig6.png")
     wall["plan"] = time.perf_counter() - t1
 
     perturbation = PerturbationModel().draw(seed)
-    print(f"perturbation (seed {seed}): dx = {perturbation.dx * 1000:+.2f} mm, dy = {perturbation.dy * 1000:+.2f} mm, "
-          f"dyaw = {perturbation.dyaw * 1000:+.3f} mrad, tracking error <= {perturbation.tracking_error * 1000:.0f} mm, "
-          f"depth noise {perturbation.depth_noise * 1000:.0f} mm")
+    log.info("perturbation (seed %d): dx = %+.2f mm, dy = %+.2f mm, dyaw = %+.3f mrad, tracking error <= %.0f mm, "
+             "depth noise %.0f mm", seed, perturbation.dx * 1000, perturbation.dy * 1000, perturbation.dyaw * 1000,
+             perturbation.tracking_error * 1000, perturbation.depth_noise * 1000)
     jobs = [(demo, condition, seed, perception, out / f"execution_{condition}.h5", overwrite) for condition in conditions]
     t2 = time.perf_counter()
     if workers == 1:
@@ -96,12 +101,6 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
         wall[f"execute_{condition}"] = seconds
     wall["executions"] = time.perf_counter() - t2
 
-    print()
-    print("Table II (one trial per condition, same perturbation)")
-    print(f"{'condition':<10} {'time':>8} {'constraint 1':>13} {'constraint 2':>13}  stop")
-    for r in results:
-        print(f"{r.condition:<10} {r.time_s:>6.1f} s {'success' if r.constraint_1 else 'fail':>13} "
-              f"{'success' if r.constraint_2 else 'fail':>13}  {r.reason.name}")
     wall["total"] = time.perf_counter() - t0
     summary = {
         "demonstration": str(demo),
@@ -111,12 +110,31 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
         "perception": perception,
         "results": [r.to_dict() for r in results],
         "wall_time_s": wall,
+        "workers": workers,
+        "out": str(out),
     }
     (out / "table2.json").write_text(json_text(summary, indent=2))
-    print(f"\nfig. 6: {out / 'fig6.png'}; results: {out / 'table2.json'}; wall time {wall['total']:.0f} s "
-          f"(demonstration {wall['demonstration']:.0f} s, executions {wall['executions']:.0f} s "
-          f"in {workers} process{'es' if workers > 1 else ''})")
     return summary
+
+
+def format_summary(summary: dict) -> str:
+    """The main job's summary as text: the state sequence, a small Table II (condition, time,
+    constraint 1, constraint 2, stop reason) and where the files went."""
+    states = ", ".join(f"{s['left']}_l {s['right']}_r" for s in summary["segments"])
+    wall, workers, out = summary["wall_time_s"], summary["workers"], Path(summary["out"])
+    p = summary["perturbation"]
+    lines = [f"extracted state sequence: S = ({states})",
+             f"perturbation: dx = {p['dx'] * 1000:+.2f} mm, dy = {p['dy'] * 1000:+.2f} mm, dyaw = "
+             f"{p['dyaw'] * 1000:+.3f} mrad", "",
+             "Table II (one trial per condition, same perturbation)",
+             f"{'condition':<10} {'time':>8} {'constraint 1':>13} {'constraint 2':>13}  stop"]
+    for r in summary["results"]:
+        lines.append(f"{r['condition']:<10} {r['time_s']:>6.1f} s {'success' if r['constraint_1'] else 'fail':>13} "
+                     f"{'success' if r['constraint_2'] else 'fail':>13}  {r['reason']}")
+    lines += ["", f"fig. 6: {out / 'fig6.png'}; results: {out / 'table2.json'}; wall time {wall['total']:.0f} s "
+                  f"(demonstration {wall['demonstration']:.0f} s, executions {wall['executions']:.0f} s "
+                  f"in {workers} process{'es' if workers > 1 else ''})"]
+    return "\n".join(lines)
 
 
 def _execute(demo, condition: str, seed: int, perception: str, record: Path, overwrite: bool,

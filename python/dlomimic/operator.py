@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import math
 import time
 from dataclasses import dataclass, field
@@ -43,6 +44,9 @@ from . import sim as _sim
 from ._core import SafetyError, SimulationError, Status
 from .demonstration import DemonstrationWriter
 from .state_recording import drain_state_log, start_state_log
+
+#: The operator's actions, at DEBUG (`dlomimic demo record --verbose` shows them).
+log = logging.getLogger(__name__)
 
 __all__ = ["OperatorParams", "GraspEvent", "DemonstrationResult", "VirtualOperator", "demo_scene",
            "record_demonstration"]
@@ -168,7 +172,7 @@ class VirtualOperator:
     def __init__(self, simulator: "_sim.Simulator", session: "_sim.TeleopSession",
                  params: OperatorParams | None = None,
                  sink: Callable[[dict], None] | None = None,
-                 progress: Callable[[float], None] | None = None, verbose: bool = False,
+                 progress: Callable[[float], None] | None = None,
                  truth_sink: Callable[[float, np.ndarray], None] | None = None):
         self.sim = simulator
         self.session = session
@@ -177,7 +181,6 @@ class VirtualOperator:
         self.sink = sink
         self.truth_sink = truth_sink
         self.progress = progress
-        self.verbose = verbose
         self.events: list[GraspEvent] = []
         self.table_z = float(simulator.testbed_pose()[2])
         scene = simulator.params
@@ -279,8 +282,7 @@ class VirtualOperator:
         return np.asarray(self.session.intended_pose(arm))[:3]
 
     def _log(self, text: str) -> None:
-        if self.verbose:
-            print(f"[operator t={self.session.time:7.3f}] {text}", flush=True)
+        log.debug("[operator t=%7.3f] %s", self.session.time, text)
 
     def look(self) -> None:
         """A pause: the operator looks at the scene before the next action (0.4-1.0 s)."""
@@ -439,8 +441,7 @@ class VirtualOperator:
 
 
 def record_demonstration(path, seed: int = 0, params: OperatorParams | None = None,
-                         progress: Callable[[float], None] | None = None,
-                         verbose: bool = False, overwrite: bool = False,
+                         progress: Callable[[float], None] | None = None, overwrite: bool = False,
                          layout: str = "offset", scene_overrides: dict | None = None) -> DemonstrationResult:
     """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter: an
     existing `path` is refused unless `overwrite`) on the testbed layout `layout` ("offset", the
@@ -464,7 +465,7 @@ def record_demonstration(path, seed: int = 0, params: OperatorParams | None = No
             drain_state_log(simulator, writer)
 
         operator = VirtualOperator(simulator, session, params, sink=sink,
-                                   progress=progress, verbose=verbose, truth_sink=writer.append_sim)
+                                   progress=progress, truth_sink=writer.append_sim)
         status = operator.perform()
         writer.set_sim_attrs(constraint_1=bool(status[0]), constraint_2=bool(status[1]),
                              events=json.dumps([dataclasses.asdict(e) for e in operator.events]),

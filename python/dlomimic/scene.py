@@ -1,9 +1,9 @@
 """The simulated testbed's parameters as a user gives them (`dlomimic scene`, `dlomimic.sim.SceneParams`).
 
-Parameters start from the paper's defaults (`dlomimic.sim.SceneParams()`), then the named testbed
-layout (`--layout offset|inline`, `dlomimic.sim.constraint_layout`), then a JSON file
-(`--params FILE`, as written by `SceneParams.to_dict()`), then `--set field=value` overrides
-(values parsed as JSON, e.g. `--set tube_segments=30`).
+`scene_params(fields, layout)`: the paper's defaults (`dlomimic.sim.SceneParams()`), then the named
+testbed layout (`dlomimic.sim.constraint_layout`), then `fields` (name -> JSON value, e.g. a file
+written by `SceneParams.to_dict()`, or `--set field=value` overrides read by `dlomimic.cli.text`),
+each checked against the type of the field's default before it reaches C++.
 """
 from __future__ import annotations
 
@@ -13,28 +13,6 @@ import math
 #: The testbed layouts, `dlomimic.sim.CONSTRAINT_LAYOUTS` with the default first (spelled out so that
 #: the commands' `--help` does not load the compiled module); a test keeps them equal.
 LAYOUTS = ("offset", "inline")
-
-def load_params(params_file: str | None, overrides: list[str], layout: str | None = None):
-    """SceneParams from defaults, an optional named layout, an optional JSON file and `field=value`
-    overrides. Every value is checked against the type of the field's default (a number, an
-    integer, a boolean, a list of ..., an object with the same keys) before it reaches C++:
-    ParameterError names the field."""
-    from . import ParameterError
-
-    fields = {}
-    if params_file:
-        with open(params_file) as f:
-            try:
-                loaded = json.load(f)
-            except json.JSONDecodeError as e:
-                raise ParameterError(f"--params {params_file}: not valid JSON: {e}") from None
-        if not isinstance(loaded, dict):
-            raise ParameterError(f"--params {params_file}: expected a JSON object of SceneParams fields, "
-                                 f"got {type(loaded).__name__}")
-        fields.update(loaded)
-    fields.update(parse_set(overrides))
-    return scene_params(fields, layout)
-
 
 def scene_params(fields: dict, layout: str | None = None):
     """SceneParams from defaults, an optional named layout, then `fields` (name -> JSON value),
@@ -52,23 +30,6 @@ def scene_params(fields: dict, layout: str | None = None):
             raise ParameterError(f"unknown SceneParams field '{key}'; valid: {', '.join(sorted(defaults))}")
         check_value(key, value, defaults[key])
     return SceneParams.from_dict(merged)
-
-
-def parse_set(items: list[str]) -> dict:
-    """`--set field=value` items as a dict, each value parsed as JSON (a bare word stays a
-    string); the values are checked by `scene_params`."""
-    from . import ParameterError
-
-    fields = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ParameterError(f"--set expects field=value, got '{item}'")
-        try:
-            fields[key] = json.loads(value)
-        except json.JSONDecodeError:
-            fields[key] = value
-    return fields
 
 
 def fields_markdown() -> str:

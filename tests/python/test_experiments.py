@@ -26,7 +26,7 @@ from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, Trunca
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
 from dlomimic.experiments.stats import mcnemar_exact, quartiles, wilcoxon_signed_rank
 from dlomimic.plots import plot_fig7, read_primitive_log
-from dlomimic.experiments.trials import resolve_value
+from dlomimic.cli.text import scaled_value as resolve_value
 from dlomimic import ParameterError
 
 import experiment_trial_double
@@ -206,18 +206,22 @@ def test_overrides_build_the_core_objects():
 
 
 def test_sweep_values_absolute_and_scaled():
+    # The command line's text: a number or a factor of the base value.
     assert resolve_value("p_k", "x0.5", 1000.0) == 500.0
     assert resolve_value("p_k", "*2", 1000.0) == 2000.0
     assert resolve_value("p_k", "250", 1000.0) == 250.0
-    names, grids = resolve_grid([("p_k", ["x0.5", "x2"]), ("p_tau", ["x1", "20"])], "normal")
-    assert names == ["p_k", "p_tau"] and grids == [[500.0, 2000.0], [10.0, 20.0]]
-    assert resolve_grid([("k", ["x2"])], "high")[1] == [[2 * dlomimic.AdmittanceParams.paper("high").k]]
     with pytest.raises(dlomimic.ParameterError, match=r"value 'fast' for parameter p_k is neither a number"):
-        resolve_grid([("p_k", ["fast"])])
+        resolve_value("p_k", "fast", 1000.0)
+    # The library takes numbers only.
+    names, grids = resolve_grid([("p_k", [500.0, 2000]), ("p_tau", [10.0, 20.0])], "normal")
+    assert names == ["p_k", "p_tau"] and grids == [[500.0, 2000.0], [10.0, 20.0]]
+    with pytest.raises(dlomimic.ParameterError,
+                       match=r"^sweep parameter 'p_k': every value must be a finite number, got \['x2'\]$"):
+        resolve_grid([("p_k", ["x2"])])
     with pytest.raises(dlomimic.ParameterError, match=r"unknown sweep parameter 'q'; valid: m, d, k"):
-        resolve_grid([("q", ["1"])])
+        resolve_grid([("q", [1.0])])
     with pytest.raises(dlomimic.ParameterError, match=r"one or two parameters .* got 3"):
-        resolve_grid([("m", ["1"]), ("d", ["1"]), ("k", ["1"])])
+        resolve_grid([("m", [1.0]), ("d", [1.0]), ("k", [1.0])])
 
 
 # --- executors and cache --------------------------------------------------------------------------
@@ -398,14 +402,14 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
         assert any(line.startswith(f"| {m * 1000:g} | {cells[0]}") and cells[1] in line
                    for line in markdown.splitlines()), (m, cells, markdown)
 
-    names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", ["x0.5", "x1", "x2"])], trials=3,
+    names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", [200.0, 400.0, 800.0])], trials=3,
                                    trial_function=wall_insertion_trial, progress=False)
     assert grids == [[200.0, 400.0, 800.0]] and len(line) == 3
     assert_written(drawn["plot_sweep"][0], tmp_path / "s1" / "sweep.png", dpi=120)
     assert_rates_plotted(drawn["plot_sweep"][0].axes[0], {
         label: [getattr(line[(v,)], name).rate for v in grids[0]]
         for label, name in (("constraint 1", "constraint_1"), ("constraint 2", "constraint_2"), ("both", "success"))})
-    _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", ["0", "1000"]), ("p_tau", ["x1", "x4"])], trials=2,
+    _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", [0.0, 1000.0]), ("p_tau", [10.0, 40.0])], trials=2,
                            trial_function=wall_insertion_trial, progress=False)
     assert set(grid) == {(0.0, 10.0), (0.0, 40.0), (1000.0, 10.0), (1000.0, 40.0)}
     heat_map = drawn["plot_sweep"][1]
@@ -415,7 +419,7 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     rows = list(csv.DictReader((tmp_path / "s2" / "sweep.csv").open()))
     assert {(float(r["p_k"]), float(r["p_tau"])) for r in rows} == set(grid)
     with pytest.raises(dlomimic.ParameterError, match=r"sweep point \{'k': 10.0, 'k_min': 40.0\}"):
-        run_sweep(demo, tmp_path / "s3", [("k", ["10"]), ("k_min", ["40"])], trials=1,
+        run_sweep(demo, tmp_path / "s3", [("k", [10.0]), ("k_min", [40.0])], trials=1,
                   trial_function=wall_insertion_trial, progress=False)
 
 

@@ -13,7 +13,9 @@ DLOMIMIC_DEBUG=1 shows the traceback instead.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import logging
 import os
 import re
 import signal
@@ -109,12 +111,33 @@ def _interrupted_text(error: KeyboardInterrupt) -> str:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     name = getattr(args, "command_name", "dlomimic")
-    if args.debug or os.environ.get("DLOMIMIC_DEBUG") == "1":
-        return int(args.func(args) or 0)
-    with warnings.catch_warnings():  # restores showwarning when main() is called in-process
-        warnings.showwarning = lambda message, *_, **__: print(
-            f"{name}: warning: {one_line(str(message))}", file=sys.stderr)
-        return _run(args, name)
+    with _library_log(debug=args.debug):
+        if args.debug or os.environ.get("DLOMIMIC_DEBUG") == "1":
+            return int(args.func(args) or 0)
+        with warnings.catch_warnings():  # restores showwarning when main() is called in-process
+            warnings.showwarning = lambda message, *_, **__: print(
+                f"{name}: warning: {one_line(str(message))}", file=sys.stderr)
+            return _run(args, name)
+
+
+@contextlib.contextmanager
+def _library_log(debug: bool = False):
+    """The library logs (`logging.getLogger("dlomimic.*")`) and never prints: while a command runs,
+    its INFO records (DEBUG with --debug, or for a logger a command turned up) are lines on
+    stderr, beside the progress bars; stdout keeps the command's results."""
+    logger = logging.getLogger("dlomimic")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    saved = logger.level, logger.propagate
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG if debug else logging.INFO)
+    logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(saved[0])
+        logger.propagate = saved[1]
 
 
 def _terminated(signum, frame) -> None:

@@ -2,6 +2,7 @@
 and `dlomimic replay demo.h5` (open-loop replay, `dlomimic.replay.replay_demonstration`)."""
 from __future__ import annotations
 
+import logging
 import time
 
 from ..scene import LAYOUTS
@@ -27,7 +28,7 @@ def add_parser(subparsers) -> None:
                       help="override one SceneParams field of the recorded scene (value as JSON), e.g. "
                       "tube_segments=20 for the discretisation study (docs/performance.md)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
-    demo.add_argument("--verbose", action="store_true", help="print the operator's actions")
+    demo.add_argument("--verbose", action="store_true", help="print the operator's actions (on stderr)")
     demo.set_defaults(func=run_demo)
 
     replay = subparsers.add_parser(
@@ -48,7 +49,7 @@ def run_demo(args) -> int:
 
     from ..demonstration import check_target
     from ..operator import demo_scene, record_demonstration
-    from ..scene import parse_set
+    from .text import parse_set
 
     overrides = parse_set(args.set)
     demo_scene(overrides=overrides)  # a bad --set is reported before anything is written
@@ -61,11 +62,15 @@ def run_demo(args) -> int:
             bar.n = t
             bar.refresh()
 
+    operator_log = logging.getLogger("dlomimic.operator")
+    level = operator_log.level
+    if args.verbose:
+        operator_log.setLevel(logging.DEBUG)
     try:
-        result = record_demonstration(args.out, seed=args.seed, progress=progress,
-                                      verbose=args.verbose, overwrite=args.overwrite, layout=args.layout,
-                                      scene_overrides=overrides)
+        result = record_demonstration(args.out, seed=args.seed, progress=progress, overwrite=args.overwrite,
+                                      layout=args.layout, scene_overrides=overrides)
     finally:
+        operator_log.setLevel(level)
         if bar is not None:
             bar.close()
     print(f"demonstration: {result.path}")

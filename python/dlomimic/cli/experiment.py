@@ -10,6 +10,7 @@ from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEP
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
+from .text import parse_grid, resolve_overrides, scaled_value
 from .values import distinct_names, force_band, non_negative_float, non_negative_int, positive_int, seed
 
 __all__ = ["add_parser"]
@@ -230,7 +231,7 @@ def _run_robustness_plot(args) -> int:
 
 
 def _run_tolerance(args) -> int:
-    from ..experiments.tolerance import DEFAULT_GRID, parse_grid, run_tolerance
+    from ..experiments.tolerance import DEFAULT_GRID, run_tolerance
     from ..experiments.trials import split_overrides
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
@@ -251,8 +252,6 @@ def _run_tolerance(args) -> int:
 def _param_items(items: list[str]) -> dict[str, float]:
     """--param NAME=VALUE items as {name: value} ("x<factor>": of Table I's normal row, one value
     for every condition); a malformed item, an unknown name or a repeat is a ParameterError."""
-    from ..experiments.trials import resolve_overrides
-
     pairs = []
     for item in items:
         name, sep, value = item.partition("=")
@@ -263,7 +262,7 @@ def _param_items(items: list[str]) -> dict[str, float]:
 
 
 def _run_tolerance_report(args) -> int:
-    from ..experiments.tolerance import DEFAULT_GRID, parse_grid, read_tolerance_report, write_tolerance_files
+    from ..experiments.tolerance import DEFAULT_GRID, read_tolerance_report, write_tolerance_files
     from ..experiments.trials import demo_digest
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
@@ -291,11 +290,18 @@ def _print_tolerances(report) -> None:
 
 def _run_sweep(args) -> int:
     from ..experiments.sweep import run_sweep
+    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value
+
+    for name in args.param:  # before its values are read against the name
+        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
+            raise ParameterError(f"unknown sweep parameter {name!r}; valid: "
+                                 f"{', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
 
     if len(args.param) != len(args.values):
         raise ParameterError(f"every --param needs one --values; got {len(args.param)} --param and "
                              f"{len(args.values)} --values")
-    parameters = [(p, [v for v in values.split(",") if v.strip()]) for p, values in zip(args.param, args.values)]
+    parameters = [(p, [scaled_value(p, v, base_value(p, args.condition)) for v in values.split(",") if v.strip()])
+                  for p, values in zip(args.param, args.values)]
     _, _, summaries = run_sweep(args.demo, args.out, parameters, condition=args.condition, trials=args.trials,
                                 workers=args.workers, scheduler=args.scheduler, first_seed=args.seed,
                                 trial_function=load_trial_function(args.trial_function),

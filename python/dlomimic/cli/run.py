@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..execution_options import CONDITIONS
-from ..main_job import main_job
+from ..main_job import format_summary, main_job
 from ..scene import LAYOUTS
 from .values import distinct_names, seed as seed_value
 
@@ -41,9 +41,11 @@ def _run(args: argparse.Namespace) -> int:
     from .._core import Error
 
     try:
-        main_job(args.out, args.seed, args.demo, args.demo_seed, conditions=args.conditions, perception=args.perception,
-                 overwrite=args.overwrite, layout=args.layout, workers=args.workers)
+        summary = main_job(args.out, args.seed, args.demo, args.demo_seed, conditions=args.conditions,
+                           perception=args.perception, overwrite=args.overwrite, layout=args.layout,
+                           workers=args.workers)
     except Error as error:
         print(f"dlomimic run: {error}", file=sys.stderr)
         return 2
+    print(format_summary(summary))
     return 0

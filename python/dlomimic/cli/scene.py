@@ -1,11 +1,14 @@
 """`dlomimic scene`: print the facts (`--json`) or the MJCF (`--xml`) of the simulated testbed
-(parameters: `dlomimic.scene.load_params`)."""
+(parameters: `load_params`, then `dlomimic.scene.scene_params`)."""
 from __future__ import annotations
 
 import argparse
+import json
 
-from ..scene import LAYOUTS, load_params
+from .._core import ParameterError
+from ..scene import LAYOUTS, scene_params
 from ..strict_json import json_text
+from .text import parse_set
 
 
 def add_parser(subparsers) -> None:
@@ -32,3 +35,21 @@ def run(args: argparse.Namespace) -> int:
         facts["params"] = params.to_dict()
         print(json_text(facts, indent=2))
     return 0
+
+
+def load_params(params_file: str | None, overrides: list[str], layout: str | None = None):
+    """SceneParams from defaults, an optional named layout, an optional JSON file (`--params`) and
+    `--set field=value` overrides; `scene_params` checks every value (ParameterError names the field)."""
+    fields = {}
+    if params_file:
+        with open(params_file) as f:
+            try:
+                loaded = json.load(f)
+            except json.JSONDecodeError as e:
+                raise ParameterError(f"--params {params_file}: not valid JSON: {e}") from None
+        if not isinstance(loaded, dict):
+            raise ParameterError(f"--params {params_file}: expected a JSON object of SceneParams fields, "
+                                 f"got {type(loaded).__name__}")
+        fields.update(loaded)
+    fields.update(parse_set(overrides))
+    return scene_params(fields, layout)

@@ -1,13 +1,15 @@
 """Parameter sweeps over any admittance (eqs. 1-3) or time-warp (eq. 4) parameter.
 
-`--param p_k --values 500,1000,x2` : absolute values or `x<factor>` scale factors of the base
-condition's value (Table I, or the time warp's defaults 1.2 / 0.2 / 10). One or more parameters
+`run_sweep(demo, out, [("p_k", [500.0, 1000.0, 2000.0])])`: absolute values per parameter (the
+command line's `--values 500,1000,x2` reads scale factors of the base condition's value: Table I,
+or the time warp's defaults 1.2 / 0.2 / 10; `dlomimic.cli.text`). One or more parameters
 span a full grid; every grid point runs the same N paired seeds. Writes `trials.jsonl`,
 `sweep.csv` and `sweep.png` (a line plot for one parameter, heat maps for two) in `out/`.
 """
 from __future__ import annotations
 
 import itertools
+import math
 from pathlib import Path
 from typing import Sequence
 
@@ -17,15 +19,16 @@ from .stats import GroupSummary, summarize
 from ..plots import plot_sweep
 from .table2 import write_csv
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialSpec,
-                     admittance_params, base_value, demo_digest, paired_specs, resolve_value,
+                     admittance_params, demo_digest, paired_specs,
                      run_execution_trial, split_overrides, time_warp)
 
 __all__ = ["resolve_grid", "run_sweep", "plot_sweep"]
 
 
-def resolve_grid(parameters: Sequence[tuple[str, Sequence[str | float]]], condition: str = "normal"
+def resolve_grid(parameters: Sequence[tuple[str, Sequence[float]]], condition: str = "normal"
                  ) -> tuple[list[str], list[list[float]]]:
-    """(names, absolute values per name) from [(name, ["x0.5", "1000", ...]), ...]."""
+    """(names, absolute values per name) from [(name, [500.0, 1000.0, ...]), ...] (a factor of the
+    condition's value: `value * dlomimic.experiments.trials.base_value(name, condition)`)."""
     if condition not in CONDITIONS:
         raise ParameterError(f"sweep condition must be one of {', '.join(CONDITIONS)}; got {condition!r}")
     if not 1 <= len(parameters) <= 2:
@@ -40,13 +43,15 @@ def resolve_grid(parameters: Sequence[tuple[str, Sequence[str | float]]], condit
             raise ParameterError(f"sweep parameter {name!r} given twice")
         if not values:
             raise ParameterError(f"sweep parameter {name!r} has no values")
-        base = base_value(name, condition)
+        numbers = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)]
+        if len(numbers) != len(values):
+            raise ParameterError(f"sweep parameter {name!r}: every value must be a finite number, got {list(values)!r}")
         names.append(name)
-        grids.append([resolve_value(name, str(v), base) for v in values])
+        grids.append([float(v) for v in values])
     return names, grids
 
 
-def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[str | float]]], *,
+def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[float]]], *,
               condition: str = "normal", trials: int = 5, workers: int = 1, scheduler: str | None = None,
               first_seed: int = 0, trial_function: TrialFunction = run_execution_trial,
               progress: bool = True, demo_sha256: str | None = None, perception: str | None = None

@@ -40,7 +40,7 @@ from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
 from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialSpec, demo_digest, paired_specs, run_execution_trial
 
-__all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "parse_grid", "check_grid", "max_probes", "Bisection",
+__all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "MAX_GRID_POINTS", "check_grid", "max_probes", "Bisection",
            "Variant", "UnitResult", "ToleranceReport", "run_tolerance", "tolerance_report", "write_tolerance_files"]
 
 #: Grid of base errors [m]: 0 to 0.08 m in 5 mm steps.
@@ -51,33 +51,10 @@ DEFAULT_DIRECTIONS = ("x+", "x-")
 COMPARED_WITH = ("normal", "zero", "replay")
 #: The label of the rows that pool the directions (each (seed, direction) one unit).
 POOLED = "pooled"
-#: Most points a START:STOP:STEP grid may have (a typo in STEP should not allocate millions).
+#: Most points a grid may have (a typo in a START:STOP:STEP grid should not allocate millions).
 MAX_GRID_POINTS = 1000
 #: How close a cached trial's base error must be to a grid value to count as that grid point [m].
 GRID_MATCH = 1e-9
-
-
-def parse_grid(text: str) -> tuple[float, ...]:
-    """A grid [m] from "0,0.04,0.08" (the values) or "START:STOP:STEP" (START, START + STEP, ...
-    up to STOP inclusive), each value rounded to 6 decimals: the double nearest to the decimal
-    number, equal to `float("0.035")` as the robustness study's --magnitudes read it."""
-    stripped = text.strip()
-    parts = stripped.split(":") if ":" in stripped else [v for v in stripped.split(",") if v.strip()]
-    try:
-        numbers = [float(v) for v in parts]
-    except ValueError:
-        numbers = []
-    if not numbers or (":" in stripped and len(numbers) != 3):
-        raise ParameterError(f"grid {text!r}: expected comma-separated errors [m] or START:STOP:STEP")
-    if ":" in stripped:
-        start, stop, step = numbers
-        if not (step > 0.0 and math.isfinite(step) and math.isfinite(start) and math.isfinite(stop)):
-            raise ParameterError(f"grid {text!r}: START, STOP must be finite and STEP > 0")
-        count = int(math.floor((stop - start) / step + 1e-9)) + 1
-        if count > MAX_GRID_POINTS:
-            raise ParameterError(f"grid {text!r} has {count} points; at most {MAX_GRID_POINTS}")
-        numbers = [start + i * step for i in range(count)]
-    return check_grid([round(v, 6) for v in numbers])
 
 
 def check_grid(grid: Sequence[float]) -> tuple[float, ...]:

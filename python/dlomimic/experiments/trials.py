@@ -39,8 +39,6 @@ __all__ = [
     "paired_specs",
     "admittance_params",
     "time_warp",
-    "resolve_value",
-    "resolve_overrides",
     "split_overrides",
     "run_execution_trial",
     "load_trial_function",
@@ -289,31 +287,6 @@ def split_overrides(values: Mapping[str, float]) -> dict[str, dict[str, float]]:
     (TrialSpec's keyword arguments)."""
     return {"params": {n: v for n, v in values.items() if n in ADMITTANCE_FIELDS},
             "time_warp": {n: v for n, v in values.items() if n in TIME_WARP_FIELDS}}
-
-
-def resolve_overrides(items: Sequence[tuple[str, str]], condition: str = "normal") -> dict[str, float]:
-    """{name: value} of [(name, "x5" | "1000"), ...]: a factor scales the parameter's value in
-    `condition` (Table I, `base_value`). An unknown name or one given twice is a ParameterError."""
-    out: dict[str, float] = {}
-    for name, text in items:
-        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
-            raise ParameterError(f"unknown parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
-        if name in out:
-            raise ParameterError(f"parameter {name!r} given twice")
-        out[name] = resolve_value(name, text, base_value(name, condition))
-    return out
-
-
-def resolve_value(name: str, text: str, base: float) -> float:
-    """A sweep value: "x0.5" (or "*0.5") scales the base value, anything else is an absolute number."""
-    stripped = text.strip()
-    try:
-        if stripped[:1] in ("x", "*"):
-            return float(stripped[1:]) * base
-        return float(stripped)
-    except ValueError:
-        raise ParameterError(
-            f"value {text!r} for parameter {name} is neither a number nor a scale factor like x0.5") from None
 
 
 def base_value(name: str, condition: str) -> float:
