@@ -33,7 +33,7 @@ WALL_OFFSET = 0.01    # the wall at execution is this much higher than in the de
 PRESS_FORCE = 5.0     # demonstrated contact force [N]
 
 
-def demonstration(quick: bool) -> dlomimic.Trajectory:
+def demonstration(quick: bool) -> dlomimic.core.Trajectory:
     """Approach from 5 cm above the wall at 5 cm/s, press, slide 10 cm along x at 5 cm/s."""
     scale = 0.5 if quick else 1.0
     approach = np.linspace(0.05, -PRESS_FORCE / WALL_STIFFNESS, int(1000 * scale))
@@ -45,10 +45,10 @@ def demonstration(quick: bool) -> dlomimic.Trajectory:
     # In the demonstration the wall (at z = 0) pushed up on the end-effector once touched.
     wrenches = np.zeros((T, 6))
     wrenches[:, 2] = WALL_STIFFNESS * np.maximum(0.0, -z)
-    return dlomimic.Trajectory(poses, wrenches, DT)
+    return dlomimic.core.Trajectory(poses, wrenches, DT)
 
 
-def run(condition: str, form: str, trajectory: dlomimic.Trajectory) -> dict:
+def run(condition: str, form: str, trajectory: dlomimic.core.Trajectory) -> dict:
     gains = dlomimic.AdmittanceParams.paper(condition)
     params = dlomimic.AdmittanceParams(p_m=gains.p_m, p_d=gains.p_d, p_k=gains.p_k, form=form)
     primitive = dlomimic.HapticPrimitive(trajectory, params, dlomimic.TimeWarp())

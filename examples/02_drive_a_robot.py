@@ -85,7 +85,7 @@ class LaggyNoisyRobot(dlomimic.RobotInterface):
         try:
             self.inner.step()
         except dlomimic.SafetyError:
-            return dlomimic.Status.SafetyStop  # fault() says why
+            return dlomimic.core.Status.SafetyStop  # fault() says why
         finally:
             self.delayed = sensed
         return None

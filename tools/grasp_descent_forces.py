@@ -110,7 +110,7 @@ def simulated(contact_force: float) -> None:
             simulator = sim.Simulator()
             simulator.reset()
             plan = sim.grasp_and_lift_plan(simulator)
-            params = dlomimic.TaskRunnerParams()
+            params = dlomimic.core.TaskRunnerParams()
             params.grasp.contact_force = force
             params.grasp.motion.speed = speed
             path = os.path.join(folder, f"{speed}_{force}.h5")

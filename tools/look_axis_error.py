@@ -36,10 +36,10 @@ def main() -> None:
     scene = sim.SceneParams.from_dict(demo.scene)
     simulator = sim.Simulator(scene)
     simulator.reset()
-    params = dlomimic.TaskRunnerParams()
+    params = dlomimic.core.TaskRunnerParams()
     params.base_pose = simulator.base_pose()
-    runner = dlomimic.TaskRunner(sim.SimRobot(simulator, seed=0),
-                                 dlomimic.to_task_plan(dlomimic.extract_plan(demo)), params)
+    runner = dlomimic.core.TaskRunner(sim.SimRobot(simulator, seed=0),
+                                 dlomimic.task_plan.to_task_plan(dlomimic.extract_plan(demo)), params)
     while runner.run(2000) is not dlomimic.RunReason.need_grasp_target:
         runner.clear_block()
     arm, spec = runner.pending_grasp_arm, runner.pending_grasp

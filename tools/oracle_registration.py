@@ -21,7 +21,8 @@ import json
 import numpy as np
 
 import dlomimic
-from dlomimic import Trajectory, execution
+from dlomimic import execution
+from dlomimic.core import Trajectory
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.plan import Plan, extract_plan
 

@@ -9,7 +9,7 @@ namespace dlomimic::bindings {
 
 py::handle passivity_warning_type() {
   static py::object type = py::reinterpret_steal<py::object>(
-      PyErr_NewException("dlomimic.PassivityWarning", PyExc_UserWarning, nullptr));
+      PyErr_NewException("dlomimic.core.PassivityWarning", PyExc_UserWarning, nullptr));
   return type;
 }
 

@@ -63,7 +63,7 @@ void bind_robot_interface(py::module_& m) {
       "Subclass it in Python (call super().__init__()) and implement time() [s], period() [s], "
       "state(arm) -> ArmState, testbed_pose_estimate() -> (7,), command_pose(arm, pose (7,)), "
       "command_gripper(arm, force [N]), step() and fault() -> str; arms are 'left' / 'right'. "
-      "command_* and step return None (Ok), False (rejected) or a dlomimic.Status; an exception "
+      "command_* and step return None (Ok), False (rejected) or a dlomimic.core.Status; an exception "
       "ends run_plan with 'robot_fault'. C++ backends (SimRobot) derive from it in C++.")
       .def(py::init<>())
       .def("time", &RobotInterface::time, "time since the start of the session [s]")

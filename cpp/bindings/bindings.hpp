@@ -18,7 +18,7 @@ pybind11::dict haptic_log_dict(const HapticPrimitive& primitive);
 //! shared by TeleopSession.run/replay and TaskRunner.block (defined in bind_recording_block.cpp).
 pybind11::dict block_dict(const RecordingBlock& block);
 
-//! dlomimic.PassivityWarning (a UserWarning; created once, bound by bind_error).
+//! dlomimic.core.PassivityWarning (a UserWarning; created once, bound by bind_error).
 pybind11::handle passivity_warning_type();
 
 void bind_error(pybind11::module_& m);

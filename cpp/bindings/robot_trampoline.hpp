@@ -14,7 +14,7 @@
 //   shape; KeyboardInterrupt passes through unchanged (run_plan turns it into `interrupted`). The
 //   exception leaves the C++ loop (the TaskRunner marks itself stopped, task_runner.hpp).
 // - Return values: command_pose / command_gripper / step return None or True (Ok), False
-//   (InvalidInput: the command was rejected) or a dlomimic.Status.
+//   (InvalidInput: the command was rejected) or a dlomimic.core.Status.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 
@@ -111,7 +111,7 @@ class PyRobotInterface : public RobotInterface {
     if (pybind11::isinstance<pybind11::bool_>(value)) {
       return value.cast<bool>() ? Status::Ok : Status::InvalidInput;
     }
-    return convert<Status>(name, "None, a bool or a dlomimic.Status", value);
+    return convert<Status>(name, "None, a bool or a dlomimic.core.Status", value);
   }
 
   mutable std::array<ArmState, 2> state_;

@@ -80,7 +80,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
     demo_or_plan: a Demonstration, a path to one, a `dlomimic.Plan` (`extract_plan(demo)`, edited
-        or not: it carries the whole task and its scene) or a hand-built `dlomimic.TaskPlan`
+        or not: it carries the whole task and its scene) or a hand-built `dlomimic.core.TaskPlan`
         (with `scene`, default SceneParams()).
     condition: "zero" | "normal" | "high" (Table I).
     seed: the perturbation's seed (`perturbation.draw(seed)`).

@@ -98,7 +98,7 @@ class ControlOptions:
         _check_type("ControlOptions", "params", self.params, AdmittanceParams, "a dlomimic.AdmittanceParams")
         _check_type("ControlOptions", "time_warp", self.time_warp, TimeWarp, "a dlomimic.TimeWarp")
         _check_type("ControlOptions", "runner_params", self.runner_params, TaskRunnerParams,
-                    "a dlomimic.TaskRunnerParams")
+                    "a dlomimic.core.TaskRunnerParams")
         if self.carry not in CARRY_MODES:
             raise ParameterError(f"ControlOptions.carry must be one of {', '.join(CARRY_MODES)}; got {self.carry!r}")
         _check_flag("ControlOptions", "replay", self.replay)

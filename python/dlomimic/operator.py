@@ -1,7 +1,7 @@
 """The virtual operator: the built-in demonstrator of the tube-mounting task.
 
 A model of a human teleoperating the robot: per arm a hand pulls the master device of the bilateral
-coupling (`dlomimic.BilateralCoupling`, C++) towards intended waypoints that move along
+coupling (`dlomimic.core.BilateralCoupling`, C++) towards intended waypoints that move along
 minimum-jerk paths at a human speed (`dlomimic.sim.TeleopSession`); the operator never commands the
 robot directly and feels the contact forces through the coupling. Like a human looking at the
 scene through the head-mounted display, it reads the true tube shape from the simulator to choose

@@ -1,6 +1,6 @@
 """The task plan extracted from one demonstration (paper Sec. III-B).
 
-`extract_plan(demo)` segments the demonstration into combined states (`dlomimic.segment`, rule in
+`extract_plan(demo)` segments the demonstration into combined states (`dlomimic.core.segment`, rule in
 docs/plan_extraction.md) and gives each arm its primitive sequence: for M the reference chunk P_i
 as a `Trajectory` (poses (n, 7), wrenches (n, 6), dt = 1 / rate_hz); for G the arc length to grasp,
 the reference grasp pose at closing and the carry (the pose at the end of the grasp state); for S

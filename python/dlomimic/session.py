@@ -188,7 +188,7 @@ def _as_task_plan(plan) -> TaskPlan:
         from .task_plan import to_task_plan
 
         return to_task_plan(plan)
-    raise ParameterError(f"run_plan: plan must be a dlomimic.TaskPlan or a dlomimic.Plan, got {type(plan).__name__}")
+    raise ParameterError(f"run_plan: plan must be a dlomimic.core.TaskPlan or a dlomimic.Plan, got {type(plan).__name__}")
 
 
 @dataclass(frozen=True)
@@ -212,7 +212,7 @@ class SessionOptions:
     #: (7,) the robot base pose in the world, recorded with every cycle (`base_pose`); None: the
     #: scene's (base_x, base_y, base_yaw), where the demonstration stood
     base_pose: Sequence[float] | None = None
-    #: with `realtime`: the pacer's clock (a `dlomimic.ManualPacerClock`: deterministic pacing in
+    #: with `realtime`: the pacer's clock (a `dlomimic.core.ManualPacerClock`: deterministic pacing in
     #: tests); None: the steady wall clock
     clock: PacerClock | None = None
 
@@ -232,7 +232,7 @@ class SessionOptions:
             raise ParameterError(f"SessionOptions.timeout must be a finite number of seconds > 0 or None, "
                                  f"got {self.timeout!r}")
         if self.clock is not None and not (self.realtime and isinstance(self.clock, PacerClock)):
-            raise ParameterError(f"SessionOptions.clock must be a dlomimic.PacerClock, with realtime=True; got "
+            raise ParameterError(f"SessionOptions.clock must be a dlomimic.core.PacerClock, with realtime=True; got "
                                  f"{type(self.clock).__name__} with realtime={self.realtime!r}")
         if self.base_pose is not None:
             pose = np.asarray(self.base_pose, float)
@@ -413,7 +413,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
     """Runs `plan` on `robot` to the end (or to the first failure) and returns the result.
 
     plan: a `dlomimic.Plan` (`extract_plan(demo)`: every part of the demonstrated task, and its
-        scene) or a hand-built `dlomimic.TaskPlan` (then `scene` is required).
+        scene) or a hand-built `dlomimic.core.TaskPlan` (then `scene` is required).
     robot: a `dlomimic.RobotInterface` (C++ backend or Python subclass); its poses are in its base
         frame, and so are the plan's and the locator's.
     locator: ``locate(arm, grasp_spec) -> (7,)`` (dlomimic.perception.VisionLocator / OracleLocator).

@@ -36,7 +36,7 @@ enable_stage_timers = _sim.enable_stage_timers
 HandParams = _sim.HandParams
 TeleopSession = _sim.TeleopSession
 # Cartesian control and the safety layer on the simulated robot (sim_robot.hpp): `SimRobot(sim,
-# limits=dlomimic.SafetyLimits(), control=CartesianControllerParams(), testbed_noise=TESTBED_NOISE, seed=0)`.
+# limits=dlomimic.core.SafetyLimits(), control=CartesianControllerParams(), testbed_noise=TESTBED_NOISE, seed=0)`.
 CartesianControllerParams = _sim.CartesianControllerParams
 SimRobot = _sim.SimRobot
 

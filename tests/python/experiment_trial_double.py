@@ -39,7 +39,7 @@ def wall_insertion_trial(spec) -> dict:
     wrenches = np.zeros((SAMPLES, 6))
     wrenches[:, 2] = np.linspace(0.0, 2.0, SAMPLES)  # the demonstration pressed down, 2 N at the end
     floor = 0.3 - 0.012 + offset["dy"]  # [m]
-    reference = dlomimic.Trajectory(poses, wrenches, DT)
+    reference = dlomimic.core.Trajectory(poses, wrenches, DT)
 
     def contact(z: float) -> float:
         return FLOOR_STIFFNESS * max(0.0, floor - z) + offset["tracking_noise"]

@@ -38,12 +38,12 @@ def instances():
     va = dlomimic.VariableAdmittance(dlomimic.AdmittanceParams())
     va.reset(REST)
     yield "VariableAdmittance", va
-    trajectory = dlomimic.Trajectory(np.tile(REST, (10, 1)), np.zeros((10, 6)), 0.001)
+    trajectory = dlomimic.core.Trajectory(np.tile(REST, (10, 1)), np.zeros((10, 6)), 0.001)
     yield "Trajectory", trajectory
     yield "HapticPrimitive", dlomimic.HapticPrimitive(trajectory, dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
-    yield "GraspSpec", dlomimic.GraspSpec(REST, arc_length=0.5, carry_to=REST)
-    yield "SupportSpec", dlomimic.SupportSpec(motion_start=REST, motion_end=REST)
-    yield "IdleSpec", dlomimic.IdleSpec(REST)
+    yield "GraspSpec", dlomimic.core.GraspSpec(REST, arc_length=0.5, carry_to=REST)
+    yield "SupportSpec", dlomimic.core.SupportSpec(motion_start=REST, motion_end=REST)
+    yield "IdleSpec", dlomimic.core.IdleSpec(REST)
     simulator = sim.Simulator(sim.SceneParams())
     yield "Simulator", simulator
     robot = sim.SimRobot(simulator)

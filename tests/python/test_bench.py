@@ -16,7 +16,7 @@ def test_numpy_reference_of_the_benchmark_is_the_same_maths_as_the_core():
                              np.cos(0.5 * t), np.zeros(T), np.sin(0.5 * t), np.zeros(T)])
     wrenches = np.random.default_rng(10).normal(size=(T, 6))
     params = dlomimic.AdmittanceParams.paper("high")
-    cpp = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001), params,
+    cpp = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001), params,
                                    dlomimic.TimeWarp())
     ref = NumpyHapticPrimitive(poses, wrenches, params)
     start = poses[0] + np.array([0.01, -0.02, 0.0, 0, 0, 0, 0])

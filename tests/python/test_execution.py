@@ -40,13 +40,13 @@ def grasp_and_lift_plan():
     n = 2001
     poses = np.tile(grasp, (n, 1))
     poses[:, 2] += np.linspace(0.0, LIFT, n)
-    plan = dlomimic.TaskPlan()
-    chunk = plan.add_chunk(dlomimic.Trajectory(poses, np.zeros((n, 6)), 0.001))
-    rest_l = dlomimic.IdleSpec(rest=simulator.ee_pose("left"))
-    rest_r = dlomimic.IdleSpec(rest=simulator.ee_pose("right"))
+    plan = dlomimic.core.TaskPlan()
+    chunk = plan.add_chunk(dlomimic.core.Trajectory(poses, np.zeros((n, 6)), 0.001))
+    rest_l = dlomimic.core.IdleSpec(rest=simulator.ee_pose("left"))
+    rest_r = dlomimic.core.IdleSpec(rest=simulator.ee_pose("right"))
     plan.add_step(0, 1, rest_l, rest_r)
-    plan.add_step(1, 2, dlomimic.GraspSpec(grasp_pose=grasp, arc_length=ARC), rest_r)
-    plan.add_step(2, 4, dlomimic.ManipulateSpec(chunk=chunk), rest_r)
+    plan.add_step(1, 2, dlomimic.core.GraspSpec(grasp_pose=grasp, arc_length=ARC), rest_r)
+    plan.add_step(2, 4, dlomimic.core.ManipulateSpec(chunk=chunk), rest_r)
     plan.add_step(4, 5, rest_l, rest_r)
     return plan, grasp
 
@@ -110,42 +110,42 @@ def test_bad_input_errors():
         execute(plan, control=dlomimic.ControlOptions(carry="both"))
     with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'up'"):
         execute(plan, perturbation=dlomimic.PerturbationModel(direction="up"))
-    bad = dlomimic.TaskPlan()
-    idle = dlomimic.IdleSpec(rest=Q_POSE)
-    bad.add_step(0, 1, dlomimic.ManipulateSpec(chunk=0), idle)
+    bad = dlomimic.core.TaskPlan()
+    idle = dlomimic.core.IdleSpec(rest=Q_POSE)
+    bad.add_step(0, 1, dlomimic.core.ManipulateSpec(chunk=0), idle)
     with pytest.raises(dlomimic.ParameterError, match=r"step 0 \(left, M\): chunk index 0 is not in \[0, 0\)"):
         bad.validate()
-    both = dlomimic.TaskPlan()
-    both.add_chunk(dlomimic.Trajectory(np.tile([0.5, 0, 0.8, 1, 0, 0, 0], (3, 1)), np.zeros((3, 6)), 0.001))
-    both.add_step(0, 1, dlomimic.ManipulateSpec(chunk=0), dlomimic.ManipulateSpec(chunk=0))
+    both = dlomimic.core.TaskPlan()
+    both.add_chunk(dlomimic.core.Trajectory(np.tile([0.5, 0, 0.8, 1, 0, 0, 0], (3, 1)), np.zeros((3, 6)), 0.001))
+    both.add_step(0, 1, dlomimic.core.ManipulateSpec(chunk=0), dlomimic.core.ManipulateSpec(chunk=0))
     with pytest.raises(dlomimic.ParameterError, match="step 0: inadmissible combined state M_l M_r"):
         both.validate()
-    jump = dlomimic.TaskPlan()
+    jump = dlomimic.core.TaskPlan()
     jump.add_step(0, 1, idle, idle)
-    jump.add_step(1, 2, dlomimic.SupportSpec(), dlomimic.GraspSpec(grasp_pose=Q_POSE, arc_length=0.5))
+    jump.add_step(1, 2, dlomimic.core.SupportSpec(), dlomimic.core.GraspSpec(grasp_pose=Q_POSE, arc_length=0.5))
     with pytest.raises(dlomimic.ParameterError, match="step 1: inadmissible transition I_l I_r -> S_l G_r"):
         jump.validate()
     with pytest.raises(dlomimic.ParameterError, match=r"^SupportSpec: motion_start and motion_end go together "
                        r"\(the demonstrated support motion\); got only motion_start$"):
-        dlomimic.SupportSpec(motion_start=Q_POSE)
+        dlomimic.core.SupportSpec(motion_start=Q_POSE)
     with pytest.raises(dlomimic.ParameterError,
                        match=r"^GraspSpec: grasp_pose must have shape \(7,\) \[x y z qw qx qy qz\], got \(3,\)$"):
-        dlomimic.GraspSpec(grasp_pose=[0.5, 0.0, 0.8], arc_length=0.5)
-    unit = dlomimic.TaskPlan()
-    unit.add_step(0, 1, dlomimic.IdleSpec(rest=[0.5, 0, 0.8, 2, 0, 0, 0]), idle)
+        dlomimic.core.GraspSpec(grasp_pose=[0.5, 0.0, 0.8], arc_length=0.5)
+    unit = dlomimic.core.TaskPlan()
+    unit.add_step(0, 1, dlomimic.core.IdleSpec(rest=[0.5, 0, 0.8, 2, 0, 0, 0]), idle)
     with pytest.raises(dlomimic.ParameterError,
                        match=r"^TaskPlan step 0 \(left, I\): rest pose must be a finite pose with a unit quaternion$"):
         unit.validate()
     simulator = sim.Simulator()
-    ex = dlomimic.TaskRunner(sim.SimRobot(simulator), plan, dlomimic.TaskRunnerParams())
+    ex = dlomimic.core.TaskRunner(sim.SimRobot(simulator), plan, dlomimic.core.TaskRunnerParams())
     with pytest.raises(dlomimic.ParameterError, match="no grasp of the right arm is pending"):
         ex.set_grasp_target("right", np.r_[0.5, 0, 0.8, 1, 0, 0, 0])
     with pytest.raises(dlomimic.ParameterError, match=r"pose must have shape \(7,\), got \(3,\)"):
         ex.set_grasp_target("left", np.zeros(3))
-    params = dlomimic.TaskRunnerParams()
+    params = dlomimic.core.TaskRunnerParams()
     params.timeout = -1.0
     with pytest.raises(dlomimic.ParameterError, match="timeout must be finite and > 0 s, got -1"):
-        dlomimic.TaskRunner(sim.SimRobot(simulator), plan, params)
+        dlomimic.core.TaskRunner(sim.SimRobot(simulator), plan, params)
 
 
 def _check_grasp_and_lift(result, path, grasp_truth):
@@ -304,10 +304,10 @@ def _execute_as_before(demo, condition, seed, timeout):
     simulator = sim.Simulator(scene)
     simulator.set_base_offset(p.dx, p.dy, p.dyaw)
     simulator.reset()
-    rp = dlomimic.TaskRunnerParams()
+    rp = dlomimic.core.TaskRunnerParams()
     rp.admittance = dlomimic.AdmittanceParams.paper(condition)
     rp.timeout, rp.block_capacity, rp.base_pose = timeout, 2000, simulator.base_pose()
-    runner = dlomimic.TaskRunner(sim.SimRobot(simulator, testbed_noise=p.tracking_error, seed=p.seed), task, rp)
+    runner = dlomimic.core.TaskRunner(sim.SimRobot(simulator, testbed_noise=p.tracking_error, seed=p.seed), task, rp)
     renderer = sim.Renderer(simulator, scene.camera_width, scene.camera_height)
     streams, grasps = [], []
     while True:
@@ -328,7 +328,7 @@ def _execute_as_before(demo, condition, seed, timeout):
                                   near=spec.grasp_pose[:3])
             except MarkerNotFound:
                 return streams, grasps, RunReason.marker_not_found, runner
-            R = np.asarray(dlomimic.grasp_orientation(pose_matrix(spec.grasp_pose)[:3, :3], d.axis))
+            R = np.asarray(dlomimic.core.grasp_orientation(pose_matrix(spec.grasp_pose)[:3, :3], d.axis))
             pose = np.r_[d.position - GRASP_OFFSET * R[:, 2], quat(R)]
             grasps.append({"arm": arm, "position": pose[:3].tolist(), "axis": d.axis.tolist()})
             runner.set_grasp_target(arm, pose)

@@ -47,7 +47,7 @@ def test_every_bad_field_is_named(make, text):
 
 
 def test_execute_takes_only_the_typed_values():
-    plan = dlomimic.TaskPlan()
+    plan = dlomimic.core.TaskPlan()
     with pytest.raises(dlomimic.ParameterError, match=r"^execute: run must be a dlomimic.RunOptions, got dict$"):
         dlomimic.execute(plan, run={"perception": "oracle"})
     with pytest.raises(dlomimic.ParameterError, match=r"^execute: perturbation must be a dlomimic.PerturbationModel, "
@@ -128,26 +128,26 @@ def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
 def test_the_internal_force_band_reaches_the_task_runner(monkeypatch):
     """ControlOptions(internal_force_band=(lo, hi)) enables TaskRunnerParams.internal_force_band with
     that band and runner_params' own gain and limits; None leaves it as runner_params has it (off)."""
-    own = dlomimic.TaskRunnerParams()
+    own = dlomimic.core.TaskRunnerParams()
     own.internal_force_band.gain = 0.002
     controls = (None, dlomimic.ControlOptions(internal_force_band=(-5, 20)),
                 dlomimic.ControlOptions(internal_force_band=[-10, 10], runner_params=own))
     seen = runner_params_seen(monkeypatch, controls, lambda params: (
         params.internal_force_band.enabled, params.internal_force_band.lower, params.internal_force_band.upper,
         params.internal_force_band.gain))
-    default_gain = dlomimic.InternalForceBand().gain
+    default_gain = dlomimic.core.InternalForceBand().gain
     assert seen == [(False, -10.0, 10.0, default_gain), (True, -5.0, 20.0, default_gain), (True, -10.0, 10.0, 0.002)]
     assert own.internal_force_band.enabled is False  # the caller's params are copied, not changed
 
 
 def test_an_internal_force_band_is_checked_and_named():
-    band = dlomimic.InternalForceBand()
+    band = dlomimic.core.InternalForceBand()
     assert (band.enabled, band.lower, band.upper, band.max_offset, band.max_speed) == (False, -10.0, 10.0, 0.1, 0.1)
     band.lower = 20.0
     with pytest.raises(dlomimic.ParameterError, match=r"^InternalForceBand.upper must be finite and >= lower \(20 N\), "
                                                       r"got 10$"):
         band.validate()
-    params = dlomimic.TaskRunnerParams()
+    params = dlomimic.core.TaskRunnerParams()
     params.internal_force_band.gain = -1.0
     with pytest.raises(dlomimic.ParameterError,
                        match=r"^TaskRunnerParams.internal_force_band.gain must be finite and > 0 m/\(N s\), got -1$"):
@@ -188,7 +188,7 @@ def test_a_trial_spec_keys_the_internal_force_band_only_when_set():
 def test_the_reference_registration_reaches_the_task_runner(monkeypatch):
     """ControlOptions(register_references=True) sets TaskRunnerParams.register_references; None keeps
     runner_params' own (default False); anything but a bool is named."""
-    own = dlomimic.TaskRunnerParams()
+    own = dlomimic.core.TaskRunnerParams()
     own.register_references = True
     controls = (None, dlomimic.ControlOptions(register_references=True), dlomimic.ControlOptions(runner_params=own),
                 dlomimic.ControlOptions(register_references=False, runner_params=own))

@@ -434,7 +434,7 @@ def _write_record(path, params, names=None):
     poses = np.tile([0.5, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], (T, 1))
     poses[:, 1] += np.linspace(0.0, 0.02, T)
     poses[:, 2] -= np.linspace(0.0, 0.03, T)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, np.zeros((T, 6)), 0.001), params,
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, np.zeros((T, 6)), 0.001), params,
                                          dlomimic.TimeWarp())
     primitive.reset(poses[0])
     actual, desired, wrench = [], [], []

@@ -19,7 +19,7 @@ def demo(T=400, dt=0.001):
 def test_steps_match_a_numpy_loop_of_sample_admittance_and_time_warp():
     poses, wrenches = demo()
     params = dlomimic.AdmittanceParams.paper("normal")
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001), params,
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001), params,
                                          dlomimic.TimeWarp())
     start = poses[0].copy()
     start[:3] += [0.0, 0.0, 0.02]  # 2 cm positioning error
@@ -51,7 +51,7 @@ def test_steps_match_a_numpy_loop_of_sample_admittance_and_time_warp():
 
 def test_finishes_and_holds_the_final_set_point():
     poses, wrenches = demo(T=50)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                          dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
     steps = 0
     while not primitive.finished:
@@ -83,7 +83,7 @@ def test_finishes_and_holds_the_final_set_point():
 
 def test_control_period_different_from_the_demonstration_scales_the_increment():
     poses, wrenches = demo(T=100)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                          dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
     primitive.step(np.zeros(6), 0.002)  # e = 0 on the first step
     assert primitive.tau == pytest.approx(2 * 1.2)
@@ -91,7 +91,7 @@ def test_control_period_different_from_the_demonstration_scales_the_increment():
 
 def test_invalid_wrench_raises_and_changes_nothing():
     poses, wrenches = demo(T=50)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                          dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
     primitive.step(np.ones(6), 0.001)
     tau, cmd = primitive.tau, primitive.pose.copy()
@@ -108,7 +108,7 @@ def test_invalid_wrench_raises_and_changes_nothing():
 
 def test_log_capacity_and_reset():
     poses, wrenches = demo(T=20)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                          dlomimic.AdmittanceParams(), dlomimic.TimeWarp(),
                                          log_capacity=5)
     for _ in range(8):
@@ -121,12 +121,12 @@ def test_log_capacity_and_reset():
 
 def test_time_haptic_primitive_steps_runs_the_steps():
     poses, wrenches = demo(T=1000)
-    primitive = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    primitive = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                          dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
-    twin = dlomimic.HapticPrimitive(dlomimic.Trajectory(poses, wrenches, 0.001),
+    twin = dlomimic.HapticPrimitive(dlomimic.core.Trajectory(poses, wrenches, 0.001),
                                     dlomimic.AdmittanceParams(), dlomimic.TimeWarp())
     wrench = np.array([1.0, 0, -2.0, 0, 0.1, 0])
-    elapsed = dlomimic.time_haptic_primitive_steps(primitive, wrench, 0.001, 100)
+    elapsed = dlomimic.core.time_haptic_primitive_steps(primitive, wrench, 0.001, 100)
     for _ in range(100):
         twin.step(wrench, 0.001)
     assert elapsed > 0

@@ -141,7 +141,7 @@ def test_bad_recordings_are_one_line_errors(tmp_path):
     process = dlomimic_command("inspect", text)
     assert process.returncode == 2 and len(process.stderr.splitlines()) == 1
     assert process.stderr.startswith(f"dlomimic inspect: {text}")
-    with pytest.raises(dlomimic.DemonstrationError, match="no such file"):
+    with pytest.raises(dlomimic.demonstration.DemonstrationError, match="no such file"):
         dlomimic.inspect_recording(missing)
 
 

@@ -45,10 +45,10 @@ def table_i_gains(condition: str, e_norm: np.ndarray):
             np.maximum(K_MIN, K_BASIC - p_k * e_norm))
 
 
-def _retry_params() -> dlomimic.TaskRunnerParams:
+def _retry_params() -> dlomimic.core.TaskRunnerParams:
     """A grasp tolerance of 0.1 mm: the verification of every grasp fails (the tube is held some
     tenths of a millimetre off the marker's arc length), so that the re-grasp retry is exercised."""
-    params = dlomimic.TaskRunnerParams()
+    params = dlomimic.core.TaskRunnerParams()
     params.grasp.tolerance = 1e-4
     return params
 
@@ -266,7 +266,7 @@ def test_a_failed_grasp_backs_off_looks_again_and_retries_once(run):
     assert result.grasps[1]["after"] == (f"left grasp failed: grasped the tube at arc length {measured:.4f} m, "
                                          f"expected {result.grasps[0]['arc_length']:.4f} m +- 0.0001 m")
     assert result.message.startswith("left grasp failed: grasped the tube at arc length ")
-    params = dlomimic.TaskRunnerParams()
+    params = dlomimic.core.TaskRunnerParams()
     back = s["left/pose"][failed, :3] + np.asarray(params.look_offset) + [0.0, 0.0, params.retry_backoff]
     look = int(np.searchsorted(s["t"], result.grasps[1]["time"]))
     hand = s["left/pose"][look, :3]
@@ -285,7 +285,7 @@ def first_hand_over(demo_path):
     full = to_task_plan(extract_plan(demo), demo)
     kinds = [(step.left.kind, step.right.kind) for step in full.steps[:3]]
     assert kinds == [("I", "I"), ("G", "I"), ("S", "G")], kinds
-    plan = dlomimic.TaskPlan()
+    plan = dlomimic.core.TaskPlan()
     for step in full.steps[:3]:
         plan.add_step(step.start, step.end, step.left, step.right)
     return plan, demo.scene
@@ -304,7 +304,7 @@ def test_the_internal_force_band_yields_the_support_by_the_documented_law(first_
                               run=dlomimic.RunOptions(record=path, perception="oracle"))
     assert result.reason == "done", result.message
     s = read_streams(path)
-    band = dlomimic.TaskRunnerParams().internal_force_band
+    band = dlomimic.core.TaskRunnerParams().internal_force_band
     gain, max_offset, max_speed = band.gain, band.max_offset, band.max_speed
     assert (gain, max_offset, max_speed) == (0.005, 0.10, 0.10)  # the documented defaults
     between = s["left/pose"][:, :3] - s["right/pose"][:, :3]

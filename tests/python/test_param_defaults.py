@@ -135,14 +135,14 @@ def test_the_unbound_fields_are_still_unbound(name):
 
 
 def test_the_paper_constants_reach_the_runner_and_the_time_warp():
-    runner = dlomimic.TaskRunnerParams()
+    runner = dlomimic.core.TaskRunnerParams()
     paper = dlomimic.AdmittanceParams.paper("normal")
     assert_same(python_value(runner.admittance), python_value(paper), "TaskRunnerParams.admittance")
     warp = dlomimic.TimeWarp()
     assert (warp.delta_tau, warp.delta_tau_min, warp.p_tau) == (runner.delta_tau, runner.delta_tau_min, runner.p_tau)
-    np.testing.assert_allclose(np.rad2deg(dlomimic.SafetyLimits().joint_velocity),
+    np.testing.assert_allclose(np.rad2deg(dlomimic.core.SafetyLimits().joint_velocity),
                                [110, 110, 128, 128, 204, 184, 184], atol=0.01)
-    assert dlomimic.GripCheck().tube_diameter == 2 * sim.SceneParams().tube_radius  # the scene's tube
+    assert dlomimic.core.GripCheck().tube_diameter == 2 * sim.SceneParams().tube_radius  # the scene's tube
 
 
 # --- the headers' initializers -----------------------------------------------------------------------

@@ -24,7 +24,7 @@ MASS_ONLY = dict(p_m=20000.0, p_d=0.0, p_k=0.0)  # "p_m = 20000 alone"
 
 def params(gains, **kw):
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", dlomimic.PassivityWarning)
+        warnings.simplefilter("ignore", dlomimic.core.PassivityWarning)
         return dlomimic.AdmittanceParams(**gains, **kw)
 
 
@@ -88,7 +88,7 @@ def test_stiffness_potential_is_the_integral_of_the_saturated_stiffness(gains, s
     kink = (p.k - p.k_min) / p.p_k if p.p_k > 0 else math.inf  # where the saturation starts
     expected, _ = quad(lambda t: max(p.k_min, p.k - p.p_k * t) * t, 0.0, s,
                        points=[kink] if 0.0 < kink < s else None, epsabs=1e-14, epsrel=1e-13)
-    assert dlomimic.stiffness_potential(p, s) == pytest.approx(expected, rel=1e-12, abs=1e-15)
+    assert dlomimic.core.stiffness_potential(p, s) == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
 def brute_force_bound(p):
@@ -106,31 +106,31 @@ def brute_force_bound(p):
                                 dict(p_m=50.0, d=900.0, d_min=100.0)])
 def test_passivity_bound_is_the_worst_case_over_errors_and_directions(kw):
     p = params(kw)
-    assert dlomimic.passivity_bound(p) == pytest.approx(brute_force_bound(p), rel=1e-6)
+    assert dlomimic.core.passivity_bound(p) == pytest.approx(brute_force_bound(p), rel=1e-6)
 
 
 def test_passivity_bound_values_against_the_safety_speed():
     # d = 2 d_min (the default d_min = 0.5 d): the worst direction is along e, bound 2 d_min / p_m.
-    assert dlomimic.passivity_bound(dlomimic.AdmittanceParams.paper("normal")) == pytest.approx(6.0)
-    assert dlomimic.passivity_bound(dlomimic.AdmittanceParams.paper("high")) == pytest.approx(1.2)
-    assert dlomimic.passivity_bound(params(X20_NORMAL)) == pytest.approx(0.3)
-    assert dlomimic.passivity_bound(params(X5_HIGH)) == pytest.approx(0.24)
-    assert dlomimic.passivity_bound(params(MASS_ONLY)) == pytest.approx(0.03)
-    assert dlomimic.passivity_bound(dlomimic.AdmittanceParams.paper("zero")) == math.inf
-    assert dlomimic.SafetyLimits().linear_speed == 0.3
+    assert dlomimic.core.passivity_bound(dlomimic.AdmittanceParams.paper("normal")) == pytest.approx(6.0)
+    assert dlomimic.core.passivity_bound(dlomimic.AdmittanceParams.paper("high")) == pytest.approx(1.2)
+    assert dlomimic.core.passivity_bound(params(X20_NORMAL)) == pytest.approx(0.3)
+    assert dlomimic.core.passivity_bound(params(X5_HIGH)) == pytest.approx(0.24)
+    assert dlomimic.core.passivity_bound(params(MASS_ONLY)) == pytest.approx(0.03)
+    assert dlomimic.core.passivity_bound(dlomimic.AdmittanceParams.paper("zero")) == math.inf
+    assert dlomimic.core.SafetyLimits().linear_speed == 0.3
 
 
 def test_gains_whose_bound_is_below_the_speed_limit_warn_unless_the_tank_is_on():
-    with pytest.warns(dlomimic.PassivityWarning,
+    with pytest.warns(dlomimic.core.PassivityWarning,
                       match=r"with p_m = 2500 kg/m and d_min = 300 Ns/m eqs. \(1\)-\(3\) are passive only "
                             r"below 0.24 m/s, under the safety layer's linear_speed 0.3 m/s; use "
                             r"passivity='tank'"):
         dlomimic.AdmittanceParams(**X5_HIGH)
     with warnings.catch_warnings():
-        warnings.simplefilter("error", dlomimic.PassivityWarning)
+        warnings.simplefilter("error", dlomimic.core.PassivityWarning)
         dlomimic.AdmittanceParams(**X5_HIGH, passivity="tank")
         dlomimic.AdmittanceParams(**HIGH)
-    assert issubclass(dlomimic.PassivityWarning, UserWarning)
+    assert issubclass(dlomimic.core.PassivityWarning, UserWarning)
 
 
 # ---- the issue's scenario ----------------------------------------------------------------------
@@ -140,7 +140,7 @@ def test_table_one_gains_are_passive_in_the_pushing_scenario(gains):
     wrenches = pushes(20.0)
     poses, twists, _, _ = run(p, wrenches)
     speed = np.linalg.norm(twists[:, :3], axis=1).max()
-    assert 0.2 < speed < dlomimic.passivity_bound(p)
+    assert 0.2 < speed < dlomimic.core.passivity_bound(p)
     assert passivity_excess(p, poses, twists, wrenches) <= 1e-9
 
 
@@ -150,7 +150,7 @@ def test_off_above_the_bound_violates_passivity(gains, at_least):
     p = params(gains)
     wrenches = pushes(20.0)
     poses, twists, _, _ = run(p, wrenches)
-    assert np.linalg.norm(twists[:, :3], axis=1).max() > dlomimic.passivity_bound(p)
+    assert np.linalg.norm(twists[:, :3], axis=1).max() > dlomimic.core.passivity_bound(p)
     assert passivity_excess(p, poses, twists, wrenches) > at_least
 
 
@@ -237,7 +237,7 @@ def test_below_the_bound_the_paper_law_is_passive(gains, fraction, heading, push
     """Forces scaled so that the speed stays below the bound; reference at rest (paper) or moving at
     a constant velocity (tracking, where u = e' regardless)."""
     p = params(gains, form=form)
-    bound = dlomimic.passivity_bound(p)
+    bound = dlomimic.core.passivity_bound(p)
     wrenches = push_wrenches(push_list)
     peak = np.abs(wrenches[:, :3]).max()
     assume(peak >= 1.0)  # a push below 1 N is no push; a subnormal one would overflow the scaling
@@ -347,7 +347,7 @@ def test_haptic_log_carries_the_energy_account(passivity):
     T = 1500
     poses = np.tile([0.5, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], (T, 1))
     poses[:, 2] -= np.linspace(0.0, 0.05, T)
-    reference = dlomimic.Trajectory(poses, np.zeros((T, 6)), dt=DT)
+    reference = dlomimic.core.Trajectory(poses, np.zeros((T, 6)), dt=DT)
     primitive = dlomimic.HapticPrimitive(reference, params(HIGH, passivity=passivity), dlomimic.TimeWarp())
     for i in range(800):
         primitive.step(np.array([0.0, 30.0 * (i < 400), 5.0, 0.0, 0.0, 0.0]), DT)

@@ -44,7 +44,7 @@ def scene():
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
     T = np.linalg.inv(pose_matrix(simulator.base_pose()))
     truth = T[:3, :3] @ np.array([np.interp(marker.arc_length, s, c[:, i]) for i in range(3)]) + T[:3, 3]
-    spec = dlomimic.GraspSpec(grasp_pose=np.r_[truth + [0, 0, GRASP_OFFSET], 0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0],
+    spec = dlomimic.core.GraspSpec(grasp_pose=np.r_[truth + [0, 0, GRASP_OFFSET], 0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0],
                               arc_length=marker.arc_length)
     return simulator, spec, truth
 

@@ -61,7 +61,7 @@ def test_manipulate_steps_carry_the_demonstrated_chunk(demo):
         k0, k1 = step.start_index, step.end_index
         assert demo.t[k0] == step.start and demo.t[k1] == step.end
         ref = step.reference
-        assert isinstance(ref, dlomimic.Trajectory) and len(ref) == k1 - k0 + 1
+        assert isinstance(ref, dlomimic.core.Trajectory) and len(ref) == k1 - k0 + 1
         assert ref.dt == pytest.approx(DT)
         np.testing.assert_array_equal(ref.wrenches, demo.right.wrench[k0:k1 + 1])
         np.testing.assert_allclose(ref.poses, demo.right.pose[k0:k1 + 1], atol=1e-12)

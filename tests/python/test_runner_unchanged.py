@@ -14,7 +14,8 @@ import hashlib
 import numpy as np
 
 import dlomimic
-from dlomimic import ArmState, RobotInterface, RunReason, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
+from dlomimic import ArmState, RobotInterface, RunReason
+from dlomimic.core import TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
 
 Q = np.array([1.0, 0.0, 0.0, 0.0])
 TUBE = np.array([0.5, 0.1, 0.05])
@@ -89,13 +90,13 @@ def every_kind_plan() -> TaskPlan:
     wrenches = np.zeros((n, 6))
     wrenches[:, 2] = 5.0
     chunk = plan.add_chunk(Trajectory(poses, wrenches, 0.001))
-    rest_l, rest_r = dlomimic.IdleSpec(rest=pose(0.4, 0.0, 0.3)), dlomimic.IdleSpec(rest=pose(0.4, -0.3, 0.3))
+    rest_l, rest_r = dlomimic.core.IdleSpec(rest=pose(0.4, 0.0, 0.3)), dlomimic.core.IdleSpec(rest=pose(0.4, -0.3, 0.3))
     plan.add_step(0, 1, rest_l, rest_r)
-    plan.add_step(1, 2, dlomimic.GraspSpec(grasp_pose=pose(0.49, 0.12, 0.05), arc_length=0.25,
+    plan.add_step(1, 2, dlomimic.core.GraspSpec(grasp_pose=pose(0.49, 0.12, 0.05), arc_length=0.25,
                                            carry_to=pose(0.59, 0.12, 0.15)), rest_r)
-    plan.add_step(2, 3, dlomimic.SupportSpec(motion_start=pose(0.59, 0.12, 0.15), motion_end=pose(0.59, 0.22, 0.20)),
-                  dlomimic.GraspSpec(grasp_pose=pose(0.5, 0.1, 0.05), arc_length=0.25))
-    plan.add_step(3, 4, rest_l, dlomimic.ManipulateSpec(chunk=chunk))
+    plan.add_step(2, 3, dlomimic.core.SupportSpec(motion_start=pose(0.59, 0.12, 0.15), motion_end=pose(0.59, 0.22, 0.20)),
+                  dlomimic.core.GraspSpec(grasp_pose=pose(0.5, 0.1, 0.05), arc_length=0.25))
+    plan.add_step(3, 4, rest_l, dlomimic.core.ManipulateSpec(chunk=chunk))
     plan.add_step(4, 5, rest_l, rest_r)
     return plan
 

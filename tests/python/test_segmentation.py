@@ -1,4 +1,4 @@
-"""dlomimic.segment: the plan extraction's segmentation rule (docs/plan_extraction.md)."""
+"""dlomimic.core.segment: the plan extraction's segmentation rule (docs/plan_extraction.md)."""
 from __future__ import annotations
 
 import re
@@ -132,7 +132,7 @@ def check_invariants(segments, t):
 
 def test_the_papers_sequence_from_its_grasp_series():
     inputs, approach = synthetic(paper_events(), 121.0)
-    segments = dlomimic.segment(*inputs)
+    segments = dlomimic.core.segment(*inputs)
     assert states(segments) == PAPER
     check_invariants(segments, inputs[0])
     expected = expected_segments(paper_events(), 121.0, approach)
@@ -144,33 +144,33 @@ def test_the_papers_sequence_from_its_grasp_series():
 
 def test_segment_fields_and_repr():
     inputs, _ = synthetic(paper_events(), 121.0)
-    first = dlomimic.segment(*inputs)[1]
+    first = dlomimic.core.segment(*inputs)[1]
     assert (first.left, first.right) == ("G", "I")
     assert isinstance(first.start, float) and isinstance(first.end, float)
     assert repr(first) == f"Segment(start={first.start:.3f}, end={first.end:.3f}, left='G', right='I')"
-    assert dlomimic.Segment(0.0, 1.0, "S", "G") == dlomimic.Segment(0.0, 1.0, "S", "G")
+    assert dlomimic.core.Segment(0.0, 1.0, "S", "G") == dlomimic.core.Segment(0.0, 1.0, "S", "G")
     with pytest.raises(dlomimic.ParameterError, match="unknown primitive 'X': expected one of G, S, M, I"):
-        dlomimic.Segment(0.0, 1.0, "X", "G")
+        dlomimic.core.Segment(0.0, 1.0, "X", "G")
 
 
 def test_params_defaults_and_validation():
-    p = dlomimic.SegmentationParams()
+    p = dlomimic.core.SegmentationParams()
     assert (p.min_duration, p.speed_threshold) == (0.2, 0.02)
     assert repr(p) == "SegmentationParams(min_duration=0.2, speed_threshold=0.02)"
     inputs, _ = synthetic(paper_events()[:2], 30.0, dt=0.01)
     with pytest.raises(dlomimic.ParameterError,
                        match=re.escape("SegmentationParams.speed_threshold must be finite and > 0 [m/s], got -1")):
-        dlomimic.segment(*inputs, params=dlomimic.SegmentationParams(speed_threshold=-1.0))
+        dlomimic.core.segment(*inputs, params=dlomimic.core.SegmentationParams(speed_threshold=-1.0))
     with pytest.raises(dlomimic.ParameterError,
                        match=re.escape("SegmentationParams.min_duration must be finite and >= 0 [s], got nan")):
-        dlomimic.SegmentationParams(min_duration=float("nan"))
+        dlomimic.core.SegmentationParams(min_duration=float("nan"))
     p.min_duration = -0.5  # the fields stay writable: segment() checks them again
     with pytest.raises(dlomimic.ParameterError, match=re.escape("min_duration must be finite and >= 0 [s], got -0.5")):
-        dlomimic.segment(*inputs, params=p)
+        dlomimic.core.segment(*inputs, params=p)
 
 
 def test_admissible_transitions_are_the_documented_graph():
-    edges = dlomimic.admissible_transitions()
+    edges = dlomimic.core.admissible_transitions()
     assert len(edges) == len(set(edges))
     assert {a: {b for x, b in edges if x == a} for a, _ in edges} == GRAPH
 
@@ -181,7 +181,7 @@ def test_chatter_shorter_than_min_duration_changes_nothing(seed):
     rng = np.random.default_rng(seed)
     inputs, _ = synthetic(paper_events(), 121.0, dt=0.002)
     t, y_l, y_r, p_l, p_r = (a.copy() for a in inputs)
-    clean = dlomimic.segment(*inputs)
+    clean = dlomimic.core.segment(*inputs)
     # Flips of 2 to 150 ms (< min_duration 0.2 s) at random times and 0.3 s around every event,
     # each isolated from the others and from the events by more than min_duration (a flip is an
     # excursion from a stable value and back; see docs/plan_extraction.md).
@@ -195,7 +195,7 @@ def test_chatter_shorter_than_min_duration_changes_nothing(seed):
         mask = (t >= c) & (t < c + width)
         y = y_l if rng.random() < 0.5 else y_r
         y[mask] = np.where(y[mask] == 0, 0.42, 0.0)
-    noisy = dlomimic.segment(t, y_l, y_r, p_l, p_r)
+    noisy = dlomimic.core.segment(t, y_l, y_r, p_l, p_r)
     assert noisy == clean
 
 
@@ -220,7 +220,7 @@ def test_random_valid_demonstrations_are_covered_admissible_and_follow_the_rule(
     events, duration = sequence
     dt = 0.01
     inputs, approach = synthetic(events, duration, dt=dt)
-    segments = dlomimic.segment(*inputs)
+    segments = dlomimic.core.segment(*inputs)
     check_invariants(segments, inputs[0])
     expected = expected_segments(events, inputs[0][-1], approach)
     assert states(segments) == [s for _, _, s in expected]
@@ -239,7 +239,7 @@ def test_arbitrary_series_are_either_admissible_or_a_clear_error(seed):
     y = [np.where(r, rng.uniform(0.1, 1.0), 0.0) for r in runs]
     positions = [np.cumsum(rng.normal(0, 0.002, (n, 3)) * (rng.random((n, 1)) < 0.5), axis=0) for _ in range(2)]
     try:
-        segments = dlomimic.segment(t, y[0], y[1], positions[0], positions[1])
+        segments = dlomimic.core.segment(t, y[0], y[1], positions[0], positions[1])
     except dlomimic.ParameterError as e:
         assert re.search(r"inadmissible demonstration: .* at t = \d+\.\d{3} s", str(e)), str(e)
         return
@@ -252,14 +252,14 @@ def test_both_arms_manipulating_at_once_is_an_error_naming_the_time():
     inputs, _ = synthetic(events, 30.0)
     with pytest.raises(dlomimic.ParameterError, match=re.escape(
             "inadmissible demonstration: transition (S_l G_r) -> (I_l I_r) at t = 20.050 s")):
-        dlomimic.segment(*inputs)
+        dlomimic.core.segment(*inputs)
 
 
 def test_both_arms_holding_at_the_start_is_an_error():
     n = 1000
     t = np.arange(n) * 1e-3
     with pytest.raises(dlomimic.ParameterError, match=re.escape("both arms hold the tube at t = 0.000 s")):
-        dlomimic.segment(t, np.full(n, 0.2), np.full(n, 0.6), np.zeros((n, 3)), np.zeros((n, 3)))
+        dlomimic.core.segment(t, np.full(n, 0.2), np.full(n, 0.6), np.zeros((n, 3)), np.zeros((n, 3)))
 
 
 @pytest.mark.parametrize("mutate, message", [
@@ -276,4 +276,4 @@ def test_inputs_are_validated_with_the_array_and_sample(mutate, message):
                   pos_left=np.zeros((n, 3)), pos_right=np.zeros((n, 3)))
     mutate(arrays)
     with pytest.raises(dlomimic.ParameterError, match=re.escape(message)):
-        dlomimic.segment(**arrays)
+        dlomimic.core.segment(**arrays)

@@ -156,6 +156,6 @@ def test_bad_input_raises_clear_errors(robot):
     with pytest.raises(dlomimic.ParameterError, match="n_steps must be >= 0, got -1"):
         robot.run(-1)
     with pytest.raises(dlomimic.ParameterError, match=r"SafetyLimits.linear_speed \[m/s\] must be finite and > 0, got 0"):
-        dlomimic.SafetyLimits(linear_speed=0.0)
+        dlomimic.core.SafetyLimits(linear_speed=0.0)
     with pytest.raises(dlomimic.ParameterError, match="testbed_noise"):
         sim.SimRobot(robot.simulator, testbed_noise=-1.0)

@@ -1,4 +1,4 @@
-"""Bilateral coupling (dlomimic.BilateralCoupling) against a NumPy re-implementation and its
+"""Bilateral coupling (dlomimic.core.BilateralCoupling) against a NumPy re-implementation and its
 steady states, and the C++ teleoperation loop (dlomimic.sim.TeleopSession)."""
 import numpy as np
 import pytest
@@ -49,10 +49,10 @@ def same_rotation(a, b, atol):
 
 
 def test_coupling_matches_numpy_reimplementation():
-    params = dlomimic.BilateralCouplingParams(mass=2.0, damping=50.0, slave_stiffness=1500.0,
+    params = dlomimic.core.BilateralCouplingParams(mass=2.0, damping=50.0, slave_stiffness=1500.0,
                                               slave_rotational_stiffness=15.0)
     start = np.concatenate([[0.4, -0.2, 0.9], quat_wxyz(Rotation.from_rotvec([0.2, -0.1, 0.3]))])
-    cpp = dlomimic.BilateralCoupling(params)
+    cpp = dlomimic.core.BilateralCoupling(params)
     ref = NumpyCoupling(params)
     cpp.reset(start)
     ref.reset(start)
@@ -70,8 +70,8 @@ def test_coupling_matches_numpy_reimplementation():
 
 def test_wall_contact_is_felt_by_the_hand_and_the_slave_yields_f_over_ks():
     # Hand impedance k_h towards 4 cm inside a wall of stiffness k_w; ideal position-controlled slave.
-    params = dlomimic.BilateralCouplingParams()
-    c = dlomimic.BilateralCoupling(params)
+    params = dlomimic.core.BilateralCouplingParams()
+    c = dlomimic.core.BilateralCoupling(params)
     c.reset(np.array([0.5, 0.0, 0.8, 1, 0, 0, 0.0]))
     k_h, d_h, k_w, z_wall, z_target = 1200.0, 100.0, 5.0e4, 0.76, 0.72
     fs = np.zeros(6)
@@ -93,10 +93,10 @@ def test_wall_contact_is_felt_by_the_hand_and_the_slave_yields_f_over_ks():
 
 def test_bad_input_is_rejected_with_named_errors():
     with pytest.raises(dlomimic.ParameterError, match="damping"):
-        dlomimic.BilateralCouplingParams(damping=0.0)
+        dlomimic.core.BilateralCouplingParams(damping=0.0)
     with pytest.raises(dlomimic.ParameterError, match="unknown field 'stiffness'"):
-        dlomimic.BilateralCouplingParams(stiffness=1.0)
-    c = dlomimic.BilateralCoupling()
+        dlomimic.core.BilateralCouplingParams(stiffness=1.0)
+    c = dlomimic.core.BilateralCoupling()
     with pytest.raises(dlomimic.InvalidSample, match="f_slave"):
         c.step(np.zeros(6), np.array([0, 0, np.nan, 0, 0, 0]), 0.001)
     with pytest.raises(dlomimic.ParameterError, match=r"shape \(6,\)"):

@@ -17,7 +17,7 @@ def random_trajectory(T, seed=4):
 
 def test_sample_matches_numpy_interpolation_on_random_indices():
     poses, wrenches = random_trajectory(20)
-    traj = dlomimic.Trajectory(poses, wrenches, 0.001)
+    traj = dlomimic.core.Trajectory(poses, wrenches, 0.001)
     for tau in np.concatenate([np.random.default_rng(5).uniform(-2, 22, 100), [0.0, 19.0, 7.0]]):
         pose, wrench = traj.sample(tau)
         ref_pose, ref_wrench = sample(poses, wrenches, tau)
@@ -33,7 +33,7 @@ def test_slerp_follows_an_analytic_rotation():
     angles = 0.3 * np.arange(6)
     quats = [quat_wxyz(Rotation.from_rotvec(a * axis)) for a in angles]
     poses = np.hstack([np.zeros((6, 3)), quats])
-    traj = dlomimic.Trajectory(poses, np.zeros((6, 6)), 0.01)
+    traj = dlomimic.core.Trajectory(poses, np.zeros((6, 6)), 0.01)
     for tau in (0.5, 1.25, 3.9, 4.999):
         pose, _ = traj.sample(tau)
         assert same_rotation(pose[3:], quat_wxyz(Rotation.from_rotvec(0.3 * tau * axis)))
@@ -41,7 +41,7 @@ def test_slerp_follows_an_analytic_rotation():
 
 def test_length_duration_dt_and_read_only_views():
     poses, wrenches = random_trajectory(11)
-    traj = dlomimic.Trajectory(poses, wrenches, 0.002)
+    traj = dlomimic.core.Trajectory(poses, wrenches, 0.002)
     assert len(traj) == 11
     assert traj.duration == pytest.approx(0.02)
     assert traj.dt == 0.002
@@ -56,7 +56,7 @@ def test_length_duration_dt_and_read_only_views():
 
 def test_quaternions_are_normalised_within_tolerance():
     poses = np.array([[0, 0, 0, 1.0008, 0, 0, 0]])
-    traj = dlomimic.Trajectory(poses, np.zeros((1, 6)), 0.001)
+    traj = dlomimic.core.Trajectory(poses, np.zeros((1, 6)), 0.001)
     assert traj.poses[0, 3] == pytest.approx(1.0, abs=1e-15)
     pose, _ = traj.sample(0.3)  # T = 1: a set-point
     np.testing.assert_allclose(pose, [0, 0, 0, 1, 0, 0, 0])
@@ -77,13 +77,13 @@ def test_quaternions_are_normalised_within_tolerance():
 ])
 def test_invalid_input_says_what_is_wrong(poses, wrenches, dt, message):
     with pytest.raises(dlomimic.ParameterError) as info:
-        dlomimic.Trajectory(poses, wrenches, dt)
+        dlomimic.core.Trajectory(poses, wrenches, dt)
     assert str(info.value) == message
 
 
 def test_non_finite_tau_and_bad_slice():
     poses, wrenches = random_trajectory(4)
-    traj = dlomimic.Trajectory(poses, wrenches, 0.001)
+    traj = dlomimic.core.Trajectory(poses, wrenches, 0.001)
     with pytest.raises(dlomimic.InvalidSample, match="Trajectory.sample: tau must be finite, got nan"):
         traj.sample(math.nan)
     with pytest.raises(dlomimic.ParameterError, match="start < stop <= T = 4, got start=3, stop=3"):

@@ -31,7 +31,7 @@ def scripted_motion(root: int) -> list[np.ndarray]:
     simulator = sim.Simulator(sim.SceneParams(tube_root_segment=root))
     robot = sim.SimRobot(simulator)
     arm, p = "left", simulator.params
-    spec = dlomimic.GraspSpec(grasp_pose=np.asarray(robot.state(arm).pose, float), arc_length=0.875)
+    spec = dlomimic.core.GraspSpec(grasp_pose=np.asarray(robot.state(arm).pose, float), arc_length=0.875)
     grasp = OracleLocator(simulator).locate(arm, spec)
     centerlines = []
     _move(robot, arm, grasp + np.r_[0, 0, 0.07, 0, 0, 0, 0], 1.5)
