@@ -62,6 +62,23 @@ def test_the_options_and_the_command_line_load_no_simulator():
     assert out.splitlines() == ["[]", "['dlomimic.sim']"]
 
 
+def test_the_face_is_at_most_25_names_and_the_core_holds_the_rest():
+    """A fresh interpreter's `dir(dlomimic)`: the names a user scripts with, at most 25; every other
+    public name of the compiled module is in `dlomimic.core`."""
+    code = ("import sys, dlomimic, dlomimic._core as c\n"
+            "print(sorted(n for n in dir(dlomimic) if not n.startswith('_')))\n"
+            "print(sorted(n for n in dir(c) if not n.startswith('_') and n not in ('sim', 'so3')))\n"
+            "import dlomimic.core\n"
+            "print(sorted(dlomimic.core.__all__))\n")
+    face, compiled, core = (eval(line) for line in subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines())
+    assert len(face) <= 25 and face == sorted(dlomimic.__all__), face
+    assert {"Demonstration", "extract_plan", "run_plan", "RobotInterface", "execute", "RunReason"} <= set(face)
+    assert core == compiled
+    for name in core:
+        assert getattr(dlomimic.core, name) is getattr(dlomimic._core, name), name
+
+
 def test_python_m_dlomimic_is_the_command():
     out = subprocess.run([sys.executable, "-m", "dlomimic", "--help"], capture_output=True, text=True, check=True)
     assert "execute" in out.stdout and out.stdout.startswith("usage: dlomimic ")
