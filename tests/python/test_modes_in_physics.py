@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic import RunReason, sim
 
 SEED = 3
 #: The base moved by -3 cm along x (seed 3): every haptic reference starts 3 cm off the tube.
@@ -112,7 +112,7 @@ def test_replay_advances_tau_one_sample_per_cycle_and_commands_the_reference(run
     itself: after the jump from where it grasped (3 cm off) it stays within 5 mm of sample k. The
     admittance at the same seed stays centimetres away (it starts from where the hand is)."""
     result, _, s = run("replay")
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     chunk = lift_plan.chunk(lift_plan.steps[MANIPULATE].left.chunk)
     reference = np.asarray(chunk.poses)
     cycles = np.flatnonzero(s["execution/step"] == MANIPULATE)
@@ -142,7 +142,7 @@ def test_the_adapted_gains_along_the_error_are_table_is_at_the_measured_error(ru
     assert (params.p_m, params.p_d, params.p_k) == TABLE_I[condition]
     assert (params.k_min, params.d_min) == (K_MIN, D_MIN)
     result, _, s = run(condition)
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     log = s["log"]
     e_norm = log["e_norm"]
     np.testing.assert_allclose(e_norm, np.linalg.norm(log["e"], axis=1), rtol=1e-12, atol=1e-15)
@@ -180,7 +180,7 @@ def test_the_energy_tank_stays_in_its_bounds_and_caps_storage_by_the_port_work(r
     assert (params.tank_initial, params.tank_max, params.tank_min, params.tank_share) == (
         TANK_INITIAL, TANK_MAX, TANK_MIN, TANK_SHARE)
     result, _, s = run("tank")
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     log = s["log"]
     tank = log["tank"]
     assert len(tank) > 1000 and np.all(np.isfinite(tank))
@@ -207,7 +207,7 @@ def test_registration_moves_the_reference_by_the_located_minus_the_demonstrated_
     base error seen from the base, -(dx, dy); and the Manipulate starts off its moved reference by
     exactly the unregistered run's start error minus the offset (the runs are identical up to it)."""
     result, _, s = run("registered")
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     demonstrated = np.asarray(lift_plan.steps[GRASP].left.grasp_pose)[:3]
     located = np.asarray(result.grasps[0]["position"])
     expected = np.r_[(located - demonstrated)[:2], 0.0]
@@ -257,7 +257,7 @@ def test_a_failed_grasp_backs_off_looks_again_and_retries_once(run):
     attempt 1, after naming why the first failed, with the grasp point measured then) and tries
     again; the second failure ends the run (grasp_failed), with no third try."""
     result, _, s = run("retry")
-    assert result.reason == "grasp_failed"
+    assert result.reason == RunReason.grasp_failed
     assert [g.get("attempt") for g in result.grasps] == [None, 1]
     first_close = int(np.argmax(s["left/gripper_command"] > 0))
     opened = first_close + int(np.argmax(s["left/gripper_command"][first_close:] == 0))
@@ -282,7 +282,7 @@ def first_hand_over(demo_path):
     from dlomimic.task_plan import to_task_plan
 
     demo = dlomimic.Demonstration.load(demo_path)
-    full = to_task_plan(extract_plan(demo), demo)
+    full = to_task_plan(extract_plan(demo))
     kinds = [(step.left.kind, step.right.kind) for step in full.steps[:3]]
     assert kinds == [("I", "I"), ("G", "I"), ("S", "G")], kinds
     plan = dlomimic.core.TaskPlan()
@@ -302,7 +302,7 @@ def test_the_internal_force_band_yields_the_support_by_the_documented_law(first_
     result = dlomimic.execute(plan, "normal", seed=2, scene=scene,
                               control=dlomimic.ControlOptions(internal_force_band=BAND),
                               run=dlomimic.RunOptions(record=path, perception="oracle"))
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     s = read_streams(path)
     band = dlomimic.core.TaskRunnerParams().internal_force_band
     gain, max_offset, max_speed = band.gain, band.max_offset, band.max_speed
