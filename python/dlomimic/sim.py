@@ -38,18 +38,15 @@ TeleopSession = _sim.TeleopSession
 # Cartesian control and the safety layer on the simulated robot (sim_robot.hpp): `SimRobot(sim,
 # limits=dlomimic.core.SafetyLimits(), control=CartesianControllerParams(), testbed_noise=TESTBED_NOISE, seed=0)`.
 CartesianControllerParams = _sim.CartesianControllerParams
-SimRobot = _sim.SimRobot
+class SimRobot(_sim.SimRobot):
+    """The simulated robot (C++ `sim::SimRobot`, a `dlomimic.RobotInterface`), with the hook
+    `run_plan` asks every robot for: a recorded session also keeps the simulator's state for
+    `dlomimic.render` (`dlomimic.state_recording.SimulatorStateLog`)."""
 
+    def session_hooks(self) -> tuple:
+        from .state_recording import SimulatorStateLog
 
-def _session_hooks(robot) -> tuple:
-    """The simulated robot's `SessionHook`s, which `run_plan` asks every robot for: a recorded
-    session also keeps the simulator's state for `dlomimic.render` (`SimulatorStateLog`)."""
-    from .state_recording import SimulatorStateLog
-
-    return (SimulatorStateLog(robot.simulator),)
-
-
-SimRobot.session_hooks = _session_hooks
+        return (SimulatorStateLog(self.simulator),)
 camera_intrinsics = _sim.camera_intrinsics
 generate_mjcf = _sim.generate_mjcf
 home_posture = _sim.home_posture
