@@ -153,7 +153,7 @@ def test_execute_carry_absolute_goes_to_the_demonstrated_end_pose(perturbed, dem
 
     _, record = perturbed
     demo = dlomimic.Demonstration.load(demo_path)
-    task = to_task_plan(dlomimic.extract_plan(demo), demo)
+    task = to_task_plan(dlomimic.extract_plan(demo))
     grasp = task.steps[2].right
     assert grasp.kind == "G" and grasp.carry_to is not None
     stored = read_execution(record)
