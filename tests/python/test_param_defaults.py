@@ -89,7 +89,7 @@ UNBOUND = {"SupportParams": {"motion"}}
 
 
 def bound_class(name: str):
-    return BOUND.get(name) or getattr(dlomimic, name)
+    return BOUND.get(name) or getattr(dlomimic.core, name)
 
 
 def documented(name: str, bound_only: bool = False) -> dict:
