@@ -33,7 +33,7 @@ def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_
 
     import numpy as np
 
-    from . import AdmittanceParams, HapticPrimitive, TimeWarp, Trajectory, time_haptic_primitive_steps
+    from ._core import AdmittanceParams, HapticPrimitive, TimeWarp, Trajectory, time_haptic_primitive_steps
     from .numpy_reference import NumpyHapticPrimitive
 
     dt = 0.001
@@ -86,7 +86,7 @@ def recording_figures(seconds: float = 60.0, repeats: int = 10) -> dict:
 
     import numpy as np
 
-    from . import segment
+    from ._core import segment
     from .demonstration import STREAMS, DemonstrationWriter
 
     dt = 1e-3
@@ -420,7 +420,7 @@ def teleop_figures(steps: int = 3000) -> dict:
 
     import numpy as np
 
-    from . import BilateralCoupling
+    from ._core import BilateralCoupling
     from . import sim
 
     bare = sim.Simulator()
