@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, IdleSpec, RobotInterface, TaskPlan, run_plan, sim
+from dlomimic import ArmState, RobotInterface, RunReason, run_plan, sim
+from dlomimic.core import IdleSpec, TaskPlan
 from dlomimic.remote import RemoteCamera, RemoteRobot
 from dlomimic.remote import protocol as p
 from dlomimic.remote.simulation import client_params
@@ -89,7 +90,7 @@ class FixedRobot(RobotInterface):
 
     def step(self):
         self.steps += 1
-        return dlomimic.Status.SafetyStop
+        return dlomimic.core.Status.SafetyStop
 
     def fault(self):
         return "left arm stopped: 60.0 N"
@@ -108,7 +109,7 @@ def test_the_cpp_packing_and_the_python_layouts_agree():
     np.testing.assert_array_equal(robot.commands["right"], commands[8:15])
     assert (robot.commands["left/gripper"], robot.commands["right/gripper"], robot.steps) == (40.0, 0.0, 1)
     state = p.parse_state(block)
-    assert state["status"] == int(dlomimic.Status.SafetyStop)
+    assert state["status"] == int(dlomimic.core.Status.SafetyStop)
     assert state["fault"] == "left arm stopped: 60.0 N" and state["time"] == 1.25 and state["server_step_s"] >= 0
     for arm in ARMS:
         expected = robot.state(arm)
@@ -145,10 +146,10 @@ def test_a_grasp_and_lift_runs_through_robot_serve_in_real_time_with_vision(demo
         locator = VisionLocator(camera, scene.markers, tube_radius=scene.tube_radius)
         params = client_params(recording)
         params.timeout = 30.0
-        result = run_plan(lift_plan, robot, locator, params=params, realtime=True, judge=robot.constraint_status,
-                          record=tmp_path / "lift.h5", scene=scene.to_dict())
+        result = run_plan(lift_plan, robot, locator, params=params, judge=robot.constraint_status, scene=scene.to_dict(),
+                          options=dlomimic.SessionOptions(realtime=True, record=tmp_path / "lift.h5"))
         camera.close()
-    assert result.reason == "done", result.message
+    assert result.reason == RunReason.done, result.message
     assert result.states_reached == result.states_total == 3
     assert [g["perception"] for g in result.grasps] == ["vision"]
     assert result.pacing["cycles"] == robot.cycle  # every cycle paced, each one request and reply
@@ -172,13 +173,14 @@ def test_the_remote_robot_is_the_in_process_robot_bit_for_bit(demo, server, lift
     params = client_params(demo[1])
     params.timeout = 3.0
     robot = RemoteRobot(server.address, timeout_s=5.0)
-    remote = run_plan(lift_plan, robot, DemonstratedGrasp(), params=params, record=tmp_path / "remote.h5")
+    remote = run_plan(lift_plan, robot, DemonstratedGrasp(), params=params,
+                      options=dlomimic.SessionOptions(record=tmp_path / "remote.h5"), scene=sim.SceneParams())
     robot.hold()
     simulator = sim.Simulator(sim.SceneParams())
     simulator.reset()
-    local = run_plan(lift_plan, sim.SimRobot(simulator, testbed_noise=0.0, seed=0), DemonstratedGrasp(),
-                     params=params, record=tmp_path / "local.h5")
-    assert remote.reason == local.reason == "timeout"
+    local = run_plan(lift_plan, sim.SimRobot(simulator, testbed_noise=0.0, seed=0), DemonstratedGrasp(), params=params,
+                     options=dlomimic.SessionOptions(record=tmp_path / "local.h5"), scene=sim.SceneParams())
+    assert remote.reason == local.reason == RunReason.timeout
     a, b = (dlomimic.Demonstration.load(tmp_path / name) for name in ("remote.h5", "local.h5"))
     assert len(a.t) == len(b.t) == robot.cycle
     for arm in ARMS:
@@ -231,7 +233,7 @@ def run_lift(robot, lift_plan, recording, tmp_path, locator=None):
     params = client_params(recording)
     params.timeout = 30.0
     return run_plan(lift_plan, robot, locator or DemonstratedGrasp(), params=params, judge=robot.constraint_status,
-                    record=tmp_path / "fault.h5")
+                    options=dlomimic.SessionOptions(record=tmp_path / "fault.h5"), scene=sim.SceneParams())
 
 
 def test_a_server_killed_mid_session_is_a_robot_fault_within_the_timeout(demo, server, lift_plan, tmp_path):
@@ -239,7 +241,7 @@ def test_a_server_killed_mid_session_is_a_robot_fault_within_the_timeout(demo, s
     thread, killed = when_cycle(robot, 300, lambda: os.kill(server.pid, signal.SIGKILL))
     result = run_lift(robot, lift_plan, demo[1], tmp_path)
     thread.join()
-    assert result.reason == "robot_fault"
+    assert result.reason == RunReason.robot_fault
     assert "no reply to cycle" in result.message and "within 200 ms" in result.message
     assert "both arms commanded to hold" in result.message
     assert robot.ended_at - killed["t"] <= 0.2 + 0.1  # the timeout, and the scheduler's slack
@@ -260,7 +262,7 @@ def test_a_server_stopped_for_100_ms_ends_the_session_and_its_late_reply_is_neve
     thread, stopped = when_cycle(robot, 300, pause)
     result = run_lift(robot, lift_plan, demo[1], tmp_path)
     thread.join()
-    assert result.reason == "robot_fault" and "no reply to cycle" in result.message
+    assert result.reason == RunReason.robot_fault and "no reply to cycle" in result.message
     assert robot.ended_at - stopped["t"] <= 0.03 + 0.1
     recorded = recorded_up_to_the_fault(tmp_path / "fault.h5", robot)
     last_cycle, last_state = robot.cycle, robot.state("left").pose
@@ -295,7 +297,7 @@ def test_a_server_restarted_under_a_running_client_is_refused(demo, lift_plan, t
     finally:
         for s in servers:
             s.stop()
-    assert result.reason == "robot_fault"
+    assert result.reason == RunReason.robot_fault
     assert f"unknown session {session}" in result.message and "restarted" in result.message
     held_where_it_is(robot)
     recorded_up_to_the_fault(tmp_path / "fault.h5", robot)
@@ -314,8 +316,9 @@ def on_double(double, tmp_path=None, realtime=False, seconds=1.0):
     double.start()
     try:
         robot = RemoteRobot(double.address, timeout_s=1.0)
-        result = run_plan(idle_plan(seconds), robot, DemonstratedGrasp(), realtime=realtime,
-                          record=None if tmp_path is None else tmp_path / "fault.h5")
+        result = run_plan(idle_plan(seconds), robot, DemonstratedGrasp(),
+                          options=dlomimic.SessionOptions(realtime=realtime, record=None if tmp_path is None else tmp_path / "fault.h5"),
+                          scene=sim.SceneParams())
     finally:
         double.stop()
     return robot, result
@@ -341,7 +344,7 @@ def other_session(cycle, reply):
 def test_a_reply_of_another_cycle_or_session_is_refused(misbehave, text, tmp_path):
     double = DoubleServer(misbehave)
     robot, result = on_double(double, tmp_path)
-    assert result.reason == "robot_fault" and text in result.message
+    assert result.reason == RunReason.robot_fault and text in result.message
     assert robot.cycle == 49
     held_where_it_is(robot)
     assert double.received[-1] == p.HOLD
@@ -365,7 +368,7 @@ def test_a_duplicated_reply_is_refused_as_the_answer_to_the_next_cycle(tmp_path)
 
     double = Duplicating()
     robot, result = on_double(double, tmp_path)
-    assert result.reason == "robot_fault" and "reply for cycle 50 to the STEP of cycle 51" in result.message
+    assert result.reason == RunReason.robot_fault and "reply for cycle 50 to the STEP of cycle 51" in result.message
     assert robot.cycle == 50
     recorded_up_to_the_fault(tmp_path / "fault.h5", robot)
 
@@ -380,7 +383,7 @@ def test_a_nan_in_a_served_wrench_is_a_robot_fault_with_the_arms_held(tmp_path):
 
     double = DoubleServer(nan_wrench)
     robot, result = on_double(double, tmp_path)
-    assert result.reason == "robot_fault" and "wrench" in result.message
+    assert result.reason == RunReason.robot_fault and "wrench" in result.message
     assert "both arms commanded to hold" in result.message
     assert double.received[-1] == p.HOLD  # the hold was sent to the server at once
     recorded = dlomimic.Demonstration.load(tmp_path / "fault.h5")
@@ -403,9 +406,9 @@ def test_the_overrun_policy_lets_a_lockstep_robot_wait_and_stops_any_other(locks
     assert robot.lockstep is lockstep
     assert max_overrun_for(robot) == (math.inf if lockstep else DEFAULT_MAX_OVERRUN)
     if lockstep:
-        assert result.reason == "done" and result.pacing["max_overrun_s"] >= 0.03 - 0.001
+        assert result.reason == RunReason.done and result.pacing["max_overrun_s"] >= 0.03 - 0.001
     else:  # at the late reply, or at an earlier pause of this machine over 10 ms
-        assert result.reason == "robot_fault" and "deadline overrun" in result.message
+        assert result.reason == RunReason.robot_fault and "deadline overrun" in result.message
         assert "(max_overrun 10.0 ms)" in result.message
     assert max_overrun_for(sim.SimRobot(sim.Simulator(sim.SceneParams()))) == math.inf
 

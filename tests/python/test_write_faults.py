@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, IdleSpec, RobotInterface, TaskPlan, run_plan
+from dlomimic import ArmState, RobotInterface, run_plan, sim
+from dlomimic.core import IdleSpec, TaskPlan
 from dlomimic.demonstration import STREAMS, DemonstrationWriter
 
 NO_SPACE = "no space left on device"
@@ -93,7 +94,7 @@ def test_a_full_disk_stops_the_writer_with_the_file_named_and_keeps_the_committe
     with pytest.raises(OSError, match=NO_SPACE):  # and again, not a crash, on any later call
         writer.append_block(block(10, 1000.0))
     writer.close(complete=False)
-    with pytest.warns(dlomimic.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(writer.partial_path)
     assert len(recorded.t) == committed
     np.testing.assert_allclose(recorded.t, 0.001 * np.arange(1, committed + 1))
@@ -118,7 +119,7 @@ def test_an_injected_write_failure_is_the_same_error(tmp_path, monkeypatch):
     check_error(error, writer.partial_path)
     monkeypatch.undo()
     writer.close(complete=False)
-    with pytest.warns(dlomimic.DemonstrationRecoveredWarning):
+    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning):
         assert len(dlomimic.Demonstration.load(writer.partial_path).t) == 1000
 
 
@@ -130,7 +131,7 @@ def test_demo_record_onto_a_full_disk_is_one_line_and_status_2(four_megabytes):
     assert done.returncode == 2, done.stderr[-2000:]
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and NO_SPACE in lines[0] and str(full_disk / "demo.partial.h5") in lines[0], lines
-    with pytest.warns(dlomimic.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(full_disk / "demo.partial.h5")
     assert len(recorded.t) >= 1000 and len(recorded.t) % 1000 == 0  # whole commits, one second each
 
@@ -188,7 +189,7 @@ def check_held_then_raised(robot, error, partial):
     assert {arm for _, arm, _ in last[-2:]} == {"left", "right"}
     for _, arm, pose in last[-2:]:  # the hold: where the arm was when the write failed
         np.testing.assert_array_equal(pose, robot.pose[arm])
-    with pytest.warns(dlomimic.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(partial)
     assert 0 < len(recorded.t) <= robot.k and len(recorded.t) % 1000 == 0  # whole commits
 
@@ -196,7 +197,8 @@ def check_held_then_raised(robot, error, partial):
 def test_a_full_disk_during_run_plan_holds_the_arms_and_keeps_the_recording(full_disk):
     robot = StillRobot()
     with pytest.raises(OSError) as raised:
-        run_plan(idle_plan(20.0), robot, _NoLook(), record=full_disk / "run.h5")
+        run_plan(idle_plan(20.0), robot, _NoLook(), options=dlomimic.SessionOptions(record=full_disk / "run.h5"),
+                 scene=sim.SceneParams())
     check_held_then_raised(robot, raised.value, full_disk / "run.partial.h5")
 
 
@@ -204,7 +206,8 @@ def test_an_injected_write_failure_during_run_plan_holds_the_arms(tmp_path, monk
     robot = StillRobot()
     monkeypatch.setattr(h5py.Dataset, "flush", failing_flush(after=40))
     with pytest.raises(OSError) as raised:
-        run_plan(idle_plan(20.0), robot, _NoLook(), record=tmp_path / "run.h5")
+        run_plan(idle_plan(20.0), robot, _NoLook(), options=dlomimic.SessionOptions(record=tmp_path / "run.h5"),
+                 scene=sim.SceneParams())
     monkeypatch.undo()
     check_held_then_raised(robot, raised.value, tmp_path / "run.partial.h5")
 
@@ -280,8 +283,9 @@ def lift(tmp_path_factory):
     path = tmp_path_factory.mktemp("render") / "lift.h5"
     simulator = sim.Simulator(sim.SceneParams())
     plan = sim.grasp_and_lift_plan(simulator, duration=0.5)
-    dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator), record=path,
-                      scene=json.dumps(simulator.params.to_dict(), sort_keys=True))
+    dlomimic.run_plan(plan, sim.SimRobot(simulator), OracleLocator(simulator),
+                      scene=json.dumps(simulator.params.to_dict(), sort_keys=True),
+                      options=dlomimic.SessionOptions(record=path))
     return path
 
 

@@ -105,7 +105,7 @@ def _plan_and_params(demo_path):
     if demo_path is not None:
         demo = Demonstration.load(demo_path)
         scene = sim.SceneParams.from_dict(demo.scene)
-        return to_task_plan(extract_plan(demo), demo), client_params(demo), scene, str(demo_path), None
+        return to_task_plan(extract_plan(demo)), client_params(demo), scene, str(demo_path), None
     scene = sim.SceneParams()
     simulator = sim.Simulator(scene)
     simulator.reset()
@@ -137,14 +137,15 @@ class _Server:
 
 def _remote_run(address, plan, params, scene, realtime: bool, trace_cycles: int):
     from ..perception import VisionLocator
-    from ..session import run_plan
+    from ..session import SessionOptions, run_plan
     from . import RemoteCamera, RemoteRobot
 
     robot = RemoteRobot(address, timeout_s=5.0, trace_cycles=trace_cycles)
     camera = RemoteCamera(address)
     looks: list[tuple[float, float]] = []
     locator = _TimedLocator(VisionLocator(camera, scene.markers, tube_radius=scene.tube_radius), looks)
-    result = run_plan(plan, robot, locator, params=params, realtime=realtime, judge=robot.constraint_status)
+    result = run_plan(plan, robot, locator, params=params, options=SessionOptions(realtime=realtime),
+                      judge=robot.constraint_status, scene=scene)
     robot.hold()
     camera.close()
     return result, robot.trace(), looks
@@ -234,7 +235,7 @@ def _attribute(trace: np.ndarray, period: float, pauses: np.ndarray, looks, comp
 
 def _pacing(result) -> dict:
     pacing = result.pacing or {}
-    return {"reason": result.reason, "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
+    return {"reason": result.reason.name, "constraint_1": result.constraint_1, "constraint_2": result.constraint_2,
             "robot_time_s": result.time_s, "wall_s": result.wall_time_s, "cycles": pacing.get("cycles"),
             "overruns": pacing.get("overruns"), "p99_cycle_us": 1e6 * pacing.get("p99_cycle_s", float("nan")),
             "max_cycle_ms": 1e3 * pacing.get("max_cycle_s", float("nan")),
@@ -246,7 +247,7 @@ def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_c
     client_cpu / server_cpu: the cores (None: not pinned)."""
     from .. import sim
     from ..perception import VisionLocator
-    from ..session import run_plan
+    from ..session import SessionOptions, run_plan
 
     if client_cpu is not None and os.cpu_count() is not None and max(client_cpu, server_cpu or 0) >= os.cpu_count():
         client_cpu = server_cpu = None  # a one-core machine: nothing to pin apart
@@ -261,8 +262,8 @@ def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_c
             simulator.reset()
             camera = sim.SimCamera(simulator)
             local = run_plan(plan, sim.SimRobot(simulator, testbed_noise=0.0), VisionLocator(
-                camera, scene.markers, tube_radius=scene.tube_radius), params=params, realtime=True,
-                judge=simulator.constraint_status)
+                camera, scene.markers, tube_radius=scene.tube_radius), params=params,
+                options=SessionOptions(realtime=True), judge=simulator.constraint_status, scene=scene)
             del camera, simulator
             server = _Server(demo_path, server_cpu)
             try:
@@ -283,7 +284,7 @@ def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_c
                           "late_wakeup_p99.9_us": float(np.percentile(gaps - 0.0005, 99.9) * 1e6) if gaps.size else None,
                           "pauses_over_1ms": int((gaps > PAUSE).sum()), "pauses_over_10ms": int((gaps > 0.01).sum())}
     lockstep = _lockstep_figures(fast_trace, fast_looks)
-    figures["remote_lockstep"] = {"reason": fast.reason, "constraint_1": fast.constraint_1, "constraint_2": fast.constraint_2,
+    figures["remote_lockstep"] = {"reason": fast.reason.name, "constraint_1": fast.constraint_1, "constraint_2": fast.constraint_2,
                                   "wall_s": fast.wall_time_s, **lockstep}
     figures["in_process_realtime"] = _pacing(local)
     period = 0.001

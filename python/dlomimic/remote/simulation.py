@@ -54,12 +54,10 @@ def simulated_server(demo, address: str, *, perturbation: PerturbationModel | No
 
 
 def client_params(demo, params: TaskRunnerParams | None = None) -> TaskRunnerParams:
-    """TaskRunnerParams for running `demo`'s plan on a remote robot: the recorded base pose (the
-    demonstration's; the client does not know the perturbation), the grip check's tube diameter
-    from the scene, and the time limit `dlomimic.execute` uses (2.5 x the demonstration + 60 s)."""
+    """TaskRunnerParams for running `demo`'s plan on a remote robot: the time limit
+    `dlomimic.execute` uses (2.5 x the demonstration + 60 s). The grip check's tube diameter and the
+    recorded base pose come from the plan's scene (`run_plan`)."""
     rp = copy.copy(params) if params is not None else TaskRunnerParams()
-    rp.base_pose = demo.base_pose[0]
-    rp.grip_check.tube_diameter = 2.0 * _scene(demo).tube_radius
     rp.timeout = 2.5 * float(demo.t[-1] - demo.t[0]) + 60.0
     return rp
 
