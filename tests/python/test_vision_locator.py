@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic import RunReason, sim
 from dlomimic.operator import demo_scene
 from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth
 from dlomimic.vision import pose_matrix
@@ -39,7 +39,7 @@ def truth(simulator, arc):
 def spec(simulator, k):
     arc = simulator.params.markers[k].arc_length
     p, _ = truth(simulator, arc)
-    return dlomimic.GraspSpec(grasp_pose=np.r_[p + [0.0, 0.0, GRASP_OFFSET], Q_DOWN], arc_length=arc)
+    return dlomimic.core.GraspSpec(grasp_pose=np.r_[p + [0.0, 0.0, GRASP_OFFSET], Q_DOWN], arc_length=arc)
 
 
 def angle_deg(a, b):
@@ -183,14 +183,13 @@ def test_run_plan_never_grasps_blind():
         plan = sim.grasp_and_lift_plan(simulator)
         camera = Occluded(sim.SimCamera(simulator), hidden=hidden)
         vision = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius, looks=2)
-        params = dlomimic.TaskRunnerParams()
-        params.base_pose = simulator.base_pose()
         robot = sim.SimRobot(simulator, seed=0)
-        outcomes[hidden] = dlomimic.run_plan(plan, robot, vision, params=params, timeout=12.0)
+        outcomes[hidden] = dlomimic.run_plan(plan, robot, vision, options=dlomimic.SessionOptions(timeout=12.0),
+                                             scene=simulator.params)
         if hidden == 5:
             assert robot.state("left").gripper_command == 0.0
     blind = outcomes[5]
-    assert blind.reason == "marker_not_found"
+    assert blind.reason == RunReason.marker_not_found
     assert re.fullmatch(r"left grasp at arc length 0\.625 m: marker1 \(arc length 0\.625 m\) not found in 2 looks: "
                         r"look 1 \(view 0\): .*; look 2 \(view 0\): .*", blind.message)
     assert blind.grasps == [] and blind.states_reached == 1
