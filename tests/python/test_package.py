@@ -64,10 +64,10 @@ def test_the_options_and_the_command_line_load_no_simulator():
 
 def test_the_face_is_at_most_25_names_and_the_core_holds_the_rest():
     """A fresh interpreter's `dir(dlomimic)`: the names a user scripts with, at most 25; every other
-    public name of the compiled module is in `dlomimic.core`."""
+    public name of the compiled module (but its submodules sim, so3, remote) is in `dlomimic.core`."""
     code = ("import sys, dlomimic, dlomimic._core as c\n"
             "print(sorted(n for n in dir(dlomimic) if not n.startswith('_')))\n"
-            "print(sorted(n for n in dir(c) if not n.startswith('_') and n not in ('sim', 'so3')))\n"
+            "print(sorted(n for n in dir(c) if not n.startswith('_') and not isinstance(getattr(c, n), type(sys))))\n"
             "import dlomimic.core\n"
             "print(sorted(dlomimic.core.__all__))\n")
     face, compiled, core = (eval(line) for line in subprocess.run(
