@@ -148,7 +148,9 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     else:
         camera = _sim.SimCamera(simulator, scene_params.camera_width, scene_params.camera_height,
                                 depth_noise=drawn.depth_noise, seed=drawn.seed)
-        locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius)
+        locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius,
+                                axis=run.vision_axis,
+                                marker_width=simulator.params.marker_width if run.vision_axis == "tube" else None)
 
     hooks = [_Annotation(condition, seed, drawn, robot, simulator)]
     if run.progress:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
 
-__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "ControlOptions", "RunOptions",
+__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ControlOptions", "RunOptions",
            "with_passivity", "force_band"]
 
 #: The admittance conditions of Table I (`AdmittanceParams.paper`).
@@ -32,6 +32,9 @@ CARRY_MODES = ("relative", "absolute")
 PASSIVITY_MODES = ("off", "tank")
 #: Grasp localisation: the head camera's look-and-move (the paper's) or the simulator's truth.
 PERCEPTIONS = ("vision", "oracle")
+#: The vision's tube-axis estimates (dlomimic.perception.AXIS_ESTIMATORS, spelled out so that this
+#: module loads no perception; a test keeps them equal), the default first.
+VISION_AXES = ("marker", "tube")
 
 
 def _check_type(owner: str, name: str, value, kind, what: str) -> None:
@@ -139,6 +142,10 @@ class RunOptions:
     progress: bool = False
     #: robot-time limit [s]; None: 2.5 x the demonstration + 60 s
     timeout: float | None = None
+    #: the vision's tube-axis estimate (`VisionLocator(axis=...)`, `dlomimic.perception.AXIS_ESTIMATORS`):
+    #: "marker" (the marker's own points, one frame) or "tube" (the tube-refined M-estimator fit,
+    #: with the scene's marker width for half-hidden markers)
+    vision_axis: str = "marker"
 
     def __post_init__(self) -> None:
         if self.perception not in PERCEPTIONS:
@@ -146,6 +153,9 @@ class RunOptions:
         _check_type("RunOptions", "record", self.record, (str, os.PathLike), "a path")
         for name in ("overwrite", "progress"):
             _check_flag("RunOptions", name, getattr(self, name))
+        if self.vision_axis not in VISION_AXES:
+            raise ParameterError(f"RunOptions.vision_axis must be one of {', '.join(VISION_AXES)}; "
+                                 f"got {self.vision_axis!r}")
         if self.timeout is not None and (isinstance(self.timeout, bool) or not isinstance(self.timeout, (int, float))
                                          or not (math.isfinite(self.timeout) and self.timeout > 0)):
             raise ParameterError(f"RunOptions.timeout must be a finite number of seconds > 0 or None, "

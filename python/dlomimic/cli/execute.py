@@ -1,7 +1,8 @@
 """`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
 from __future__ import annotations
 
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, ControlOptions, RunOptions
+from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions,
+                                 RunOptions)
 from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..strict_json import json_text
 from .values import force_band, non_negative_float, non_negative_int, positive_seconds, seed as seed_value
@@ -24,6 +25,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
     parser.add_argument("--perception", choices=PERCEPTIONS, default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
+    parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],
+                        help="the vision's tube-axis estimate: marker (its own points, default) or tube (the "
+                             "tube-refined fit, robust to depth noise)")
     parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
                         help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
     parser.add_argument("--grasp-retries", type=non_negative_int, default=0, metavar="N",
@@ -75,8 +79,8 @@ def _run(args) -> int:
                                             grasp_contact_force=args.grasp_contact_force,
                                             internal_force_band=args.internal_force_band,
                                             register_references=args.register_references or None),
-                     run=RunOptions(perception=args.perception, record=args.record, overwrite=args.overwrite,
-                                    progress=not args.json, timeout=args.timeout))
+                     run=RunOptions(perception=args.perception, vision_axis=args.vision_axis, record=args.record,
+                                    overwrite=args.overwrite, progress=not args.json, timeout=args.timeout))
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
         print(json_text(out, indent=2))

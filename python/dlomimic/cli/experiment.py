@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
+from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
@@ -103,6 +103,9 @@ def add_parser(subparsers) -> None:
     table2 = commands.add_parser("table2", help="N paired trials per condition (zero, normal, high, replay)")
     _common(table2, "results/table2", 20)
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    table2.add_argument("--vision-axis", choices=VISION_AXES, default=None,
+                        help="the vision's tube-axis estimate: marker (its own points, execute's default) or tube "
+                             "(the tube-refined fit)")
     _carry(table2)
     _passivity(table2)
     _compliant_phases(table2)
@@ -197,7 +200,7 @@ def _run_table2(args) -> int:
                            perception=args.perception, carry=args.carry, passivity=args.passivity,
                            grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
                            internal_force_band=args.internal_force_band,
-                           register_references=args.register_references)
+                           register_references=args.register_references, vision_axis=args.vision_axis)
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0

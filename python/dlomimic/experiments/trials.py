@@ -22,7 +22,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, _check_flag, force_band
+from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
+                                 force_band)
 from ..perturbation import ERROR_DIRECTIONS
 
 __all__ = [
@@ -89,6 +90,9 @@ class TrialSpec:
     #: the reference registration (ControlOptions.register_references); None: off. False is
     #: stored as None (the same execution), so the key has it only when True.
     register_references: bool | None = None
+    #: the vision's tube-axis estimate (RunOptions.vision_axis); None: "marker", stored as None (the
+    #: same execution), so the key has it only when it is another estimate
+    vision_axis: str | None = None
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -135,6 +139,11 @@ class TrialSpec:
         object.__setattr__(self, "internal_force_band", force_band("TrialSpec", self.internal_force_band, "; "))
         if self.register_references is not None:
             _check_flag("TrialSpec", "register_references", self.register_references)
+        if self.vision_axis is not None and self.vision_axis not in VISION_AXES:
+            raise ParameterError(f"TrialSpec.vision_axis must be one of {', '.join(VISION_AXES)} or None; "
+                                 f"got {self.vision_axis!r}")
+        if self.vision_axis == VISION_AXES[0]:
+            object.__setattr__(self, "vision_axis", None)
         if self.register_references is False:
             object.__setattr__(self, "register_references", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
@@ -158,7 +167,7 @@ class TrialSpec:
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
         for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-                     "internal_force_band", "register_references"):  # likewise
+                     "internal_force_band", "register_references", "vision_axis"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
@@ -169,7 +178,8 @@ class TrialSpec:
             extra.append(f"base_error {self.base_error:g} m")
         extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
                                                                 "grasp_retries", "grasp_contact_force",
-                                                                "internal_force_band", "register_references")
+                                                                "internal_force_band", "register_references",
+                                                                "vision_axis")
                   if getattr(self, name) is not None]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
@@ -205,7 +215,7 @@ class TrialSpec:
         """How this trial runs (`dlomimic.RunOptions`): its perception and recording."""
         from ..execution_options import RunOptions
 
-        fields = {"perception": self.perception}
+        fields = {"perception": self.perception, "vision_axis": self.vision_axis}
         return RunOptions(record=self.record, **{k: v for k, v in fields.items() if v is not None})
 
     @property

@@ -1,0 +1,76 @@
+"""The vision's tube-axis estimate as an execution option (`RunOptions.vision_axis`, a trial's
+`vision_axis`, `dlomimic experiment table2 --vision-axis`): it reaches the locator, and it enters a
+trial's key only when it is not the default, so every committed trial line keeps its key."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import dlomimic
+from dlomimic.execution_options import VISION_AXES
+from dlomimic.experiments.trials import TrialSpec
+from dlomimic.perception import AXIS_ESTIMATORS
+
+from conftest import REPO_ROOT
+
+#: TrialSpec's keyword for each field of a committed key (the key names the fields as the spec does).
+KEY_FIELDS = ("condition", "seed", "demo_sha256", "params", "time_warp", "base_error", "perception",
+              "error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
+              "internal_force_band", "register_references")
+
+
+def test_the_options_axes_are_the_locators():
+    assert VISION_AXES == AXIS_ESTIMATORS and VISION_AXES[0] == "marker"
+    assert dlomimic.RunOptions().vision_axis == "marker"
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of marker, tube; got 'eye'$"):
+        dlomimic.RunOptions(vision_axis="eye")
+
+
+def test_the_key_has_the_axis_only_when_it_is_not_the_default():
+    plain = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64)
+    assert TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, vision_axis="marker").key == plain.key
+    tube = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, vision_axis="tube")
+    assert json.loads(tube.key) == json.loads(plain.key) | {"vision_axis": "tube"}
+    assert tube.run_options().vision_axis == "tube" and plain.run_options().vision_axis == "marker"
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.vision_axis must be one of marker, tube or None"):
+        TrialSpec(demo="d.h5", condition="normal", seed=3, vision_axis="eye")
+
+
+@pytest.mark.parametrize("path", sorted((REPO_ROOT / "docs" / "results").rglob("*.jsonl")),
+                         ids=lambda p: str(p.relative_to(REPO_ROOT / "docs" / "results")))
+def test_every_committed_trial_file_keeps_its_keys(path):
+    """The first and the last line of each committed file: the spec made from its fields has the
+    committed key, to the character."""
+    lines = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    assert lines, path
+    for line in (lines[0], lines[-1]):
+        fields = json.loads(line["key"])
+        assert set(fields) <= set(KEY_FIELDS), sorted(set(fields) - set(KEY_FIELDS))
+        spec = TrialSpec(demo="any.h5", **{k: (tuple(v) if k == "internal_force_band" and v else v)
+                                           for k, v in fields.items()})
+        assert spec.key == line["key"]
+
+
+def _first_grasp_axis(demo, **run) -> np.ndarray:
+    result = dlomimic.execute(demo, "normal", seed=0, run=dlomimic.RunOptions(timeout=8.0, **run))
+    assert result.grasps, result.message
+    axis = np.asarray(result.grasps[0]["axis"], float)
+    return axis / np.linalg.norm(axis)
+
+
+def test_the_tube_estimate_reaches_the_locator_and_is_nearer_the_true_axis(demo_path):
+    """Seed 0 (2 mm depth noise): the first look's axis with the tube-refined fit is nearer the
+    simulator's true tube axis at the marker (the oracle's, the same state) than the marker-only one."""
+    demo = dlomimic.Demonstration.load(demo_path)
+    truth = _first_grasp_axis(demo, perception="oracle")
+    marker = _first_grasp_axis(demo)
+    tube = _first_grasp_axis(demo, vision_axis="tube")
+
+    def angle(a):
+        return np.degrees(np.arccos(min(1.0, abs(float(a @ truth)))))
+
+    assert not np.allclose(marker, tube)
+    assert angle(tube) < angle(marker)
+    assert angle(tube) <= 0.5
