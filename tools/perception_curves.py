@@ -26,7 +26,7 @@ import dlomimic
 from dlomimic import sim
 from dlomimic.operator import demo_scene
 from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, _Frame, _grasp_pose
-from dlomimic.vision import pose_matrix
+from dlomimic.so3 import pose_matrix
 
 NOISE_MM = (0, 1, 2, 3, 4, 5, 6)
 HOLES_PERCENT = (0, 5, 10, 15, 20, 25, 30)

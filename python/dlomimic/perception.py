@@ -89,9 +89,7 @@ def pose_of(transform: np.ndarray) -> np.ndarray:
 
 
 def _rotation_of(pose) -> np.ndarray:
-    from .vision import pose_matrix
-
-    return pose_matrix(pose)[:3, :3]
+    return so3.pose_matrix(pose)[:3, :3]
 
 
 def _grasp_pose(position: np.ndarray, axis: np.ndarray, reference_pose, grasp_offset: float) -> np.ndarray:
@@ -341,13 +339,11 @@ class OracleLocator:
         self.last_axis = None
 
     def locate(self, arm: str, grasp_spec) -> np.ndarray:
-        from .vision import pose_matrix
-
         arc_length = float(grasp_spec.arc_length)
         c = self.simulator.tube_centerline()
         s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
         world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])
-        T = np.linalg.inv(pose_matrix(self.simulator.base_pose()))
+        T = np.linalg.inv(so3.pose_matrix(self.simulator.base_pose()))
         p = T[:3, :3] @ world(arc_length) + T[:3, 3]
         n = T[:3, :3] @ (world(arc_length + 0.01) - world(arc_length - 0.01))
         n /= np.linalg.norm(n)

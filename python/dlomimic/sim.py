@@ -195,7 +195,7 @@ class SimCamera:
     def capture(self) -> tuple[np.ndarray, np.ndarray]:
         """(rgb (H, W, 3) uint8, depth (H, W) float32 [m]) of the simulator's current state."""
         from .perception import pose_of
-        from .vision import pose_matrix
+        from .so3 import pose_matrix
 
         frame = self._renderer.render(self.simulator, self.camera)
         if self._faulty():
@@ -225,7 +225,7 @@ def grasp_and_lift_plan(simulator, arc_length: float | None = None, lift: float 
     centre (dlomimic.perception)."""
     from ._core import GraspSpec, IdleSpec, ManipulateSpec, TaskPlan, Trajectory
     from .perception import GRASP_OFFSET
-    from .vision import pose_matrix
+    from .so3 import pose_matrix
 
     c = simulator.tube_centerline()
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]

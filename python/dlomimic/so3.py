@@ -12,10 +12,14 @@ or n of them (``(n, 4)``, ``(n, 3)``, ``(n, 3, 3)``) and returns new arrays::
 """
 from __future__ import annotations
 
+from typing import Sequence
+
+import numpy as np
+
 from ._core import so3 as _so3
 
 __all__ = ["multiply", "conjugate", "rotate", "log", "exp", "from_matrix", "to_matrix", "orientation_error",
-           "slerp"]
+           "slerp", "pose_matrix"]
 
 multiply = _so3.multiply
 conjugate = _so3.conjugate
@@ -26,3 +30,14 @@ from_matrix = _so3.from_matrix
 to_matrix = _so3.to_matrix
 orientation_error = _so3.orientation_error
 slerp = _so3.slerp
+
+
+def pose_matrix(pose: Sequence[float]) -> np.ndarray:
+    """(4, 4) homogeneous transform of a pose ``(7,)`` ``[x y z qw qx qy qz]``."""
+    pose = np.asarray(pose, dtype=float)
+    if pose.shape != (7,) or not np.all(np.isfinite(pose)):
+        raise ValueError(f"expected a finite pose of shape (7,), got shape {pose.shape}")
+    transform = np.eye(4)
+    transform[:3, :3] = to_matrix(pose[3:])
+    transform[:3, 3] = pose[:3]
+    return transform

@@ -49,6 +49,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from . import so3
+from .so3 import pose_matrix
 from .perception import MarkerNotFound  # defined without OpenCV: run_plan and other locators raise it
 
 __all__ = [
@@ -57,7 +58,6 @@ __all__ = [
     "color_mask",
     "detect_marker",
     "pose_in_frame",
-    "pose_matrix",
 ]
 
 
@@ -81,18 +81,6 @@ class MarkerDetection:
     axis_covariance: Optional[np.ndarray] = None
     halves: str = "ab"  #: the halves seen: "ab" both, "a" or "b" one (the other hidden)
     tube_points: int = 0  #: bare-tube surface points that joined the axis fit
-
-
-def pose_matrix(pose: Sequence[float]) -> np.ndarray:
-    """(4, 4) homogeneous transform of a pose ``(7,)`` ``[x y z qw qx qy qz]``."""
-    pose = np.asarray(pose, dtype=float)
-    if pose.shape != (7,) or not np.all(np.isfinite(pose)):
-        raise ValueError(f"expected a finite pose of shape (7,), got shape {pose.shape}")
-    rotation = so3.to_matrix(pose[3:])
-    transform = np.eye(4)
-    transform[:3, :3] = rotation
-    transform[:3, 3] = pose[:3]
-    return transform
 
 
 def pose_in_frame(pose: Sequence[float], frame_pose: Sequence[float]) -> np.ndarray:

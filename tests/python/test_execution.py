@@ -11,7 +11,7 @@ import pytest
 import dlomimic
 from dlomimic import RunReason, sim
 from dlomimic.execution import GRASP_OFFSET, Perturbation, execute
-from dlomimic.vision import pose_matrix
+from dlomimic.so3 import pose_matrix
 
 # Reference grasp orientation: fingers down (a = -z), tube axis n along +y of the base (the start
 # configuration), s = a x n.

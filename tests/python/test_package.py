@@ -79,6 +79,21 @@ def test_the_face_is_at_most_25_names_and_the_core_holds_the_rest():
         assert getattr(dlomimic.core, name) is getattr(dlomimic._core, name), name
 
 
+def test_the_oracle_and_the_camera_pose_load_no_opencv():
+    """Perception without detection: the true-marker locator and a camera's pose are pose maths
+    (dlomimic.so3), so neither loads OpenCV, SciPy or the detection module."""
+    code = ("import sys\n"
+            "from dlomimic import sim\n"
+            "from dlomimic.perception import OracleLocator\n"
+            "s = sim.Simulator(); s.reset()\n"
+            "plan = sim.grasp_and_lift_plan(s)\n"
+            "OracleLocator(s).locate('left', plan.steps[0].left)\n"
+            "camera = sim.SimCamera(s, 64, 48); camera.capture(); camera.pose()\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.vision') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.splitlines() == ["[]"]
+
+
 def test_python_m_dlomimic_is_the_command():
     out = subprocess.run([sys.executable, "-m", "dlomimic", "--help"], capture_output=True, text=True, check=True)
     assert "execute" in out.stdout and out.stdout.startswith("usage: dlomimic ")

@@ -9,7 +9,7 @@ import pytest
 import dlomimic
 from dlomimic import sim
 from dlomimic.perception import GRASP_OFFSET, OracleLocator, VisionLocator, pose_of, quat_of
-from dlomimic.vision import pose_matrix
+from dlomimic.so3 import pose_matrix
 
 
 class OpenCvCamera:

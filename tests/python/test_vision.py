@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim, vision
+from dlomimic import sim, so3, vision
 
 DEPTH_NOISE = 0.002  # Kinect-like depth noise at ~1.5 m [m]
 
@@ -136,9 +136,9 @@ def test_bad_arguments(simulator):
 
 def test_pose_helpers_against_numpy():
     pose = np.array([0.1, -0.2, 0.3, np.cos(0.4), 0.0, np.sin(0.4), 0.0])
-    T = vision.pose_matrix(pose)
+    T = so3.pose_matrix(pose)
     c, s = np.cos(0.8), np.sin(0.8)
     np.testing.assert_allclose(T[:3, :3], [[c, 0, s], [0, 1, 0], [-s, 0, c]], atol=1e-12)
     frame = np.array([1.0, 2.0, 0.0, np.cos(0.3), 0.0, 0.0, np.sin(0.3)])
     relative = vision.pose_in_frame(pose, frame)
-    np.testing.assert_allclose(vision.pose_matrix(frame) @ vision.pose_matrix(relative), T, atol=1e-12)
+    np.testing.assert_allclose(so3.pose_matrix(frame) @ so3.pose_matrix(relative), T, atol=1e-12)

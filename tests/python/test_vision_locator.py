@@ -11,7 +11,7 @@ import dlomimic
 from dlomimic import RunReason, sim
 from dlomimic.operator import demo_scene
 from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth
-from dlomimic.vision import pose_matrix
+from dlomimic.so3 import pose_matrix
 
 Q_DOWN = [0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0]  # fingers down
 
