@@ -32,6 +32,27 @@ def scene_params(fields: dict, layout: str | None = None):
     return SceneParams.from_dict(merged)
 
 
+def execution_scene(demo_scene: dict, overrides: dict):
+    """SceneParams of an execution: the demonstration's scene with `overrides` (field -> absolute
+    value, e.g. {"tube_bending_stiffness": 0.05, "wall_gap": 0.045}) for the execution only; the
+    demonstration stays the nominal one. Checked like `scene_params`, and a tube that no longer
+    fits between the open fingers (its diameter with the marker rings at least the maximum
+    opening, 2 x gripper_stroke) or through the constraints' walls (wall_gap at most its diameter)
+    is a ParameterError naming the field."""
+    from . import ParameterError
+    from .perception import MARKER_THICKNESS
+
+    params = scene_params(dict(demo_scene) | dict(overrides))
+    diameter = 2.0 * (params.tube_radius + MARKER_THICKNESS)
+    if diameter >= 2.0 * params.gripper_stroke:
+        raise ParameterError(f"the tube no longer fits the gripper: diameter {diameter:g} m with its markers >= "
+                             f"the maximum opening 2 x gripper_stroke = {2.0 * params.gripper_stroke:g} m")
+    if params.wall_gap <= 2.0 * params.tube_radius:
+        raise ParameterError(f"SceneParams.wall_gap {params.wall_gap:g} m must exceed the tube's diameter "
+                             f"{2.0 * params.tube_radius:g} m")
+    return params
+
+
 def fields_markdown() -> str:
     """docs/scene_params.md: the table of SceneParams' scalar fields, generated from the C++ field
     table (SceneParams.fields()); tests/python/test_scene.py checks that the file is current.

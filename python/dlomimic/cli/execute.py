@@ -48,6 +48,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--timeout", type=positive_seconds, default=None, metavar="S",
                         help="robot-time limit [s]: the execution stops there with reason 'timeout' (default "
                              "2.5 x the demonstration + 60 s)")
+    parser.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
+                        help="change a field of the demonstration's scene for this execution only: a number or "
+                             "x<factor> of the demonstration's value (e.g. tube_bending_stiffness=x4, wall_gap=0.045)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
 
@@ -70,10 +73,17 @@ def perturbation_model(args) -> PerturbationModel:
 
 
 def _run(args) -> int:
+    from ..demonstration import Demonstration
     from ..execution import execute
+    from ..scene import execution_scene
+    from .text import scene_overrides
 
     # Errors go to the command's one handler (cli/__init__.py): one line, exit status 2.
-    result = execute(args.demo, args.condition, args.seed, perturbation=perturbation_model(args),
+    demo, scene = args.demo, None
+    if args.set:
+        demo = Demonstration.load(args.demo)
+        scene = execution_scene(demo.scene, scene_overrides(args.set, demo.scene))
+    result = execute(demo, args.condition, args.seed, scene=scene, perturbation=perturbation_model(args),
                      control=ControlOptions(carry=args.carry, passivity=args.passivity, replay=args.replay,
                                             grasp_retries=args.grasp_retries,
                                             grasp_contact_force=args.grasp_contact_force,

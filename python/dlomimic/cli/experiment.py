@@ -103,6 +103,9 @@ def add_parser(subparsers) -> None:
     table2 = commands.add_parser("table2", help="N paired trials per condition (zero, normal, high, replay)")
     _common(table2, "results/table2", 20)
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
+    table2.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
+                        help="change a field of the demonstration's scene for the executions only: a number or "
+                             "x<factor> of the demonstration's value (in the trial key under 'scene')")
     table2.add_argument("--vision-axis", choices=VISION_AXES, default=None,
                         help="the vision's tube-axis estimate: marker (its own points, execute's default) or tube "
                              "(the tube-refined fit)")
@@ -200,7 +203,8 @@ def _run_table2(args) -> int:
                            perception=args.perception, carry=args.carry, passivity=args.passivity,
                            grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
                            internal_force_band=args.internal_force_band,
-                           register_references=args.register_references, vision_axis=args.vision_axis)
+                           register_references=args.register_references, vision_axis=args.vision_axis,
+                           scene=_scene_overrides(args))
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -250,6 +254,20 @@ def _run_tolerance(args) -> int:
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0
+
+
+def _scene_overrides(args) -> dict[str, float]:
+    """table2's --set items against the demonstration's scene (factors of its values)."""
+    if not args.set:
+        return {}
+    from ..demonstration import Demonstration
+    from ..scene import execution_scene
+    from .text import scene_overrides
+
+    scene = Demonstration.load(args.demo).scene
+    overrides = scene_overrides(args.set, scene)
+    execution_scene(scene, overrides)  # the bounds, before any trial runs
+    return overrides
 
 
 def _param_items(items: list[str]) -> dict[str, float]:

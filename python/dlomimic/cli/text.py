@@ -16,7 +16,7 @@ from typing import Sequence
 
 from .._core import ParameterError
 
-__all__ = ["parse_set", "parse_grid", "scaled_value", "resolve_overrides"]
+__all__ = ["parse_set", "parse_grid", "scaled_value", "resolve_overrides", "scene_overrides"]
 
 
 def parse_set(items: Sequence[str]) -> dict:
@@ -83,4 +83,25 @@ def resolve_overrides(items: Sequence[tuple[str, str]], condition: str = "normal
         if name in out:
             raise ParameterError(f"parameter {name!r} given twice")
         out[name] = scaled_value(name, text, base_value(name, condition))
+    return out
+
+
+def scene_overrides(items: Sequence[str], demo_scene: dict) -> dict[str, float]:
+    """`--set FIELD=VALUE` items of an execution's scene as {field: absolute value}: a number, or
+    "x<factor>" of the demonstration's value (e.g. tube_bending_stiffness=x4, wall_gap=0.045)."""
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise ParameterError(f"--set expects FIELD=VALUE (e.g. wall_gap=0.045 or tube_mass=x2); got {item!r}")
+        base = demo_scene.get(name)
+        if isinstance(base, bool) or not isinstance(base, (int, float)):
+            scalars = sorted(k for k, v in demo_scene.items()
+                             if isinstance(v, (int, float)) and not isinstance(v, bool))
+            raise ParameterError(f"--set {name}: not a numeric field of the demonstration's scene; "
+                                 f"valid: {', '.join(scalars)}")
+        if name in out:
+            raise ParameterError(f"--set {name} given twice")
+        out[name] = scaled_value(name, text, float(base))
     return out

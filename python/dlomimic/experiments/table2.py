@@ -11,7 +11,7 @@ import datetime
 import math
 import platform
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from ..force_figures import KINDS
 from .executors import run_trials
@@ -137,18 +137,20 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
                grasp_contact_force: float | None = None,
                internal_force_band: tuple[float, float] | None = None,
-               register_references: bool | None = None, vision_axis: str | None = None) -> list[GroupSummary]:
+               register_references: bool | None = None, vision_axis: str | None = None,
+               scene: Mapping[str, float] | None = None) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
     perception, carry, passivity, grasp_retries, grasp_contact_force, internal_force_band,
     register_references, vision_axis: execute's options (None: its defaults, vision, relative, off,
-    0, 0, off, off, marker)."""
+    0, 0, off, off, marker); scene: SceneParams overrides of the executions (field -> absolute value,
+    `dlomimic.scene.execution_scene`; None: the demonstration's scene)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,
                          perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
                          grasp_contact_force=grasp_contact_force,
                          internal_force_band=internal_force_band, register_references=register_references,
-                         vision_axis=vision_axis)
+                         vision_axis=vision_axis, scene=dict(scene or {}))
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="table2")
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
@@ -160,7 +162,8 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
         "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off",
         "internal_force_band": "off" if internal_force_band is None else
         f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N",
-        "register_references": "on" if register_references else "off", "vision_axis": vision_axis or "marker"}
+        "register_references": "on" if register_references else "off", "vision_axis": vision_axis or "marker",
+        "scene": ", ".join(f"{k} = {v:g}" for k, v in sorted((scene or {}).items())) or "the demonstration's"}
     paired = paired_comparisons(records, "normal", conditions)
     text = format_table2(summaries, info)
     if paired:

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .._core import ParameterError
+from .._core import sim as _sim
 from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
                                  force_band)
 from ..perturbation import ERROR_DIRECTIONS
@@ -93,6 +94,10 @@ class TrialSpec:
     #: the vision's tube-axis estimate (RunOptions.vision_axis); None: "marker", stored as None (the
     #: same execution), so the key has it only when it is another estimate
     vision_axis: str | None = None
+    #: the execution's scene overrides (`dlomimic.scene.execution_scene`): SceneParams field ->
+    #: absolute value, applied to the demonstration's scene for the execution only; in the key
+    #: under "scene" only when set
+    scene: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -148,6 +153,14 @@ class TrialSpec:
             object.__setattr__(self, "register_references", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
+        known = _sim.SceneParams().to_dict()
+        for name, value in self.scene.items():
+            if name not in known:
+                raise ParameterError(f"TrialSpec.scene: unknown SceneParams field {name!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"TrialSpec.scene: {name!r} must be a SceneParams field with a finite number; "
+                                     f"got {value!r}")
+        object.__setattr__(self, "scene", {k: self.scene[k] for k in sorted(self.scene)})
         # Canonical, hashable and picklable: plain sorted dicts of floats.
         object.__setattr__(self, "params", {k: float(self.params[k]) for k in sorted(self.params)})
         object.__setattr__(self, "time_warp", {k: float(self.time_warp[k]) for k in sorted(self.time_warp)})
@@ -170,6 +183,8 @@ class TrialSpec:
                      "internal_force_band", "register_references", "vision_axis"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
+        if self.scene:
+            identity["scene"] = dict(self.scene)
         return json.dumps(identity, sort_keys=True, separators=(",", ":"))
 
     def __repr__(self) -> str:
@@ -181,11 +196,13 @@ class TrialSpec:
                                                                 "internal_force_band", "register_references",
                                                                 "vision_axis")
                   if getattr(self, name) is not None]
+        extra += [f"{k}={v:g}" for k, v in self.scene.items()]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
     def to_dict(self) -> dict:
         """Every field, JSON-able."""
-        return dataclasses.asdict(self) | {"params": dict(self.params), "time_warp": dict(self.time_warp)}
+        return dataclasses.asdict(self) | {"params": dict(self.params), "time_warp": dict(self.time_warp),
+                                           "scene": dict(self.scene)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "TrialSpec":
@@ -340,9 +357,16 @@ def run_execution_trial(spec: TrialSpec) -> dict:
     """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict."""
     from .. import execution
 
-    result = execution.execute(spec.demo, spec.execution_condition, spec.seed,
+    scene = None
+    if spec.scene:
+        from ..demonstration import Demonstration
+        from ..scene import execution_scene
+
+        demo = Demonstration.load(spec.demo)
+        scene = execution_scene(demo.scene, spec.scene)
+    result = execution.execute(spec.demo if scene is None else demo, spec.execution_condition, spec.seed,
                                perturbation=spec.perturbation_model(), control=spec.control_options(),
-                               run=spec.run_options())
+                               run=spec.run_options(), scene=scene)
     return normalize_result(result.to_dict(), spec)
 
 
