@@ -368,10 +368,9 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
 
     simulator = sim.Simulator()
     simulator.reset()
-    rest = [IdleSpec(rest=np.r_[simulator.ee_pose(arm)[:3] + [0.0, 0.0, 0.15], simulator.ee_pose(arm)[3:]])
-            for arm in ("left", "right")]
-    plan = TaskPlan()
-    plan.add_step(0.0, 10.0, rest[0], rest[1])
+    # A grasp and a 4 s haptic lift: about 8 s of robot time, seconds of wall time after the SIGINT
+    # at 0.3 s even on a fast machine (an Idle-only plan ends as soon as its arms are at rest).
+    plan = sim.grasp_and_lift_plan(simulator, duration=4.0)
     robot = sim.SimRobot(simulator)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
