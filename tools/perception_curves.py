@@ -25,8 +25,8 @@ import numpy as np
 import dlomimic
 from dlomimic import sim
 from dlomimic.operator import demo_scene
-from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, _Frame, _grasp_pose
-from dlomimic.so3 import pose_matrix
+from dlomimic.perception import (GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, _Frame, _grasp_pose,
+                                 true_tube_axis)
 
 NOISE_MM = (0, 1, 2, 3, 4, 5, 6)
 HOLES_PERCENT = (0, 5, 10, 15, 20, 25, 30)
@@ -40,12 +40,7 @@ FIELDS = ("estimator", "frames", "fault", "level", "samples", "found", "axis_med
 
 
 def truth(simulator, arc):
-    c = np.asarray(simulator.tube_centerline())
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
-    world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])  # noqa: E731
-    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
-    n = T[:3, :3] @ (world(arc + 0.01) - world(arc - 0.01))
-    return T[:3, :3] @ world(arc) + T[:3, 3], n / np.linalg.norm(n)
+    return true_tube_axis(simulator, arc)
 
 
 def looks(camera, frames: int):

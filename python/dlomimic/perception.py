@@ -30,8 +30,8 @@ import numpy as np
 from . import so3
 from ._core import Error, ParameterError, grasp_orientation
 
-__all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "MarkerNotFound", "GRASP_OFFSET",
-           "MARKER_THICKNESS", "AXIS_ESTIMATORS"]
+__all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "true_tube_axis", "MarkerNotFound",
+           "GRASP_OFFSET", "MARKER_THICKNESS", "AXIS_ESTIMATORS"]
 
 #: Distance of the end-effector point (the pad centre) behind the tube axis at a grasp, along the
 #: approach axis -a [m]: the 3 cm pads reach 1 cm beyond the axis and clear a table under the tube.
@@ -339,13 +339,20 @@ class OracleLocator:
         self.last_axis = None
 
     def locate(self, arm: str, grasp_spec) -> np.ndarray:
-        arc_length = float(grasp_spec.arc_length)
-        c = self.simulator.tube_centerline()
-        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
-        world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])
-        T = np.linalg.inv(so3.pose_matrix(self.simulator.base_pose()))
-        p = T[:3, :3] @ world(arc_length) + T[:3, 3]
-        n = T[:3, :3] @ (world(arc_length + 0.01) - world(arc_length - 0.01))
-        n /= np.linalg.norm(n)
+        p, n = true_tube_axis(self.simulator, float(grasp_spec.arc_length))
         self.last_axis = n
         return _grasp_pose(p, n, np.asarray(grasp_spec.grasp_pose, float), self.grasp_offset)
+
+
+def true_tube_axis(simulator, arc_length: float) -> tuple[np.ndarray, np.ndarray]:
+    """The simulator's true tube axis at `arc_length` [m], in the robot base frame: the point (3,) on
+    the centreline (linear between its nodes) and the unit tangent (3,) over +-1 cm around it."""
+    c = np.asarray(simulator.tube_centerline())
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
+
+    def world(a: float) -> np.ndarray:
+        return np.array([np.interp(a, s, c[:, i]) for i in range(3)])
+
+    T = np.linalg.inv(so3.pose_matrix(simulator.base_pose()))
+    n = T[:3, :3] @ (world(arc_length + 0.01) - world(arc_length - 0.01))
+    return T[:3, :3] @ world(arc_length) + T[:3, 3], n / np.linalg.norm(n)

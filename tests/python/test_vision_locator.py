@@ -10,7 +10,7 @@ import pytest
 import dlomimic
 from dlomimic import RunReason, sim
 from dlomimic.operator import demo_scene
-from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth
+from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, true_tube_axis
 from dlomimic.so3 import pose_matrix
 
 Q_DOWN = [0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0]  # fingers down
@@ -28,12 +28,7 @@ def simulator():
 
 def truth(simulator, arc):
     """The tube axis point and unit tangent at arc length `arc` in the base frame (the true centreline)."""
-    c = np.asarray(simulator.tube_centerline())
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
-    world = lambda a: np.array([np.interp(a, s, c[:, i]) for i in range(3)])  # noqa: E731
-    T = np.linalg.inv(pose_matrix(simulator.base_pose()))
-    n = T[:3, :3] @ (world(arc + 0.01) - world(arc - 0.01))
-    return T[:3, :3] @ world(arc) + T[:3, 3], n / np.linalg.norm(n)
+    return true_tube_axis(simulator, arc)
 
 
 def spec(simulator, k):
