@@ -286,9 +286,10 @@ class ProgressBar(SessionHook):
             self.bar = None
 
 
-def _scene_text(plan, scene) -> str:
-    """The session's scene as JSON text: `scene` (a mapping, JSON text or an object with
-    to_dict(), e.g. SceneParams), else the Plan's own; a TaskPlan without `scene` is refused."""
+def _scene_of(plan, scene) -> tuple[str, dict]:
+    """The session's scene as JSON text (for the recording) and as a dict: `scene` (a mapping, JSON
+    text or an object with to_dict(), e.g. SceneParams), else the Plan's own; a TaskPlan without
+    `scene` is refused."""
     if scene is None:
         scene = getattr(plan, "scene", None) or None
     if scene is None:
@@ -306,7 +307,7 @@ def _scene_text(plan, scene) -> str:
         if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
             raise ParameterError(f"run_plan: the scene has no finite {key!r} (tube_radius: the grip check's tube "
                                  f"diameter; base_x, base_y, base_yaw: the frame of the plan's poses)")
-    return text
+    return text, parsed
 
 
 def _session_params(params: TaskRunnerParams | None, options: SessionOptions, scene: dict) -> TaskRunnerParams:
@@ -432,7 +433,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         raise ParameterError(f"run_plan: options must be a dlomimic.session.SessionOptions, got "
                              f"{type(options).__name__}")
     task = _as_task_plan(plan)
-    scene_text = _scene_text(plan, scene)
+    scene_text, scene_fields = _scene_of(plan, scene)
     if not callable(getattr(locator, "locate", None)):
         raise ParameterError(f"run_plan: locator must have a locate(arm, grasp_spec) method, got "
                              f"{type(locator).__name__}")
@@ -446,7 +447,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         if not isinstance(hook, SessionHook):
             raise ParameterError(f"run_plan: every hook must be a dlomimic.session.SessionHook, got "
                                  f"{type(hook).__name__}")
-    rp = _session_params(params, options, json.loads(scene_text))
+    rp = _session_params(params, options, scene_fields)
     max_overrun = options.max_overrun
     if max_overrun is None:
         from .overrun_policy import max_overrun_for
