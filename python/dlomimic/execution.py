@@ -29,7 +29,7 @@ based on a reference pose"). The tracked testbed pose (noise up to 0.005 m) is r
 Uncertainty from one seed (`PerturbationModel.draw`, `Perturbation.from_seed`): dx, dy ~
 U(-0.01, 0.01) m, dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking error (uniform in a
 0.005 m ball, SimRobot), Gaussian depth noise (std `depth_noise`, default 0.002 m) on every
-rendered frame. The same seed gives the same perturbation in every condition.
+rendered frame, or a depth sensor's model (`PerturbationModel.sensor`, `dlomimic.sim.SENSOR_PRESETS`). The same seed gives the same perturbation in every condition.
 
 The options come as three typed values: `PerturbationModel` (the error model),
 `ControlOptions` (the controller) and `RunOptions` (perception, recording, progress, time limit).
@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import copy
 import os
-from dataclasses import asdict, replace
+from dataclasses import replace
 
 from ._core import ParameterError, TaskPlan, TaskRunnerParams
 from . import sim as _sim
@@ -146,9 +146,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     if run.perception == "oracle":
         locator = OracleLocator(simulator)
     else:
-        camera = _sim.SimCamera(simulator, scene_params.camera_width, scene_params.camera_height,
-                                depth_noise=drawn.depth_noise, seed=drawn.seed)
-        locator = VisionLocator(camera, simulator.params.markers, tube_radius=simulator.params.tube_radius,
+        locator = VisionLocator(drawn.head_camera(simulator), simulator.params.markers, tube_radius=simulator.params.tube_radius,
                                 axis=run.vision_axis,
                                 marker_width=simulator.params.marker_width if run.vision_axis == "tube" else None)
 
@@ -171,7 +169,7 @@ class _Annotation(SessionHook):
 
     def result(self, result: ExecutionResult) -> ExecutionResult:
         timing = dict(result.timing, **_simulation_timing(self.robot, self.simulator, result.timing["loop_s"]))
-        return replace(result, condition=self.condition, seed=self.seed, perturbation=asdict(self.drawn),
+        return replace(result, condition=self.condition, seed=self.seed, perturbation=self.drawn.to_dict(),
                        timing=timing)
 
 

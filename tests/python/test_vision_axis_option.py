@@ -18,7 +18,7 @@ from conftest import REPO_ROOT
 #: TrialSpec's keyword for each field of a committed key (the key names the fields as the spec does).
 KEY_FIELDS = ("condition", "seed", "demo_sha256", "params", "time_warp", "base_error", "perception",
               "error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-              "internal_force_band", "register_references", "vision_axis", "scene")
+              "internal_force_band", "register_references", "vision_axis", "depth_noise", "sensor", "scene")
 
 
 def test_the_options_axes_are_the_locators():

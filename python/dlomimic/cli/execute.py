@@ -1,6 +1,8 @@
 """`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
 from __future__ import annotations
 
+import argparse
+
 from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions,
                                  RunOptions)
 from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
@@ -57,6 +59,7 @@ def add_parser(subparsers) -> None:
 
 def add_perturbation_arguments(parser) -> None:
     """The perturbation options (`execute`, `robot serve`); `perturbation_model(args)` reads them."""
+    add_camera_arguments(parser)
     parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
     parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
                         help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
@@ -66,9 +69,21 @@ def add_perturbation_arguments(parser) -> None:
                              "towards / away from the testbed) or y (along the tube)")
 
 
+def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
+    """--depth-noise and --sensor: the head camera's faults (PerturbationModel.depth_noise, .sensor)."""
+    from ..sim import SENSOR_PRESETS
+
+    parser.add_argument("--depth-noise", type=non_negative_float, default=None, metavar="M",
+                        help="std of the head camera's Gaussian depth noise [m] (default 0.002)")
+    parser.add_argument("--sensor", choices=sorted(SENSOR_PRESETS), default=None,
+                        help="the head camera as a depth-sensor model (noise growing with distance, quantisation; "
+                             "docs/simulation.md) instead of the Gaussian depth noise; not with --depth-noise")
+
+
 def perturbation_model(args) -> PerturbationModel:
     """The error model of `dlomimic execute`'s options."""
-    fields = {} if args.base_error is None else {"base_error": args.base_error}
+    fields = {name: getattr(args, name) for name in ("base_error", "depth_noise", "sensor")
+              if getattr(args, name) is not None}
     return PerturbationModel(enabled=not args.no_perturbation, direction=args.error_direction, **fields)
 
 

@@ -10,6 +10,7 @@ from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEP
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
+from .execute import add_camera_arguments
 from .text import parse_grid, resolve_overrides, scaled_value
 from .values import distinct_names, force_band, non_negative_float, non_negative_int, positive_int, seed
 
@@ -109,6 +110,7 @@ def add_parser(subparsers) -> None:
     table2.add_argument("--vision-axis", choices=VISION_AXES, default=None,
                         help="the vision's tube-axis estimate: marker (its own points, execute's default) or tube "
                              "(the tube-refined fit)")
+    add_camera_arguments(table2)
     _carry(table2)
     _passivity(table2)
     _compliant_phases(table2)
@@ -204,7 +206,7 @@ def _run_table2(args) -> int:
                            grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
                            internal_force_band=args.internal_force_band,
                            register_references=args.register_references, vision_axis=args.vision_axis,
-                           scene=_scene_overrides(args))
+                           depth_noise=args.depth_noise, sensor=args.sensor, scene=_scene_overrides(args))
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0

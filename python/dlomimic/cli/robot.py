@@ -18,8 +18,6 @@ def add_parser(subparsers) -> None:
     serve.add_argument("--demo", required=True, metavar="DEMO.h5", help="the demonstration whose scene is served")
     serve.add_argument("--address", required=True, metavar="tcp://HOST:PORT", help="the ZeroMQ endpoint to bind")
     serve.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
-    serve.add_argument("--depth-noise", type=non_negative_float, default=None, metavar="S",
-                       help="std of the head camera's depth noise [m] (default: the perturbation model's, 0.002)")
     serve.add_argument("--hold-timeout", type=positive_seconds, default=None, metavar="S",
                        help="the watchdog: hold both arms and end the session when no STEP arrives within S "
                             "seconds (default 0.5)")
@@ -34,7 +32,7 @@ def _serve(args) -> int:
     logging.basicConfig(level=logging.WARNING, format="dlomimic robot serve: %(message)s", stream=sys.stderr)
     demo = Demonstration.load(args.demo)
     server, drawn = simulated_server(demo, args.address, perturbation=perturbation_model(args), seed=args.seed,
-                                     depth_noise=args.depth_noise, hold_timeout_s=args.hold_timeout)
+                                     hold_timeout_s=args.hold_timeout)
     print(f"serving the simulated robot of {args.demo} at {server.address} (protocol version "
           f"{server_version()}; perturbation seed {drawn.seed}: dx = {drawn.dx * 1000:+.2f} mm, dy = "
           f"{drawn.dy * 1000:+.2f} mm, dyaw = {drawn.dyaw * 1000:+.3f} mrad; hold timeout "

@@ -138,11 +138,13 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                grasp_contact_force: float | None = None,
                internal_force_band: tuple[float, float] | None = None,
                register_references: bool | None = None, vision_axis: str | None = None,
+               depth_noise: float | None = None, sensor: str | None = None,
                scene: Mapping[str, float] | None = None) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
     perception, carry, passivity, grasp_retries, grasp_contact_force, internal_force_band,
     register_references, vision_axis: execute's options (None: its defaults, vision, relative, off,
-    0, 0, off, off, marker); scene: SceneParams overrides of the executions (field -> absolute value,
+    0, 0, off, off, marker); depth_noise [m], sensor: the head camera's (PerturbationModel; None: 2 mm
+    of Gaussian noise); scene: SceneParams overrides of the executions (field -> absolute value,
     `dlomimic.scene.execution_scene`; None: the demonstration's scene)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -150,7 +152,7 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                          perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
                          grasp_contact_force=grasp_contact_force,
                          internal_force_band=internal_force_band, register_references=register_references,
-                         vision_axis=vision_axis, scene=dict(scene or {}))
+                         vision_axis=vision_axis, depth_noise=depth_noise, sensor=sensor, scene=dict(scene or {}))
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="table2")
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
@@ -163,6 +165,7 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
         "internal_force_band": "off" if internal_force_band is None else
         f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N",
         "register_references": "on" if register_references else "off", "vision_axis": vision_axis or "marker",
+        "camera": sensor or f"{1000 * specs[0].perturbation_model().draw(0).depth_noise:g} mm depth noise",
         "scene": ", ".join(f"{k} = {v:g}" for k, v in sorted((scene or {}).items())) or "the demonstration's"}
     paired = paired_comparisons(records, "normal", conditions)
     text = format_table2(summaries, info)

@@ -25,7 +25,7 @@ from .._core import ParameterError
 from .._core import sim as _sim
 from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
                                  force_band)
-from ..perturbation import ERROR_DIRECTIONS
+from ..perturbation import DEPTH_NOISE, ERROR_DIRECTIONS, camera_noise
 
 __all__ = [
     "CONDITIONS",
@@ -94,6 +94,13 @@ class TrialSpec:
     #: the vision's tube-axis estimate (RunOptions.vision_axis); None: "marker", stored as None (the
     #: same execution), so the key has it only when it is another estimate
     vision_axis: str | None = None
+    #: the head camera's depth noise std [m] (PerturbationModel.depth_noise); None: the default
+    #: (DEPTH_NOISE, 2 mm), which is stored as None (the same execution), so the key has it only
+    #: when it is another value
+    depth_noise: float | None = None
+    #: the head camera's depth-sensor model (PerturbationModel.sensor, a dlomimic.sim.SENSOR_PRESETS
+    #: name) instead of the Gaussian depth noise; None: off. In the key only when set.
+    sensor: str | None = None
     #: the execution's scene overrides (`dlomimic.scene.execution_scene`): SceneParams field ->
     #: absolute value, applied to the demonstration's scene for the execution only; in the key
     #: under "scene" only when set
@@ -151,6 +158,12 @@ class TrialSpec:
             object.__setattr__(self, "vision_axis", None)
         if self.register_references is False:
             object.__setattr__(self, "register_references", None)
+        if self.depth_noise is not None or self.sensor is not None:
+            camera_noise(self.depth_noise, self.sensor, "TrialSpec")
+        if self.depth_noise is not None:
+            object.__setattr__(self, "depth_noise", float(self.depth_noise))
+        if self.depth_noise == DEPTH_NOISE:
+            object.__setattr__(self, "depth_noise", None)
         if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
             raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
         known = _sim.SceneParams().to_dict()
@@ -180,7 +193,8 @@ class TrialSpec:
         if self.perception is not None:  # absent by default: keys of earlier runs stay valid
             identity["perception"] = self.perception
         for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-                     "internal_force_band", "register_references", "vision_axis"):  # likewise
+                     "internal_force_band", "register_references", "vision_axis", "depth_noise",
+                     "sensor"):  # likewise
             if getattr(self, name) is not None:
                 identity[name] = getattr(self, name)
         if self.scene:
@@ -194,7 +208,7 @@ class TrialSpec:
         extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
                                                                 "grasp_retries", "grasp_contact_force",
                                                                 "internal_force_band", "register_references",
-                                                                "vision_axis")
+                                                                "vision_axis", "depth_noise", "sensor")
                   if getattr(self, name) is not None]
         extra += [f"{k}={v:g}" for k, v in self.scene.items()]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
@@ -213,7 +227,8 @@ class TrialSpec:
         """The error model of this trial (`dlomimic.PerturbationModel`; None fields: its defaults)."""
         from ..perturbation import PerturbationModel
 
-        fields = {"base_error": self.base_error, "direction": self.error_direction}
+        fields = {"base_error": self.base_error, "direction": self.error_direction,
+                  "depth_noise": self.depth_noise, "sensor": self.sensor}
         return PerturbationModel(**{k: v for k, v in fields.items() if v is not None})
 
     def control_options(self):

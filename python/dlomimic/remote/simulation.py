@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import logging
-import math
 
 from .._core import ParameterError, TaskRunnerParams
 from ..perturbation import PerturbationModel
@@ -27,26 +26,23 @@ def _scene(demo):
 
 
 def simulated_server(demo, address: str, *, perturbation: PerturbationModel | None = None, seed: int = 0,
-                     depth_noise: float | None = None, hold_timeout_s: float | None = None):
+                     hold_timeout_s: float | None = None):
     """A `RobotServer` (bound at `address`) over the simulated robot in `demo`'s scene (a
     Demonstration), perturbed like `dlomimic.execute(demo, seed=seed, perturbation=...)`; also
-    returns the drawn `Perturbation`. depth_noise [m] replaces the drawn depth noise."""
+    returns the drawn `Perturbation` (its camera: the model's depth noise or sensor)."""
     from .. import sim
     from .server import DEFAULT_HOLD_TIMEOUT, RobotServer
 
     model = perturbation if perturbation is not None else PerturbationModel()
     if not isinstance(model, PerturbationModel):
         raise ParameterError(f"simulated_server: perturbation must be a PerturbationModel, got {type(model).__name__}")
-    if depth_noise is not None and not (math.isfinite(depth_noise) and depth_noise >= 0):
-        raise ParameterError(f"simulated_server: depth_noise must be finite and >= 0 m, got {depth_noise!r}")
     drawn = model.draw(seed)
     scene = _scene(demo)
     simulator = sim.Simulator(scene)
     simulator.set_base_offset(drawn.dx, drawn.dy, drawn.dyaw)
     simulator.reset()
     robot = sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
-    camera = sim.SimCamera(simulator, scene.camera_width, scene.camera_height,
-                           depth_noise=drawn.depth_noise if depth_noise is None else depth_noise, seed=drawn.seed)
+    camera = drawn.head_camera(simulator)
     server = RobotServer(robot, address, camera=camera, judge=simulator.constraint_status, lockstep=True,
                          hold_timeout_s=DEFAULT_HOLD_TIMEOUT if hold_timeout_s is None else hold_timeout_s)
     server.simulator = simulator  # kept alive with the server (the robot and the camera refer to it)
