@@ -44,7 +44,7 @@ def camera_noise(depth_noise, sensor, owner: str) -> float:
     """The depth noise std [m] at the sensor's origin: `depth_noise` (None: DEPTH_NOISE) without a
     sensor, the sensor preset's own with one. Both given, an unknown sensor or a bad noise raise
     ParameterError naming `owner`'s field."""
-    from .sim import SENSOR_PRESETS
+    from .sensors import SENSOR_PRESETS
 
     if sensor is None:
         depth_noise = DEPTH_NOISE if depth_noise is None else depth_noise

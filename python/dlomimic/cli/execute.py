@@ -71,7 +71,7 @@ def add_perturbation_arguments(parser) -> None:
 
 def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     """--depth-noise and --sensor: the head camera's faults (PerturbationModel.depth_noise, .sensor)."""
-    from ..sim import SENSOR_PRESETS
+    from ..sensors import SENSOR_PRESETS
 
     parser.add_argument("--depth-noise", type=non_negative_float, default=None, metavar="M",
                         help="std of the head camera's Gaussian depth noise [m] (default 0.002)")
