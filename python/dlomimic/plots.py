@@ -10,7 +10,9 @@ to a PNG file when given a path.
 - `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
   (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`);
 - `plot_tolerance`: the tolerance study's curves, one panel per direction
-  (`dlomimic.experiments.tolerance`).
+  (`dlomimic.experiments.tolerance`);
+- `plot_generalize`: the generalization study, success against each property, one panel each
+  (`dlomimic.experiments.generalize`).
 
 Fig. 7 reads the first haptic primitive of an execution file written by
 `execute(..., run=RunOptions(record=path))`: group `/primitives/0000` (attr `arm`) with the
@@ -35,7 +37,7 @@ if TYPE_CHECKING:
     from .experiments.stats import GroupSummary
 
 __all__ = ["pyplot", "plot_plan", "read_primitive_log", "plot_fig7", "plot_benchmark", "plot_grasp_sequence",
-           "plot_robustness", "plot_sweep", "plot_tolerance"]
+           "plot_robustness", "plot_sweep", "plot_tolerance", "plot_generalize"]
 
 #: Vertical order of the primitives in the state plot (paper Fig. 6, bottom).
 STATE_LEVELS = {"I": 0, "G": 1, "S": 2, "M": 3}
@@ -396,4 +398,44 @@ def plot_tolerance(report, path: str | Path | None = None) -> Figure:
     axes[0][0].set_ylabel("fraction inserting both constraints")
     if axes[0][-1].get_legend_handles_labels()[0]:  # no finished unit yet: no curve to name
         axes[0][-1].legend(fontsize=8)
+    return _finish(plt, figure, path, dpi=120, tight=True)
+
+
+def plot_generalize(report, path: str | Path | None = None) -> Figure:
+    """One panel per property of a `GeneralizeReport`: per variant, the success rate (both
+    constraints, 95% Wilson error bars) at each fixed point and at the demonstrated value, against
+    the value (a factor of the demonstrated one on a log axis, or the absolute value); the
+    bisection's median limits per side as dotted lines. Returns the Figure; writes it to `path`."""
+    from .experiments.generalize import PROPERTIES
+
+    plt = pyplot()
+    names = [name for name in PROPERTIES if any(row.field == name for row in report.rows)]
+    figure, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.8), sharey=True, squeeze=False)
+    variants = list(dict.fromkeys(row.variant for row in report.rows))
+    for axis, name in zip(axes[0], names):
+        prop = PROPERTIES[name]
+        nominal = float(report.scene[name])
+        scale = (lambda v: v / nominal) if prop.relative else (lambda v: v)
+        for index, variant in enumerate(variants):
+            points = sorted([(scale(row.value), row.rate) for row in report.rows
+                             if (row.field, row.variant) == (name, variant)]
+                            + ([(scale(nominal), report.nominal[variant])] if variant in report.nominal else []),
+                            key=lambda point: point[0])
+            x = np.array([p for p, _ in points]) * (1.0 + 0.02 * (index - (len(variants) - 1) / 2))
+            y = np.array([r.rate for _, r in points])
+            errors = np.array([[r.rate - r.low for _, r in points], [r.high - r.rate for _, r in points]])
+            axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=variant)
+        for side in ("low", "high"):
+            limits = sorted(lim.last_success for lim in report.limits
+                            if (lim.field, lim.side) == (name, side) and lim.last_success is not None)
+            if limits:
+                axis.axvline(scale(limits[len(limits) // 2]), linestyle=":", color="grey")
+        axis.axvline(scale(nominal), color="black", linewidth=0.8)
+        if prop.log:
+            axis.set_xscale("log")
+        axis.set_xlabel(f"{name} (x demonstrated)" if prop.relative else f"{name}{' [' + prop.unit + ']' if prop.unit else ''}")
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(alpha=0.3)
+    axes[0][0].set_ylabel("success rate (both constraints)")
+    axes[0][-1].legend(fontsize=8)
     return _finish(plt, figure, path, dpi=120, tight=True)

@@ -1,0 +1,332 @@
+"""Generalization study: how far one demonstration's plan carries when the tube and the clips of the
+execution are not the demonstrated ones (docs/experiments.md, "Generalization study").
+
+The demonstration stays the nominal one; each execution changes one field of its scene
+(`dlomimic.scene.execution_scene`, a trial's `scene`: field -> absolute value, in the key only when
+set). Four properties (`PROPERTIES`): the tube's bending stiffness and mass (factors of the
+demonstrated value, on a log scale), its friction and the clips' wall gap (absolute values).
+
+Two parts, on the paired units of the paper's set-up (seeds first_seed.., the base error of
+Sec. IV-B: 1 cm, box):
+
+- **fixed points** (`Property.fixed`): every variant (`VARIANTS`: the replay, zero, normal and the
+  robustness study's best, normal registered with p_tau x2) on every unit;
+- **bisection**: per property, side ("low": from the demonstrated value down to the range's lower
+  end, "high": up to its upper end) and unit, the last grid value that still inserts both
+  constraints. The side's grid has the demonstrated value at index 0 (its trial is the plain one,
+  no scene key: Table II's line of that seed) and `points` values out to the range's end
+  (geometric for a log property). It assumes success is monotone along a side for a unit (as the
+  tolerance study does for the base error, `dlomimic.experiments.tolerance.Bisection`, reused
+  here); the fixed points check it where they fall on a side (`GeneralizeReport.violations`).
+
+Rounds submit the next missing trial of every unit at once and store each result as it comes (the
+cache, `trials.jsonl`), so a killed run resumes from its lines; the report reads trial lines only
+(`generalize_report`), so `experiment generalize-report` redraws the files with no execution.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import math
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from .._core import ParameterError
+from .cache import TrialCache
+from .executors import run_trials
+from .failures import failure_location, step_names, succeeded
+from .stats import RateSummary, mcnemar_exact
+from .tolerance import Bisection
+from .trials import TrialFunction, TrialSpec, demo_digest, run_execution_trial
+
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "study_specs", "bisection_spec", "run_generalize",
+           "GeneralizeReport", "generalize_report"]
+
+log = logging.getLogger(__name__)
+
+#: The sides of a property's range a bisection walks, from the demonstrated value outwards.
+SIDES = ("low", "high")
+#: Clearance above the tube's diameter of the tightest wall gap the study tries [m].
+GAP_CLEARANCE = 0.001
+
+
+@dataclass(frozen=True)
+class Property:
+    """One property of the execution's scene the study varies."""
+
+    field: str  #: the SceneParams field
+    low: float | None  #: the range's lower end (a factor if `relative`); None: just above the tube
+    high: float  #: its upper end
+    relative: bool  #: values are factors of the demonstrated value ("x4"), else absolute
+    log: bool  #: the bisection's grid is geometric
+    fixed: tuple[float, ...]  #: the fixed points (factors if `relative`)
+    unit: str = ""  #: of an absolute value
+
+    def absolute(self, value: float, scene: Mapping[str, Any]) -> float:
+        """The field's absolute value at `value` (a factor if relative), to 6 significant digits
+        (a key's number)."""
+        return float(f"{value * float(scene[self.field]) if self.relative else value:.6g}")
+
+    def bounds(self, scene: Mapping[str, Any]) -> tuple[float, float]:
+        """The range's ends as absolute values (the lowest wall gap: the tube's diameter + 1 mm)."""
+        if self.low is None:
+            low = float(f"{2.0 * float(scene['tube_radius']) + GAP_CLEARANCE:.6g}")
+        else:
+            low = self.absolute(self.low, scene)
+        return low, self.absolute(self.high, scene)
+
+    def side_grid(self, scene: Mapping[str, Any], side: str, points: int) -> tuple[float, ...]:
+        """The demonstrated value (index 0), then `points` values out to the side's end."""
+        nominal = float(scene[self.field])
+        end = self.bounds(scene)[0 if side == "low" else 1]
+        if self.log:
+            values = [nominal * (end / nominal) ** (i / points) for i in range(1, points + 1)]
+        else:
+            values = [nominal + (end - nominal) * i / points for i in range(1, points + 1)]
+        return (nominal,) + tuple(float(f"{v:.6g}") for v in values)
+
+    def label(self, absolute: float, scene: Mapping[str, Any]) -> str:
+        """"x4" (a factor of the demonstrated value) for a relative property, "0.045 m" for an absolute one."""
+        if self.relative:
+            return f"x{absolute / float(scene[self.field]):.3g}"
+        return f"{absolute:g}{' ' + self.unit if self.unit else ''}"
+
+
+PROPERTIES = {p.field: p for p in (
+    Property("tube_bending_stiffness", 0.05, 20.0, relative=True, log=True, fixed=(0.1, 0.25, 4.0, 10.0)),
+    Property("tube_mass", 0.25, 4.0, relative=True, log=True, fixed=(0.5, 2.0)),
+    Property("tube_friction", 0.2, 1.5, relative=False, log=False, fixed=(0.4, 1.2)),
+    Property("wall_gap", None, 0.08, relative=False, log=False, fixed=(0.045, 0.06), unit="m"),
+)}
+
+#: What the study compares: TrialSpec fields of each variant. "best" is the robustness study's best
+#: variant (docs/results.md): normal with the reference registration and p_tau x2 (20 1/m).
+VARIANTS = {
+    "replay": {"condition": "replay"},
+    "zero": {"condition": "zero"},
+    "normal": {"condition": "normal"},
+    "best": {"condition": "normal", "register_references": True, "time_warp": {"p_tau": 20.0}},
+}
+
+
+def _check_names(names: Sequence[str], known: Mapping, what: str) -> tuple[str, ...]:
+    names = tuple(names)
+    unknown = [n for n in names if n not in known]
+    if not names or unknown or len(set(names)) != len(names):
+        raise ParameterError(f"{what} must be distinct names among {', '.join(known)}; got {list(names)}")
+    return names
+
+
+def _spec(demo: str, sha: str, variant: str, seed: int, overrides: Mapping[str, float]) -> TrialSpec:
+    return TrialSpec(demo=str(demo), seed=seed, demo_sha256=sha, scene=dict(overrides), **VARIANTS[variant])
+
+
+def study_specs(demo: str | Path, scene: Mapping[str, Any], *, properties: Sequence[str], variants: Sequence[str],
+                seeds: Sequence[int], demo_sha256: str) -> list[TrialSpec]:
+    """The fixed points' trials, unit-major (every point and variant of seed 0 first), so that an
+    interrupted run has paired data for what it finished."""
+    return [_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)})
+            for seed in seeds for name in properties for value in PROPERTIES[name].fixed for variant in variants]
+
+
+def bisection_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, name: str,
+                   value: float, scene: Mapping[str, Any]) -> TrialSpec:
+    """A bisection's trial: the demonstrated value is the plain trial (no scene key)."""
+    return _spec(demo, demo_sha256, variant, seed, {} if value == float(scene[name]) else {name: value})
+
+
+def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[str] = tuple(PROPERTIES),
+                   variants: Sequence[str] = tuple(VARIANTS), trials: int = 10, first_seed: int = 0,
+                   bisect_variants: Sequence[str] = ("normal",), bisect_trials: int = 5, points: int = 6,
+                   parts: Sequence[str] = ("fixed", "bisection"), workers: int = 1, scheduler: str | None = None,
+                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                   demo_sha256: str | None = None) -> "GeneralizeReport":
+    """Run (or resume) the study and write its files in `out` (`GeneralizeReport.write`); returns
+    the report over every trial line in `out`/trials.jsonl. `trials` units per fixed point,
+    `bisect_trials` per bisection (seeds first_seed..), `points` grid values per side."""
+    from ..demonstration import Demonstration
+
+    properties = _check_names(properties, PROPERTIES, "properties")
+    variants = _check_names(variants, VARIANTS, "variants")
+    bisect_variants = _check_names(bisect_variants, VARIANTS, "bisect_variants")
+    parts = _check_names(parts, {"fixed": 0, "bisection": 0}, "parts")
+    for name, value, least in (("trials", trials, 1), ("bisect_trials", bisect_trials, 1), ("points", points, 1),
+                               ("first_seed", first_seed, 0)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ParameterError(f"{name} must be an int >= {least}; got {value!r}")
+    scene = Demonstration.load(demo).scene
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    cache = TrialCache(Path(out) / "trials.jsonl")
+    if "fixed" in parts:
+        specs = study_specs(demo, scene, properties=properties, variants=variants,
+                            seeds=range(first_seed, first_seed + trials), demo_sha256=sha)
+        log.info("fixed points: %d trials, %d in the cache", len(specs), sum(s.key in cache for s in specs))
+        run_trials(specs, trial_function, cache=cache, workers=workers, scheduler=scheduler, progress=progress,
+                   description="generalize: fixed points")
+    if "bisection" in parts:
+        units = [(variant, seed, name, side) for seed in range(first_seed, first_seed + bisect_trials)
+                 for name in properties for side in SIDES for variant in bisect_variants]
+        grids = {(name, side): PROPERTIES[name].side_grid(scene, side, points) for name in properties for side in SIDES}
+        bisections = {unit: Bisection(points + 1) for unit in units}
+        while True:
+            pending: dict[str, TrialSpec] = {}
+            for (variant, seed, name, side), bisection in bisections.items():
+                while (index := bisection.next_index()) is not None:
+                    spec = bisection_spec(demo, sha, variant, seed, name, grids[name, side][index], scene)
+                    record = cache.get(spec.key)
+                    if record is None:
+                        pending.setdefault(spec.key, spec)
+                        break
+                    bisection.record(index, succeeded(record["result"]))
+            if not pending:
+                break
+            log.info("bisection round: %d trials", len(pending))
+            run_trials(list(pending.values()), trial_function, cache=cache, workers=workers, scheduler=scheduler,
+                       progress=progress, description="generalize: bisection")
+    report = generalize_report(cache.records.values(), scene, demo_sha256=sha, properties=properties,
+                               variants=variants, bisect_variants=bisect_variants, points=points)
+    report.write(out)
+    return report
+
+
+@dataclass(frozen=True)
+class PointRow:
+    """One variant at one fixed point."""
+
+    field: str
+    value: float  #: absolute
+    label: str  #: "x4", "0.045 m"
+    variant: str
+    rate: RateSummary
+    seeds: tuple[int, ...]
+    failures: tuple[tuple[str, int], ...]  #: (label, count), most frequent first
+    mcnemar: tuple[int, int, float] | None  #: against the replay on the paired seeds: (b, c, p)
+
+
+@dataclass(frozen=True)
+class SideLimit:
+    """A bisection's finding for one unit: the last grid value that inserted (None: not even the
+    demonstrated one), the first that failed (None: the whole side inserted)."""
+
+    field: str
+    side: str
+    variant: str
+    seed: int
+    last_success: float | None
+    first_failure: float | None
+
+
+class GeneralizeReport:
+    """Everything the study's files show, from trial lines only."""
+
+    def __init__(self, scene, rows, limits, nominal, violations, info):
+        self.scene = scene
+        self.rows: list[PointRow] = rows
+        self.limits: list[SideLimit] = limits
+        self.nominal: dict[str, RateSummary] = nominal  #: variant -> the demonstrated scene's rate
+        self.violations: list[str] = violations
+        self.info: dict = info
+
+    def write(self, out: str | Path) -> None:
+        """generalize.md, generalize.csv (the fixed points) and generalize.png in `out`."""
+        from .generalize_files import write_files
+
+        write_files(self, out)
+
+
+def _variant_of(key: Mapping[str, Any]) -> str | None:
+    """The VARIANTS name of a trial key (None: a trial of another study in the same file)."""
+    rest = {k: v for k, v in key.items() if k not in ("seed", "demo_sha256", "base_error", "scene")}
+    for name, fields in VARIANTS.items():
+        if rest == {"params": {}, "time_warp": {}} | fields:
+            return name
+    return None
+
+
+def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, Any], *, demo_sha256: str,
+                      properties: Sequence[str] = tuple(PROPERTIES), variants: Sequence[str] = tuple(VARIANTS),
+                      bisect_variants: Sequence[str] = ("normal",), points: int = 6) -> GeneralizeReport:
+    """The report of the trial lines `records` (a study's trials.jsonl) of the demonstration
+    `demo_sha256` whose scene is `scene`."""
+    outcomes: dict[tuple[str, str, float | None, int], Mapping[str, Any]] = {}  # (variant, field, value, seed)
+    results = []
+    for record in records:
+        key = json.loads(record["key"])
+        if key.get("demo_sha256") != demo_sha256 or key.get("base_error") is not None:
+            continue
+        variant = _variant_of(key)
+        overrides = key.get("scene", {})
+        if variant is None or len(overrides) > 1:
+            continue
+        (field, value), = overrides.items() if overrides else ((None, None),)
+        outcomes[(variant, field, value, int(key["seed"]))] = record["result"]
+        results.append(record["result"])
+    names = step_names(results)
+    rows = []
+    for name in properties:
+        prop = PROPERTIES[name]
+        for value in prop.fixed:
+            absolute = prop.absolute(value, scene)
+            replay = {s: succeeded(r) for (v, f, x, s), r in outcomes.items() if (v, f, x) == ("replay", name, absolute)}
+            for variant in variants:
+                got = {s: r for (v, f, x, s), r in outcomes.items() if (v, f, x) == (variant, name, absolute)}
+                if not got:
+                    continue
+                seeds = tuple(sorted(got))
+                failures = Counter(failure_location(got[s], names) for s in seeds if not succeeded(got[s]))
+                paired = [s for s in seeds if s in replay]
+                test = None
+                if variant != "replay" and paired:
+                    test = mcnemar_exact([succeeded(got[s]) for s in paired], [replay[s] for s in paired])
+                rows.append(PointRow(name, absolute, prop.label(absolute, scene), variant,
+                                     RateSummary.of([succeeded(got[s]) for s in seeds]), seeds,
+                                     tuple(failures.most_common()), test))
+    nominal = {}
+    for variant in variants:
+        got = [succeeded(r) for (v, f, _, _), r in outcomes.items() if v == variant and f is None]
+        if got:
+            nominal[variant] = RateSummary.of(got)
+    limits, violations = [], []
+    for name in properties:
+        for side in SIDES:
+            grid = PROPERTIES[name].side_grid(scene, side, points)
+            for variant in bisect_variants:
+                seeds = sorted({s for (v, f, x, s) in outcomes if v == variant and (f == name or f is None)})
+                for seed in seeds:
+                    def at(index):
+                        value = grid[index]
+                        return outcomes.get((variant, None, None, seed) if index == 0 else (variant, name, value, seed))
+                    bisection = Bisection(len(grid))
+                    while (index := bisection.next_index()) is not None and at(index) is not None:
+                        bisection.record(index, succeeded(at(index)))
+                    if bisection.next_index() is not None or not any(f == name for (v, f, _, s) in outcomes
+                                                                     if v == variant and s == seed):
+                        continue  # unfinished, or no bisection of this property for the seed
+                    limits.append(SideLimit(name, side, variant, seed,
+                                            grid[bisection.lo] if bisection.lo >= 0 else None,
+                                            grid[bisection.hi] if bisection.hi < len(grid) else None))
+                    violations += _violations(outcomes, variant, seed, name, side, grid, bisection, scene)
+    info = {"demo_sha256": demo_sha256, "points per side": points}
+    return GeneralizeReport(dict(scene), rows, limits, nominal, violations, info)
+
+
+def _violations(outcomes, variant, seed, name, side, grid, bisection, scene) -> list[str]:
+    """Trials of the unit off the bisection's path that contradict its finding (monotonicity)."""
+    nominal = float(scene[name])
+    found = []
+    for (v, f, value, s), result in outcomes.items():
+        if (v, f, s) != (variant, name, seed) or value in grid or (value < nominal) != (side == "low"):
+            continue
+        def distance(x: float) -> float:  # from the demonstrated value, on the grid's scale
+            return abs(math.log(x / nominal)) if PROPERTIES[name].log else abs(x - nominal)
+
+        inside = bisection.lo >= 0 and distance(value) <= distance(grid[bisection.lo])
+        outside = bisection.hi < len(grid) and distance(value) >= distance(grid[bisection.hi])
+        if (inside and not succeeded(result)) or (outside and succeeded(result)):
+            found.append(f"{variant} seed {seed}: {name} = {value:g} {'fails' if inside else 'inserts'} although the "
+                         f"bisection found the {side} side's limit between "
+                         f"{grid[bisection.lo] if bisection.lo >= 0 else 'none'} and "
+                         f"{grid[bisection.hi] if bisection.hi < len(grid) else 'none'}")
+    return found
