@@ -29,7 +29,7 @@ $(PY): $(STAMPS)/apt
 $(STAMPS)/install: $(PY) pyproject.toml setup.py VERSION
 	DLOMIMIC_BUILD_DIR=$(CURDIR)/$(BUILD) DLOMIMIC_CMAKE_ARGS="$(CMAKE_ARGS)" \
 	  $(PY) -m pip install --no-build-isolation --no-index --no-deps -q -e .
-	$(PY) -c "import numpy, h5py, matplotlib, tqdm, cv2, scipy, pytest, hypothesis, nbclient, distributed, zmq"
+	$(PY) -c "import numpy, h5py, matplotlib, tqdm, cv2, scipy, pytest, hypothesis, nbclient, distributed, zmq, optuna"
 	@touch $@
 
 # flock: several shells may build at once; one build tree, one builder at a time.

@@ -1,4 +1,4 @@
-"""`dlomimic experiment {table2,robustness,robustness-plot,tolerance,tolerance-report,generalize,generalize-report,sweep,fig6,fig7,benchmark}`
+"""`dlomimic experiment {table2,robustness,robustness-plot,tolerance,tolerance-report,generalize,generalize-report,tune,tune-judge,sweep,fig6,fig7,benchmark}`
 (`dlomimic.experiments`)."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEP
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
-from . import generalize
+from . import generalize, tune
 from .execute import add_camera_arguments
 from .text import parse_grid, resolve_overrides, scaled_value
 from .values import distinct_names, force_band, non_negative_float, non_negative_int, positive_int, seed
@@ -191,6 +191,7 @@ def add_parser(subparsers) -> None:
     fig7.set_defaults(func=_run_fig7)
 
     generalize.add_parsers(commands)
+    tune.add_parsers(commands)
 
     bench = commands.add_parser("benchmark", help="trials per hour with 1 and 2 workers (prints figures)")
     _common(bench, "results/benchmark", 2)

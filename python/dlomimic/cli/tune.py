@@ -1,0 +1,81 @@
+"""`dlomimic experiment tune` (the gains searched by Optuna on training units,
+`dlomimic.experiments.tune`) and `experiment tune-judge` (the best trial, the hand-picked p_tau x2
+and the replay on the held-out units)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .values import positive_int, seed
+
+__all__ = ["add_parsers"]
+
+
+def _executor(parser) -> None:
+    parser.add_argument("--workers", type=positive_int, default=1, help="local worker processes (default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
+                        help="advanced: another trial function with execute's contract (default: the simulation)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_parsers(commands) -> None:
+    tune = commands.add_parser("tune", help="search the admittance and time-warp gains with Optuna (TPE, pruning, "
+                               "SQLite storage) on the training units at 30 mm across the walls")
+    tune.add_argument("--demo", required=True, help="demonstration HDF5 file (dlomimic demo record)")
+    tune.add_argument("--out", default="results/tuning",
+                      help="directory of the study (study.db, trials.jsonl, study.json; default results/tuning)")
+    tune.add_argument("--budget", type=positive_int, default=40, help="Optuna trials to run in this call (default 40)")
+    tune.add_argument("--max-executions", type=positive_int, default=300,
+                      help="executions the whole study may cost (default 300)")
+    tune.add_argument("--seed", type=seed, default=0, help="the TPE sampler's seed (default 0)")
+    _executor(tune)
+    tune.set_defaults(func=_run)
+
+    judge = commands.add_parser("tune-judge", help="the tuned gains, p_tau x2 and the replay on the held-out units "
+                                "(seeds 10-29, both signs, 30 mm), with McNemar between them")
+    judge.add_argument("--demo", required=True, help="the study's demonstration")
+    judge.add_argument("--study", required=True, metavar="STUDY.json", help="study.json of `experiment tune`")
+    judge.add_argument("--out", default="results/tuning", help="where heldout_trials.jsonl and heldout.md go")
+    _executor(judge)
+    judge.set_defaults(func=_run_judge)
+
+
+def _run(args) -> int:
+    from tqdm import tqdm
+
+    from ..experiments.trials import load_trial_function
+    from ..experiments.tune import run_tuning
+
+    with tqdm(total=args.budget, desc="tune", unit="trial", disable=args.no_progress, file=sys.stderr) as bar:
+        def advance(study, trial) -> None:
+            bar.update(1)
+            if study.best_trials:
+                bar.set_postfix(best=f"{study.best_value:.3f}", state=trial.state.name.lower())
+
+        try:
+            study = run_tuning(args.demo, args.out, budget=args.budget, max_executions=args.max_executions,
+                               workers=args.workers, scheduler=args.scheduler, seed=args.seed,
+                               trial_function=load_trial_function(args.trial_function), on_trial=advance)
+        except KeyboardInterrupt:
+            print(f"interrupted: the finished trials are kept in {Path(args.out) / 'study.db'} "
+                  f"(study.json written); run again to continue", file=sys.stderr)
+            return 130
+    finished = [t for t in study.trials if t.state.name == "COMPLETE"]
+    print(f"{len(study.trials)} trials ({len(finished)} complete, "
+          f"{sum(t.state.name == 'PRUNED' for t in study.trials)} pruned)")
+    if finished:
+        print(f"best: trial {study.best_trial.number}, value {study.best_value:.3f}: "
+              + ", ".join(f"{k} x{v:.3g}" for k, v in study.best_params.items()))
+    print(f"wrote {Path(args.out) / 'study.json'}")
+    return 0
+
+
+def _run_judge(args) -> int:
+    from ..experiments.trials import load_trial_function
+    from ..experiments.tune import judge_heldout
+
+    print(judge_heldout(args.demo, args.study, args.out, workers=args.workers, scheduler=args.scheduler,
+                        trial_function=load_trial_function(args.trial_function), progress=not args.no_progress))
+    print(f"wrote {Path(args.out) / 'heldout.md'}, heldout_trials.jsonl")
+    return 0

@@ -1,0 +1,202 @@
+"""Gain tuning with Optuna (docs/experiments.md, "Tuning the gains"): the admittance and time-warp
+gains that insert both constraints most often at a large base error, searched on training units and
+judged on held-out ones (`judge_heldout`).
+
+- **Search space** (`SPACE`; log-uniform factors of Table I's normal row, the paper's time warp):
+  p_m, p_d, p_k in x0.25 .. x4, p_tau in 2.5 .. 40 1/m (paper 10), and their bounds: k_min in
+  0.05 .. 0.5 of k and d_min in 0.25 .. 1 of d (defaults 0.1 and 0.5), delta_tau_min in
+  0.05 .. 0.5 samples per cycle (paper 0.2). Every execution registers its references (the
+  robustness study's finding: without it no gain helps across the walls), like the hand-picked
+  setting it is compared with.
+- **Objective** (maximised): over the training units (seeds 0..9 x the base moved 30 mm towards and
+  away from the testbed, "x+" / "x-"), the fraction that inserts both constraints minus
+  `FORCE_PENALTY` x the mean peak contact force / 100 N (a 100 N mean peak costs 0.1, two of 20
+  units).
+- **Pruning**: the units run in chunks (one per worker); after each chunk the running value is
+  reported and Optuna's median pruner (`MedianPruner(n_startup_trials=4, n_warmup_steps=4)`) may stop
+  the trial. The whole search stops at `max_executions` unit executions (default 300): a trial that
+  would pass it is pruned where it is.
+- **Storage**: an Optuna study in SQLite (`OUT/study.db`, resumable: a second run continues it) and
+  every execution in `OUT/trials.jsonl` (the experiments' cache: an interrupted trial's finished
+  units are not executed again). Ctrl-C (`TrialsInterrupted`) keeps every finished trial.
+  `export_study` writes study.json: every trial's parameters, value, state, reports and executions.
+"""
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+from .._core import AdmittanceParams, ParameterError, TimeWarp
+from .cache import TrialCache
+from .executors import run_trials
+from .failures import succeeded
+from .stats import RateSummary, mcnemar_exact
+from .trials import TrialFunction, TrialSpec, demo_digest, run_execution_trial
+
+__all__ = ["SPACE", "FORCE_PENALTY", "TRAINING_SEEDS", "HELDOUT_SEEDS", "BASE_ERROR", "DIRECTIONS", "unit_specs",
+           "run_tuning", "export_study", "judge_heldout"]
+
+log = logging.getLogger(__name__)
+
+#: The base error of the tuning's units [m]: the tolerance study's hardest point that the best
+#: hand-picked setting still mostly inserts.
+BASE_ERROR = 0.03
+#: Across the walls, towards and away from the testbed.
+DIRECTIONS = ("x+", "x-")
+TRAINING_SEEDS = tuple(range(0, 10))
+HELDOUT_SEEDS = tuple(range(10, 30))
+#: Weight of the mean peak force (per 100 N) against the success rate in the objective.
+FORCE_PENALTY = 0.1
+#: name -> (low, high) of the log-uniform factor, and what it multiplies (see the module).
+SPACE = {"p_m": (0.25, 4.0), "p_d": (0.25, 4.0), "p_k": (0.25, 4.0), "p_tau": (0.25, 4.0),
+         "k_min": (0.05, 0.5), "d_min": (0.25, 1.0), "delta_tau_min": (0.25, 2.5)}
+#: The hand-picked setting of the robustness study: registered, p_tau x2.
+HAND_PICKED = {"time_warp": {"p_tau": 20.0}}
+
+
+def _absolute(factors: Mapping[str, float]) -> dict[str, dict[str, float]]:
+    """The TrialSpec overrides of a point of SPACE: absolute values, 4 significant digits (keys)."""
+    normal, warp = AdmittanceParams.paper("normal"), TimeWarp()
+    bases = {"p_m": normal.p_m, "p_d": normal.p_d, "p_k": normal.p_k, "k_min": normal.k, "d_min": normal.d,
+             "p_tau": warp.p_tau, "delta_tau_min": warp.delta_tau_min}
+    values = {name: float(f"{factors[name] * bases[name]:.4g}") for name in factors}
+    return {"params": {n: v for n, v in values.items() if n not in ("p_tau", "delta_tau_min")},
+            "time_warp": {n: v for n, v in values.items() if n in ("p_tau", "delta_tau_min")}}
+
+
+def unit_specs(demo: str | Path, demo_sha256: str, seeds: Sequence[int], condition: str = "normal",
+               overrides: Mapping[str, Mapping[str, float]] | None = None) -> list[TrialSpec]:
+    """The registered trials of `condition` with `overrides` (TrialSpec's params / time_warp) on the
+    units seeds x DIRECTIONS at BASE_ERROR, seed-major."""
+    return [TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256, base_error=BASE_ERROR,
+                      error_direction=direction, register_references=True, **dict(overrides or {}))
+            for seed in seeds for direction in DIRECTIONS]
+
+
+def _value(results: Sequence[Mapping[str, Any]]) -> float:
+    rate = sum(succeeded(r) for r in results) / len(results)
+    peak = sum(float(r.get("peak_force_n") or 0.0) for r in results) / len(results)
+    return rate - FORCE_PENALTY * peak / 100.0
+
+
+def run_tuning(demo: str | Path, out: str | Path, *, budget: int = 40, max_executions: int = 300, workers: int = 1,
+               scheduler: str | None = None, seed: int = 0, trial_function: TrialFunction = run_execution_trial,
+               on_trial: Callable[[Any, Any], None] | None = None, demo_sha256: str | None = None):
+    """Run (or continue) the search for `budget` more Optuna trials (at most `max_executions` unit
+    executions in the whole study); returns the optuna Study. `seed` seeds the TPE sampler;
+    `on_trial(study, frozen_trial)` is called after each trial (e.g. a progress bar). study.json is
+    written at the end, also after Ctrl-C (which then propagates)."""
+    import optuna
+
+    for name, value in (("budget", budget), ("max_executions", max_executions), ("workers", workers)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ParameterError(f"{name} must be an int >= 1; got {value!r}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    cache = TrialCache(out / "trials.jsonl")
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(study_name="gains", storage=f"sqlite:///{out / 'study.db'}", load_if_exists=True,
+                                direction="maximize", sampler=optuna.samplers.TPESampler(seed=seed),
+                                pruner=optuna.pruners.MedianPruner(n_startup_trials=4, n_warmup_steps=4))
+    if study.user_attrs.get("demo_sha256", sha) != sha:
+        raise ParameterError(f"{out / 'study.db'} is a study of another demonstration; use another --out")
+    study.set_user_attr("demo_sha256", sha)
+    chunk = max(workers, 2)
+
+    def executed() -> int:
+        return sum(int(t.user_attrs.get("executions", 0)) for t in study.get_trials(deepcopy=False))
+
+    def objective(trial) -> float:
+        factors = {name: trial.suggest_float(name, low, high, log=True) for name, (low, high) in SPACE.items()}
+        specs = unit_specs(demo, sha, TRAINING_SEEDS, overrides=_absolute(factors))
+        results: list[Mapping[str, Any]] = []
+        for start in range(0, len(specs), chunk):
+            batch = specs[start:start + chunk]
+            missing = sum(spec.key not in cache for spec in batch)
+            if executed() + missing > max_executions:
+                trial.set_user_attr("stopped", "execution budget")
+                raise optuna.TrialPruned()
+            records = run_trials(batch, trial_function, cache=cache, workers=workers, scheduler=scheduler,
+                                 progress=False)
+            trial.set_user_attr("executions", int(trial.user_attrs.get("executions", 0)) + missing)
+            results += [record["result"] for record in records]
+            trial.report(_value(results), step=len(results))
+            if trial.should_prune():
+                raise optuna.TrialPruned()
+        trial.set_user_attr("successes", sum(succeeded(r) for r in results))
+        return _value(results)
+
+    def stop_at_budget(study, _trial) -> None:
+        if executed() >= max_executions:
+            study.stop()
+
+    log.info("tuning: %d trials so far, %d executions", len(study.trials), executed())
+    try:
+        if executed() < max_executions:
+            study.optimize(objective, n_trials=budget, callbacks=[stop_at_budget] + ([on_trial] if on_trial else []),
+                           catch=())
+    finally:
+        export_study(study, out / "study.json")
+    return study
+
+
+def export_study(study, path: str | Path) -> dict:
+    """study.json: every trial's number, state, factors, absolute overrides, value, intermediate
+    values and executions; the best trial's number."""
+    import optuna
+
+    trials = [{"number": t.number, "state": t.state.name, "factors": t.params,
+               "overrides": _absolute(t.params) if set(t.params) == set(SPACE) else None, "value": t.value,
+               "intermediate": {str(k): v for k, v in sorted(t.intermediate_values.items())},
+               "executions": t.user_attrs.get("executions", 0), "successes": t.user_attrs.get("successes")}
+              for t in study.get_trials(deepcopy=False)]
+    complete = [t for t in study.get_trials(deepcopy=False) if t.state == optuna.trial.TrialState.COMPLETE]
+    data = {"study": study.study_name, "direction": "maximize", "space": SPACE, "force_penalty": FORCE_PENALTY,
+            "base_error": BASE_ERROR, "training_seeds": list(TRAINING_SEEDS), "demo_sha256": study.user_attrs.get("demo_sha256"),
+            "best_trial": study.best_trial.number if complete else None, "trials": trials}
+    Path(path).write_text(json.dumps(data, indent=1, allow_nan=False, default=lambda v: None) + "\n")
+    return data
+
+
+def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, workers: int = 1,
+                  scheduler: str | None = None, trial_function: TrialFunction = run_execution_trial,
+                  progress: bool = True, demo_sha256: str | None = None) -> str:
+    """The best trial of `study_json`, the hand-picked p_tau x2 and the replay, all registered, on
+    the held-out units (seeds 10..29 x DIRECTIONS at BASE_ERROR), paired; writes
+    `out`/heldout_trials.jsonl and `out`/heldout.md (rates, Wilson intervals, McNemar between each
+    pair) and returns the Markdown."""
+    data = json.loads(Path(study_json).read_text())
+    best = next((t for t in data["trials"] if t["number"] == data.get("best_trial")), None)
+    if best is None:
+        raise ParameterError(f"{study_json}: no finished trial to judge")
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    if data.get("demo_sha256") not in (None, sha):
+        raise ParameterError(f"{study_json} tuned another demonstration than {demo}")
+    settings = {"tuned": ("normal", best["overrides"]), "p_tau x2": ("normal", HAND_PICKED), "replay": ("replay", None)}
+    specs = {name: unit_specs(demo, sha, HELDOUT_SEEDS, condition, overrides)
+             for name, (condition, overrides) in settings.items()}
+    interleaved = [spec for unit in zip(*specs.values()) for spec in unit]
+    records = {r["key"]: r for r in run_trials(interleaved, trial_function, cache=Path(out) / "heldout_trials.jsonl",
+                                               workers=workers, scheduler=scheduler, progress=progress,
+                                               description="held-out")}
+    outcomes = {name: [succeeded(records[s.key]["result"]) for s in group] for name, group in specs.items()}
+    lines = ["# Tuned gains on held-out units", "",
+             f"Seeds {HELDOUT_SEEDS[0]}..{HELDOUT_SEEDS[-1]} x the base moved {BASE_ERROR * 1000:g} mm towards and away "
+             "from the testbed (x+, x-), every setting with the reference registration; the tuned setting is trial "
+             f"{best['number']} of the study (training value {best['value']:.3f}): "
+             + ", ".join(f"{k} = {v:g}" for part in best["overrides"].values() for k, v in part.items()) + ".", "",
+             "| setting | both constraints (95% Wilson) |", "|---|---|"]
+    lines += [f"| {name} | {RateSummary.of(o)} |" for name, o in outcomes.items()]
+    lines += ["", "Exact McNemar on the paired units (b: only the first inserts, c: only the second):", "",
+              "| pair | b / c | p |", "|---|---|---|"]
+    names = list(outcomes)
+    for i, first in enumerate(names):
+        for second in names[i + 1:]:
+            b, c, p = mcnemar_exact(outcomes[first], outcomes[second])
+            lines.append(f"| {first} vs {second} | {b} / {c} | {p:.3g} |")
+    text = "\n".join(lines) + "\n"
+    (Path(out) / "heldout.md").write_text(text)
+    return text
