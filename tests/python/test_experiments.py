@@ -291,6 +291,30 @@ def test_interrupted_run_resumes_without_redoing_finished_trials(tmp_path):
     assert all({"perturbation", "constraint_1", "constraint_2", "time_s"} <= set(l["result"]) for l in lines)
 
 
+def test_an_interrupted_session_is_no_outcome_and_stops_the_run(tmp_path, monkeypatch):
+    """Ctrl-C or SIGTERM during an execution: run_plan ends the session with reason `interrupted`
+    (a robot stops cleanly), but the trial has no outcome: nothing is stored for it and the run
+    stops with what finished before kept."""
+    from types import SimpleNamespace
+
+    from dlomimic import execution
+    from dlomimic.experiments.executors import TrialsInterrupted
+    from dlomimic.experiments.trials import run_execution_trial
+
+    def execute(demo, condition, seed, **options):
+        if seed == 1:
+            return SimpleNamespace(reason=dlomimic.RunReason.interrupted, time_s=2.0)
+        return SimpleNamespace(reason=dlomimic.RunReason.done, time_s=100.0,
+                               to_dict=lambda: {"constraint_1": True, "constraint_2": True, "time_s": 100.0,
+                                                "peak_force": 5.0, "reason": "done"})
+
+    monkeypatch.setattr(execution, "execute", execute)
+    cache = tmp_path / "trials.jsonl"
+    with pytest.raises(TrialsInterrupted):
+        run_trials(specs(3, conditions=("normal",)), run_execution_trial, cache=cache, progress=False)
+    assert [json.loads(line)["seed"] for line in cache.read_text().splitlines()] == [0]
+
+
 def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     table = specs(2, conditions=("normal",))
     cache = tmp_path / "trials.jsonl"

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from .._core import ParameterError
+from .._core import ParameterError, RunReason
 from .._core import sim as _sim
 from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
                                  force_band)
@@ -369,7 +369,8 @@ def time_warp(spec: TrialSpec):
 
 
 def run_execution_trial(spec: TrialSpec) -> dict:
-    """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict."""
+    """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict. A session
+    interrupted by Ctrl-C or SIGTERM raises KeyboardInterrupt instead (no outcome to store)."""
     from .. import execution
 
     scene = None
@@ -382,6 +383,10 @@ def run_execution_trial(spec: TrialSpec) -> dict:
     result = execution.execute(spec.demo if scene is None else demo, spec.execution_condition, spec.seed,
                                perturbation=spec.perturbation_model(), control=spec.control_options(),
                                run=spec.run_options(), scene=scene)
+    if result.reason == RunReason.interrupted:
+        # The session stopped on Ctrl-C / SIGTERM (run_plan ends a robot's session cleanly): not an
+        # outcome of the trial. Raised on, the runner stores what finished and stops.
+        raise KeyboardInterrupt(f"{spec!r} interrupted at {result.time_s:.1f} s of robot time; not stored")
     return normalize_result(result.to_dict(), spec)
 
 
