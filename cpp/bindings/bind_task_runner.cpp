@@ -211,9 +211,10 @@ void bind_task_runner(py::module_& m) {
   bind_copy(runner_params);
   runner_params.def(py::init<>())
       .def_readwrite("admittance", &TaskRunnerParams::admittance)
-      .def_readwrite("delta_tau", &TaskRunnerParams::delta_tau, "eq. (4) [samples/cycle]")
-      .def_readwrite("delta_tau_min", &TaskRunnerParams::delta_tau_min, "eq. (4) [samples/cycle]")
-      .def_readwrite("p_tau", &TaskRunnerParams::p_tau, "eq. (4) [samples/(cycle m)]")
+      .def_readwrite("time_warp", &TaskRunnerParams::time_warp,
+                     "TimeWarp: Manipulate's eq. (4) (default: the paper's delta_tau 1.2, "
+                     "delta_tau_min 0.2 [samples/cycle], p_tau 10 [samples/(cycle m)]); each haptic "
+                     "primitive runs a copy from tau = 0")
       .def_readwrite("manipulate_grip_force", &TaskRunnerParams::manipulate_grip_force, "[N]")
       .def_readwrite("grasp", &TaskRunnerParams::grasp)
       .def_readwrite("support", &TaskRunnerParams::support)

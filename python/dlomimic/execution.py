@@ -124,8 +124,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     rp = copy.copy(control.runner_params) if control.runner_params is not None else TaskRunnerParams()
     rp.admittance = control.admittance(condition)
     if control.time_warp is not None:
-        tw = control.time_warp
-        rp.delta_tau, rp.delta_tau_min, rp.p_tau = tw.delta_tau, tw.delta_tau_min, tw.p_tau
+        rp.time_warp = control.time_warp
     demo_duration = task.steps[-1].end - task.steps[0].start
     rp.timeout = run.timeout if run.timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000

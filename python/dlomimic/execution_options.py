@@ -66,7 +66,8 @@ class ControlOptions:
 
     #: the variable admittance's parameters; None: `AdmittanceParams.paper(condition)` (Table I)
     params: AdmittanceParams | None = None
-    #: eq. (4)'s delta_tau, delta_tau_min, p_tau; None: the runner's (the paper's 1.2, 0.2, 10)
+    #: eq. (4)'s delta_tau, delta_tau_min, p_tau; None: runner_params' (TaskRunnerParams.time_warp,
+    #: the paper's 1.2, 0.2, 10)
     time_warp: TimeWarp | None = None
     #: a Grasp's carry and a moving Support: "relative" repeats the demonstrated displacement from
     #: where the arm really is; "absolute" goes to the demonstrated end pose in the base frame

@@ -79,12 +79,13 @@ TEST(TaskRunnerParams, TimeWarpDefaultsAreThePapersEquation4Values) {
   // Sec. IV-B: "dtau = 1.2, dtau_min = 0.2 and p_tau = 10 m^-1", the same as TimeWarp's defaults.
   const TaskRunnerParams params;
   const TimeWarp warp;
-  EXPECT_EQ(params.delta_tau, 1.2);
-  EXPECT_EQ(params.delta_tau_min, 0.2);
-  EXPECT_EQ(params.p_tau, 10.0);
-  EXPECT_EQ(warp.delta_tau(), params.delta_tau);
-  EXPECT_EQ(warp.delta_tau_min(), params.delta_tau_min);
-  EXPECT_EQ(warp.p_tau(), params.p_tau);
+  EXPECT_EQ(params.time_warp.delta_tau(), 1.2);
+  EXPECT_EQ(params.time_warp.delta_tau_min(), 0.2);
+  EXPECT_EQ(params.time_warp.p_tau(), 10.0);
+  EXPECT_EQ(params.time_warp.tau(), 0.0);
+  EXPECT_EQ(warp.delta_tau(), params.time_warp.delta_tau());
+  EXPECT_EQ(warp.delta_tau_min(), params.time_warp.delta_tau_min());
+  EXPECT_EQ(warp.p_tau(), params.time_warp.p_tau());
 }
 
 TEST(MinJerkMotion, ProfileMatchesThePolynomialAndEndsAtRest) {

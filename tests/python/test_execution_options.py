@@ -117,6 +117,18 @@ def runner_params_seen(monkeypatch, controls, read):
     return seen
 
 
+def test_the_time_warp_reaches_the_task_runner(monkeypatch):
+    """ControlOptions(time_warp=...) becomes TaskRunnerParams.time_warp of the execution; None keeps
+    runner_params' own (the paper's 1.2, 0.2, 10)."""
+    own = dlomimic.core.TaskRunnerParams()
+    own.time_warp = dlomimic.TimeWarp(delta_tau=1.1, delta_tau_min=0.4, p_tau=3.0)
+    controls = (None, dlomimic.ControlOptions(time_warp=dlomimic.TimeWarp(p_tau=20.0)),
+                dlomimic.ControlOptions(runner_params=own))
+    seen = runner_params_seen(monkeypatch, controls, lambda params: (
+        params.time_warp.delta_tau, params.time_warp.delta_tau_min, params.time_warp.p_tau))
+    assert seen == [(1.2, 0.2, 10.0), (1.2, 0.2, 20.0), (1.1, 0.4, 3.0)]
+
+
 def test_the_compliant_phase_options_reach_the_task_runner(monkeypatch):
     """ControlOptions(grasp_retries, grasp_contact_force) set TaskRunnerParams.grasp_retries and
     .grasp.contact_force of the execution; None keeps runner_params' own (the paper's: 0, 0)."""

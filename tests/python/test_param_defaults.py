@@ -18,8 +18,11 @@ from conftest import REPO_ROOT
 
 INCLUDE = REPO_ROOT / "cpp" / "include" / "dlomimic"
 
-#: Sec. IV-B: "The parameters in (4) ... are set to dtau = 1.2, dtau_min = 0.2 and p_tau = 10 m^-1";
-#: m = 8 kg, d = 600 Ns/m, k = 400 N/m; M_o = diag(0.3), D_o = diag(40), K_o = diag(40); Table I's
+#: Sec. IV-B: "The parameters in (4) ... are set to dtau = 1.2, dtau_min = 0.2 and p_tau = 10 m^-1"
+#: (TimeWarp's parameters; its index tau is its state).
+PAPER_TIME_WARP = {"delta_tau": 1.2, "delta_tau_min": 0.2, "p_tau": 10.0}
+
+#: Sec. IV-B: m = 8 kg, d = 600 Ns/m, k = 400 N/m; M_o = diag(0.3), D_o = diag(40), K_o = diag(40); Table I's
 #: normal row p_m = 100, p_d = 500, p_k = 1000. k_min, d_min: 0.1 k and 0.5 d (README, "Core API").
 PAPER_NORMAL = {"m": 8.0, "d": 600.0, "k": 400.0, "p_m": 100.0, "p_d": 500.0, "p_k": 1000.0,
                 "k_min": 40.0, "d_min": 300.0, "M_o": [0.3] * 3, "D_o": [40.0] * 3, "K_o": [40.0] * 3,
@@ -58,7 +61,7 @@ DOCUMENTED = {
         "joint_velocity": [1.9199, 1.9199, 2.2340, 2.2340, 3.5605, 3.2114, 3.2114],
         "contact_force": 80.0}),  # docs/execution.md: "the 80 N safety stop"
     "TaskRunnerParams": ("execution/task_runner.hpp", {
-        "admittance": PAPER_NORMAL, "delta_tau": 1.2, "delta_tau_min": 0.2, "p_tau": 10.0,
+        "admittance": PAPER_NORMAL, "time_warp": PAPER_TIME_WARP,
         "manipulate_grip_force": 60.0, "grasp": "GraspMotionParams", "support": "SupportParams",
         "idle": "IdleParams", "grip_check": "GripCheck", "timeout": 600.0, "block_capacity": 1000,
         "replay": False, "absolute_carry": False,
@@ -107,6 +110,8 @@ def python_value(value):
         return value.tolist()
     if type(value).__name__ in ("AdmittanceParams",):  # the passivity and form names, as strings
         return {field: python_value(getattr(value, field)) for field in PAPER_NORMAL}
+    if type(value).__name__ == "TimeWarp":  # its parameters, not its state tau
+        return {field: getattr(value, field) for field in PAPER_TIME_WARP}
     return {field: python_value(getattr(value, field)) for field in dir(value)
             if not field.startswith("_") and not callable(getattr(value, field))}
 
@@ -139,7 +144,7 @@ def test_the_paper_constants_reach_the_runner_and_the_time_warp():
     paper = dlomimic.AdmittanceParams.paper("normal")
     assert_same(python_value(runner.admittance), python_value(paper), "TaskRunnerParams.admittance")
     warp = dlomimic.TimeWarp()
-    assert (warp.delta_tau, warp.delta_tau_min, warp.p_tau) == (runner.delta_tau, runner.delta_tau_min, runner.p_tau)
+    assert python_value(runner.time_warp) == python_value(warp) == PAPER_TIME_WARP
     np.testing.assert_allclose(np.rad2deg(dlomimic.core.SafetyLimits().joint_velocity),
                                [110, 110, 128, 128, 204, 184, 184], atol=0.01)
     assert dlomimic.core.GripCheck().tube_diameter == 2 * sim.SceneParams().tube_radius  # the scene's tube
@@ -173,6 +178,8 @@ def struct_body(header: str, name: str) -> str:
 def header_value(expression: str | None, kind: str, constants: dict):
     """The value of a C++ default initializer (None: the type's own default)."""
     if expression is None:
+        if kind == "TimeWarp":
+            return time_warp_defaults(constants)
         if kind == "AdmittanceParams":
             return header_defaults("control/admittance_params.hpp", "AdmittanceParams", constants)
         return header_defaults(DOCUMENTED[kind][0], kind, constants)
@@ -197,6 +204,15 @@ def header_value(expression: str | None, kind: str, constants: dict):
         return dict(zip(fields, (float(v) for v in braced.group(1).split(","))))
     value = eval(expression, {})  # a literal, or a product of the paper's constants
     return float(value) if kind == "double" else int(value) if kind in ("int", "std::uint64_t") else value
+
+
+def time_warp_defaults(constants: dict) -> dict:
+    """{parameter: default} of TimeWarp (a class): its constructor's default arguments."""
+    text = (INCLUDE / "control" / "time_warp.hpp").read_text()
+    signature = re.search(r"explicit TimeWarp\((.*?)\);", text, re.S)
+    assert signature, "TimeWarp's constructor not found in control/time_warp.hpp"
+    return {name: header_value(value, "double", constants)
+            for name, value in re.findall(r"double (\w+) = ([\w:.]+)", signature.group(1))}
 
 
 def header_defaults(header: str, name: str, constants: dict) -> dict:

@@ -34,7 +34,6 @@ void TaskRunnerParams::validate() const {
   if (!look_offset.allFinite()) {
     throw ParameterError("TaskRunnerParams.look_offset must be finite");
   }
-  TimeWarp(delta_tau, delta_tau_min, p_tau);  // throws ParameterError naming the field
   grasp.validate();
   support.validate();
   idle.validate();
@@ -97,9 +96,8 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
   params_.validate();
   plan_.validate();
   force_regulator_ = InternalForceRegulator(params_.internal_force_band);  // validated: names the field
-  const TimeWarp warp(params_.delta_tau, params_.delta_tau_min, params_.p_tau);
   for (const Trajectory& chunk : plan_.chunks) {
-    haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, warp));
+    haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, params_.time_warp));
   }
   step_times_.assign(plan_.steps.size(), std::numeric_limits<double>::quiet_NaN());
   message_.reserve(512);

@@ -402,9 +402,7 @@ class InternalForceBand:
 
 class TaskRunnerParams:
     admittance: AdmittanceParams
-    delta_tau: float
-    delta_tau_min: float
-    p_tau: float  # [samples/(cycle m)]
+    time_warp: TimeWarp  # eq. (4), the paper's 1.2, 0.2, 10 by default
     manipulate_grip_force: float  # [N]
     grasp: GraspMotionParams
     support: SupportParams

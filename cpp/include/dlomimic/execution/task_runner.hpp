@@ -50,9 +50,10 @@ namespace dlomimic {
 
 struct TaskRunnerParams {
   AdmittanceParams admittance;       //!< Manipulate: eqs. (1)-(3) (paper: condition of Table I)
-  double delta_tau = paper::kDeltaTau;         //!< eq. (4) nominal increment [samples/cycle]
-  double delta_tau_min = paper::kDeltaTauMin;  //!< eq. (4) minimal increment [samples/cycle]
-  double p_tau = paper::kPTau;                 //!< eq. (4) gain [samples/(cycle m)]
+  //! Manipulate: eq. (4), TimeWarp's defaults the paper's (delta_tau 1.2, delta_tau_min 0.2
+  //! [samples/cycle], p_tau 10 [samples/(cycle m)]); valid by construction (TimeWarp's constructor
+  //! checks it). Each haptic primitive runs a copy from tau = 0.
+  TimeWarp time_warp;
   double manipulate_grip_force = 60.0;  //!< grip held during Manipulate [N]
   GraspMotionParams grasp;
   SupportParams support;
