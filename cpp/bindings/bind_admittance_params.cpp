@@ -2,6 +2,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <iterator>
 #include <optional>
 #include <sstream>
 
@@ -33,6 +34,13 @@ void warn_unless_passive(const AdmittanceParams& params) {
     throw py::error_already_set();
   }
 }
+
+// The keyword constructor's arguments in its order, each a read-only field of the same name:
+// AdmittanceParams.fields() (the field lists of the Python side are derived from it;
+// tests/python/test_admittance_params.py checks it against the constructor's signature).
+constexpr const char* kFields[] = {"m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min", "M_o", "D_o",
+                                   "K_o", "form", "passivity", "tank_initial", "tank_max", "tank_min",
+                                   "tank_share"};
 
 }  // namespace
 
@@ -82,6 +90,15 @@ void bind_admittance_params(py::module_& m) {
            py::arg("tank_share") = AdmittanceParams().tank_share)
       .def_static("paper", &AdmittanceParams::paper, py::arg("condition"),
                   "Sec. IV-B + Table I for condition 'zero', 'normal' or 'high'.")
+      .def_static(
+          "fields",
+          [] {
+            py::tuple names(std::size(kFields));
+            for (std::size_t i = 0; i < std::size(kFields); ++i) names[i] = py::str(kFields[i]);
+            return names;
+          },
+          "The keyword constructor's arguments in its order, each a field of the same name: "
+          "AdmittanceParams(**{name: getattr(p, name) for name in fields()}) rebuilds p.")
       .def_readonly("m", &AdmittanceParams::m, "basic translational mass [kg]")
       .def_readonly("d", &AdmittanceParams::d, "basic translational damping [Ns/m]")
       .def_readonly("k", &AdmittanceParams::k, "basic translational stiffness [N/m]")

@@ -21,11 +21,15 @@ from dataclasses import dataclass
 
 from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
 
-__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ControlOptions", "RunOptions",
-           "with_passivity", "force_band"]
+__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ADMITTANCE_LAW_FIELDS",
+           "ControlOptions", "RunOptions", "with_passivity", "force_band"]
 
 #: The admittance conditions of Table I (`AdmittanceParams.paper`).
 CONDITIONS = ("zero", "normal", "high")
+#: The fields of the admittance law, eqs. (1)-(3) and the form of eq. (1), in the binding's order:
+#: AdmittanceParams.fields() but the passivity layer on top of it (passivity, the tank's tank_*).
+ADMITTANCE_LAW_FIELDS = tuple(name for name in AdmittanceParams.fields()
+                              if name != "passivity" and not name.startswith("tank_"))
 #: Where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry).
 CARRY_MODES = ("relative", "absolute")
 #: `AdmittanceParams.passivity`: the paper's law, or the energy tank (docs/control.md).
@@ -167,6 +171,5 @@ def with_passivity(params: AdmittanceParams, passivity: str | None) -> Admittanc
     """params with `passivity` ("off" | "tank", the tank at its default sizes); None: params itself."""
     if passivity is None or passivity == params.passivity:
         return params
-    fields = {name: getattr(params, name) for name in
-              ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min", "M_o", "D_o", "K_o", "form")}
-    return AdmittanceParams(**fields, passivity=passivity)
+    law = {name: getattr(params, name) for name in ADMITTANCE_LAW_FIELDS}
+    return AdmittanceParams(**law, passivity=passivity)

@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import pytest
@@ -60,3 +61,24 @@ def test_fields_are_read_only():
     p = dlomimic.AdmittanceParams()
     with pytest.raises(AttributeError):
         p.k = -1.0
+
+
+def constructor_keywords() -> list[str]:
+    """The keyword arguments of AdmittanceParams(...), in order, from its pybind11 signature."""
+    signature = dlomimic.AdmittanceParams.__init__.__doc__.splitlines()[0]
+    keywords = signature.split("*, ", 1)[1]
+    return re.findall(r"(?:^|, )(\w+): ", keywords)
+
+
+def test_fields_are_the_constructor_keywords_and_every_field():
+    fields = dlomimic.AdmittanceParams.fields()
+    assert isinstance(fields, tuple) and list(fields) == constructor_keywords()
+    p = dlomimic.AdmittanceParams(passivity="tank")
+    assert set(fields) == {n for n in dir(p) if not n.startswith("_") and not callable(getattr(p, n))}
+
+
+def test_fields_rebuild_the_params():
+    p = dlomimic.AdmittanceParams(m=5.0, p_k=2000.0, k_min=7.0, M_o=[0.1, 0.2, 0.3], form="tracking",
+                                  passivity="tank", tank_initial=0.4, tank_max=2.0, tank_min=0.05, tank_share=0.5)
+    again = dlomimic.AdmittanceParams(**{name: getattr(p, name) for name in dlomimic.AdmittanceParams.fields()})
+    assert repr(again) == repr(p)

@@ -1013,6 +1013,22 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
     assert trials.admittance_params(swept).passivity == "tank"
 
 
+def test_the_admittance_field_lists_are_the_bindings():
+    """The sweepable fields (trial keys, CLI help) are the law's scalars in the binding's order;
+    Table I's are those without the floors, the keywords whose default the constructor derives."""
+    from dlomimic.execution_options import ADMITTANCE_LAW_FIELDS
+    from dlomimic.experiments import trials
+
+    fields = dlomimic.AdmittanceParams.fields()
+    assert ADMITTANCE_LAW_FIELDS == fields[:fields.index("passivity")]
+    assert trials.ADMITTANCE_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
+    assert trials._TABLE1_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k")
+    signature = dlomimic.AdmittanceParams.__init__.__doc__.splitlines()[0]
+    derived = tuple(re.findall(r"(\w+): Optional\[float\] = None", signature))
+    assert derived == ("k_min", "d_min")
+    assert trials._TABLE1_FIELDS == tuple(n for n in trials.ADMITTANCE_FIELDS if n not in derived)
+
+
 def test_with_passivity_keeps_every_other_field():
     from dlomimic.execution import with_passivity
 

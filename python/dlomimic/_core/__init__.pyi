@@ -61,6 +61,9 @@ class AdmittanceParams:
                  tank_max: float = 1.0, tank_min: float = 0.01, tank_share: float = 1.0) -> None: ...
     @staticmethod
     def paper(condition: Literal["zero", "normal", "high"]) -> AdmittanceParams: ...
+    @staticmethod
+    def fields() -> Tuple[str, ...]:
+        """The keyword constructor's arguments in its order, each a field of the same name."""
     @property
     def m(self) -> float: ...        # [kg]
     @property

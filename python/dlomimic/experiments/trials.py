@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from .._core import ParameterError
+from .._core import AdmittanceParams, ParameterError
 from .._core import sim as _sim
-from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
-                                 force_band)
+from ..execution_options import (ADMITTANCE_LAW_FIELDS, CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS,
+                                 VISION_AXES, _check_flag, force_band)
 from ..perturbation import ERROR_DIRECTIONS
 
 __all__ = [
@@ -49,12 +49,16 @@ __all__ = [
 
 #: Table II rows: the three conditions of Table I and the pure position replay baseline.
 TABLE2_CONDITIONS = CONDITIONS + ("replay",)
-#: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
-ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
+#: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m]:
+#: the numbers of the law (not the rotational diagonals M_o, D_o, K_o, nor the form).
+ADMITTANCE_FIELDS = tuple(name for name in ADMITTANCE_LAW_FIELDS
+                          if isinstance(getattr(AdmittanceParams(), name), float))
 #: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
 TIME_WARP_FIELDS = ("delta_tau", "delta_tau_min", "p_tau")
-#: Fields that define a condition in Table I; the others keep their documented defaults
-#: (k_min = 0.1 k, d_min = 0.5 d), so scaling k also scales the saturation bound.
+#: Fields that define a condition in Table I (with Sec. IV-B's m, d, k), a subset by meaning of
+#: ADMITTANCE_FIELDS: the paper gives no floors, so k_min and d_min keep dlomimic's documented
+#: defaults (0.1 k, 0.5 d) and scaling k also scales the saturation bound (test_experiments.py
+#: checks the subset against the binding's fields).
 _TABLE1_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k")
 
 #: A trial function: TrialSpec -> JSON-able dict with at least constraint_1, constraint_2, success,
@@ -318,7 +322,7 @@ def split_overrides(values: Mapping[str, float]) -> dict[str, dict[str, float]]:
 
 def base_value(name: str, condition: str) -> float:
     """The value parameter `name` has in `condition` (Table I, or the time warp's paper defaults)."""
-    from .._core import AdmittanceParams, TimeWarp
+    from .._core import TimeWarp
 
     if name in ADMITTANCE_FIELDS:
         return float(getattr(AdmittanceParams.paper("normal" if condition == "replay" else condition), name))
@@ -331,15 +335,13 @@ def base_value(name: str, condition: str) -> float:
 def admittance_params(spec: TrialSpec):
     """The AdmittanceParams of a spec: Table I's condition with the overrides applied; None when the
     spec has no override (execute then uses AdmittanceParams.paper(condition) itself)."""
-    from .._core import AdmittanceParams
-
     if not spec.params:
         return None
     paper = AdmittanceParams.paper("normal" if spec.condition == "replay" else spec.condition)
-    values = {name: float(getattr(paper, name)) for name in _TABLE1_FIELDS}
+    floors = set(ADMITTANCE_FIELDS) - set(_TABLE1_FIELDS)  # not Table I's: their defaults follow k, d
+    values = {name: getattr(paper, name) for name in ADMITTANCE_LAW_FIELDS if name not in floors}
     values.update(spec.params)
-    return AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form,
-                            passivity=spec.passivity or "off")
+    return AdmittanceParams(**values, passivity=spec.passivity or "off")
 
 
 def time_warp(spec: TrialSpec):
