@@ -28,13 +28,13 @@ log = logging.getLogger(__name__)
 
 def core_figures(n_cpp: int = 200_000, n_python: int = 20_000, n_numpy: int = 2_000) -> dict:
     """ns per HapticPrimitive.step: a C++ loop (GIL released), one Python call per step, and the
-    same maths in NumPy (dlomimic.numpy_reference); the primitive tracks a helix with a rotating
+    same maths in NumPy (dlomimic.bench_numpy); the primitive tracks a helix with a rotating
     end-effector under a constant 5 N / 0.2 Nm external wrench (so the gains do adapt)."""
 
     import numpy as np
 
     from ._core import AdmittanceParams, HapticPrimitive, TimeWarp, Trajectory, time_haptic_primitive_steps
-    from .numpy_reference import NumpyHapticPrimitive
+    from .bench_numpy import NumpyHapticPrimitive
 
     dt = 0.001
     T = int(1.2 * max(n_cpp, n_python, n_numpy)) + 2  # never finishes during the measurement

@@ -6,10 +6,10 @@ import numpy as np
 
 import dlomimic
 from dlomimic.bench import core_figures
-from dlomimic.numpy_reference import NumpyHapticPrimitive
+from dlomimic.bench_numpy import NumpyHapticPrimitive
 
 
-def test_numpy_reference_of_the_benchmark_is_the_same_maths_as_the_core():
+def test_the_numpy_baseline_of_the_benchmark_is_the_same_maths_as_the_core():
     T = 300
     t = np.arange(T) * 0.001
     poses = np.column_stack([0.5 + 0.05 * np.cos(t), 0.05 * np.sin(t), 0.3 + 0.1 * t,

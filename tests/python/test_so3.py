@@ -1,4 +1,4 @@
-"""dlomimic.so3 (the C++ math/so3 bound) against the NumPy oracle (numpy_reference) and SciPy on
+"""dlomimic.so3 (the C++ math/so3 bound) against the NumPy oracle (so3_reference) and SciPy on
 random inputs; quaternions [w x y z]."""
 import numpy as np
 import pytest
@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 import dlomimic
 from dlomimic import so3
-from dlomimic.numpy_reference import _exp, _log, _qconj, _qmul
+from so3_reference import qconj, qexp, qlog, qmul
 
 RNG = np.random.default_rng(12)
 
@@ -22,10 +22,10 @@ def scipy_wxyz(rotation):
 
 def test_product_conjugate_and_rotation_match_the_numpy_oracle():
     a, b = random_quaternions(200), random_quaternions(200)
-    np.testing.assert_allclose(so3.multiply(a, b), [_qmul(x, y) for x, y in zip(a, b)], atol=1e-15)
-    np.testing.assert_allclose(so3.multiply(a[0], b[0]), _qmul(a[0], b[0]), atol=1e-15)
-    np.testing.assert_allclose(so3.multiply(a[0], b), [_qmul(a[0], y) for y in b], atol=1e-15)  # broadcast
-    np.testing.assert_allclose(so3.conjugate(a), [_qconj(x) for x in a], atol=0)
+    np.testing.assert_allclose(so3.multiply(a, b), [qmul(x, y) for x, y in zip(a, b)], atol=1e-15)
+    np.testing.assert_allclose(so3.multiply(a[0], b[0]), qmul(a[0], b[0]), atol=1e-15)
+    np.testing.assert_allclose(so3.multiply(a[0], b), [qmul(a[0], y) for y in b], atol=1e-15)  # broadcast
+    np.testing.assert_allclose(so3.conjugate(a), [qconj(x) for x in a], atol=0)
     v = RNG.normal(size=(200, 3))
     expected = Rotation.from_quat(np.roll(a, -1, axis=1)).apply(v)
     np.testing.assert_allclose(so3.rotate(a, v), expected, atol=1e-14)
@@ -35,9 +35,9 @@ def test_product_conjugate_and_rotation_match_the_numpy_oracle():
 def test_log_and_exp_match_the_numpy_oracle_and_scipys_rotation_vector():
     q = random_quaternions(200)
     r = so3.log(q)
-    np.testing.assert_allclose(r, [_log(x) for x in q], atol=1e-12)
+    np.testing.assert_allclose(r, [qlog(x) for x in q], atol=1e-12)
     np.testing.assert_allclose(so3.log(-q), r, atol=1e-12)  # shortest arc: q and -q are one rotation
-    np.testing.assert_allclose(so3.exp(r), [_exp(x) for x in r], atol=1e-15)
+    np.testing.assert_allclose(so3.exp(r), [qexp(x) for x in r], atol=1e-15)
     back = so3.exp(r)
     np.testing.assert_allclose(np.abs(np.sum(back * q, axis=1)), 1.0, atol=1e-12)
     np.testing.assert_allclose(so3.exp(np.zeros(3)), [1.0, 0.0, 0.0, 0.0], atol=0)
@@ -85,7 +85,7 @@ def test_slerp_and_orientation_error():
     half = so3.slerp(q0, q1, 0.5)
     e0, e1 = so3.orientation_error(half, q0), so3.orientation_error(q1, half)
     np.testing.assert_allclose(np.linalg.norm(e0), np.linalg.norm(e1), atol=1e-12)
-    np.testing.assert_allclose(so3.orientation_error(q1, q0), _log(_qmul(q1, _qconj(q0))), atol=1e-12)
+    np.testing.assert_allclose(so3.orientation_error(q1, q0), qlog(qmul(q1, qconj(q0))), atol=1e-12)
 
 
 def test_bad_shapes_name_the_function_and_argument():
@@ -102,14 +102,14 @@ def test_bad_shapes_name_the_function_and_argument():
 
 
 def test_every_python_caller_uses_the_bound_module():
-    """No quaternion arithmetic of its own left in the package (numpy_reference is the test oracle;
-    operator._grasp_matrix_quaternion is the one documented exception, kept so that recorded
-    demonstrations reproduce bit for bit)."""
+    """No quaternion arithmetic of its own left in the package (bench_numpy is the NumPy baseline that
+    `dlomimic bench core` times, so it must not call the core; operator._grasp_matrix_quaternion is
+    the one documented exception, kept so that recorded demonstrations reproduce bit for bit)."""
     from pathlib import Path
 
     package = Path(dlomimic.__file__).parent
     for path in package.rglob("*.py"):
-        if path.name in ("numpy_reference.py", "so3.py"):
+        if path.name in ("bench_numpy.py", "so3.py"):
             continue
         text = path.read_text()
         assert "scipy.spatial.transform" not in text, path

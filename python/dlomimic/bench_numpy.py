@@ -1,6 +1,8 @@
-"""The haptic primitive step (sample, eqs. 1-4) written in plain NumPy, one call per step.
+"""The NumPy baseline of `dlomimic bench core`: the haptic primitive step (sample, eqs. 1-4) written
+in plain NumPy, one call per step.
 
-It exists for `dlomimic bench core`: the speed of the same maths without the C++ core. It mirrors
+A benchmark input, not a test oracle: it gives the speed of the same maths without the C++ core,
+so its quaternion helpers are its own NumPy (calling dlomimic.so3 would time the core). It mirrors
 the C++ scheme (linearly implicit Euler, see variable_admittance.hpp) and is checked against it
 in tests/python/test_bench.py, so the benchmark compares like with like.
 """
