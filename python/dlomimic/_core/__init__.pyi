@@ -61,6 +61,9 @@ class AdmittanceParams:
                  tank_max: float = 1.0, tank_min: float = 0.01, tank_share: float = 1.0) -> None: ...
     @staticmethod
     def paper(condition: Literal["zero", "normal", "high"]) -> AdmittanceParams: ...
+    @staticmethod
+    def fields() -> Tuple[str, ...]:
+        """The keyword constructor's arguments in its order, each a field of the same name."""
     @property
     def m(self) -> float: ...        # [kg]
     @property
@@ -402,9 +405,7 @@ class InternalForceBand:
 
 class TaskRunnerParams:
     admittance: AdmittanceParams
-    delta_tau: float
-    delta_tau_min: float
-    p_tau: float  # [samples/(cycle m)]
+    time_warp: TimeWarp  # eq. (4), the paper's 1.2, 0.2, 10 by default
     manipulate_grip_force: float  # [N]
     grasp: GraspMotionParams
     support: SupportParams
