@@ -421,7 +421,9 @@ def plot_generalize(report, path: str | Path | None = None) -> Figure:
                              if (row.field, row.variant) == (name, variant)]
                             + ([(scale(nominal), report.nominal[variant])] if variant in report.nominal else []),
                             key=lambda point: point[0])
-            x = np.array([p for p, _ in points]) * (1.0 + 0.02 * (index - (len(variants) - 1) / 2))
+            shift = 0.02 * (index - (len(variants) - 1) / 2)  # side by side, so that the bars do not overlap
+            x = np.array([p for p, _ in points])
+            x = x * (1.0 + shift) if prop.log else x + shift * 0.25 * (prop.bounds(report.scene)[1] - prop.bounds(report.scene)[0])
             y = np.array([r.rate for _, r in points])
             errors = np.array([[r.rate - r.low for _, r in points], [r.high - r.rate for _, r in points]])
             axis.errorbar(x, y, yerr=errors, marker="o", capsize=3, label=variant)
