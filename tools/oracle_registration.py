@@ -5,7 +5,7 @@ base error insert once its haptic references are registered to the testbed's TRU
     .venv/bin/python tools/oracle_registration.py DEMO.h5 CONDITION SEED BASE_ERROR DIRECTION [--record OUT.h5]
 
 The plan's Manipulate references P_i are shifted by the true base offset of the study's trial
-(`TrialSpec(..., base_error, error_direction)`: the same perturbation, noise and options): seen from
+(`TrialSpec` with `PerturbationModel(base_error, direction)`: the same perturbation, noise and options): seen from
 the perturbed base the testbed sits at -(dx, dy) rotated by -dyaw, so every reference position gets
 that shift (orientations and wrenches unchanged; Grasp, Support and Idle as in the study). The
 execution is otherwise the study's. Prints one JSON line. If an oracle-registered reference does
@@ -23,7 +23,7 @@ import numpy as np
 import dlomimic
 from dlomimic import execution
 from dlomimic.core import Trajectory
-from dlomimic.experiments.trials import TrialSpec
+from dlomimic.experiments.trials import TrialOptions, TrialSpec
 from dlomimic.plan import Plan, extract_plan
 
 
@@ -47,8 +47,9 @@ def main() -> None:
     parser.add_argument("direction", help="x+, x-, x, y, radial or box (execute's --error-direction)")
     parser.add_argument("--record", help="record the execution to this HDF5 file (replaced if it exists)")
     args = parser.parse_args()
-    spec = TrialSpec(demo=args.demo, condition=args.condition, seed=args.seed, base_error=args.base_error,
-                     error_direction=args.direction)
+    perturbation = dlomimic.PerturbationModel(base_error=args.base_error, direction=args.direction)
+    spec = TrialSpec(demo=args.demo, condition=args.condition, seed=args.seed,
+                     options=TrialOptions(perturbation=perturbation))
     demo = dlomimic.Demonstration.load(args.demo)
     drawn = spec.perturbation_model().draw(args.seed)
     c, s = np.cos(-drawn.dyaw), np.sin(-drawn.dyaw)

@@ -567,21 +567,23 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
 
 def measure_throughput(demo: str | Path, out: str | Path, *, trials: int = 2, worker_counts: Sequence[int] = (1, 2),
                        condition: str = "normal", first_seed: int = 0, trial_function=None,
-                       perception: str | None = None) -> dict:
+                       options=None) -> dict:
     """Run the same `trials` trials (no cache) once per worker count; the wall time includes starting
     the worker processes. Also reports the mean CPU time per trial and the speed-up it implies on
     idle cores (`cpu_bound_speedup_*`), and the load average (the wall-clock figures are only
     meaningful on an otherwise idle machine). Writes benchmark.json and benchmark.png in `out`.
     trial_function: the experiments' trial function (default: the simulation,
-    `dlomimic.experiments.run_execution_trial`)."""
+    `dlomimic.experiments.run_execution_trial`); options: the executions' (a TrialOptions; None:
+    the paper's)."""
     from .experiments.executors import run_trials
-    from .experiments.trials import paired_specs, run_execution_trial
+    from .experiments.trials import TrialOptions, paired_specs, run_execution_trial
     from .plots import plot_benchmark
 
     trial_function = run_execution_trial if trial_function is None else trial_function
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = paired_specs(demo, [condition], trials, first_seed=first_seed, perception=perception)
+    specs = paired_specs(demo, [condition], trials, first_seed=first_seed,
+                         options=TrialOptions() if options is None else options)
     figures: dict = {"trial_function": f"{trial_function.__module__}.{trial_function.__qualname__}",
                      "trials": trials, "condition": condition, "cpus": os.cpu_count(),
                      "machine": f"{platform.node()} {platform.machine()}"}

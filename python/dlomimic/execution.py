@@ -36,11 +36,10 @@ The options come as three typed values: `PerturbationModel` (the error model),
 """
 from __future__ import annotations
 
-import copy
 import os
 from dataclasses import replace
 
-from ._core import ParameterError, TaskPlan, TaskRunnerParams
+from ._core import ParameterError, TaskPlan
 from . import sim as _sim
 from .demonstration import Demonstration, check_target
 from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions,
@@ -121,27 +120,10 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     simulator = _sim.Simulator(scene_params)
     simulator.set_base_offset(drawn.dx, drawn.dy, drawn.dyaw)
     simulator.reset()
-    rp = copy.copy(control.runner_params) if control.runner_params is not None else TaskRunnerParams()
-    rp.admittance = control.admittance(condition)
-    if control.time_warp is not None:
-        tw = control.time_warp
-        rp.delta_tau, rp.delta_tau_min, rp.p_tau = tw.delta_tau, tw.delta_tau_min, tw.p_tau
+    rp = control.runner_params_for(condition)
     demo_duration = task.steps[-1].end - task.steps[0].start
     rp.timeout = run.timeout if run.timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000
-    rp.replay = control.replay
-    if control.grasp_retries is not None:
-        rp.grasp_retries = control.grasp_retries
-    if control.grasp_contact_force is not None:
-        rp.grasp.contact_force = float(control.grasp_contact_force)  # rp is a copy: in place
-    if control.internal_force_band is not None:
-        band = copy.copy(rp.internal_force_band)  # runner_params' gain and limits
-        band.enabled = True
-        band.lower, band.upper = control.internal_force_band
-        rp.internal_force_band = band
-    if control.register_references is not None:
-        rp.register_references = control.register_references
-    rp.absolute_carry = control.carry == "absolute"
     robot = _sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
     if run.perception == "oracle":
         locator = OracleLocator(simulator)

@@ -2,8 +2,9 @@
 (`dlomimic.perturbation.PerturbationModel`):
 
 - `ControlOptions`: what the robot's controller does: the admittance parameters (Table I's
-  condition unless given), the time warp of eq. (4), the carry of a Grasp, the replay baseline, the
-  passivity mode, the task runner's parameters;
+  condition unless given, or some of its fields overridden by name), the time warp of eq. (4), the
+  carry of a Grasp, the replay baseline, the passivity mode, the task runner's parameters; it
+  applies itself to the task runner's parameters (`ControlOptions.runner_params_for`);
 - `RunOptions`: how the run is carried out and kept: perception, recording, progress bar, time
   limit. (No real-time pacing: the simulated robot runs as fast as it can, slower than real time
   on a loaded machine, where pacing would only report overruns; `run_plan(realtime=True)` paces a
@@ -15,14 +16,16 @@ here, once; this module loads no simulator (the experiments and the command line
 """
 from __future__ import annotations
 
+import copy
 import math
 import os
 from dataclasses import dataclass
+from typing import Iterator, Mapping
 
 from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
 
-__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ControlOptions", "RunOptions",
-           "with_passivity", "force_band"]
+__all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ADMITTANCE_FIELDS",
+           "TIME_WARP_FIELDS", "Overrides", "ControlOptions", "RunOptions", "with_passivity", "force_band"]
 
 #: The admittance conditions of Table I (`AdmittanceParams.paper`).
 CONDITIONS = ("zero", "normal", "high")
@@ -35,6 +38,57 @@ PERCEPTIONS = ("vision", "oracle")
 #: The vision's tube-axis estimates (dlomimic.perception.AXIS_ESTIMATORS, spelled out so that this
 #: module loads no perception; a test keeps them equal), the default first.
 VISION_AXES = ("marker", "tube")
+#: Scalar admittance parameters that may be overridden by name (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
+ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
+#: Time-warp parameters that may be overridden by name (eq. 4) [samples per cycle, samples per cycle, 1/m].
+TIME_WARP_FIELDS = ("delta_tau", "delta_tau_min", "p_tau")
+#: Fields that define a condition in Table I; the others keep their documented defaults
+#: (k_min = 0.1 k, d_min = 0.5 d), so overriding k also scales the saturation bound.
+TABLE1_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k")
+
+
+class Overrides(Mapping):
+    """Named absolute values that replace fields of a default (Table I's condition, the paper's
+    time warp): a read-only, hashable mapping of finite floats in name order. Unknown names and
+    values other than finite numbers raise ParameterError naming `owner`."""
+
+    __slots__ = ("_items",)
+
+    def __init__(self, values: Mapping[str, float], valid: tuple[str, ...], what: str, owner: str):
+        for name, value in values.items():
+            if name not in valid:
+                raise ParameterError(f"{owner}: unknown {what} parameter {name!r}; valid: {', '.join(valid)}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"{owner}: parameter {name} must be a finite number; got {value!r}")
+        self._items = tuple((name, float(values[name])) for name in sorted(values))
+
+    def __getitem__(self, name: str) -> float:
+        for key, value in self._items:
+            if key == name:
+                return value
+        raise KeyError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return (name for name, _ in self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __hash__(self) -> int:
+        return hash(self._items)
+
+    def __repr__(self) -> str:
+        return repr(dict(self._items))
+
+    def __reduce__(self):
+        return _overrides, (dict(self._items),)
+
+
+def _overrides(values: dict) -> Overrides:
+    """Unpickles an Overrides (its names were checked when it was made)."""
+    result = Overrides.__new__(Overrides)
+    result._items = tuple(sorted(values.items()))
+    return result
 
 
 def _check_type(owner: str, name: str, value, kind, what: str) -> None:
@@ -64,10 +118,12 @@ def force_band(owner: str, value, separator: str = ", ") -> tuple[float, float] 
 class ControlOptions:
     """What the controller of an execution does (the defaults are the paper's)."""
 
-    #: the variable admittance's parameters; None: `AdmittanceParams.paper(condition)` (Table I)
-    params: AdmittanceParams | None = None
-    #: eq. (4)'s delta_tau, delta_tau_min, p_tau; None: the runner's (the paper's 1.2, 0.2, 10)
-    time_warp: TimeWarp | None = None
+    #: the variable admittance's parameters; a mapping {name: absolute value} (ADMITTANCE_FIELDS)
+    #: overrides those fields of `AdmittanceParams.paper(condition)`; None: Table I's condition
+    params: AdmittanceParams | Mapping[str, float] | None = None
+    #: eq. (4)'s delta_tau, delta_tau_min, p_tau; a mapping (TIME_WARP_FIELDS) overrides those of
+    #: the paper's; None: the runner's (the paper's 1.2, 0.2, 10)
+    time_warp: TimeWarp | Mapping[str, float] | None = None
     #: a Grasp's carry and a moving Support: "relative" repeats the demonstrated displacement from
     #: where the arm really is; "absolute" goes to the demonstrated end pose in the base frame
     carry: str = "relative"
@@ -98,8 +154,14 @@ class ControlOptions:
     runner_params: TaskRunnerParams | None = None
 
     def __post_init__(self) -> None:
-        _check_type("ControlOptions", "params", self.params, AdmittanceParams, "a dlomimic.AdmittanceParams")
-        _check_type("ControlOptions", "time_warp", self.time_warp, TimeWarp, "a dlomimic.TimeWarp")
+        for name, valid, what in (("params", ADMITTANCE_FIELDS, "admittance"), ("time_warp", TIME_WARP_FIELDS, "time-warp")):
+            value = getattr(self, name)
+            if isinstance(value, Mapping):  # no override is the default itself
+                object.__setattr__(self, name, Overrides(value, valid, what, f"ControlOptions.{name}") or None)
+        _check_type("ControlOptions", "params", self.params, (AdmittanceParams, Overrides),
+                    "a dlomimic.AdmittanceParams, a mapping of overrides")
+        _check_type("ControlOptions", "time_warp", self.time_warp, (TimeWarp, Overrides),
+                    "a dlomimic.TimeWarp, a mapping of overrides")
         _check_type("ControlOptions", "runner_params", self.runner_params, TaskRunnerParams,
                     "a dlomimic.core.TaskRunnerParams")
         if self.carry not in CARRY_MODES:
@@ -122,8 +184,47 @@ class ControlOptions:
 
     def admittance(self, condition: str) -> AdmittanceParams:
         """The admittance parameters of an execution in `condition`, with the passivity mode."""
-        return with_passivity(self.params if self.params is not None else AdmittanceParams.paper(condition),
-                              self.passivity)
+        params = self.params
+        if params is None or isinstance(params, Overrides):
+            paper = AdmittanceParams.paper(condition)
+            if params is None:
+                params = paper
+            else:
+                values = {name: float(getattr(paper, name)) for name in TABLE1_FIELDS} | dict(params)
+                params = AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form,
+                                          passivity=self.passivity or paper.passivity)
+        return with_passivity(params, self.passivity)
+
+    def warp(self) -> TimeWarp | None:
+        """The time warp of eq. (4): `time_warp` itself, the paper's with the overrides, or None
+        (the runner's own)."""
+        if isinstance(self.time_warp, Overrides):
+            paper = TimeWarp()
+            return TimeWarp(**({name: float(getattr(paper, name)) for name in TIME_WARP_FIELDS} | dict(self.time_warp)))
+        return self.time_warp
+
+    def runner_params_for(self, condition: str) -> TaskRunnerParams:
+        """The task runner's parameters of an execution in `condition`: a copy of `runner_params`
+        (or the defaults) with every field of these options applied."""
+        rp = copy.copy(self.runner_params) if self.runner_params is not None else TaskRunnerParams()
+        rp.admittance = self.admittance(condition)
+        warp = self.warp()
+        if warp is not None:
+            rp.delta_tau, rp.delta_tau_min, rp.p_tau = warp.delta_tau, warp.delta_tau_min, warp.p_tau
+        rp.replay = self.replay
+        if self.grasp_retries is not None:
+            rp.grasp_retries = self.grasp_retries
+        if self.grasp_contact_force is not None:
+            rp.grasp.contact_force = float(self.grasp_contact_force)  # rp is a copy: in place
+        if self.internal_force_band is not None:
+            band = copy.copy(rp.internal_force_band)  # runner_params' gain and limits
+            band.enabled = True
+            band.lower, band.upper = self.internal_force_band
+            rp.internal_force_band = band
+        if self.register_references is not None:
+            rp.register_references = self.register_references
+        rp.absolute_carry = self.carry == "absolute"
+        return rp
 
 
 @dataclass(frozen=True)

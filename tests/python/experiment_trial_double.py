@@ -26,7 +26,7 @@ FORCE_LIMIT = 25.0  # [N]
 
 def perturbation(spec) -> dict:
     rng = np.random.default_rng(spec.seed)
-    magnitude = 0.01 if spec.base_error is None else spec.base_error
+    magnitude = spec.perturbation_model().base_error
     angle = rng.uniform(0.0, 2.0 * math.pi)
     return {"dx": magnitude * math.cos(angle), "dy": magnitude * math.sin(angle),
             "dyaw": float(rng.uniform(-0.01, 0.01)), "tracking_noise": float(rng.normal(0.0, 0.1))}
@@ -101,8 +101,8 @@ def threshold_outcome(spec, inserts: bool) -> dict:
     """A trial line's result with `execute`'s fields: success or, for a failure, a location that
     depends on how far beyond the tolerance the error is (a safety stop in the left re-grasp, a lost
     support, or the plan done without constraint 2)."""
-    error = 0.01 if spec.base_error is None else spec.base_error
-    beyond = error - TOLERANCE_STEP * known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    error = spec.perturbation_model().base_error
+    beyond = error - TOLERANCE_STEP * known_tolerance_index(spec.condition, spec.seed, spec.perturbation_model().direction)
     result = {"constraint_1": True, "constraint_2": True, "success": True, "time_s": 100.0 + 100.0 * error,
               "peak_force_n": 30.0 + 100.0 * error, "reason": "done", "status": "done", "seed": spec.seed,
               "condition": spec.condition, "safety_stop": None, "stop_step": None, "stop_state": None,
@@ -121,14 +121,14 @@ def threshold_outcome(spec, inserts: bool) -> dict:
 
 def threshold_trial(spec) -> dict:
     """Inserts iff the base error is at most the known tolerance (monotone in the error)."""
-    error = 0.01 if spec.base_error is None else spec.base_error
-    k = known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    error = spec.perturbation_model().base_error
+    k = known_tolerance_index(spec.condition, spec.seed, spec.perturbation_model().direction)
     return threshold_outcome(spec, error <= k * TOLERANCE_STEP + 1e-9)
 
 
 def island_trial(spec) -> dict:
     """Not monotone: inserts up to the known tolerance and again at exactly 20 mm beyond it."""
-    error = 0.01 if spec.base_error is None else spec.base_error
-    k = known_tolerance_index(spec.condition, spec.seed, spec.error_direction)
+    error = spec.perturbation_model().base_error
+    k = known_tolerance_index(spec.condition, spec.seed, spec.perturbation_model().direction)
     island = abs(error - (k + 4) * TOLERANCE_STEP) < 1e-9
     return threshold_outcome(spec, error <= k * TOLERANCE_STEP + 1e-9 or island)

@@ -14,6 +14,7 @@ from dlomimic import execution
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.perturbation import DEPTH_NOISE, PerturbationModel
 from dlomimic.sim import SENSOR_PRESETS
+from dlomimic.experiments.trials import TrialOptions
 
 
 def test_the_default_camera_is_two_millimetres_of_gaussian_noise():
@@ -36,15 +37,15 @@ def test_a_sensor_brings_its_own_noise_and_leaves_the_base_error_alone():
 def test_a_bad_camera_is_refused_by_name(fields, message):
     with pytest.raises(dlomimic.ParameterError, match=message):
         PerturbationModel(**fields)
-    with pytest.raises(dlomimic.ParameterError, match=message.replace("PerturbationModel", "TrialSpec")):
-        TrialSpec(demo="d.h5", condition="normal", seed=0, **fields)
+    with pytest.raises(dlomimic.ParameterError, match=message):
+        TrialSpec.from_dict(dict(demo="d.h5", condition="normal", seed=0, **fields))
 
 
 def test_the_key_has_the_camera_only_when_it_is_not_the_default():
     plain = TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64)
-    assert TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, depth_noise=0.002).key == plain.key
+    assert TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, options=TrialOptions(perturbation=PerturbationModel(depth_noise=0.002))).key == plain.key
     for fields in ({"depth_noise": 0.0}, {"depth_noise": 0.004}, {"sensor": "kinect_v1"}):
-        spec = TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, **fields)
+        spec = TrialSpec.from_dict(dict(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, **fields))
         assert json.loads(spec.key) == json.loads(plain.key) | fields
         drawn = spec.perturbation_model().draw(3)
         assert drawn.sensor == fields.get("sensor") and (

@@ -10,6 +10,8 @@ import pytest
 import dlomimic
 from dlomimic.experiments import TrialSpec
 from dlomimic.perturbation import Perturbation, PerturbationModel
+from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.experiments.trials import TrialOptions
 
 
 @pytest.mark.parametrize("make, text", [
@@ -21,8 +23,12 @@ from dlomimic.perturbation import Perturbation, PerturbationModel
     (lambda: dlomimic.ControlOptions(carry="both"), "ControlOptions.carry must be one of relative, absolute; got 'both'"),
     (lambda: dlomimic.ControlOptions(passivity="on"), "ControlOptions.passivity must be one of off, tank or None; got 'on'"),
     (lambda: dlomimic.ControlOptions(replay="yes"), "ControlOptions.replay must be True or False, got 'yes'"),
-    (lambda: dlomimic.ControlOptions(params={"k": 400}), "ControlOptions.params must be a dlomimic.AdmittanceParams or None, got dict"),
-    (lambda: dlomimic.ControlOptions(time_warp=1.2), "ControlOptions.time_warp must be a dlomimic.TimeWarp or None, got float"),
+    (lambda: dlomimic.ControlOptions(params=400), "ControlOptions.params must be a dlomimic.AdmittanceParams, a mapping "
+     "of overrides or None, got int"),
+    (lambda: dlomimic.ControlOptions(params={"stiffness": 400}), "ControlOptions.params: unknown admittance parameter "
+     "'stiffness'; valid: m, d, k, p_m, p_d, p_k, k_min, d_min"),
+    (lambda: dlomimic.ControlOptions(time_warp=1.2), "ControlOptions.time_warp must be a dlomimic.TimeWarp, a mapping of "
+     "overrides or None, got float"),
     (lambda: dlomimic.ControlOptions(grasp_retries=1.5), "ControlOptions.grasp_retries must be an int >= 0 or None, got 1.5"),
     (lambda: dlomimic.ControlOptions(grasp_contact_force=float("inf")),
      "ControlOptions.grasp_contact_force must be a finite number of N >= 0 or None, got inf"),
@@ -80,13 +86,12 @@ def test_the_admittance_of_a_condition():
 
 
 def test_a_trial_spec_builds_the_values_of_its_fields():
-    spec = TrialSpec(demo="d.h5", condition="replay", seed=2, base_error=0.04, error_direction="x",
-                     carry="absolute", perception="oracle", record="r.h5", passivity="tank", params={"k": 300.0},
-                     time_warp={"p_tau": 5.0})
+    spec = TrialSpec(demo="d.h5", condition="replay", seed=2, options=TrialOptions(perturbation=PerturbationModel(base_error=0.04, direction="x"), control=ControlOptions(carry="absolute", passivity="tank", params={"k": 300.0}, time_warp={"p_tau": 5.0}), run=RunOptions(perception="oracle")), record="r.h5")
     assert spec.perturbation_model() == PerturbationModel(base_error=0.04, direction="x")
     control = spec.control_options()
     assert (control.carry, control.replay, control.passivity) == ("absolute", True, "tank")
-    assert control.params.k == 300.0 and control.params.passivity == "tank" and control.time_warp.p_tau == 5.0
+    admittance = control.admittance(spec.execution_condition)
+    assert admittance.k == 300.0 and admittance.passivity == "tank" and control.warp().p_tau == 5.0
     assert spec.run_options() == dlomimic.RunOptions(perception="oracle", record="r.h5")
     assert spec.execution_condition == "normal"  # the replay baseline runs Table I's normal
     plain = TrialSpec(demo="d.h5", condition="high", seed=2)
@@ -156,33 +161,31 @@ def test_an_internal_force_band_is_checked_and_named():
 
 def test_a_trial_spec_carries_the_compliant_phases_into_its_key_and_control():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
-    paper = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, grasp_retries=0,
-                      grasp_contact_force=0.0)
+    paper = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, options=TrialOptions(control=ControlOptions(grasp_retries=0, grasp_contact_force=0.0)))
     assert paper.key == plain.key  # 0 is the paper's behaviour: the cached trials stay valid
-    compliant = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, grasp_retries=2,
-                          grasp_contact_force=15)
+    compliant = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, options=TrialOptions(control=ControlOptions(grasp_retries=2, grasp_contact_force=15)))
     assert compliant.key != plain.key
     control = compliant.control_options()
     assert (control.grasp_retries, control.grasp_contact_force) == (2, 15.0)
     assert (plain.control_options().grasp_retries, plain.control_options().grasp_contact_force) == (None, None)
     assert TrialSpec.from_dict(compliant.to_dict()) == compliant
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.grasp_retries must be an int >= 0 or None; got -1$"):
-        TrialSpec(demo="d.h5", condition="normal", seed=2, grasp_retries=-1)
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.grasp_retries must be an int >= 0 or None, got -1$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, options=TrialOptions(control=ControlOptions(grasp_retries=-1)))
 
 
 def test_a_trial_spec_keys_the_internal_force_band_only_when_set():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
     assert "internal_force_band" not in plain.key  # the committed trial lines keep their keys
-    banded = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, internal_force_band=[-10, 10])
-    assert banded.internal_force_band == (-10.0, 10.0)
+    banded = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, options=TrialOptions(control=ControlOptions(internal_force_band=[-10, 10])))
+    assert banded.control_options().internal_force_band == (-10.0, 10.0)
     assert '"internal_force_band":[-10.0,10.0]' in banded.key and banded.key != plain.key
     assert banded.control_options().internal_force_band == (-10.0, 10.0)
     assert plain.control_options().internal_force_band is None
     assert TrialSpec.from_dict(json.loads(json.dumps(banded.to_dict()))) == banded  # a trial line's list
     assert "internal_force_band (-10.0, 10.0)" in repr(banded)
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.internal_force_band must be \(lower, upper\): two "
-                                                      r"finite forces \[N\] with lower <= upper, or None; got \(5, 1\)$"):
-        TrialSpec(demo="d.h5", condition="normal", seed=2, internal_force_band=(5, 1))
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.internal_force_band must be \(lower, upper\): two "
+                                                      r"finite forces \[N\] with lower <= upper, or None, got \(5, 1\)$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, options=TrialOptions(control=ControlOptions(internal_force_band=(5, 1))))
 
 
 def test_the_reference_registration_reaches_the_task_runner(monkeypatch):
@@ -202,11 +205,11 @@ def test_the_reference_registration_reaches_the_task_runner(monkeypatch):
 
 def test_a_trial_spec_keys_the_registration_only_when_on():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64)
-    off = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, register_references=False)
-    on = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, register_references=True)
+    off = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, options=TrialOptions(control=ControlOptions(register_references=False)))
+    on = TrialSpec(demo="d.h5", condition="normal", seed=2, demo_sha256="0" * 64, options=TrialOptions(control=ControlOptions(register_references=True)))
     assert off.key == plain.key and "register_references" not in plain.key  # the committed lines keep their keys
     assert '"register_references":true' in on.key
     assert on.control_options().register_references is True and plain.control_options().register_references is None
     assert TrialSpec.from_dict(on.to_dict()) == on
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.register_references must be True or False, got 1$"):
-        TrialSpec(demo="d.h5", condition="normal", seed=2, register_references=1)
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.register_references must be True or False, got 1$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=2, options=TrialOptions(control=ControlOptions(register_references=1)))

@@ -32,6 +32,9 @@ from dlomimic import ParameterError
 import experiment_trial_double
 from experiment_trial_double import wall_insertion_trial
 from figure_data import assert_written, cell, errorbars_of, spy_on_figures
+from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.perturbation import PerturbationModel
+from dlomimic.experiments.trials import TrialOptions
 
 TESTS = Path(__file__).resolve().parent
 SHA = "0" * 64  # a fixed demo digest: the trial double does not read the demonstration
@@ -120,14 +123,14 @@ def test_trial_spec_validation_names_the_field():
     with pytest.raises(dlomimic.ParameterError, match=r"seed must be a non-negative int; got -1"):
         TrialSpec(demo="d", condition="zero", seed=-1)
     with pytest.raises(dlomimic.ParameterError, match=r"unknown admittance parameter 'stiffness'"):
-        TrialSpec(demo="d", condition="zero", seed=0, params={"stiffness": 1.0})
-    with pytest.raises(dlomimic.ParameterError, match=r"base_error must be >= 0 m; got -0.1"):
-        TrialSpec(demo="d", condition="zero", seed=0, base_error=-0.1)
-    with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y, x\+, x- or None; "
-                                                      r"got 'up'"):
-        TrialSpec(demo="d", condition="zero", seed=0, error_direction="up")
-    with pytest.raises(dlomimic.ParameterError, match=r"carry must be one of relative, absolute or None; got 'x'"):
-        TrialSpec(demo="d", condition="zero", seed=0, carry="x")
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(params={"stiffness": 1.0})))
+    with pytest.raises(dlomimic.ParameterError, match=r"^PerturbationModel.base_error must be finite and >= 0, got -0.1$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(perturbation=PerturbationModel(base_error=-0.1)))
+    with pytest.raises(dlomimic.ParameterError, match=r"^PerturbationModel.direction must be one of box, radial, x, y, x\+, x-; "
+                                                      r"got 'up'$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(perturbation=PerturbationModel(direction="up")))
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.carry must be one of relative, absolute; got 'x'$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(carry="x")))
     with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
         paired_specs("d", ["zero"], 0, demo_sha256=SHA)
     with pytest.raises(dlomimic.ParameterError, match=r"cannot read the demonstration '/nonexistent.h5'"):
@@ -139,7 +142,7 @@ def test_key_ignores_paths_but_not_overrides():
     b = TrialSpec(demo="/elsewhere/b.h5", condition="normal", seed=3, demo_sha256=SHA)
     assert a.key == b.key
     assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256="1" * 64).key
-    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, params={"k": 400.0}).key
+    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(params={"k": 400.0}))).key
     assert TrialSpec.from_dict(json.loads(json.dumps(a.to_dict()))) == a
 
 
@@ -149,14 +152,16 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
 
     assert trials.ERROR_DIRECTIONS == execution.ERROR_DIRECTIONS
     assert trials.CARRY_MODES == execution.CARRY_MODES
-    plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02)
-    assert "error_direction" not in plain.key  # keys cached before the option existed stay valid
-    keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02,
-                      error_direction=d).key for d in execution.ERROR_DIRECTIONS}
-    assert len(keys | {plain.key}) == len(execution.ERROR_DIRECTIONS) + 1
-    carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02, carry=c).key
+    paper = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA)
+    assert "error_direction" not in paper.key and json.loads(paper.key)["base_error"] is None  # Table II's keys
+    plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA,
+                      options=TrialOptions(perturbation=PerturbationModel(base_error=0.02)))
+    assert json.loads(plain.key)["error_direction"] == "box"  # a base error of its own comes with its shape
+    keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(perturbation=PerturbationModel(base_error=0.02, direction=d))).key for d in execution.ERROR_DIRECTIONS}
+    assert len(keys) == len(execution.ERROR_DIRECTIONS) and plain.key in keys
+    carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(perturbation=PerturbationModel(base_error=0.02), control=ControlOptions(carry=c))).key
                for c in execution.CARRY_MODES}
-    assert len(carried | {plain.key}) == 3
+    assert len(carried | {plain.key}) == 2  # relative is the default carry: the same trial
     calls = []
 
     class Result:
@@ -168,8 +173,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
         return Result()
 
     monkeypatch.setattr(execution, "execute", fake_execute)
-    out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, base_error=0.03,
-                                               error_direction="x", carry="absolute"))
+    out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, options=TrialOptions(perturbation=PerturbationModel(base_error=0.03, direction="x"), control=ControlOptions(carry="absolute"))))
     assert out["success"] is False and out["condition"] == "replay"
     condition, seed, options = calls[-1]
     assert (condition, seed, options["perturbation"].base_error, options["perturbation"].direction,
@@ -182,7 +186,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     seen = []
 
     def recorder(spec):
-        seen.append(spec.error_direction)
+        seen.append(spec.perturbation_model().direction)
         return wall_insertion_trial(spec)
 
     demo = tmp_path / "demo.h5"
@@ -195,7 +199,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
 
 
 def test_overrides_build_the_core_objects():
-    spec = TrialSpec(demo="d", condition="zero", seed=0, params={"k": 200.0}, time_warp={"p_tau": 5.0})
+    spec = TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(params={"k": 200.0}, time_warp={"p_tau": 5.0})))
     params = admittance_params(spec)
     paper = dlomimic.AdmittanceParams.paper("zero")
     assert (params.k, params.m, params.d, params.p_k, params.p_d) == (200.0, paper.m, paper.d, 0.0, 0.0)
@@ -700,10 +704,10 @@ def test_robustness_reports_mcnemar_against_normal_per_magnitude(tmp_path):
     text = (tmp_path / "r" / "robustness.md").read_text()
     assert "| error [mm] | comparison | pairs |" in text
     for m in magnitudes:
-        normal = [threshold_trial(TrialSpec("d", "normal", s, base_error=m, error_direction="x+"))["success"]
+        normal = [threshold_trial(TrialSpec("d", "normal", s, options=TrialOptions(perturbation=PerturbationModel(base_error=m, direction="x+"))))["success"]
                   for s in range(8)]
         for other in ("high", "replay"):
-            mine = [threshold_trial(TrialSpec("d", other, s, base_error=m, error_direction="x+"))["success"]
+            mine = [threshold_trial(TrialSpec("d", other, s, options=TrialOptions(perturbation=PerturbationModel(base_error=m, direction="x+"))))["success"]
                     for s in range(8)]
             n_ab, n_ba, p = mcnemar_exact(normal, mine)
             (row,) = [line for line in text.splitlines() if line.startswith(f"| {m * 1000:g} | normal vs {other} | 8 |")]
@@ -790,11 +794,11 @@ def test_worker_processes_run_one_thread_per_library(monkeypatch):
 
 def test_perception_is_part_of_the_key_only_when_given():
     plain = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA)
-    oracle = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA, perception="oracle")
+    oracle = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA, options=TrialOptions(run=RunOptions(perception="oracle")))
     assert "perception" not in plain.key and '"perception":"oracle"' in oracle.key
-    with pytest.raises(dlomimic.ParameterError, match=r"perception must be 'vision', 'oracle' or None; got 'eyes'"):
-        TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
-    assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.perception must be 'vision' or 'oracle'; got 'eyes'$"):
+        TrialSpec(demo="d", condition="normal", seed=0, options=TrialOptions(run=RunOptions(perception="eyes")))
+    assert {s.run_options().perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, options=TrialOptions(run=RunOptions(perception="oracle")))} == {"oracle"}
 
 
 # --- Ctrl-C and the bound on --workers (the command as a user runs it) ----------------------------
@@ -945,8 +949,7 @@ def test_trial_records_have_short_reprs(tmp_path):
                         r"peak force \d+\.\d N, (finished|timeout); wall \d+\.\d s\)", text), text
     assert record.to_dict() == json.loads(json.dumps(record)) and type(record.to_dict()) is dict
     assert repr(table[0]) == "TrialSpec(normal, seed 0, demo.h5)"
-    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, params={"k": 200.0}, base_error=0.04,
-                          error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
+    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, options=TrialOptions(perturbation=PerturbationModel(base_error=0.04, direction="x"), control=ControlOptions(params={"k": 200.0})))) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
 
 
 def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
@@ -986,13 +989,13 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
 
     assert trials.PASSIVITY_MODES == execution.PASSIVITY_MODES
     plain = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA)
-    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="off")
-    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="tank")
+    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(passivity="off")))
+    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(passivity="tank")))
     # "off" computes what runs before the option did, so it shares their key (their cache stays valid)
-    assert off.key == plain.key and off.passivity is None and "passivity" not in plain.key
+    assert off.key == plain.key and off.control_options().passivity is None and "passivity" not in plain.key
     assert tank.key != plain.key and '"passivity":"tank"' in tank.key
     with pytest.raises(dlomimic.ParameterError, match=r"passivity must be one of off, tank or None; got 'on'"):
-        TrialSpec(demo="d", condition="zero", seed=0, passivity="on")
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(passivity="on")))
     calls = []
 
     class Result:
@@ -1009,7 +1012,7 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
     trials.run_execution_trial(plain)
     assert calls[-1]["control"].passivity is None
     # with overrides the rebuilt params carry the mode too
-    swept = TrialSpec(demo="a.h5", condition="high", seed=3, params={"p_m": 2500.0}, passivity="tank")
+    swept = TrialSpec(demo="a.h5", condition="high", seed=3, options=TrialOptions(control=ControlOptions(params={"p_m": 2500.0}, passivity="tank")))
     assert trials.admittance_params(swept).passivity == "tank"
 
 

@@ -13,6 +13,7 @@ from dlomimic.cli import main
 from dlomimic.cli.text import scene_overrides
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.scene import execution_scene
+from dlomimic.experiments.trials import TrialOptions
 
 SHA = "0" * 64
 
@@ -44,11 +45,11 @@ def test_the_command_line_reads_factors_of_the_demonstrations_value():
 def test_the_key_has_the_scene_only_when_set():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=1, demo_sha256=SHA)
     assert "scene" not in json.loads(plain.key)
-    assert TrialSpec(demo="d.h5", condition="normal", seed=1, demo_sha256=SHA, scene={}).key == plain.key
-    gap = TrialSpec(demo="d.h5", condition="normal", seed=1, demo_sha256=SHA, scene={"wall_gap": 0.045})
+    assert TrialSpec(demo="d.h5", condition="normal", seed=1, demo_sha256=SHA, options=TrialOptions(scene={})).key == plain.key
+    gap = TrialSpec(demo="d.h5", condition="normal", seed=1, demo_sha256=SHA, options=TrialOptions(scene={"wall_gap": 0.045}))
     assert json.loads(gap.key) == json.loads(plain.key) | {"scene": {"wall_gap": 0.045}}
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.scene: unknown SceneParams field 'gap'"):
-        TrialSpec(demo="d.h5", condition="normal", seed=1, scene={"gap": 0.045})
+    with pytest.raises(dlomimic.ParameterError, match=r"^TrialOptions.scene: unknown SceneParams field 'gap'"):
+        TrialSpec(demo="d.h5", condition="normal", seed=1, options=TrialOptions(scene={"gap": 0.045}))
 
 
 def test_execute_set_reaches_the_simulator_and_the_recording(demo_path, tmp_path, capsys):

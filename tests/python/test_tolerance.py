@@ -23,6 +23,8 @@ from dlomimic.cli.text import parse_grid
 
 from experiment_trial_double import TOLERANCE_STEP, island_trial, known_tolerance_index, threshold_trial
 from figure_data import assert_written, spy_on_figures
+from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.experiments.trials import TrialOptions
 
 CONDITIONS = ("zero", "normal", "high", "replay")
 DIRECTIONS = ("x+", "x-")
@@ -142,11 +144,11 @@ def test_tolerance_and_robustness_share_their_trial_lines(demo, tmp_path):
                            progress=False)
     # Every unit's first probe is 40 mm, which the robustness run holds: not run again.
     ran = [TrialSpec.from_dict(line["spec"]) for line in lines(out / "trials.jsonl") if line["key"] in tolerance.keys]
-    assert all(spec.base_error != 0.04 for spec in ran)
+    assert all(spec.perturbation_model().base_error != 0.04 for spec in ran)
     assert not set(tolerance.keys) & set(robustness.keys)
     assert all(u.tolerance_index == expected_index("normal", u.seed, "x+") for u in report.units)
     # And the other way: a robustness run at errors the bisections probed runs nothing.
-    probed = sorted({TrialSpec.from_dict(line["spec"]).base_error for line in lines(out / "trials.jsonl")
+    probed = sorted({TrialSpec.from_dict(line["spec"]).perturbation_model().base_error for line in lines(out / "trials.jsonl")
                      if TrialSpec.from_dict(line["spec"]).seed == 0})
     again = Counting()
     run_robustness(demo, out, magnitudes=probed, conditions=["normal"], trials=1, direction="x+",
@@ -264,17 +266,16 @@ def test_report_counts_failures_by_location(demo, tmp_path):
 def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
     out = tmp_path / "t"
     run_tolerance(demo, out, conditions=("normal", "high"), trials=4, trial_function=threshold_trial, progress=False)
-    report = run_tolerance(demo, out, conditions=("high",), trials=4, grasp_retries=2, grasp_contact_force=20.0,
-                           trial_function=threshold_trial, progress=False)
+    report = run_tolerance(demo, out, conditions=("high",), trials=4, options=TrialOptions(control=ControlOptions(grasp_retries=2, grasp_contact_force=20.0)), trial_function=threshold_trial, progress=False)
     labels = [v.label for v in report.variants]
     assert labels == ["normal", "high", "high (retries 2, contact 20 N)"]
     compliant = report.variants[2]
     assert compliant.reference == report.variants[0]
     assert report.wilcoxon(compliant, "x+").pairs == 4
-    assert Variant(condition="zero", perception="oracle").reference == Variant(condition="normal", perception="oracle")
-    banded = run_tolerance(demo, out, conditions=("normal",), trials=4, internal_force_band=(-10, 10),
-                           trial_function=threshold_trial, progress=False)
-    variant = [v for v in banded.variants if v.internal_force_band is not None]
+    oracle = TrialOptions(run=RunOptions(perception="oracle"))
+    assert Variant(condition="zero", options=oracle).reference == Variant(condition="normal", options=oracle)
+    banded = run_tolerance(demo, out, conditions=("normal",), trials=4, options=TrialOptions(control=ControlOptions(internal_force_band=(-10, 10))), trial_function=threshold_trial, progress=False)
+    variant = [v for v in banded.variants if v.options.control.internal_force_band is not None]
     assert [v.label for v in variant] == ["normal (band -10, 10 N)"]
     assert variant[0].reference == report.variants[0]  # compared with the paper's normal
 
@@ -388,8 +389,8 @@ def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, t
 def _inserts_only_off_zero_towards_the_testbed(spec):
     """A stand-in of the offset layout's normal: x+ inserts for 0 < r <= 20 mm, nothing else does
     (at r = 0 it fails, whatever the sign: the same execution)."""
-    r = spec.base_error
-    ok = spec.error_direction == "x+" and 1e-9 < r <= 0.02 + 1e-9
+    r = spec.perturbation_model().base_error
+    ok = spec.perturbation_model().direction == "x+" and 1e-9 < r <= 0.02 + 1e-9
     return {"constraint_1": ok, "constraint_2": ok, "success": ok, "status": "done", "reason": "done",
             "time_s": 100.0, "peak_force": 10.0, "peak_force_n": 10.0, "message": "stand-in"}
 
@@ -414,7 +415,7 @@ def test_the_zero_error_trial_of_the_other_sign_checks_monotonicity(demo, tmp_pa
 def _registered_always_inserts(spec):
     """threshold_trial, except that a registered trial inserts at every error."""
     result = threshold_trial(spec)
-    if spec.register_references:
+    if spec.control_options().register_references:
         result = result | {"constraint_1": True, "constraint_2": True, "success": True}
     return result
 
@@ -428,8 +429,7 @@ def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path)
     (row,) = read_tolerance_report(out).target()
     target = row["error_m"]
     counting = Counting(_registered_always_inserts)
-    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, progress=False,
-                  grid=(target,), register_references=True)
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, progress=False, grid=(target,), options=TrialOptions(control=ControlOptions(register_references=True)))
     assert len(counting.keys) == 24  # one probe per condition, seed and sign
     run_tolerance(demo, out, conditions=("high",), trials=2, trial_function=threshold_trial, progress=False,
                   grid=(0.0,))  # probed elsewhere only: not among the target's conditions
@@ -458,11 +458,11 @@ def test_cli_param_overrides_and_the_registration_reach_the_trial_lines(demo, tm
                      "--trial-function", "experiment_trial_double:threshold_trial"]) == 0
     specs = [TrialSpec.from_dict(line["spec"]) for line in lines(out / "trials.jsonl")]
     normal = dlomimic.AdmittanceParams.paper("normal")
-    assert len(specs) == 2 and {s.error_direction for s in specs} == set(DIRECTIONS)
+    assert len(specs) == 2 and {s.perturbation_model().direction for s in specs} == set(DIRECTIONS)
     for spec in specs:
-        assert spec.params == {"p_k": pytest.approx(5 * normal.p_k), "p_m": 7.0}
-        assert spec.time_warp == {"p_tau": pytest.approx(0.5 * dlomimic.TimeWarp().p_tau)}
-        assert spec.register_references is True and spec.base_error == 0.03
+        assert spec.control_options().params == {"p_k": pytest.approx(5 * normal.p_k), "p_m": 7.0}
+        assert spec.control_options().time_warp == {"p_tau": pytest.approx(0.5 * dlomimic.TimeWarp().p_tau)}
+        assert spec.control_options().register_references is True and spec.perturbation_model().base_error == 0.03
     assert cli.main(["experiment", "tolerance", "--demo", str(demo), "--param", "q=1"]) == 2
 
 
@@ -472,8 +472,7 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
     the same seeds (observed outcomes where a unit has them, implied ones otherwise)."""
     out = tmp_path / "t"
     run_tolerance(demo, out, conditions=("zero", "normal"), trials=6, trial_function=threshold_trial, progress=False)
-    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=_registered_always_inserts,
-                  progress=False, grid=(0.02,), directions=("x-",), params={"p_k": 10.0}, register_references=True)
+    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=_registered_always_inserts, progress=False, grid=(0.02,), directions=("x-",), options=TrialOptions(control=ControlOptions(params={"p_k": 10.0}, register_references=True)))
     report = read_tolerance_report(out)
     index = DEFAULT_GRID.index(0.02)
     assert report.one_point_errors() == [(index, ("x-",))]
@@ -491,7 +490,7 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
     assert "## At 20 mm (x-): the one-point probes" in text and "| normal (p_k=10, registered) | 6/6 = 100%" in text
     tolerances = text.split("## Tolerances")[1].split("## Paired")[0]
     assert "| normal | x- | 6 |" in tolerances and "registered" not in tolerances  # no bisection: no tolerance row
-    summary = report.summary(next(v for v in report.variants if v.register_references), "x-")
+    summary = report.summary(next(v for v in report.variants if v.options.control.register_references), "x-")
     assert (summary.units, summary.incomplete) == (0, 0)
 
 
@@ -501,10 +500,9 @@ def test_at_zero_error_the_signs_are_one_execution(demo, tmp_path):
     out = tmp_path / "t"
     run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_inserts_only_off_zero_towards_the_testbed,
                   progress=False)
-    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_registered_always_inserts,
-                  progress=False, grid=(0.0,), directions=("x-",), register_references=True)
+    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_registered_always_inserts, progress=False, grid=(0.0,), directions=("x-",), options=TrialOptions(control=ControlOptions(register_references=True)))
     report = read_tolerance_report(out)
-    plus = [u for u in report.units if u.variant.condition == "normal" and not u.variant.register_references
+    plus = [u for u in report.units if u.variant.condition == "normal" and not u.variant.options.control.register_references
             and u.direction == "x+"]
     assert all(u.tolerance_m == 0.02 and u.outcome_at(0) is False for u in plus)  # implied True, observed False
     assert report.one_point_errors() == [(0, ("x-",))]
@@ -528,8 +526,7 @@ def test_admittance_overrides_do_not_apply_to_the_replay(demo, tmp_path, capsys)
 
     with pytest.raises(dlomimic.ParameterError, match=r"^admittance / time-warp overrides \(params, time_warp, "
                                                       r"--param\) do not apply to the replay"):
-        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=1, trial_function=threshold_trial,
-                      progress=False, params={"p_k": 10.0})
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=1, trial_function=threshold_trial, progress=False, options=TrialOptions(control=ControlOptions(params={"p_k": 10.0})))
     for argv, message in ((["--param", "p_k=x5", "--param", "p_k=x20"], "parameter 'p_k' given twice"),
                           (["--param", "p_k"], "--param expects NAME=VALUE (e.g. p_k=x5); got 'p_k'"),
                           (["--param", "q=1"], "unknown parameter 'q'; valid: m, d, k, p_m, p_d, p_k")):

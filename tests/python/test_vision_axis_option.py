@@ -12,10 +12,12 @@ import dlomimic
 from dlomimic.execution_options import VISION_AXES
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.perception import AXIS_ESTIMATORS
+from dlomimic.execution_options import RunOptions
+from dlomimic.experiments.trials import TrialOptions
 
 from conftest import REPO_ROOT
 
-#: TrialSpec's keyword for each field of a committed key (the key names the fields as the spec does).
+#: The names of a committed key's fields (TrialSpec.from_dict reads them back).
 KEY_FIELDS = ("condition", "seed", "demo_sha256", "params", "time_warp", "base_error", "perception",
               "error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
               "internal_force_band", "register_references", "vision_axis", "depth_noise", "sensor", "scene")
@@ -30,12 +32,12 @@ def test_the_options_axes_are_the_locators():
 
 def test_the_key_has_the_axis_only_when_it_is_not_the_default():
     plain = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64)
-    assert TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, vision_axis="marker").key == plain.key
-    tube = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, vision_axis="tube")
+    assert TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, options=TrialOptions(run=RunOptions(vision_axis="marker"))).key == plain.key
+    tube = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, options=TrialOptions(run=RunOptions(vision_axis="tube")))
     assert json.loads(tube.key) == json.loads(plain.key) | {"vision_axis": "tube"}
     assert tube.run_options().vision_axis == "tube" and plain.run_options().vision_axis == "marker"
-    with pytest.raises(dlomimic.ParameterError, match=r"^TrialSpec.vision_axis must be one of marker, tube or None"):
-        TrialSpec(demo="d.h5", condition="normal", seed=3, vision_axis="eye")
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of marker, tube; got 'eye'$"):
+        TrialSpec(demo="d.h5", condition="normal", seed=3, options=TrialOptions(run=RunOptions(vision_axis="eye")))
 
 
 @pytest.mark.parametrize("path", sorted((REPO_ROOT / "docs" / "results").rglob("*.jsonl")),
@@ -48,8 +50,7 @@ def test_every_committed_trial_file_keeps_its_keys(path):
     for line in (lines[0], lines[-1]):
         fields = json.loads(line["key"])
         assert set(fields) <= set(KEY_FIELDS), sorted(set(fields) - set(KEY_FIELDS))
-        spec = TrialSpec(demo="any.h5", **{k: (tuple(v) if k == "internal_force_band" and v else v)
-                                           for k, v in fields.items()})
+        spec = TrialSpec.from_dict({"demo": "any.h5", **fields})
         assert spec.key == line["key"]
 
 

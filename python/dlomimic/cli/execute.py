@@ -1,13 +1,11 @@
 """`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
 from __future__ import annotations
 
-import argparse
-
-from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions,
-                                 RunOptions)
-from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
+from ..execution_options import CONDITIONS
 from ..strict_json import json_text
-from .values import force_band, non_negative_float, non_negative_int, positive_seconds, seed as seed_value
+from .options import (add_control_arguments, add_perturbation_arguments, add_run_arguments, control_options,
+                      perturbation_model, run_options)
+from .values import positive_seconds, seed as seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -20,33 +18,10 @@ def add_parser(subparsers) -> None:
                              "the execution as with the admittance")
     parser.add_argument("--seed", type=seed_value, default=0, help="perturbation seed, 0..2^63-1 (default 0)")
     add_perturbation_arguments(parser)
-    parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
-                        help="grasp carry / support motion: the demonstrated displacement from where the arm "
-                             "is (relative, default) or to the demonstrated end position (absolute)")
+    add_control_arguments(parser)
     parser.add_argument("--record", metavar="OUT.h5", help="record the execution (demonstration schema)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing --record file")
-    parser.add_argument("--perception", choices=PERCEPTIONS, default="vision",
-                        help="grasp localisation: head camera (default) or the simulator's truth")
-    parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],
-                        help="the vision's tube-axis estimate: marker (its own points, default) or tube (the "
-                             "tube-refined fit, robust to depth noise)")
-    parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
-                        help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
-    parser.add_argument("--grasp-retries", type=non_negative_int, default=0, metavar="N",
-                        help="re-grasp retries after a failed grasp verification: back off, look again, try "
-                             "again, at most N times per grasp (default 0: the paper's single try)")
-    parser.add_argument("--grasp-contact-force", type=non_negative_float, default=0.0, metavar="N",
-                        help="force-limited grasp descent: close where the measured force first exceeds N "
-                             "newtons (e.g. 15; default 0: off, the paper's descent to the grasp pose)")
-    parser.add_argument("--internal-force-band", type=force_band, default=None, metavar="LO,HI",
-                        help="internal-force regulation: while both hands hold the tube, the supporting arm "
-                             "yields along the line between them so that the internal force stays in "
-                             "[LO, HI] newtons (+ pulling apart; e.g. -10,10; default: off, the paper's "
-                             "position-controlled support)")
-    parser.add_argument("--register-references", action="store_true",
-                        help="reference registration: move every Manipulate reference by the x, y offset the "
-                             "first vision-based grasp measured (located - demonstrated grasp position; default: "
-                             "off, the references as demonstrated)")
+    add_run_arguments(parser)
     parser.add_argument("--timeout", type=positive_seconds, default=None, metavar="S",
                         help="robot-time limit [s]: the execution stops there with reason 'timeout' (default "
                              "2.5 x the demonstration + 60 s)")
@@ -55,36 +30,6 @@ def add_parser(subparsers) -> None:
                              "x<factor> of the demonstration's value (e.g. tube_bending_stiffness=x4, wall_gap=0.045)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=_run)
-
-
-def add_perturbation_arguments(parser) -> None:
-    """The perturbation options (`execute`, `robot serve`); `perturbation_model(args)` reads them."""
-    add_camera_arguments(parser)
-    parser.add_argument("--no-perturbation", action="store_true", help="demonstration's base pose, no noise")
-    parser.add_argument("--base-error", type=non_negative_float, default=None, metavar="M",
-                        help=f"bound of the base position error [m] (default {BASE_POSITION_ERROR})")
-    parser.add_argument("--error-direction", choices=ERROR_DIRECTIONS, default="box",
-                        help="shape of the base error: box (the paper's, default), radial (exact magnitude), "
-                             "x (across the constraint walls, random sign), x+ / x- (across them, the base moved "
-                             "towards / away from the testbed) or y (along the tube)")
-
-
-def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
-    """--depth-noise and --sensor: the head camera's faults (PerturbationModel.depth_noise, .sensor)."""
-    from ..sim import SENSOR_PRESETS
-
-    parser.add_argument("--depth-noise", type=non_negative_float, default=None, metavar="M",
-                        help="std of the head camera's Gaussian depth noise [m] (default 0.002)")
-    parser.add_argument("--sensor", choices=sorted(SENSOR_PRESETS), default=None,
-                        help="the head camera as a depth-sensor model (noise growing with distance, quantisation; "
-                             "docs/simulation.md) instead of the Gaussian depth noise; not with --depth-noise")
-
-
-def perturbation_model(args) -> PerturbationModel:
-    """The error model of `dlomimic execute`'s options."""
-    fields = {name: getattr(args, name) for name in ("base_error", "depth_noise", "sensor")
-              if getattr(args, name) is not None}
-    return PerturbationModel(enabled=not args.no_perturbation, direction=args.error_direction, **fields)
 
 
 def _run(args) -> int:
@@ -99,13 +44,9 @@ def _run(args) -> int:
         demo = Demonstration.load(args.demo)
         scene = execution_scene(demo.scene, scene_overrides(args.set, demo.scene))
     result = execute(demo, args.condition, args.seed, scene=scene, perturbation=perturbation_model(args),
-                     control=ControlOptions(carry=args.carry, passivity=args.passivity, replay=args.replay,
-                                            grasp_retries=args.grasp_retries,
-                                            grasp_contact_force=args.grasp_contact_force,
-                                            internal_force_band=args.internal_force_band,
-                                            register_references=args.register_references or None),
-                     run=RunOptions(perception=args.perception, vision_axis=args.vision_axis, record=args.record,
-                                    overwrite=args.overwrite, progress=not args.json, timeout=args.timeout))
+                     control=control_options(args, replay=args.replay),
+                     run=run_options(args, record=args.record, overwrite=args.overwrite, progress=not args.json,
+                                     timeout=args.timeout))
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
         print(json_text(out, indent=2))

@@ -6,13 +6,13 @@ import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..execution_options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES
+from ..execution_options import CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
 from ..perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
-from .execute import add_camera_arguments
+from .options import add_trial_arguments, trial_options
 from .text import parse_grid, resolve_overrides, scaled_value
-from .values import distinct_names, force_band, non_negative_float, non_negative_int, positive_int, seed
+from .values import distinct_names, positive_int, seed
 
 __all__ = ["add_parser"]
 
@@ -45,30 +45,9 @@ def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
     parser.add_argument("--out", default=out, help=f"output directory (default {out})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--perception", choices=PERCEPTIONS, default=None,
-                        help="grasp perception of the execution (default: execute's, vision)")
+    add_trial_arguments(parser)
     parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
                         help="advanced: another trial function with execute's contract (default: the simulation)")
-
-
-def _carry(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--carry", choices=CARRY_MODES, default=None,
-                        help="grasp carry / support motion of the execution: the demonstrated displacement "
-                             "from where the arm is (relative, execute's default) or to the demonstrated end "
-                             "position in the base frame (absolute)")
-
-
-def _compliant_phases(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--grasp-retries", type=non_negative_int, default=None, metavar="N",
-                        help="re-grasp retries after a failed grasp verification (default: 0, the paper's single try)")
-    parser.add_argument("--grasp-contact-force", type=non_negative_float, default=None, metavar="N",
-                        help="force-limited grasp descent: close where |f| first exceeds N newtons (default: off)")
-    parser.add_argument("--internal-force-band", type=force_band, default=None, metavar="LO,HI",
-                        help="internal-force regulation of the supporting arm: keep the internal force in "
-                             "[LO, HI] newtons while both hands hold the tube (e.g. -10,10; default: off)")
-    parser.add_argument("--register-references", action="store_const", const=True, default=None,
-                        help="reference registration: move every Manipulate reference by the x, y offset the "
-                             "first vision-based grasp measured (default: off, the references as demonstrated)")
 
 
 def _directions(text: str) -> list[str]:
@@ -90,12 +69,6 @@ def _passivity_modes(text: str) -> list[str]:
     return names
 
 
-def _passivity(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
-                        help="what keeps the variable admittance passive: off (the paper's law, default) or "
-                             "tank (energy tank, docs/control.md)")
-
-
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser("experiment", help="Table II, robustness study, parameter sweeps, figures")
     commands = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT")
@@ -104,24 +77,11 @@ def add_parser(subparsers) -> None:
     table2 = commands.add_parser("table2", help="N paired trials per condition (zero, normal, high, replay)")
     _common(table2, "results/table2", 20)
     table2.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
-    table2.add_argument("--set", metavar="FIELD=VALUE", action="append", default=[],
-                        help="change a field of the demonstration's scene for the executions only: a number or "
-                             "x<factor> of the demonstration's value (in the trial key under 'scene')")
-    table2.add_argument("--vision-axis", choices=VISION_AXES, default=None,
-                        help="the vision's tube-axis estimate: marker (its own points, execute's default) or tube "
-                             "(the tube-refined fit)")
-    add_camera_arguments(table2)
-    _carry(table2)
-    _passivity(table2)
-    _compliant_phases(table2)
     table2.set_defaults(func=_run_table2)
 
     robustness = commands.add_parser("robustness", help="success against the base positioning error")
     _common(robustness, "results/robustness", 10)
     robustness.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
-    _carry(robustness)
-    _passivity(robustness)
-    _compliant_phases(robustness)
     robustness.add_argument("--magnitudes", type=_floats, default=None,
                             help="comma-separated magnitudes [m] (default 0,0.005,...,0.03)")
     robustness.add_argument("--direction", choices=ERROR_DIRECTIONS, default="radial",
@@ -142,9 +102,6 @@ def add_parser(subparsers) -> None:
                                     "still inserts both constraints, by bisection on a grid")
     _common(tolerance, "results/tolerance", 20)
     tolerance.add_argument("--conditions", type=_conditions, default=list(TABLE2_CONDITIONS))
-    _carry(tolerance)
-    _passivity(tolerance)
-    _compliant_phases(tolerance)
     tolerance.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                            help="override an admittance or time-warp parameter of every condition: a number or "
                                 "x<factor> of its value in Table I's normal row (e.g. p_k=x5, p_tau=x0.5); "
@@ -182,7 +139,7 @@ def add_parser(subparsers) -> None:
     fig7.add_argument("--seed", type=seed, default=0)
     fig7.add_argument("--out", default="results/fig7")
     fig7.add_argument("--conditions", type=_conditions, default=["normal", "zero"])
-    fig7.add_argument("--perception", choices=PERCEPTIONS, default=None)
+    fig7.add_argument("--perception", choices=PERCEPTIONS, default="vision")
     fig7.add_argument("--passivity", type=_passivity_modes, default=[None], metavar="MODES",
                       help="comma-separated off,tank: one column per condition and mode (default: off)")
     fig7.add_argument("--energy", action="store_true",
@@ -202,11 +159,7 @@ def _run_table2(args) -> int:
     summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
                            scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                           perception=args.perception, carry=args.carry, passivity=args.passivity,
-                           grasp_retries=args.grasp_retries, grasp_contact_force=args.grasp_contact_force,
-                           internal_force_band=args.internal_force_band,
-                           register_references=args.register_references, vision_axis=args.vision_axis,
-                           depth_noise=args.depth_noise, sensor=args.sensor, scene=_scene_overrides(args))
+                           options=trial_options(args))
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
@@ -219,11 +172,7 @@ def _run_robustness(args) -> int:
                                conditions=args.conditions, trials=args.trials, workers=args.workers,
                                scheduler=args.scheduler, first_seed=args.seed,
                                trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                               perception=args.perception, direction=args.direction, carry=args.carry,
-                               passivity=args.passivity, grasp_retries=args.grasp_retries,
-                               grasp_contact_force=args.grasp_contact_force,
-                               internal_force_band=args.internal_force_band,
-                               register_references=args.register_references)
+                               direction=args.direction, options=trial_options(args))
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
@@ -247,29 +196,11 @@ def _run_tolerance(args) -> int:
     report = run_tolerance(args.demo, args.out, grid=grid, directions=args.directions,
                            conditions=args.conditions, trials=args.trials, first_seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, trial_function=load_trial_function(args.trial_function),
-                           progress=not args.no_progress, perception=args.perception, carry=args.carry,
-                           passivity=args.passivity, grasp_retries=args.grasp_retries,
-                           grasp_contact_force=args.grasp_contact_force,
-                           internal_force_band=args.internal_force_band,
-                           register_references=args.register_references,
-                           **split_overrides(_param_items(args.param)))
+                           progress=not args.no_progress,
+                           options=trial_options(args, **split_overrides(_param_items(args.param))))
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0
-
-
-def _scene_overrides(args) -> dict[str, float]:
-    """table2's --set items against the demonstration's scene (factors of its values)."""
-    if not args.set:
-        return {}
-    from ..demonstration import Demonstration
-    from ..scene import execution_scene
-    from .text import scene_overrides
-
-    scene = Demonstration.load(args.demo).scene
-    overrides = scene_overrides(args.set, scene)
-    execution_scene(scene, overrides)  # the bounds, before any trial runs
-    return overrides
 
 
 def _param_items(items: list[str]) -> dict[str, float]:
@@ -328,7 +259,7 @@ def _run_sweep(args) -> int:
     _, _, summaries = run_sweep(args.demo, args.out, parameters, condition=args.condition, trials=args.trials,
                                 workers=args.workers, scheduler=args.scheduler, first_seed=args.seed,
                                 trial_function=load_trial_function(args.trial_function),
-                                progress=not args.no_progress, perception=args.perception)
+                                progress=not args.no_progress, options=trial_options(args))
     for s in summaries.values():
         print(f"{s.label:<32} both {s.success}  time {s.time_mean_s:.1f} s")
     print(f"wrote {Path(args.out) / 'sweep.png'}, sweep.csv, trials.jsonl")
@@ -351,7 +282,8 @@ def _run_fig6(args) -> int:
 
 
 def _run_fig7(args) -> int:
-    from ..experiments.trials import TrialSpec
+    from ..execution_options import ControlOptions, RunOptions
+    from ..experiments.trials import TrialOptions, TrialSpec
     from ..plots import plot_fig7
 
     out = Path(args.out)
@@ -362,9 +294,10 @@ def _run_fig7(args) -> int:
             tank = passivity == "tank"
             record = out / f"execution_{condition}_seed{args.seed}{'_tank' if tank else ''}.h5"
             if not record.exists():  # the recording is renamed into place only when complete
+                options = TrialOptions(control=ControlOptions(passivity=passivity),
+                                       run=RunOptions(perception=args.perception))
                 result = run_execution_trial(TrialSpec(demo=str(args.demo), condition=condition, seed=args.seed,
-                                                       record=str(record), perception=args.perception,
-                                                       passivity=passivity))
+                                                       record=str(record), options=options))
                 print(f"{condition} {passivity or 'off'}: {json_text(result)}")
             label = f"{condition}, {passivity}" if len(args.passivity) > 1 or tank else condition
             records[label] = record
@@ -378,6 +311,7 @@ def _run_benchmark(args) -> int:
 
     figures = measure_throughput(args.demo, args.out, trials=args.trials, worker_counts=args.worker_counts,
                                  condition=args.condition, first_seed=args.seed,
-                                 trial_function=load_trial_function(args.trial_function), perception=args.perception)
+                                 trial_function=load_trial_function(args.trial_function),
+                                 options=trial_options(args))
     print(json_text(figures, indent=2))
     return 0

@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 import sys
 
-from .execute import add_perturbation_arguments, perturbation_model
+from .options import add_perturbation_arguments, perturbation_model
 from .values import non_negative_float, positive_seconds, seed as seed_value
 
 

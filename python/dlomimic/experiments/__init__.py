@@ -1,6 +1,6 @@
 """Experiments: many seeded trials of the autonomous execution, their statistics and figures.
 
-- `trials`: `TrialSpec` (condition, seed, overrides), paired seeds, the real trial function.
+- `trials`: `TrialSpec` (condition, seed, `TrialOptions`), paired seeds, the real trial function.
 - `cache`: `TrialCache`, the crash-safe `trials.jsonl` that makes every run resumable.
 - `executors`: `run_trials` in-process, on spawned local processes, or on a Dask cluster.
 - `stats`: Wilson intervals, exact McNemar and Wilcoxon signed-rank tests, per-group summaries.
@@ -20,7 +20,7 @@ from .stats import (GroupSummary, InsertionSummary, RateSummary, WilcoxonResult,
 from .sweep import plot_sweep, resolve_grid, run_sweep
 from .table2 import format_table2, run_table2
 from .tolerance import DEFAULT_GRID, ToleranceReport, read_tolerance_report, run_tolerance, tolerance_report
-from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialSpec,
+from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialOptions, TrialSpec,
                      admittance_params, paired_specs, run_execution_trial, time_warp)
 
 __all__ = [
@@ -57,6 +57,7 @@ __all__ = [
     "CONDITIONS",
     "TABLE2_CONDITIONS",
     "TIME_WARP_FIELDS",
+    "TrialOptions",
     "TrialSpec",
     "admittance_params",
     "paired_specs",

@@ -2,7 +2,7 @@
 
 The paper's future work: for each magnitude r (default 0 to 0.03 m in 0.005 m steps) and each
 condition, N paired trials whose base offset (dx, dy) has magnitude exactly r. `direction` picks
-its heading (`execute(..., base_error=r, error_direction=direction)`):
+its heading (`PerturbationModel(base_error=r, direction=direction)`):
 
 - "radial" (default): heading ~ U(0, 2 pi) from the seed, |(dx, dy)| = r;
 - "x": dx = +-r, across the walls of the constraints (the direction the 5 mm clearance between
@@ -24,8 +24,10 @@ from .._core import ParameterError, RunReason
 from .executors import run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_robustness
-from .table2 import _fmt, format_paired, format_peaks, format_safety_stops, paired_comparisons, provenance, write_csv
-from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, demo_digest, paired_specs, run_execution_trial
+from .table2 import (_fmt, format_paired, format_peaks, format_safety_stops, options_info, paired_comparisons, provenance,
+                     write_csv)
+from .trials import (ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialOptions, demo_digest, paired_specs,
+                     run_execution_trial)
 
 __all__ = ["DEFAULT_MAGNITUDES", "run_robustness", "plot_robustness", "format_robustness", "read_robustness_csv"]
 
@@ -37,29 +39,22 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
                    conditions: Sequence[str] = TABLE2_CONDITIONS, trials: int = 10, workers: int = 1,
                    scheduler: str | None = None, first_seed: int = 0,
                    trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-                   demo_sha256: str | None = None, perception: str | None = None, direction: str = "radial",
-                   carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
-                   grasp_contact_force: float | None = None,
-                   internal_force_band: tuple[float, float] | None = None,
-                   register_references: bool | None = None) -> dict[tuple[str, float], GroupSummary]:
-    """Summaries by (condition, magnitude); writes the files in `out`. perception, carry, passivity,
-    grasp_retries, grasp_contact_force, internal_force_band, register_references: execute's options (None:
-    its defaults)."""
+                   demo_sha256: str | None = None, direction: str = "radial",
+                   options: TrialOptions = TrialOptions()) -> dict[tuple[str, float], GroupSummary]:
+    """Summaries by (condition, magnitude); writes the files in `out`. options: the executions'
+    (TrialOptions; its base error is the study's: the paper's in `options`)."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
     if direction not in ERROR_DIRECTIONS:
         raise ParameterError(f"direction must be one of {', '.join(ERROR_DIRECTIONS)}; got {direction!r}")
+    options.check_paper_base_error("the robustness study")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     specs = [spec for magnitude in magnitudes
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
-                                      base_error=magnitude, error_direction=direction, perception=perception,
-                                      carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                                      grasp_contact_force=grasp_contact_force,
-                                      internal_force_band=internal_force_band,
-                                      register_references=register_references)]
+                                      options=options.at_base_error(magnitude, direction))]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="robustness")
     summaries: dict[tuple[str, float], GroupSummary] = {}
@@ -72,12 +67,7 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
               [{"condition": c, "base_error_m": m} for c, m in summaries])
     plot_robustness(summaries, out / "robustness.png", direction=direction)
     info = provenance(demo, trials, first_seed, workers, scheduler) | {
-        "demo_sha256": sha, "direction": direction, "perception": perception or "vision",
-        "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
-        "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off",
-        "internal_force_band": "off" if internal_force_band is None else
-        f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N",
-        "register_references": "on" if register_references else "off"}
+        "demo_sha256": sha, "direction": direction} | options_info(options)
     paired = [row | {"base_error_m": magnitude} for magnitude in magnitudes
               for row in paired_comparisons([r for r in records if r["spec"]["base_error"] == magnitude],
                                             "normal", conditions)]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
@@ -18,7 +19,7 @@ from .executors import run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_sweep
 from .table2 import write_csv
-from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialSpec,
+from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialOptions, TrialSpec,
                      admittance_params, demo_digest, paired_specs,
                      run_execution_trial, split_overrides, time_warp)
 
@@ -54,16 +55,20 @@ def resolve_grid(parameters: Sequence[tuple[str, Sequence[float]]], condition: s
 def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[float]]], *,
               condition: str = "normal", trials: int = 5, workers: int = 1, scheduler: str | None = None,
               first_seed: int = 0, trial_function: TrialFunction = run_execution_trial,
-              progress: bool = True, demo_sha256: str | None = None, perception: str | None = None
+              progress: bool = True, demo_sha256: str | None = None, options: TrialOptions = TrialOptions()
               ) -> tuple[list[str], list[list[float]], dict[tuple[float, ...], GroupSummary]]:
-    """(names, grids, summaries by grid point); writes the files in `out`."""
+    """(names, grids, summaries by grid point); writes the files in `out`. options: the
+    executions' (TrialOptions); a grid point's values override its admittance / time-warp ones."""
     names, grids = resolve_grid(parameters, condition)
     points = list(itertools.product(*grids))
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
     specs_by_point: dict[tuple[float, ...], list[TrialSpec]] = {}
     for point in points:
+        overrides = split_overrides(dict(zip(names, point)))
+        control = replace(options.control, params={**(options.control.params or {}), **overrides["params"]},
+                          time_warp={**(options.control.time_warp or {}), **overrides["time_warp"]})
         specs = paired_specs(demo, [condition], trials, first_seed=first_seed, demo_sha256=sha,
-                             perception=perception, **split_overrides(dict(zip(names, point))))
+                             options=replace(options, control=control))
         try:  # validate every grid point before running anything (e.g. k_min > k after scaling)
             admittance_params(specs[0]), time_warp(specs[0])
         except ParameterError as error:

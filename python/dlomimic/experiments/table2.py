@@ -11,14 +11,14 @@ import datetime
 import math
 import platform
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Sequence
 
 from ..force_figures import KINDS
 from .executors import run_trials
 from .stats import GroupSummary, mcnemar_exact, summarize
-from .trials import TABLE2_CONDITIONS, TrialFunction, paired_specs, run_execution_trial
+from .trials import TABLE2_CONDITIONS, TrialFunction, TrialOptions, paired_specs, run_execution_trial
 
-__all__ = ["run_table2", "format_table2", "format_peaks", "format_safety_stops", "format_paired", "paired_comparisons", "write_csv", "provenance"]
+__all__ = ["run_table2", "options_info", "format_table2", "format_peaks", "format_safety_stops", "format_paired", "paired_comparisons", "write_csv", "provenance"]
 
 
 def provenance(demo: str | Path, trials: int, first_seed: int, workers: int, scheduler: str | None) -> dict:
@@ -32,6 +32,18 @@ def provenance(demo: str | Path, trials: int, first_seed: int, workers: int, sch
         "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cpus, {platform.platform()}",
         "executor": scheduler if scheduler else f"{workers} local process(es)",
     }
+
+
+def options_info(options: TrialOptions) -> dict:
+    """The provenance lines of a study's execution options (Table II's, the robustness study's)."""
+    control, run, band = options.control, options.run, options.control.internal_force_band
+    return {"perception": run.perception, "carry": control.carry, "passivity": control.passivity or "off",
+            "grasp_retries": control.grasp_retries or 0,
+            "grasp_contact_force": f"{control.grasp_contact_force:g} N" if control.grasp_contact_force else "off",
+            "internal_force_band": "off" if band is None else f"{band[0]:g}, {band[1]:g} N",
+            "register_references": "on" if control.register_references else "off", "vision_axis": run.vision_axis,
+            "camera": options.perturbation.sensor or f"{1000 * options.perturbation.draw(0).depth_noise:g} mm depth noise",
+            "scene": ", ".join(f"{k} = {v:g}" for k, v in sorted(options.scene.items())) or "the demonstration's"}
 
 
 def _fmt(value: float, digits: int = 1) -> str:
@@ -133,40 +145,20 @@ def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: 
                scheduler: str | None = None, first_seed: int = 0,
                conditions: Sequence[str] = TABLE2_CONDITIONS,
                trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-               demo_sha256: str | None = None, perception: str | None = None,
-               carry: str | None = None, passivity: str | None = None, grasp_retries: int | None = None,
-               grasp_contact_force: float | None = None,
-               internal_force_band: tuple[float, float] | None = None,
-               register_references: bool | None = None, vision_axis: str | None = None,
-               depth_noise: float | None = None, sensor: str | None = None,
-               scene: Mapping[str, float] | None = None) -> list[GroupSummary]:
+               demo_sha256: str | None = None, options: TrialOptions = TrialOptions()) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
-    perception, carry, passivity, grasp_retries, grasp_contact_force, internal_force_band,
-    register_references, vision_axis: execute's options (None: its defaults, vision, relative, off,
-    0, 0, off, off, marker); depth_noise [m], sensor: the head camera's (PerturbationModel; None: 2 mm
-    of Gaussian noise); scene: SceneParams overrides of the executions (field -> absolute value,
-    `dlomimic.scene.execution_scene`; None: the demonstration's scene)."""
+    options: the executions' (TrialOptions: the error model, the controller, the perception, the
+    scene's overrides; the defaults: the paper's)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256,
-                         perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                         grasp_contact_force=grasp_contact_force,
-                         internal_force_band=internal_force_band, register_references=register_references,
-                         vision_axis=vision_axis, depth_noise=depth_noise, sensor=sensor, scene=dict(scene or {}))
+    specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256, options=options)
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
                          scheduler=scheduler, progress=progress, description="table2")
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
                                        if r["condition"] == condition])
                  for condition in conditions]
     info = provenance(demo, trials, first_seed, workers, scheduler) | {
-        "demo_sha256": specs[0].demo_sha256, "perception": perception or "vision",
-        "carry": carry or "relative", "passivity": passivity or "off", "grasp_retries": grasp_retries or 0,
-        "grasp_contact_force": f"{grasp_contact_force:g} N" if grasp_contact_force else "off",
-        "internal_force_band": "off" if internal_force_band is None else
-        f"{internal_force_band[0]:g}, {internal_force_band[1]:g} N",
-        "register_references": "on" if register_references else "off", "vision_axis": vision_axis or "marker",
-        "camera": sensor or f"{1000 * specs[0].perturbation_model().draw(0).depth_noise:g} mm depth noise",
-        "scene": ", ".join(f"{k} = {v:g}" for k, v in sorted((scene or {}).items())) or "the demonstration's"}
+        "demo_sha256": specs[0].demo_sha256} | options_info(options)
     paired = paired_comparisons(records, "normal", conditions)
     text = format_table2(summaries, info)
     if paired:

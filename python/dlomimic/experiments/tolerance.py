@@ -38,7 +38,10 @@ from .cache import TrialCache
 from .executors import run_trials
 from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
-from .trials import ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialSpec, demo_digest, paired_specs, run_execution_trial
+from ..execution_options import ControlOptions
+from ..perturbation import PerturbationModel
+from .trials import (ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialOptions, TrialSpec, demo_digest,
+                     paired_specs, run_execution_trial)
 
 __all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "MAX_GRID_POINTS", "check_grid", "max_probes", "Bisection",
            "Variant", "UnitResult", "ToleranceReport", "run_tolerance", "tolerance_report", "write_tolerance_files"]
@@ -107,66 +110,50 @@ class Bisection:
 @dataclass(frozen=True)
 class Variant:
     """A condition with its execution options: what a study compares (the seed, the error and its
-    direction aside)."""
+    direction aside: the options' base error is the paper's)."""
 
     condition: str
     demo_sha256: str = ""
-    perception: str | None = None
-    carry: str | None = None
-    passivity: str | None = None
-    grasp_retries: int | None = None
-    grasp_contact_force: float | None = None
-    internal_force_band: tuple | None = None  #: (lower, upper) [N] or None (off)
-    register_references: bool | None = None  #: the reference registration (None: off)
-    params: tuple = ()  #: sorted ((name, value), ...) admittance overrides
-    time_warp: tuple = ()  #: sorted ((name, value), ...) time-warp overrides
+    options: TrialOptions = TrialOptions()
 
     @classmethod
     def of(cls, spec: TrialSpec) -> "Variant":
-        return cls(condition=spec.condition, demo_sha256=spec.demo_sha256, perception=spec.perception,
-                   carry=spec.carry, passivity=spec.passivity, grasp_retries=spec.grasp_retries,
-                   grasp_contact_force=spec.grasp_contact_force, internal_force_band=spec.internal_force_band,
-                   register_references=spec.register_references,
-                   params=tuple(sorted(spec.params.items())),
-                   time_warp=tuple(sorted(spec.time_warp.items())))
+        perturbation = replace(spec.options.perturbation, base_error=PerturbationModel.base_error,
+                               direction=PerturbationModel.direction)
+        return cls(condition=spec.condition, demo_sha256=spec.demo_sha256,
+                   options=replace(spec.options, perturbation=perturbation))
 
     @property
     def label(self) -> str:
         """"normal", "normal (retries 2, contact 20 N, tank)", ... (the set-up options last)."""
-        extra = [f"{k}={v:g}" for k, v in self.params + self.time_warp]
-        if self.register_references:
-            extra.append("registered")
-        if self.grasp_retries:
-            extra.append(f"retries {self.grasp_retries}")
-        if self.grasp_contact_force:
-            extra.append(f"contact {self.grasp_contact_force:g} N")
-        if self.internal_force_band is not None:
-            extra.append(f"band {self.internal_force_band[0]:g}, {self.internal_force_band[1]:g} N")
-        if self.passivity:
-            extra.append(self.passivity)
-        if self.carry:
-            extra.append(f"{self.carry} carry")
-        if self.perception:
-            extra.append(self.perception)
+        identity = self.options.identity()
+        extra = [f"{k}={v:g}" for k, v in {**identity.pop("params"), **identity.pop("time_warp")}.items()]
+        identity.pop("base_error")
+        spelled = {"register_references": lambda v: "registered", "grasp_retries": lambda v: f"retries {v}",
+                   "grasp_contact_force": lambda v: f"contact {v:g} N",
+                   "internal_force_band": lambda v: f"band {v[0]:g}, {v[1]:g} N", "passivity": str,
+                   "carry": lambda v: f"{v} carry", "perception": str}
+        extra += [spell(identity.pop(name)) for name, spell in spelled.items() if name in identity]
+        extra += [f"{name} {value}" for name, value in identity.items()]
         return self.condition + (f" ({', '.join(extra)})" if extra else "")
 
     @property
     def reference(self) -> "Variant":
-        """What this variant is compared with: "normal" on the same set-up (demonstration,
-        perception, carry) with the paper's phases and gains (no retries, no force-limited grasp,
-        no tank, no overrides)."""
-        return Variant(condition="normal", demo_sha256=self.demo_sha256, perception=self.perception, carry=self.carry)
+        """What this variant is compared with: "normal" on the same set-up (demonstration, error
+        model, perception, scene, carry) with the paper's phases and gains (no retries, no
+        force-limited grasp, no tank, no overrides)."""
+        return Variant(condition="normal", demo_sha256=self.demo_sha256,
+                       options=replace(self.options, control=ControlOptions(carry=self.options.control.carry)))
 
     @property
     def setup(self) -> tuple:
-        return (self.demo_sha256, self.perception, self.carry)
+        return (self.demo_sha256, self.reference.options)
 
     @property
     def is_baseline(self) -> bool:
         """The pure position replay of the paper (the target's baseline): replay on its set-up with
         nothing of this project's (a registered replay is one of the compared conditions)."""
-        return self == Variant(condition="replay", demo_sha256=self.demo_sha256, perception=self.perception,
-                               carry=self.carry)
+        return self == replace(self.reference, condition="replay")
 
 
 @dataclass
@@ -290,12 +277,11 @@ def units_of(records: Iterable[Mapping[str, Any]], grid: Sequence[float], direct
     grouped: dict[tuple, list] = {}
     for record in records:
         spec = TrialSpec.from_dict(record["spec"])
-        if spec.error_direction not in directions or spec.base_error is None:
+        model = spec.perturbation_model()
+        if model.direction not in directions or (demo_sha256 is not None and spec.demo_sha256 != demo_sha256):
             continue
-        if demo_sha256 is not None and spec.demo_sha256 != demo_sha256:
-            continue
-        key = (Variant.of(spec), spec.seed, spec.error_direction)
-        grouped.setdefault(key, []).append((float(spec.base_error), succeeded(record["result"]), dict(record)))
+        key = (Variant.of(spec), spec.seed, model.direction)
+        grouped.setdefault(key, []).append((float(model.base_error), succeeded(record["result"]), dict(record)))
     units = [replay_unit(v, s, d, grid, obs) for (v, s, d), obs in grouped.items()
              if any(_grid_index(grid, r) is not None for r, _, _ in obs)]
     twins = {"x+": "x-", "x-": "x+"}
@@ -313,34 +299,27 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                   directions: Sequence[str] = DEFAULT_DIRECTIONS, conditions: Sequence[str] = TABLE2_CONDITIONS,
                   trials: int = 20, first_seed: int = 0, workers: int = 1, scheduler: str | None = None,
                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
-                  demo_sha256: str | None = None, perception: str | None = None, carry: str | None = None,
-                  passivity: str | None = None, grasp_retries: int | None = None,
-                  grasp_contact_force: float | None = None,
-                  internal_force_band: tuple[float, float] | None = None,
-                  register_references: bool | None = None, params: Mapping[str, float] | None = None,
-                  time_warp: Mapping[str, float] | None = None) -> "ToleranceReport":
+                  demo_sha256: str | None = None, options: TrialOptions = TrialOptions()) -> "ToleranceReport":
     """Run (or resume) the bisections of every condition x seed x direction and write the files
     (`write_tolerance_files`) in `out`, on `grid` (on DEFAULT_GRID for a one-point grid, which
     probes each unit once); returns the report over every unit in its trials.jsonl.
-    perception .. register_references: execute's options (None: its defaults); params, time_warp:
-    admittance / time-warp overrides of every condition (TrialSpec.params, .time_warp; not with
-    replay)."""
+    options: the executions' (TrialOptions; its base error is the study's: the paper's in
+    `options`); admittance / time-warp overrides (options.control.params, .time_warp) apply to
+    every condition, not with replay."""
     grid = check_grid(grid)
     directions = _check_directions(directions)
-    if (params or time_warp) and "replay" in conditions:
+    control = options.control
+    if (control.params or control.time_warp) and "replay" in conditions:
         raise ParameterError("admittance / time-warp overrides (params, time_warp, --param) do not apply to the "
                              "replay, which has no admittance; leave replay out of the conditions")
+    options.check_paper_base_error("the tolerance study")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
-    options = dict(perception=perception, carry=carry, passivity=passivity, grasp_retries=grasp_retries,
-                   grasp_contact_force=grasp_contact_force, internal_force_band=internal_force_band,
-                   register_references=register_references, params=dict(params or {}),
-                   time_warp=dict(time_warp or {}))
 
     def spec_at(condition: str, seed: int, direction: str, index: int) -> TrialSpec:
-        return paired_specs(demo, [condition], 1, first_seed=seed, demo_sha256=sha, base_error=grid[index],
-                            error_direction=direction, **options)[0]
+        return paired_specs(demo, [condition], 1, first_seed=seed, demo_sha256=sha,
+                            options=options.at_base_error(grid[index], direction))[0]
 
     paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha)  # checks trials, conditions
     units = [(c, first_seed + i, d) for i in range(trials) for d in directions for c in conditions]

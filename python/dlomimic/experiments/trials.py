@@ -1,9 +1,12 @@
 """Trial specifications: what one trial runs, a stable key for the cache, and the real trial function.
 
 A trial is one autonomous execution of the demonstrated task under one condition and one seeded
-perturbation. `TrialSpec` is a plain, picklable, JSON-able value; it builds the typed options of
-its execution (`perturbation_model()`, `control_options()`, `run_options()`), and the trial
-function `run_execution_trial(spec) -> dict` calls `dlomimic.execution.execute` with them in
+perturbation. `TrialSpec` is a plain, picklable value: the demonstration, the condition, the seed
+and the options of its execution as one `TrialOptions` (the error model `PerturbationModel`, the
+controller `ControlOptions`, the run `RunOptions` and the scene's overrides). Its key, the cache's
+identity of the trial, names the options' fields that differ from their defaults, so a new option
+enters the key of the trials that use it and leaves every other key as it was. The trial function
+`run_execution_trial(spec) -> dict` calls `dlomimic.execution.execute` with the options in
 whatever process runs it (a local worker process or a Dask worker) and returns the JSON-able
 outcome (`ExecutionResult.to_dict()`).
 
@@ -19,13 +22,13 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .._core import ParameterError
 from .._core import sim as _sim
-from ..execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, _check_flag,
-                                 force_band)
-from ..perturbation import DEPTH_NOISE, ERROR_DIRECTIONS, camera_noise
+from ..execution_options import (ADMITTANCE_FIELDS, CARRY_MODES, CONDITIONS, PASSIVITY_MODES, TIME_WARP_FIELDS,
+                                 ControlOptions, Overrides, RunOptions)
+from ..perturbation import DEPTH_NOISE, ERROR_DIRECTIONS, PerturbationModel
 
 __all__ = [
     "CONDITIONS",
@@ -34,6 +37,7 @@ __all__ = [
     "CARRY_MODES",
     "ADMITTANCE_FIELDS",
     "TIME_WARP_FIELDS",
+    "TrialOptions",
     "TrialSpec",
     "TrialFunction",
     "demo_digest",
@@ -49,62 +53,156 @@ __all__ = [
 
 #: Table II rows: the three conditions of Table I and the pure position replay baseline.
 TABLE2_CONDITIONS = CONDITIONS + ("replay",)
-#: Scalar admittance parameters a sweep may vary (eqs. 1-3) [kg, Ns/m, N/m, kg/m, Ns/m^2, N/m^2, N/m, Ns/m].
-ADMITTANCE_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
-#: Time-warp parameters a sweep may vary (eq. 4) [samples per cycle, samples per cycle, 1/m].
-TIME_WARP_FIELDS = ("delta_tau", "delta_tau_min", "p_tau")
-#: Fields that define a condition in Table I; the others keep their documented defaults
-#: (k_min = 0.1 k, d_min = 0.5 d), so scaling k also scales the saturation bound.
-_TABLE1_FIELDS = ("m", "d", "k", "p_m", "p_d", "p_k")
 
 #: A trial function: TrialSpec -> JSON-able dict with at least constraint_1, constraint_2, success,
 #: time_s, peak_force_n, status (what `ExecutionResult.to_dict()` holds).
 TrialFunction = Callable[["TrialSpec"], Mapping[str, Any]]
 
+#: The option values of a trial, by their TrialOptions field.
+_OPTIONS = (("perturbation", PerturbationModel), ("control", ControlOptions), ("run", RunOptions))
+#: A field's name in a trial's key and spec dict is its own, but for these.
+_RENAMED = {("perturbation", "direction"): "error_direction"}
+#: Fields that are not part of a trial's identity: the replay is the condition's, the recording
+#: and the progress bar change nothing of the outcome.
+_NOT_IDENTITY = {("control", "replay"), ("run", "record"), ("run", "overwrite"), ("run", "progress")}
+#: Values that run exactly what the field's default runs: stored as the default, so that the key
+#: of the same execution is the same whichever way it was asked for.
+_AS_DEFAULT = {("control", "passivity"): "off", ("control", "grasp_retries"): 0,
+               ("control", "grasp_contact_force"): 0.0, ("control", "register_references"): False,
+               ("perturbation", "depth_noise"): DEPTH_NOISE}
+
+
+def _fields() -> Iterator[tuple[str, str, str, Any, dataclasses.Field]]:
+    """(option, field, name in the key, default, dataclass field) of every option field."""
+    for option, kind in _OPTIONS:
+        for f in dataclasses.fields(kind):
+            yield option, f.name, _RENAMED.get((option, f.name), f.name), f.default, f
+
+
+@dataclass(frozen=True)
+class TrialOptions:
+    """The options of a trial's execution (everything but the demonstration, the condition and
+    the seed): what a study's runner takes once for all its trials. The fields are checked and
+    canonical: overrides by name for the admittance and the time warp (a trial's key names
+    them), values that run as the default stored as the default; anything a key cannot name (a
+    `runner_params`, an AdmittanceParams or TimeWarp object, a recording path: that is
+    `TrialSpec.record`) raises ParameterError."""
+
+    perturbation: PerturbationModel = PerturbationModel()  #: the error model (Sec. IV-B)
+    control: ControlOptions = ControlOptions()  #: the controller (replay: the condition's)
+    run: RunOptions = RunOptions()  #: perception and the vision's axis estimate
+    #: the execution's scene overrides (`dlomimic.scene.execution_scene`): SceneParams field ->
+    #: absolute value, applied to the demonstration's scene for the execution only
+    scene: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for option, kind in _OPTIONS:
+            if not isinstance(getattr(self, option), kind):
+                raise ParameterError(f"TrialOptions.{option} must be a dlomimic.{kind.__name__}; "
+                                     f"got {type(getattr(self, option)).__name__}")
+        control = self.control
+        if control.runner_params is not None:
+            raise ParameterError("TrialOptions.control.runner_params must be None: a trial's key names its options "
+                                 "field by field")
+        for name in ("params", "time_warp"):
+            if getattr(control, name) is not None and not isinstance(getattr(control, name), Overrides):
+                raise ParameterError(f"TrialOptions.control.{name} must be overrides by name ({{name: value}}, "
+                                     f"a trial's key names them) or None; got {type(getattr(control, name)).__name__}")
+        if control.replay:
+            raise ParameterError("TrialOptions.control.replay must be False: the replay baseline is the trial's "
+                                 "condition \"replay\"")
+        if self.run.record is not None:
+            raise ParameterError("TrialOptions.run.record must be None: a trial's recording is TrialSpec.record")
+        canonical = {}
+        for option, name, _, default, f in _fields():
+            value = getattr(getattr(self, option), name)
+            if (option, name) in _AS_DEFAULT and value == _AS_DEFAULT[(option, name)]:
+                value = default
+            if isinstance(value, int) and not isinstance(value, bool) and "float" in str(f.type):
+                value = float(value)
+            if value is not getattr(getattr(self, option), name):
+                canonical.setdefault(option, {})[name] = value
+        for option, values in canonical.items():
+            object.__setattr__(self, option, dataclasses.replace(getattr(self, option), **values))
+        known = _sim.SceneParams().to_dict()
+        for name, value in self.scene.items():
+            if name not in known:
+                raise ParameterError(f"TrialOptions.scene: unknown SceneParams field {name!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"TrialOptions.scene: {name!r} must be a SceneParams field with a finite number; "
+                                     f"got {value!r}")
+        object.__setattr__(self, "scene", {k: self.scene[k] for k in sorted(self.scene)})
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.identity(), sort_keys=True))
+
+    def identity(self) -> dict:
+        """The options' part of a trial's key: the fields that differ from their defaults, by
+        their key names (`params` and `time_warp` always, as dicts of the overridden fields;
+        `base_error` always, None unless the base error's bound or its direction is not the
+        paper's, and then with `error_direction`; `scene` only when set)."""
+        model = self.perturbation
+        paper_error = (model.base_error == PerturbationModel.base_error and model.direction == PerturbationModel.direction)
+        identity: dict[str, Any] = {"params": dict(self.control.params or {}),
+                                    "time_warp": dict(self.control.time_warp or {}),
+                                    "base_error": None if paper_error else model.base_error}
+        if not paper_error:
+            identity["error_direction"] = model.direction
+        for option, name, key, default, _ in _fields():
+            if (option, name) in _NOT_IDENTITY or key in identity or (option, name) == ("perturbation", "base_error"):
+                continue
+            value = getattr(getattr(self, option), name)
+            if value != default:
+                identity[key] = list(value) if isinstance(value, tuple) else value
+        if self.scene:
+            identity["scene"] = dict(self.scene)
+        return identity
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, Any], owner: str = "TrialOptions") -> "TrialOptions":
+        """The options of a trial's fields by their key names (a key's, or a trial line's spec
+        dict; None: the default); an unknown name raises ParameterError."""
+        values: dict[str, dict] = {option: {} for option, _ in _OPTIONS}
+        names = {key: (option, name) for option, name, key, _, _ in _fields()}
+        for key, value in fields.items():
+            if key == "scene":
+                continue
+            if key not in names:
+                raise ParameterError(f"{owner}: unknown field {key!r}; valid: {', '.join(sorted(names))}, scene")
+            if value is not None:
+                option, name = names[key]
+                values[option][name] = value
+        kinds = dict(_OPTIONS)
+        return cls(**{option: kinds[option](**values[option]) for option in values}, scene=dict(fields.get("scene") or {}))
+
+    def check_paper_base_error(self, study: str) -> None:
+        """ParameterError unless the base error is the paper's: `study` sets it trial by trial."""
+        model = self.perturbation
+        if model.base_error != PerturbationModel.base_error or model.direction != PerturbationModel.direction:
+            raise ParameterError(f"{study} sets the base error and its direction of every trial: leave "
+                                 f"TrialOptions.perturbation.base_error and .direction at the paper's; got "
+                                 f"{model.base_error!r}, {model.direction!r}")
+
+    def at_base_error(self, base_error: float, direction: str) -> "TrialOptions":
+        """These options with a base error of bound `base_error` [m] shaped by `direction`."""
+        return dataclasses.replace(self, perturbation=dataclasses.replace(self.perturbation, base_error=base_error,
+                                                                          direction=direction))
+
+    def fields(self) -> dict:
+        """The options by their key names: `identity()` (what `from_fields` reads back)."""
+        return self.identity()
+
 
 @dataclass(frozen=True)
 class TrialSpec:
-    """One trial. `condition` is a Table II row ("zero", "normal", "high" or "replay"); the override
-    dicts hold ABSOLUTE values (scale factors are resolved before a spec is made)."""
+    """One trial: a Table II row ("zero", "normal", "high" or "replay") with its seed and options."""
 
     demo: str  #: path of the demonstration HDF5 file
     condition: str  #: "zero" | "normal" | "high" | "replay"
     seed: int  #: perturbation seed (paired across conditions)
     demo_sha256: str = ""  #: digest of the demonstration file: results of another demo never match
-    params: Mapping[str, float] = field(default_factory=dict)  #: admittance overrides, ADMITTANCE_FIELDS
-    time_warp: Mapping[str, float] = field(default_factory=dict)  #: time-warp overrides, TIME_WARP_FIELDS
-    base_error: float | None = None  #: bound of the base positioning error [m]; None: the paper's 0.01
-    error_direction: str | None = None  #: its shape (execution.ERROR_DIRECTIONS); None: the paper's "box"
-    carry: str | None = None  #: execute's carry ("relative" | "absolute"); None: its default, relative
+    options: TrialOptions = TrialOptions()  #: the execution's options
     record: str | None = None  #: path where the execution HDF5 is saved (not part of the key)
-    perception: str | None = None  #: execute's grasp perception ("vision" | "oracle"); None: its default
-    #: execute's passivity ("tank"); None or "off": the paper's law. "off" is stored as None, since it
-    #: computes exactly what runs before the option existed did (their cached results stay valid).
-    passivity: str | None = None
-    #: execute's compliant phases beyond the paper (ControlOptions): re-grasp retries, the
-    #: force-limited grasp descent's contact force [N]; None: off (the paper's position control)
-    grasp_retries: int | None = None
-    grasp_contact_force: float | None = None
-    #: the Support's internal-force band (lower, upper) [N] (ControlOptions.internal_force_band);
-    #: None: off. In the key only when set, as a list [lower, upper].
-    internal_force_band: tuple[float, float] | None = None
-    #: the reference registration (ControlOptions.register_references); None: off. False is
-    #: stored as None (the same execution), so the key has it only when True.
-    register_references: bool | None = None
-    #: the vision's tube-axis estimate (RunOptions.vision_axis); None: "marker", stored as None (the
-    #: same execution), so the key has it only when it is another estimate
-    vision_axis: str | None = None
-    #: the head camera's depth noise std [m] (PerturbationModel.depth_noise); None: the default
-    #: (DEPTH_NOISE, 2 mm), which is stored as None (the same execution), so the key has it only
-    #: when it is another value
-    depth_noise: float | None = None
-    #: the head camera's depth-sensor model (PerturbationModel.sensor, a dlomimic.sim.SENSOR_PRESETS
-    #: name) instead of the Gaussian depth noise; None: off. In the key only when set.
-    sensor: str | None = None
-    #: the execution's scene overrides (`dlomimic.scene.execution_scene`): SceneParams field ->
-    #: absolute value, applied to the demonstration's scene for the execution only; in the key
-    #: under "scene" only when set
-    scene: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.condition not in TABLE2_CONDITIONS:
@@ -112,143 +210,55 @@ class TrialSpec:
                 f"TrialSpec.condition must be one of {', '.join(TABLE2_CONDITIONS)}; got {self.condition!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ParameterError(f"TrialSpec.seed must be a non-negative int; got {self.seed!r}")
-        for name in self.params:
-            if name not in ADMITTANCE_FIELDS:
-                raise ParameterError(
-                    f"unknown admittance parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS)}")
-        for name in self.time_warp:
-            if name not in TIME_WARP_FIELDS:
-                raise ParameterError(
-                    f"unknown time-warp parameter {name!r}; valid: {', '.join(TIME_WARP_FIELDS)}")
-        for name, value in {**self.params, **self.time_warp}.items():
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ParameterError(f"parameter {name} must be a finite number; got {value!r}")
-        if self.perception is not None and self.perception not in PERCEPTIONS:
-            raise ParameterError(f"TrialSpec.perception must be 'vision', 'oracle' or None; got {self.perception!r}")
-        if self.error_direction is not None and self.error_direction not in ERROR_DIRECTIONS:
-            raise ParameterError(f"TrialSpec.error_direction must be one of {', '.join(ERROR_DIRECTIONS)} "
-                                 f"or None; got {self.error_direction!r}")
-        if self.carry is not None and self.carry not in CARRY_MODES:
-            raise ParameterError(f"TrialSpec.carry must be one of {', '.join(CARRY_MODES)} or None; "
-                                 f"got {self.carry!r}")
-        if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
-            raise ParameterError(f"TrialSpec.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
-                                 f"got {self.passivity!r}")
-        if self.passivity == "off":
-            object.__setattr__(self, "passivity", None)
-        if self.grasp_retries is not None and (isinstance(self.grasp_retries, bool) or not isinstance(self.grasp_retries, int)
-                                               or self.grasp_retries < 0):
-            raise ParameterError(f"TrialSpec.grasp_retries must be an int >= 0 or None; got {self.grasp_retries!r}")
-        if self.grasp_contact_force is not None and not (
-                isinstance(self.grasp_contact_force, (int, float)) and not isinstance(self.grasp_contact_force, bool)
-                and math.isfinite(self.grasp_contact_force) and self.grasp_contact_force >= 0.0):
-            raise ParameterError(f"TrialSpec.grasp_contact_force must be >= 0 N or None; got {self.grasp_contact_force!r}")
-        # 0 is the paper's behaviour, the same trial as None (cached results stay valid).
-        if self.grasp_retries == 0:
-            object.__setattr__(self, "grasp_retries", None)
-        if self.grasp_contact_force is not None:
-            object.__setattr__(self, "grasp_contact_force", float(self.grasp_contact_force) or None)
-        object.__setattr__(self, "internal_force_band", force_band("TrialSpec", self.internal_force_band, "; "))
-        if self.register_references is not None:
-            _check_flag("TrialSpec", "register_references", self.register_references)
-        if self.vision_axis is not None and self.vision_axis not in VISION_AXES:
-            raise ParameterError(f"TrialSpec.vision_axis must be one of {', '.join(VISION_AXES)} or None; "
-                                 f"got {self.vision_axis!r}")
-        if self.vision_axis == VISION_AXES[0]:
-            object.__setattr__(self, "vision_axis", None)
-        if self.register_references is False:
-            object.__setattr__(self, "register_references", None)
-        if self.depth_noise is not None or self.sensor is not None:
-            camera_noise(self.depth_noise, self.sensor, "TrialSpec")
-        if self.depth_noise is not None:
-            object.__setattr__(self, "depth_noise", float(self.depth_noise))
-        if self.depth_noise == DEPTH_NOISE:
-            object.__setattr__(self, "depth_noise", None)
-        if self.base_error is not None and not (math.isfinite(self.base_error) and self.base_error >= 0.0):
-            raise ParameterError(f"TrialSpec.base_error must be >= 0 m; got {self.base_error!r}")
-        known = _sim.SceneParams().to_dict()
-        for name, value in self.scene.items():
-            if name not in known:
-                raise ParameterError(f"TrialSpec.scene: unknown SceneParams field {name!r}")
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ParameterError(f"TrialSpec.scene: {name!r} must be a SceneParams field with a finite number; "
-                                     f"got {value!r}")
-        object.__setattr__(self, "scene", {k: self.scene[k] for k in sorted(self.scene)})
-        # Canonical, hashable and picklable: plain sorted dicts of floats.
-        object.__setattr__(self, "params", {k: float(self.params[k]) for k in sorted(self.params)})
-        object.__setattr__(self, "time_warp", {k: float(self.time_warp[k]) for k in sorted(self.time_warp)})
+        if not isinstance(self.options, TrialOptions):
+            raise ParameterError(f"TrialSpec.options must be a TrialOptions; got {type(self.options).__name__}")
 
     @property
     def key(self) -> str:
         """Stable identity of the trial (everything that changes its outcome, not the demo's path
         nor where it is recorded): the cache looks trials up by it."""
-        identity = {
-            "demo_sha256": self.demo_sha256,
-            "condition": self.condition,
-            "seed": self.seed,
-            "params": dict(self.params),
-            "time_warp": dict(self.time_warp),
-            "base_error": self.base_error,
-        }
-        if self.perception is not None:  # absent by default: keys of earlier runs stay valid
-            identity["perception"] = self.perception
-        for name in ("error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-                     "internal_force_band", "register_references", "vision_axis", "depth_noise",
-                     "sensor"):  # likewise
-            if getattr(self, name) is not None:
-                identity[name] = getattr(self, name)
-        if self.scene:
-            identity["scene"] = dict(self.scene)
-        return json.dumps(identity, sort_keys=True, separators=(",", ":"))
+        identity = {"demo_sha256": self.demo_sha256, "condition": self.condition, "seed": self.seed}
+        return json.dumps(identity | self.options.identity(), sort_keys=True, separators=(",", ":"))
 
     def __repr__(self) -> str:
-        extra = [f"{k}={v:g}" for k, v in {**self.params, **self.time_warp}.items()]
-        if self.base_error is not None:
-            extra.append(f"base_error {self.base_error:g} m")
-        extra += [f"{name} {getattr(self, name)}" for name in ("error_direction", "carry", "perception",
-                                                                "grasp_retries", "grasp_contact_force",
-                                                                "internal_force_band", "register_references",
-                                                                "vision_axis", "depth_noise", "sensor")
-                  if getattr(self, name) is not None]
-        extra += [f"{k}={v:g}" for k, v in self.scene.items()]
+        identity = self.options.identity()
+        extra = [f"{k}={v:g}" for k, v in {**identity.pop("params"), **identity.pop("time_warp")}.items()]
+        base_error = identity.pop("base_error")
+        if base_error is not None:
+            extra.append(f"base_error {base_error:g} m")
+        scene = identity.pop("scene", {})
+        extra += [f"{name} {tuple(value) if isinstance(value, list) else value}" for name, value in identity.items()]
+        extra += [f"{k}={v:g}" for k, v in scene.items()]
         return f"TrialSpec({self.condition}, seed {self.seed}, {self.demo}" + "".join(f", {e}" for e in extra) + ")"
 
     def to_dict(self) -> dict:
-        """Every field, JSON-able."""
-        return dataclasses.asdict(self) | {"params": dict(self.params), "time_warp": dict(self.time_warp),
-                                           "scene": dict(self.scene)}
+        """The spec as a trial line stores it: demo, condition, seed, demo_sha256, record and the
+        options' fields by their key names (`TrialOptions.fields`), JSON-able."""
+        return {"demo": self.demo, "condition": self.condition, "seed": self.seed, "demo_sha256": self.demo_sha256,
+                "record": self.record} | self.options.fields()
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "TrialSpec":
-        names = {f.name for f in dataclasses.fields(cls)}
-        return cls(**{k: v for k, v in data.items() if k in names})
+        """The spec of `to_dict`'s dict, of a trial line's spec or of a key's fields (with a demo)."""
+        own = ("demo", "condition", "seed", "demo_sha256", "record")
+        missing = [name for name in own[:3] if name not in data]
+        if missing:
+            raise ParameterError(f"TrialSpec.from_dict: no {', '.join(missing)}")
+        return cls(**{k: data[k] for k in own if k in data},
+                   options=TrialOptions.from_fields({k: v for k, v in data.items() if k not in own}, "TrialSpec"))
 
-    def perturbation_model(self):
-        """The error model of this trial (`dlomimic.PerturbationModel`; None fields: its defaults)."""
-        from ..perturbation import PerturbationModel
+    def perturbation_model(self) -> PerturbationModel:
+        """The error model of this trial (`dlomimic.PerturbationModel`)."""
+        return self.options.perturbation
 
-        fields = {"base_error": self.base_error, "direction": self.error_direction,
-                  "depth_noise": self.depth_noise, "sensor": self.sensor}
-        return PerturbationModel(**{k: v for k, v in fields.items() if v is not None})
+    def control_options(self) -> ControlOptions:
+        """The controller of this trial (`dlomimic.ControlOptions`): the options' with the replay
+        baseline for the "replay" row."""
+        return dataclasses.replace(self.options.control, replay=self.condition == "replay")
 
-    def control_options(self):
-        """The controller of this trial (`dlomimic.ControlOptions`): Table I with the overrides
-        (`admittance_params`, `time_warp`), the carry, the passivity; the replay baseline for the
-        "replay" row."""
-        from ..execution_options import ControlOptions
-
-        fields = {"carry": self.carry, "passivity": self.passivity, "grasp_retries": self.grasp_retries,
-                  "grasp_contact_force": self.grasp_contact_force, "internal_force_band": self.internal_force_band,
-                  "register_references": self.register_references}
-        return ControlOptions(params=admittance_params(self), time_warp=time_warp(self),
-                              replay=self.condition == "replay", **{k: v for k, v in fields.items() if v is not None})
-
-    def run_options(self):
-        """How this trial runs (`dlomimic.RunOptions`): its perception and recording."""
-        from ..execution_options import RunOptions
-
-        fields = {"perception": self.perception, "vision_axis": self.vision_axis}
-        return RunOptions(record=self.record, **{k: v for k, v in fields.items() if v is not None})
+    def run_options(self) -> RunOptions:
+        """How this trial runs (`dlomimic.RunOptions`): the options' with its recording."""
+        return dataclasses.replace(self.options.run, record=self.record)
 
     @property
     def execution_condition(self) -> str:
@@ -312,7 +322,7 @@ def file_sha256(path: str | Path) -> str:
 
 
 def paired_specs(demo: str | Path, conditions: Sequence[str], trials: int, *, first_seed: int = 0,
-                 demo_sha256: str | None = None, **overrides: Any) -> list[TrialSpec]:
+                 demo_sha256: str | None = None, options: TrialOptions = TrialOptions()) -> list[TrialSpec]:
     """`trials` specs per condition on the same seeds first_seed .. first_seed + trials - 1, trial-major
     (seed 0 of every condition first) so that an interrupted run has paired data for what it finished."""
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
@@ -320,13 +330,13 @@ def paired_specs(demo: str | Path, conditions: Sequence[str], trials: int, *, fi
     if not conditions:
         raise ParameterError("conditions must not be empty")
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
-    return [TrialSpec(demo=str(demo), condition=condition, seed=first_seed + i, demo_sha256=sha, **overrides)
+    return [TrialSpec(demo=str(demo), condition=condition, seed=first_seed + i, demo_sha256=sha, options=options)
             for i in range(trials) for condition in conditions]
 
 
 def split_overrides(values: Mapping[str, float]) -> dict[str, dict[str, float]]:
     """{"params": the admittance overrides, "time_warp": the time-warp ones} of {name: value}
-    (TrialSpec's keyword arguments)."""
+    (ControlOptions' keyword arguments)."""
     return {"params": {n: v for n, v in values.items() if n in ADMITTANCE_FIELDS},
             "time_warp": {n: v for n, v in values.items() if n in TIME_WARP_FIELDS}}
 
@@ -346,26 +356,14 @@ def base_value(name: str, condition: str) -> float:
 def admittance_params(spec: TrialSpec):
     """The AdmittanceParams of a spec: Table I's condition with the overrides applied; None when the
     spec has no override (execute then uses AdmittanceParams.paper(condition) itself)."""
-    from .._core import AdmittanceParams
-
-    if not spec.params:
-        return None
-    paper = AdmittanceParams.paper("normal" if spec.condition == "replay" else spec.condition)
-    values = {name: float(getattr(paper, name)) for name in _TABLE1_FIELDS}
-    values.update(spec.params)
-    return AdmittanceParams(**values, M_o=paper.M_o, D_o=paper.D_o, K_o=paper.K_o, form=paper.form,
-                            passivity=spec.passivity or "off")
+    control = spec.control_options()
+    return control.admittance(spec.execution_condition) if control.params else None
 
 
 def time_warp(spec: TrialSpec):
     """The TimeWarp of a spec (paper defaults with the overrides), None without overrides."""
-    from .._core import TimeWarp
-
-    if not spec.time_warp:
-        return None
-    values = {name: float(getattr(TimeWarp(), name)) for name in TIME_WARP_FIELDS}
-    values.update(spec.time_warp)
-    return TimeWarp(**values)
+    control = spec.control_options()
+    return control.warp() if control.time_warp else None
 
 
 def run_execution_trial(spec: TrialSpec) -> dict:
@@ -373,12 +371,12 @@ def run_execution_trial(spec: TrialSpec) -> dict:
     from .. import execution
 
     scene = None
-    if spec.scene:
+    if spec.options.scene:
         from ..demonstration import Demonstration
         from ..scene import execution_scene
 
         demo = Demonstration.load(spec.demo)
-        scene = execution_scene(demo.scene, spec.scene)
+        scene = execution_scene(demo.scene, spec.options.scene)
     result = execution.execute(spec.demo if scene is None else demo, spec.execution_condition, spec.seed,
                                perturbation=spec.perturbation_model(), control=spec.control_options(),
                                run=spec.run_options(), scene=scene)
