@@ -35,6 +35,7 @@ from pathlib import Path
 
 import dlomimic
 from dlomimic.experiments.cache import TrialCache
+from dlomimic.cli.progress import TrialBar
 from dlomimic.experiments.table2 import run_table2
 from dlomimic import sim
 from dlomimic.demonstration import Demonstration
@@ -80,8 +81,9 @@ def trials_of(n: int, demo: Path, out: Path, conditions: list[str], trials: int,
     table.mkdir(parents=True, exist_ok=True)
     if n in reuse and not (table / "trials.jsonl").exists():
         shutil.copyfile(reuse[n], table / "trials.jsonl")
-    run_table2(demo, table, trials=trials, conditions=conditions, progress=True,
-               trial_function=functools.partial(segment_trial, n))
+    with TrialBar("table2") as bar:
+        run_table2(demo, table, trials=trials, conditions=conditions, on_trial=bar,
+                   trial_function=functools.partial(segment_trial, n))
     wanted = {(c, s) for c in conditions for s in range(trials)}
     return [r for r in TrialCache(table / "trials.jsonl").records.values() if (r["condition"], r["seed"]) in wanted]
 

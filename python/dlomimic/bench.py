@@ -590,7 +590,7 @@ def measure_throughput(demo: str | Path, out: str | Path, *, trials: int = 2, wo
     rates = {}
     for workers in worker_counts:
         start = time.perf_counter()
-        records = run_trials(specs, trial_function, workers=workers, progress=False)
+        records = run_trials(specs, trial_function, workers=workers)
         wall = time.perf_counter() - start
         rates[workers] = trials / wall * 3600.0
         figures[f"wall_s_{workers}_workers"] = wall

@@ -32,12 +32,13 @@ U(-0.01, 0.01) m, dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking e
 rendered frame, or a depth sensor's model (`PerturbationModel.sensor`, `dlomimic.sim.SENSOR_PRESETS`). The same seed gives the same perturbation in every condition.
 
 The options come as three typed values: `PerturbationModel` (the error model),
-`ControlOptions` (the controller) and `RunOptions` (perception, recording, progress, time limit).
+`ControlOptions` (the controller) and `RunOptions` (perception, recording, time limit).
 """
 from __future__ import annotations
 
 import os
 from dataclasses import replace
+from typing import Sequence
 
 from ._core import ParameterError, TaskPlan
 from . import sim as _sim
@@ -46,7 +47,7 @@ from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, Contro
                                 with_passivity)
 from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
 from .perturbation import ERROR_DIRECTIONS, Perturbation, PerturbationModel
-from .session import ExecutionResult, ProgressBar, SessionHook, SessionOptions, run_plan
+from .session import ExecutionResult, SessionHook, SessionOptions, run_plan
 from .task_plan import to_task_plan
 
 __all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "ControlOptions", "RunOptions",
@@ -74,7 +75,7 @@ def _option(name: str, value, kind):
 
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
             perturbation: PerturbationModel | None = None, control: ControlOptions | None = None,
-            run: RunOptions | None = None, scene=None) -> ExecutionResult:
+            run: RunOptions | None = None, scene=None, hooks: Sequence[SessionHook] = ()) -> ExecutionResult:
     """Executes a plan autonomously in the simulator: builds and perturbs the scene, then
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
@@ -87,10 +88,11 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
         runs the demonstration's base pose without noise).
     control: the controller (`ControlOptions()`: Table I's parameters for `condition`, the
         paper's time warp, relative carry, no replay).
-    run: perception, recording, progress and time limit (`RunOptions()`: vision, not
-        recorded). A recording is written under a temporary name and renamed when complete; an
+    run: perception, recording and time limit (`RunOptions()`: vision, not recorded). A recording is written under a temporary name and renamed when complete; an
         existing file is refused at once unless `run.overwrite`.
     scene: SceneParams (or its dict) instead of the plan's (the demonstration's) scene.
+    hooks: `dlomimic.session.SessionHook` observers of the session (e.g. the command line's
+        progress bar), before the simulated execution's own.
     """
     from .plan import Plan, extract_plan
 
@@ -132,9 +134,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
                                 axis=run.vision_axis,
                                 marker_width=simulator.params.marker_width if run.vision_axis == "tube" else None)
 
-    hooks = [_Annotation(condition, seed, drawn, robot, simulator)]
-    if run.progress:
-        hooks.insert(0, ProgressBar(f"execute {'replay' if control.replay else condition}"))
+    hooks = [*hooks, _Annotation(condition, seed, drawn, robot, simulator)]
     # recorded with every cycle: the true (perturbed) base pose in the world
     options = SessionOptions(record=run.record, overwrite=run.overwrite, base_pose=simulator.base_pose())
     return run_plan(task, robot, locator, params=rp, options=options, judge=simulator.constraint_status,

@@ -5,8 +5,7 @@
   condition unless given, or some of its fields overridden by name), the time warp of eq. (4), the
   carry of a Grasp, the replay baseline, the passivity mode, the task runner's parameters; it
   applies itself to the task runner's parameters (`ControlOptions.runner_params_for`);
-- `RunOptions`: how the run is carried out and kept: perception, recording, progress bar, time
-  limit. (No real-time pacing: the simulated robot runs as fast as it can, slower than real time
+- `RunOptions`: how the run is carried out and kept: perception, recording, time limit. (No real-time pacing: the simulated robot runs as fast as it can, slower than real time
   on a loaded machine, where pacing would only report overruns; `run_plan(realtime=True)` paces a
   real robot.)
 
@@ -239,8 +238,6 @@ class RunOptions:
     record: str | os.PathLike | None = None
     #: replace an existing `record` file (refused otherwise, before anything runs)
     overwrite: bool = False
-    #: show a progress bar (tqdm) on stderr
-    progress: bool = False
     #: robot-time limit [s]; None: 2.5 x the demonstration + 60 s
     timeout: float | None = None
     #: the vision's tube-axis estimate (`VisionLocator(axis=...)`, `dlomimic.perception.AXIS_ESTIMATORS`):
@@ -252,8 +249,7 @@ class RunOptions:
         if self.perception not in PERCEPTIONS:
             raise ParameterError(f"RunOptions.perception must be 'vision' or 'oracle'; got {self.perception!r}")
         _check_type("RunOptions", "record", self.record, (str, os.PathLike), "a path")
-        for name in ("overwrite", "progress"):
-            _check_flag("RunOptions", name, getattr(self, name))
+        _check_flag("RunOptions", "overwrite", self.overwrite)
         if self.vision_axis not in VISION_AXES:
             raise ParameterError(f"RunOptions.vision_axis must be one of {', '.join(VISION_AXES)}; "
                                  f"got {self.vision_axis!r}")

@@ -9,7 +9,8 @@
 4. write OUT/table2.json with the results, the perturbation, the state sequence and the wall times
    of every stage (`dlomimic run` prints it as a small Table II: `format_summary`).
 
-Each stage is logged (`logging.getLogger("dlomimic.main_job")`, INFO) as it ends.
+Each stage is logged (`logging.getLogger("dlomimic.main_job")`, INFO) as it ends; its progress
+goes to a `JobHook` (the command line draws it as progress bars).
 
 The recordings of an earlier run in OUT are refused before anything starts, unless `overwrite`
 (`--overwrite`; `make run` passes it: it re-creates out/).
@@ -24,22 +25,39 @@ from pathlib import Path
 from .execution_options import CONDITIONS
 from .strict_json import json_text
 
-__all__ = ["main_job", "format_summary"]
+__all__ = ["main_job", "format_summary", "JobHook"]
 
 log = logging.getLogger(__name__)
 
 
+class JobHook:
+    """An observer of the main job's progress; every method is optional."""
+
+    def recording(self, t_s: float) -> None:
+        """The demonstration is recorded up to robot time `t_s` [s]."""
+
+    def recorded(self) -> None:
+        """The demonstration is recorded."""
+
+    def executions(self, done: int, total: int, workers: int) -> None:
+        """`done` of the `total` executions have finished (in `workers` processes); called
+        before the first and after each."""
+
+    def session_hooks(self, condition: str) -> list:
+        """`dlomimic.session.SessionHook`s of the execution in `condition` when it runs in this
+        process (workers 1)."""
+        return []
+
+
 def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathLike | None = None,
-             demo_seed: int = 0, conditions=CONDITIONS, progress: bool = True,
+             demo_seed: int = 0, conditions=CONDITIONS, hook: JobHook | None = None,
              perception: str = "vision", overwrite: bool = False, layout: str = "offset",
              workers: int | None = None) -> dict:
     """Runs the main job (see the module docstring); returns the summary written to table2.json.
     layout: the testbed layout of the recorded demonstration ("offset" or "inline"; ignored with
     `demo`, whose file holds its scene). workers: processes for the executions (None: one per
-    condition, at most the cores; 1: in this process, with a progress bar per execution); the
-    results do not depend on it."""
-    from tqdm import tqdm
-
+    condition, at most the cores; 1: in this process, one after the other); the results do not
+    depend on it. hook: what is told of the progress (None: nothing)."""
     from .demonstration import Demonstration, check_target
     from .experiments.executors import _cores, check_workers
     from .perturbation import PerturbationModel
@@ -51,21 +69,16 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     out.mkdir(parents=True, exist_ok=True)
     for target in ([] if demo is not None else [out / "demo.h5"]) + [out / f"execution_{c}.h5" for c in conditions]:
         check_target(target, overwrite)
+    hook = JobHook() if hook is None else hook
     wall = {}
     t0 = time.perf_counter()
     if demo is None:
         from .operator import record_demonstration
 
         demo = out / "demo.h5"
-        bar = tqdm(total=None, unit="s", desc="record demonstration", disable=not progress,
-                   bar_format="{desc}: {n:.1f} s recorded [{elapsed}]")
-
-        def tick(t: float) -> None:
-            bar.n = round(t, 1)
-            bar.refresh()
-
-        recorded = record_demonstration(demo, seed=demo_seed, progress=tick, overwrite=overwrite, layout=layout)
-        bar.close()
+        recorded = record_demonstration(demo, seed=demo_seed, progress=hook.recording, overwrite=overwrite,
+                                        layout=layout)
+        hook.recorded()
         log.info("demonstration: %.1f s recorded in %.1f s wall, constraints %s -> %s", recorded.duration,
                  recorded.wall_time, recorded.constraints, demo)
     wall["demonstration"] = time.perf_counter() - t0
@@ -83,18 +96,21 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
              perturbation.tracking_error * 1000, perturbation.depth_noise * 1000)
     jobs = [(demo, condition, seed, perception, out / f"execution_{condition}.h5", overwrite) for condition in conditions]
     t2 = time.perf_counter()
+    hook.executions(0, len(jobs), workers)
     if workers == 1:
-        done = [_execute(*job, progress=progress) for job in tqdm(jobs, desc="conditions", disable=not progress)]
+        done = []
+        for job in jobs:
+            done.append(_execute(*job, hooks=hook.session_hooks(job[1])))
+            hook.executions(len(done), len(jobs), workers)
     else:
         import concurrent.futures
         import multiprocessing
 
         with concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = [pool.submit(_execute, *job) for job in jobs]
-            with tqdm(total=len(jobs), desc=f"conditions ({workers} processes)", disable=not progress) as bar:
-                for future in concurrent.futures.as_completed(futures):
-                    future.result()  # an error ends the job at once
-                    bar.update()
+            for finished, future in enumerate(concurrent.futures.as_completed(futures), 1):
+                future.result()  # an error ends the job at once
+                hook.executions(finished, len(jobs), workers)
             done = [future.result() for future in futures]
     results = [result for result, _ in done]
     for condition, (_, seconds) in zip(conditions, done):
@@ -137,8 +153,7 @@ def format_summary(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _execute(demo, condition: str, seed: int, perception: str, record: Path, overwrite: bool,
-             progress: bool = False):
+def _execute(demo, condition: str, seed: int, perception: str, record: Path, overwrite: bool, hooks=()):
     """One recorded execution of the main job: (ExecutionResult, wall time [s]). Module-level so
     that a worker process can run it."""
     from .demonstration import Demonstration
@@ -147,5 +162,5 @@ def _execute(demo, condition: str, seed: int, perception: str, record: Path, ove
 
     start = time.perf_counter()
     result = execute(Demonstration.load(demo), condition, seed,
-                     run=RunOptions(perception=perception, record=record, progress=progress, overwrite=overwrite))
+                     run=RunOptions(perception=perception, record=record, overwrite=overwrite), hooks=hooks)
     return result, time.perf_counter() - start

@@ -27,6 +27,7 @@ import math
 import os
 import re
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -184,10 +185,10 @@ def write_still(path: str | os.PathLike, t: float, out: str | os.PathLike, **opt
 def render_clip(path: str | os.PathLike, out: str | os.PathLike, *, start: float | None = None,
                 end: float | None = None, camera: str = "head", fps: float | None = None,
                 width: int | None = None, height: int | None = None, caption: bool = True,
-                progress: bool = False) -> RenderedClip:
+                progress: Callable[[int, int], None] | None = None) -> RenderedClip:
     """Writes a video (MPEG-4, mp4v) of recording `path` from robot time `start` to `end` [s]
     (default: all of it) at `fps` frames per second (default: the recorded state rate) and
-    returns what was written. progress: a tqdm bar on stderr."""
+    returns what was written. progress(done, total): called after each frame written."""
     import cv2
 
     out = os.fspath(out)
@@ -207,21 +208,14 @@ def render_clip(path: str | os.PathLike, out: str | os.PathLike, *, start: float
                              (renderer.width, renderer.height))
     if not writer.isOpened():
         raise _output_error(out, "OpenCV cannot open a video writer (FFmpeg, mp4v) for it")
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, unit="frame", desc="render", leave=False)
     try:
         for i in range(n):
             t = min(start + i / fps, end)
             writer.write(np.ascontiguousarray(renderer.frame(t, caption)[:, :, ::-1]))
-            if bar is not None:
-                bar.update(1)
+            if progress is not None:
+                progress(i + 1, n)
     finally:
         writer.release()
-        if bar is not None:
-            bar.close()
     # OpenCV's video writer reports no write error: the file must be a whole MPEG-4 file.
     if not _mp4_complete(out):
         raise _output_error(out, f"the video of {n} frames is incomplete")

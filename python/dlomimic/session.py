@@ -265,27 +265,6 @@ class SessionHook:
         return result
 
 
-class ProgressBar(SessionHook):
-    """A tqdm progress bar over the plan's demonstration time, on stderr."""
-
-    def __init__(self, label: str = "run_plan"):
-        self.label, self.bar = label, None
-
-    def chunk_done(self, demo_time_s: float, demo_duration_s: float) -> None:
-        if self.bar is None:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=round(demo_duration_s, 1), unit="s", desc=self.label, leave=False,
-                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s(demo) [{elapsed}]")
-        self.bar.n = round(min(demo_time_s, demo_duration_s), 1)
-        self.bar.refresh()
-
-    def session_ended(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-            self.bar = None
-
-
 def _scene_of(plan, scene) -> tuple[str, dict]:
     """The session's scene as JSON text (for the recording) and as a dict: `scene` (a mapping, JSON
     text or an object with to_dict(), e.g. SceneParams), else the Plan's own; a TaskPlan without

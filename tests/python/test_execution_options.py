@@ -44,7 +44,7 @@ from dlomimic.experiments.trials import TrialOptions
     (lambda: dlomimic.RunOptions(perception="sonar"), "RunOptions.perception must be 'vision' or 'oracle'; got 'sonar'"),
     (lambda: dlomimic.RunOptions(record=3), "RunOptions.record must be a path or None, got int"),
     (lambda: dlomimic.RunOptions(timeout=0.0), "RunOptions.timeout must be a finite number of seconds > 0 or None, got 0.0"),
-    (lambda: dlomimic.RunOptions(progress=None), "RunOptions.progress must be True or False, got None"),
+    (lambda: dlomimic.RunOptions(overwrite=None), "RunOptions.overwrite must be True or False, got None"),
 ])
 def test_every_bad_field_is_named(make, text):
     with pytest.raises(dlomimic.ParameterError) as error:

@@ -192,10 +192,10 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
     run_robustness(demo, tmp_path / "r", magnitudes=[0.01], conditions=["normal"], trials=2,
-                   trial_function=recorder, progress=False, direction="x")
+                   trial_function=recorder, direction="x")
     assert seen == ["x", "x"]
     with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'z'"):
-        run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder, progress=False)
+        run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder)
 
 
 def test_overrides_build_the_core_objects():
@@ -232,8 +232,8 @@ def test_sweep_values_absolute_and_scaled():
 
 def test_results_identical_across_local_workers():
     table = specs(3)
-    serial = results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
-    parallel = results_of(run_trials(table, wall_insertion_trial, workers=2, progress=False))
+    serial = results_of(run_trials(table, wall_insertion_trial, workers=1))
+    parallel = results_of(run_trials(table, wall_insertion_trial, workers=2))
     assert serial == parallel
     assert [r["seed"] for r in serial] == [s.seed for s in table]
     assert [r["condition"] for r in serial] == [s.condition for s in table]
@@ -249,11 +249,10 @@ def test_results_identical_on_a_local_dask_cluster():
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                       dashboard_address=None) as cluster:
             table = specs(3)
-            on_dask = results_of(run_trials(table, wall_insertion_trial, scheduler=cluster.scheduler_address,
-                                            progress=False))
+            on_dask = results_of(run_trials(table, wall_insertion_trial, scheduler=cluster.scheduler_address))
     finally:
         cloudpickle.unregister_pickle_by_value(experiment_trial_double)
-    assert on_dask == results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
+    assert on_dask == results_of(run_trials(table, wall_insertion_trial, workers=1))
 
 
 def test_executor_arguments_are_checked():
@@ -281,14 +280,14 @@ def test_interrupted_run_resumes_without_redoing_finished_trials(tmp_path):
     cache = tmp_path / "trials.jsonl"
     flaky = Flaky(fail_seed=2)
     with pytest.raises(ExperimentError, match=r"trial zero seed 2 .* failed: RuntimeError: simulated crash"):
-        run_trials(table, flaky, cache=cache, progress=False)
+        run_trials(table, flaky, cache=cache)
     assert len(cache.read_text().splitlines()) == 4  # seeds 0 and 1 of both conditions survived
     again = Flaky()
-    resumed = run_trials(table, again, cache=cache, progress=False)
+    resumed = run_trials(table, again, cache=cache)
     assert again.calls == [("zero", 2), ("normal", 2), ("zero", 3), ("normal", 3)]
-    assert results_of(resumed) == results_of(run_trials(table, wall_insertion_trial, progress=False))
+    assert results_of(resumed) == results_of(run_trials(table, wall_insertion_trial))
     third = Flaky()
-    run_trials(table, third, cache=cache, progress=False)
+    run_trials(table, third, cache=cache)
     assert third.calls == []
     lines = [json.loads(line) for line in cache.read_text().splitlines()]
     assert sorted((l["condition"], l["seed"]) for l in lines) == sorted((s.condition, s.seed) for s in table)
@@ -298,7 +297,7 @@ def test_interrupted_run_resumes_without_redoing_finished_trials(tmp_path):
 def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     table = specs(2, conditions=("normal",))
     cache = tmp_path / "trials.jsonl"
-    run_trials(table, wall_insertion_trial, cache=cache, progress=False)
+    run_trials(table, wall_insertion_trial, cache=cache)
     data = cache.read_bytes()
     cache.write_bytes(data[: len(data) - 25])  # a kill in the middle of the second write
     with pytest.warns(TruncatedCacheWarning, match=r"line 2 is incomplete"):
@@ -306,14 +305,14 @@ def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     assert len(loaded) == 1
     assert cache.read_bytes() == data[: data.index(b"\n") + 1]  # cut back to the last complete line
     calls = Flaky()
-    run_trials(table, calls, cache=loaded, progress=False)
+    run_trials(table, calls, cache=loaded)
     assert calls.calls == [("normal", 1)]
     assert len(TrialCache(cache)) == 2
 
 
 def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
     cache = tmp_path / "trials.jsonl"
-    run_trials(specs(3, conditions=("normal",)), wall_insertion_trial, cache=cache, progress=False)
+    run_trials(specs(3, conditions=("normal",)), wall_insertion_trial, cache=cache)
     lines = cache.read_text().splitlines(keepends=True)
     cache.write_text(lines[0] + "garbage\n" + lines[2])
     with pytest.raises(ExperimentError, match=r"line 2 is not a trial record"):
@@ -347,7 +346,7 @@ def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
     records = [json.loads(line) for line in cache.read_text().splitlines()]
     assert len(records) == 24 and len({r["key"] for r in records}) == 24  # nothing redone, nothing lost
     # The slow and the fast double compute the same outcome: the resumed table equals a fresh one.
-    fresh = run_table2(demo, tmp_path / "fresh", trials=6, trial_function=wall_insertion_trial, progress=False)
+    fresh = run_table2(demo, tmp_path / "fresh", trials=6, trial_function=wall_insertion_trial)
     assert (out / "table2.csv").read_text() == (tmp_path / "fresh" / "table2.csv").read_text()
     assert "| replay | 6 |" in stdout and "| normal | 6 |" in stdout
     assert fresh[3].label == "replay"
@@ -356,7 +355,7 @@ def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
 def test_table2_files_agree_with_the_trials(tmp_path):
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
-    summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial, progress=False)
+    summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial)
     records = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
     rows = list(csv.DictReader((tmp_path / "table2.csv").open()))
     assert [r["label"] for r in rows] == ["zero", "normal", "high", "replay"]
@@ -388,7 +387,7 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     _fake_demo(demo, b"demo")
     drawn = spy_on_figures(monkeypatch)
     robust = run_robustness(demo, tmp_path / "r", magnitudes=[0.0, 0.015, 0.03], conditions=["normal", "replay"],
-                            trials=6, trial_function=wall_insertion_trial, progress=False)
+                            trials=6, trial_function=wall_insertion_trial)
     assert set(robust) == {(c, m) for c in ("normal", "replay") for m in (0.0, 0.015, 0.03)}
     # The replay baseline's peak force depends on the perturbation magnitude, so results differ per magnitude.
     assert robust[("replay", 0.0)].peak_force_mean_n != robust[("replay", 0.03)].peak_force_mean_n
@@ -407,14 +406,14 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
                    for line in markdown.splitlines()), (m, cells, markdown)
 
     names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", [200.0, 400.0, 800.0])], trials=3,
-                                   trial_function=wall_insertion_trial, progress=False)
+                                   trial_function=wall_insertion_trial)
     assert grids == [[200.0, 400.0, 800.0]] and len(line) == 3
     assert_written(drawn["plot_sweep"][0], tmp_path / "s1" / "sweep.png", dpi=120)
     assert_rates_plotted(drawn["plot_sweep"][0].axes[0], {
         label: [getattr(line[(v,)], name).rate for v in grids[0]]
         for label, name in (("constraint 1", "constraint_1"), ("constraint 2", "constraint_2"), ("both", "success"))})
     _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", [0.0, 1000.0]), ("p_tau", [10.0, 40.0])], trials=2,
-                           trial_function=wall_insertion_trial, progress=False)
+                           trial_function=wall_insertion_trial)
     assert set(grid) == {(0.0, 10.0), (0.0, 40.0), (1000.0, 10.0), (1000.0, 40.0)}
     heat_map = drawn["plot_sweep"][1]
     assert_written(heat_map, tmp_path / "s2" / "sweep.png", dpi=120)
@@ -424,7 +423,7 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     assert {(float(r["p_k"]), float(r["p_tau"])) for r in rows} == set(grid)
     with pytest.raises(dlomimic.ParameterError, match=r"sweep point \{'k': 10.0, 'k_min': 40.0\}"):
         run_sweep(demo, tmp_path / "s3", [("k", [10.0]), ("k_min", [40.0])], trials=1,
-                  trial_function=wall_insertion_trial, progress=False)
+                  trial_function=wall_insertion_trial)
 
 
 # --- Fig. 7 ---------------------------------------------------------------------------------------
@@ -700,7 +699,7 @@ def test_robustness_reports_mcnemar_against_normal_per_magnitude(tmp_path):
     _fake_demo(demo, b"demo")
     magnitudes = [0.0, 0.03, 0.06]
     run_robustness(demo, tmp_path / "r", magnitudes=magnitudes, conditions=["normal", "high", "replay"], trials=8,
-                   direction="x+", trial_function=threshold_trial, progress=False)
+                   direction="x+", trial_function=threshold_trial)
     text = (tmp_path / "r" / "robustness.md").read_text()
     assert "| error [mm] | comparison | pairs |" in text
     for m in magnitudes:
@@ -718,8 +717,8 @@ def test_two_runs_cannot_share_a_cache(tmp_path):
     cache = TrialCache(tmp_path / "trials.jsonl")
     with cache.exclusive():
         with pytest.raises(ExperimentError, match=r"trials.jsonl is in use by another run \(locked\)"):
-            run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
-    assert len(run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)) == 4
+            run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl")
+    assert len(run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl")) == 4
 
 
 def test_execution_results_are_normalized_for_the_statistics():
@@ -756,8 +755,7 @@ def test_table2_reports_each_insertion_on_its_own(tmp_path):
     def trial(spec):
         return normalize_result(_events_trial(spec), spec)
 
-    summaries = run_table2(demo, tmp_path, trials=4, workers=1, conditions=("normal",), trial_function=trial,
-                           progress=False)
+    summaries = run_table2(demo, tmp_path, trials=4, workers=1, conditions=("normal",), trial_function=trial)
     # Seeds 0..3: c1 first at 20, 21, 22, 23 s, lost in seed 1; c2 at 60 s in seeds 0 and 2.
     c1, c2 = summaries[0].insertions
     assert (c1.trials, c1.inserted, c1.lost) == (4, 4, 1)
@@ -787,7 +785,7 @@ def thread_environment(spec):
 def test_worker_processes_run_one_thread_per_library(monkeypatch):
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setenv("LP_NUM_THREADS", "3")  # a user's own setting wins
-    (record, _) = run_trials(specs(2, conditions=("normal",)), thread_environment, workers=2, progress=False)
+    (record, _) = run_trials(specs(2, conditions=("normal",)), thread_environment, workers=2)
     assert record["result"] == {"OMP_NUM_THREADS": "1", "LP_NUM_THREADS": "3"}
     assert "OMP_NUM_THREADS" not in os.environ  # the parent's environment is restored
 
@@ -943,7 +941,7 @@ def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monke
 
 def test_trial_records_have_short_reprs(tmp_path):
     table = specs(1, conditions=("normal",))
-    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
+    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl")
     text = repr(record)
     assert re.fullmatch(r"TrialRecord\(normal seed 0: constraint 1 (yes|no), constraint 2 (yes|no), \d+\.\d s, "
                         r"peak force \d+\.\d N, (finished|timeout); wall \d+\.\d s\)", text), text
@@ -959,7 +957,7 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
     summaries = run_robustness(demo, tmp_path / "rob", magnitudes=[0.0, 0.02], conditions=("normal", "replay"),
-                               trials=3, trial_function=wall_insertion_trial, progress=False)
+                               trials=3, trial_function=wall_insertion_trial)
     assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
     committed = TESTS.parents[1] / "docs" / "results" / "robustness_x.csv"
     png = tmp_path / "redrawn.png"

@@ -52,7 +52,7 @@ def test_one_real_trial_through_a_spawned_worker_is_the_committed_trial_line(dem
     assert committed is not None, ("docs/results/table2_offset_trials.jsonl holds no line of this build's seed-0 "
                                    "demonstration: the committed Table II is stale")
     cache = tmp_path / "trials.jsonl"
-    (record,) = run_trials(specs, run_execution_trial, cache=cache, workers=2, progress=False)
+    (record,) = run_trials(specs, run_execution_trial, cache=cache, workers=2)
     result, expected = record["result"], committed["result"]
     assert (result["seed"], result["condition"]) == (0, "normal")
     assert_holds_the_committed(deterministic(result), deterministic(expected), "result")
@@ -60,7 +60,7 @@ def test_one_real_trial_through_a_spawned_worker_is_the_committed_trial_line(dem
     summary = summarize("normal", [result])
     assert summary.constraint_1.successes == int(expected["constraint_1"])
     # A second run is served from the cache: no execution.
-    assert run_trials(specs, _must_not_run, cache=TrialCache(cache), progress=False)[0]["result"] == result
+    assert run_trials(specs, _must_not_run, cache=TrialCache(cache))[0]["result"] == result
 
 
 def short_execution_trial(spec) -> dict:
@@ -74,8 +74,8 @@ def short_execution_trial(spec) -> dict:
 @needs_two_cores
 def test_a_real_execution_gives_the_same_result_in_this_process_and_in_a_worker(demo_path):
     specs = paired_specs(demo_path, ["normal"], 1)
-    (serial,) = run_trials(specs, short_execution_trial, workers=1, progress=False)
-    (worker,) = run_trials(specs, short_execution_trial, workers=2, progress=False)
+    (serial,) = run_trials(specs, short_execution_trial, workers=1)
+    (worker,) = run_trials(specs, short_execution_trial, workers=2)
     # A real run, cut short: the timeout ended it after the left arm located the tube and grasped it.
     assert serial["result"]["reason"] == "timeout", serial["result"]["message"]
     assert [g["arm"] for g in serial["result"]["grasps"]] == ["left"]

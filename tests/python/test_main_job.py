@@ -25,7 +25,7 @@ def test_executions_in_worker_processes_equal_the_committed_trial(demo_path, tmp
     committed = TrialCache(COMMITTED).records.get(key)
     assert committed is not None, ("docs/results/table2_offset_trials.jsonl holds no line of this build's seed-0 "
                                    "demonstration: the committed Table II is stale")
-    summary = main_job(tmp_path / "out", seed=0, demo=demo_path, conditions=("zero",), progress=False, workers=2)
+    summary = main_job(tmp_path / "out", seed=0, demo=demo_path, conditions=("zero",), workers=2)
     (result,) = summary["results"]
     expected = committed["result"]
     for field in ("constraint_1", "constraint_2", "time_s", "peak_force", "reason", "states_reached"):

@@ -63,8 +63,7 @@ class Counting:
 # --- the bisection --------------------------------------------------------------------------------
 
 def test_bisection_finds_the_known_tolerance_in_log2_probes(demo, tmp_path):
-    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=6, trial_function=threshold_trial,
-                           progress=False)
+    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=6, trial_function=threshold_trial)
     assert len(report.units) == 4 * 6 * 2 and all(u.complete for u in report.units)
     seen = set()
     for unit in report.units:
@@ -94,7 +93,7 @@ def test_a_grid_of_seven_points_takes_exactly_three_probes(demo, tmp_path):
     grid = parse_grid("0.02:0.05:0.005")
     assert grid == (0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05)
     report = run_tolerance(demo, tmp_path / "t", grid=grid, conditions=("normal", "high"), trials=8,
-                           trial_function=threshold_trial, progress=False)
+                           trial_function=threshold_trial)
     for unit in report.units:  # 8 = 2^3 answers: every one is 3 probes away
         assert len(unit.bisection.probes) == 3
         k = known_tolerance_index(unit.variant.condition, unit.seed, unit.direction)
@@ -114,22 +113,20 @@ def test_bisection_object_checks_the_index_it_is_given():
 def test_an_interrupted_study_resumes_without_running_a_probe_twice(demo, tmp_path):
     killed = Counting(fail_after=30)
     with pytest.raises(ExperimentError, match=r"failed: RuntimeError: killed"):
-        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=killed,
-                      progress=False)
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=killed)
     before = {line["key"] for line in lines(tmp_path / "t" / "trials.jsonl")}
     assert len(before) == 30
     resumed = Counting()
-    report = run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=resumed,
-                           progress=False)
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=resumed)
     assert resumed.keys and not set(resumed.keys) & before and len(resumed.keys) == len(set(resumed.keys))
     fresh = run_tolerance(demo, tmp_path / "fresh", conditions=("normal", "replay"), trials=5,
-                          trial_function=threshold_trial, progress=False)
+                          trial_function=threshold_trial)
     assert [(u.variant, u.seed, u.direction, u.bisection.probes) for u in report.units] == \
         [(u.variant, u.seed, u.direction, u.bisection.probes) for u in fresh.units]
     assert {line["key"] for line in lines(tmp_path / "t" / "trials.jsonl")} == \
         {line["key"] for line in lines(tmp_path / "fresh" / "trials.jsonl")}
     again = Counting()
-    run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=again, progress=False)
+    run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=5, trial_function=again)
     assert again.keys == []  # a finished study runs nothing
 
 
@@ -137,11 +134,10 @@ def test_tolerance_and_robustness_share_their_trial_lines(demo, tmp_path):
     out = tmp_path / "shared"
     robustness = Counting()
     run_robustness(demo, out, magnitudes=[0.04, 0.06], conditions=["normal"], trials=3, direction="x+",
-                   trial_function=robustness, progress=False)
+                   trial_function=robustness)
     assert len(robustness.keys) == 6
     tolerance = Counting()
-    report = run_tolerance(demo, out, conditions=["normal"], trials=3, directions=["x+"], trial_function=tolerance,
-                           progress=False)
+    report = run_tolerance(demo, out, conditions=["normal"], trials=3, directions=["x+"], trial_function=tolerance)
     # Every unit's first probe is 40 mm, which the robustness run holds: not run again.
     ran = [TrialSpec.from_dict(line["spec"]) for line in lines(out / "trials.jsonl") if line["key"] in tolerance.keys]
     assert all(spec.perturbation_model().base_error != 0.04 for spec in ran)
@@ -152,17 +148,16 @@ def test_tolerance_and_robustness_share_their_trial_lines(demo, tmp_path):
                      if TrialSpec.from_dict(line["spec"]).seed == 0})
     again = Counting()
     run_robustness(demo, out, magnitudes=probed, conditions=["normal"], trials=1, direction="x+",
-                   trial_function=again, progress=False)
+                   trial_function=again)
     assert again.keys == []
 
 
 def test_a_non_monotone_outcome_is_reported(demo, tmp_path):
     out = tmp_path / "island"
-    run_tolerance(demo, out, conditions=["normal"], trials=4, directions=["x+"], trial_function=island_trial,
-                  progress=False)
+    run_tolerance(demo, out, conditions=["normal"], trials=4, directions=["x+"], trial_function=island_trial)
     # The bisection alone never sees it; a robustness run over the whole grid does.
     run_robustness(demo, out, magnitudes=list(DEFAULT_GRID), conditions=["normal"], trials=4, direction="x+",
-                   trial_function=island_trial, progress=False)
+                   trial_function=island_trial)
     report = read_tolerance_report(out, directions=["x+"])
     for unit in report.units:
         k = known_tolerance_index("normal", unit.seed, "x+")
@@ -184,8 +179,7 @@ def test_a_non_monotone_outcome_is_reported(demo, tmp_path):
 
 def test_report_statistics_against_the_known_tolerances(demo, tmp_path):
     seeds = range(10)
-    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=10, trial_function=threshold_trial,
-                           progress=False)
+    report = run_tolerance(demo, tmp_path / "t", conditions=CONDITIONS, trials=10, trial_function=threshold_trial)
     variants = {v.condition: v for v in report.variants}
     for condition in CONDITIONS:
         for direction in DIRECTIONS + (POOLED,):
@@ -230,8 +224,7 @@ def test_report_statistics_against_the_known_tolerances(demo, tmp_path):
 
 
 def test_report_counts_failures_by_location(demo, tmp_path):
-    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=6, trial_function=threshold_trial,
-                           progress=False)
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=6, trial_function=threshold_trial)
     expected: dict = {}
     for unit in report.units:
         k = known_tolerance_index("normal", unit.seed, unit.direction)
@@ -249,8 +242,7 @@ def test_report_counts_failures_by_location(demo, tmp_path):
         for location, count in counts.items():
             assert f"| {label} | {direction} | {location} | {count} |" in text
     # A one-point run's failures count too (its units have no bisection probe).
-    run_tolerance(demo, tmp_path / "t", conditions=("zero",), trials=6, trial_function=threshold_trial,
-                  progress=False, grid=(0.06,))
+    run_tolerance(demo, tmp_path / "t", conditions=("zero",), trials=6, trial_function=threshold_trial, grid=(0.06,))
     for seed in range(6):
         for direction in DIRECTIONS:
             beyond = 0.06 - 0.005 * known_tolerance_index("zero", seed, direction)
@@ -265,8 +257,8 @@ def test_report_counts_failures_by_location(demo, tmp_path):
 
 def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
     out = tmp_path / "t"
-    run_tolerance(demo, out, conditions=("normal", "high"), trials=4, trial_function=threshold_trial, progress=False)
-    report = run_tolerance(demo, out, conditions=("high",), trials=4, options=TrialOptions(control=ControlOptions(grasp_retries=2, grasp_contact_force=20.0)), trial_function=threshold_trial, progress=False)
+    run_tolerance(demo, out, conditions=("normal", "high"), trials=4, trial_function=threshold_trial)
+    report = run_tolerance(demo, out, conditions=("high",), trials=4, options=TrialOptions(control=ControlOptions(grasp_retries=2, grasp_contact_force=20.0)), trial_function=threshold_trial)
     labels = [v.label for v in report.variants]
     assert labels == ["normal", "high", "high (retries 2, contact 20 N)"]
     compliant = report.variants[2]
@@ -274,7 +266,7 @@ def test_variants_are_compared_with_normal_on_the_same_set_up(demo, tmp_path):
     assert report.wilcoxon(compliant, "x+").pairs == 4
     oracle = TrialOptions(run=RunOptions(perception="oracle"))
     assert Variant(condition="zero", options=oracle).reference == Variant(condition="normal", options=oracle)
-    banded = run_tolerance(demo, out, conditions=("normal",), trials=4, options=TrialOptions(control=ControlOptions(internal_force_band=(-10, 10))), trial_function=threshold_trial, progress=False)
+    banded = run_tolerance(demo, out, conditions=("normal",), trials=4, options=TrialOptions(control=ControlOptions(internal_force_band=(-10, 10))), trial_function=threshold_trial)
     variant = [v for v in banded.variants if v.options.control.internal_force_band is not None]
     assert [v.label for v in variant] == ["normal (band -10, 10 N)"]
     assert variant[0].reference == report.variants[0]  # compared with the paper's normal
@@ -348,13 +340,22 @@ def test_grid_parsing():
 
 
 def test_the_progress_bar_counts_the_probes(demo, tmp_path, capsys):
-    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial)
+    """The runner reports its probes (on_trial); the command line's bar draws them, the library nothing."""
+    from dlomimic.cli.progress import TrialBar
+
+    reports = []
+    report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial,
+                           on_trial=lambda done, total, record: reports.append((done, total, record is not None)))
     probes = sum(len(u.bisection.probes) for u in report.units)
+    assert capsys.readouterr().err == ""
+    assert reports[0] == (0, 3 * 2 * 5, False) and reports[-1] == (probes, probes, False)  # the rounds
+    assert [done for done, _, finished in reports if finished] == list(range(1, probes + 1))  # each probe
+    # Resumed, every probe comes from the cache: the bar starts full.
+    with TrialBar("tolerance", unit="probe") as bar:
+        run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial,
+                      on_trial=bar)
     err = capsys.readouterr().err
     assert f"{probes}/{probes}" in err and "probe" in err
-    # Resumed, every probe comes from the cache: the bar starts full.
-    run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=3, trial_function=threshold_trial)
-    assert f"{probes}/{probes}" in capsys.readouterr().err
 
 
 def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, tmp_path):
@@ -365,8 +366,7 @@ def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, t
 
     killed = Counting(fail_after=4)  # 2 conditions x 3 seeds x 2 signs = 12 units: the first round is cut
     with pytest.raises(ExperimentError, match="killed"):
-        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=3, trial_function=killed,
-                      progress=False)
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=3, trial_function=killed)
     text = format_tolerance(read_tolerance_report(tmp_path / "t"))
     assert "replay has no finished unit yet (" in text and "the target error is not determined" in text
     assert "more than half of its" not in text
@@ -377,8 +377,7 @@ def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, t
     grid = (0.0, 0.04, 0.08)
     partly = Counting(fail_after=8)
     with pytest.raises(ExperimentError, match="killed"):
-        run_tolerance(demo, tmp_path / "r", conditions=("replay",), trials=3, trial_function=partly, grid=grid,
-                      progress=False)
+        run_tolerance(demo, tmp_path / "r", conditions=("replay",), trials=3, trial_function=partly, grid=grid)
     report = read_tolerance_report(tmp_path / "r", grid=grid)
     summary = report.summary(next(v for v in report.variants if v.condition == "replay"), POOLED)
     assert (summary.units, summary.incomplete) == (2, 4)
@@ -402,7 +401,7 @@ def test_the_zero_error_trial_of_the_other_sign_checks_monotonicity(demo, tmp_pa
     from dlomimic.experiments.tolerance import format_tolerance
 
     report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=2,
-                           trial_function=_inserts_only_off_zero_towards_the_testbed, progress=False)
+                           trial_function=_inserts_only_off_zero_towards_the_testbed)
     plus = [u for u in report.units if u.direction == "x+"]
     minus = [u for u in report.units if u.direction == "x-"]
     assert [u.tolerance_m for u in plus] == [0.02, 0.02] and all(u.below_grid for u in minus)
@@ -425,13 +424,13 @@ def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path)
     unit at that error (`--grid` of one point) has its observed outcomes there, the others what
     their tolerances imply, and McNemar pairs them by seed and sign."""
     out = tmp_path / "t"
-    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=threshold_trial, progress=False)
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=threshold_trial)
     (row,) = read_tolerance_report(out).target()
     target = row["error_m"]
     counting = Counting(_registered_always_inserts)
-    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, progress=False, grid=(target,), options=TrialOptions(control=ControlOptions(register_references=True)))
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=6, trial_function=counting, grid=(target,), options=TrialOptions(control=ControlOptions(register_references=True)))
     assert len(counting.keys) == 24  # one probe per condition, seed and sign
-    run_tolerance(demo, out, conditions=("high",), trials=2, trial_function=threshold_trial, progress=False,
+    run_tolerance(demo, out, conditions=("high",), trials=2, trial_function=threshold_trial,
                   grid=(0.0,))  # probed elsewhere only: not among the target's conditions
     report = read_tolerance_report(out)
     (row,) = report.target()  # the registered replay is a compared condition, not a second baseline
@@ -471,8 +470,8 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
     names the error, and per variant gives the rate there with McNemar against normal and zero on
     the same seeds (observed outcomes where a unit has them, implied ones otherwise)."""
     out = tmp_path / "t"
-    run_tolerance(demo, out, conditions=("zero", "normal"), trials=6, trial_function=threshold_trial, progress=False)
-    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=_registered_always_inserts, progress=False, grid=(0.02,), directions=("x-",), options=TrialOptions(control=ControlOptions(params={"p_k": 10.0}, register_references=True)))
+    run_tolerance(demo, out, conditions=("zero", "normal"), trials=6, trial_function=threshold_trial)
+    run_tolerance(demo, out, conditions=("normal",), trials=6, trial_function=_registered_always_inserts, grid=(0.02,), directions=("x-",), options=TrialOptions(control=ControlOptions(params={"p_k": 10.0}, register_references=True)))
     report = read_tolerance_report(out)
     index = DEFAULT_GRID.index(0.02)
     assert report.one_point_errors() == [(index, ("x-",))]
@@ -498,9 +497,8 @@ def test_at_zero_error_the_signs_are_one_execution(demo, tmp_path):
     """At 0 mm x+ and x- are the same execution: a unit without its own 0 mm trial takes the other
     sign's (not what its tolerance implies), and a one-point section counts one unit per seed."""
     out = tmp_path / "t"
-    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_inserts_only_off_zero_towards_the_testbed,
-                  progress=False)
-    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_registered_always_inserts, progress=False, grid=(0.0,), directions=("x-",), options=TrialOptions(control=ControlOptions(register_references=True)))
+    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_inserts_only_off_zero_towards_the_testbed)
+    run_tolerance(demo, out, conditions=("normal",), trials=4, trial_function=_registered_always_inserts, grid=(0.0,), directions=("x-",), options=TrialOptions(control=ControlOptions(register_references=True)))
     report = read_tolerance_report(out)
     plus = [u for u in report.units if u.variant.condition == "normal" and not u.variant.options.control.register_references
             and u.direction == "x+"]
@@ -514,9 +512,9 @@ def test_at_zero_error_the_signs_are_one_execution(demo, tmp_path):
 def test_one_point_errors_are_units_with_a_single_trial_on_the_grid(demo, tmp_path):
     out = tmp_path / "t"
     run_robustness(demo, out, magnitudes=[0.01, 0.02], conditions=("normal",), trials=2, direction="x+",
-                   trial_function=threshold_trial, progress=False)
+                   trial_function=threshold_trial)
     assert read_tolerance_report(out).one_point_errors() == []  # two errors per unit: not a one-point probe
-    run_tolerance(demo, out, conditions=("zero",), trials=2, trial_function=threshold_trial, progress=False,
+    run_tolerance(demo, out, conditions=("zero",), trials=2, trial_function=threshold_trial,
                   grid=(0.04,), directions=("x+",))
     assert read_tolerance_report(out).one_point_errors() == [(DEFAULT_GRID.index(0.04), ("x+",))]
 
@@ -526,7 +524,7 @@ def test_admittance_overrides_do_not_apply_to_the_replay(demo, tmp_path, capsys)
 
     with pytest.raises(dlomimic.ParameterError, match=r"^admittance / time-warp overrides \(params, time_warp, "
                                                       r"--param\) do not apply to the replay"):
-        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=1, trial_function=threshold_trial, progress=False, options=TrialOptions(control=ControlOptions(params={"p_k": 10.0})))
+        run_tolerance(demo, tmp_path / "t", conditions=("normal", "replay"), trials=1, trial_function=threshold_trial, options=TrialOptions(control=ControlOptions(params={"p_k": 10.0})))
     for argv, message in ((["--param", "p_k=x5", "--param", "p_k=x20"], "parameter 'p_k' given twice"),
                           (["--param", "p_k"], "--param expects NAME=VALUE (e.g. p_k=x5); got 'p_k'"),
                           (["--param", "q=1"], "unknown parameter 'q'; valid: m, d, k, p_m, p_d, p_k")):
@@ -541,7 +539,7 @@ def test_a_study_committed_in_parts_reports_as_one(demo, tmp_path, capsys):
     from dlomimic import cli
 
     out = tmp_path / "t"
-    run_tolerance(demo, out, conditions=("normal", "replay"), trials=3, trial_function=threshold_trial, progress=False)
+    run_tolerance(demo, out, conditions=("normal", "replay"), trials=3, trial_function=threshold_trial)
     text = (out / "trials.jsonl").read_text().splitlines(keepends=True)
     half = len(text) // 2
     (tmp_path / "a.jsonl").write_text("".join(text[:half + 1]))  # one line in both parts

@@ -247,7 +247,7 @@ def test_an_experiment_on_a_full_disk_stops_with_the_trials_file_named_and_its_l
     specs = [TrialSpec(demo="demo.h5", condition="normal", seed=seed) for seed in range(1000)]
     cache = full_disk / "out" / "trials.jsonl"
     with pytest.raises(OSError) as raised:
-        run_trials(specs, trial, cache=cache, progress=False)
+        run_trials(specs, trial, cache=cache)
     check_error(raised.value, cache)
     kept = TrialCache(cache)  # reads back without a torn-line warning
     assert 0 < len(kept) < len(specs)

@@ -36,6 +36,7 @@ def _run(args) -> int:
     from ..demonstration import Demonstration
     from ..execution import execute
     from ..scene import execution_scene
+    from .progress import SessionBar
     from .text import scene_overrides
 
     # Errors go to the command's one handler (cli/__init__.py): one line, exit status 2.
@@ -43,10 +44,11 @@ def _run(args) -> int:
     if args.set:
         demo = Demonstration.load(args.demo)
         scene = execution_scene(demo.scene, scene_overrides(args.set, demo.scene))
+    hooks = [] if args.json else [SessionBar(f"execute {'replay' if args.replay else args.condition}")]
     result = execute(demo, args.condition, args.seed, scene=scene, perturbation=perturbation_model(args),
                      control=control_options(args, replay=args.replay),
-                     run=run_options(args, record=args.record, overwrite=args.overwrite, progress=not args.json,
-                                     timeout=args.timeout))
+                     run=run_options(args, record=args.record, overwrite=args.overwrite, timeout=args.timeout),
+                     hooks=hooks)
     if args.json:
         out = {k: v for k, v in result.to_dict().items() if k != "grasps"}
         print(json_text(out, indent=2))

@@ -154,25 +154,29 @@ def add_parser(subparsers) -> None:
 
 
 def _run_table2(args) -> int:
+    from .progress import TrialBar
     from ..experiments.table2 import format_table2, run_table2
 
-    summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
-                           scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
-                           trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                           options=trial_options(args))
+    with TrialBar("table2", enabled=not args.no_progress) as bar:
+        summaries = run_table2(args.demo, args.out, trials=args.trials, workers=args.workers,
+                               scheduler=args.scheduler, first_seed=args.seed, conditions=args.conditions,
+                               trial_function=load_trial_function(args.trial_function), on_trial=bar,
+                               options=trial_options(args))
     print(format_table2(summaries))
     print(f"wrote {Path(args.out) / 'table2.md'}, table2.csv, trials.jsonl")
     return 0
 
 
 def _run_robustness(args) -> int:
+    from .progress import TrialBar
     from ..experiments.robustness import DEFAULT_MAGNITUDES, run_robustness
 
-    summaries = run_robustness(args.demo, args.out, magnitudes=args.magnitudes or DEFAULT_MAGNITUDES,
-                               conditions=args.conditions, trials=args.trials, workers=args.workers,
-                               scheduler=args.scheduler, first_seed=args.seed,
-                               trial_function=load_trial_function(args.trial_function), progress=not args.no_progress,
-                               direction=args.direction, options=trial_options(args))
+    with TrialBar("robustness", enabled=not args.no_progress) as bar:
+        summaries = run_robustness(args.demo, args.out, magnitudes=args.magnitudes or DEFAULT_MAGNITUDES,
+                                   conditions=args.conditions, trials=args.trials, workers=args.workers,
+                                   scheduler=args.scheduler, first_seed=args.seed,
+                                   trial_function=load_trial_function(args.trial_function), on_trial=bar,
+                                   direction=args.direction, options=trial_options(args))
     for (condition, magnitude), s in summaries.items():
         print(f"{condition:>7} {magnitude * 1000:5.1f} mm  c1 {s.constraint_1}  c2 {s.constraint_2}")
     print(f"wrote {Path(args.out) / 'robustness.png'}, robustness.md, robustness.csv, trials.jsonl")
@@ -189,15 +193,18 @@ def _run_robustness_plot(args) -> int:
 
 
 def _run_tolerance(args) -> int:
+    from .progress import TrialBar
     from ..experiments.tolerance import DEFAULT_GRID, run_tolerance
     from ..experiments.trials import split_overrides
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
-    report = run_tolerance(args.demo, args.out, grid=grid, directions=args.directions,
-                           conditions=args.conditions, trials=args.trials, first_seed=args.seed, workers=args.workers,
-                           scheduler=args.scheduler, trial_function=load_trial_function(args.trial_function),
-                           progress=not args.no_progress,
-                           options=trial_options(args, **split_overrides(_param_items(args.param))))
+    options = trial_options(args, **split_overrides(_param_items(args.param)))
+    with TrialBar("tolerance", unit="probe", enabled=not args.no_progress) as bar:
+        report = run_tolerance(args.demo, args.out, grid=grid, directions=args.directions,
+                               conditions=args.conditions, trials=args.trials, first_seed=args.seed,
+                               workers=args.workers, scheduler=args.scheduler,
+                               trial_function=load_trial_function(args.trial_function), on_trial=bar,
+                               options=options)
     _print_tolerances(report)
     print(f"wrote {Path(args.out) / 'tolerance.md'}, tolerance.csv, tolerance_curves.csv, tolerance.png, trials.jsonl")
     return 0
@@ -243,6 +250,7 @@ def _print_tolerances(report) -> None:
 
 
 def _run_sweep(args) -> int:
+    from .progress import TrialBar
     from ..experiments.sweep import run_sweep
     from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value
 
@@ -256,10 +264,11 @@ def _run_sweep(args) -> int:
                              f"{len(args.values)} --values")
     parameters = [(p, [scaled_value(p, v, base_value(p, args.condition)) for v in values.split(",") if v.strip()])
                   for p, values in zip(args.param, args.values)]
-    _, _, summaries = run_sweep(args.demo, args.out, parameters, condition=args.condition, trials=args.trials,
-                                workers=args.workers, scheduler=args.scheduler, first_seed=args.seed,
-                                trial_function=load_trial_function(args.trial_function),
-                                progress=not args.no_progress, options=trial_options(args))
+    with TrialBar("sweep", enabled=not args.no_progress) as bar:
+        _, _, summaries = run_sweep(args.demo, args.out, parameters, condition=args.condition, trials=args.trials,
+                                    workers=args.workers, scheduler=args.scheduler, first_seed=args.seed,
+                                    trial_function=load_trial_function(args.trial_function), on_trial=bar,
+                                    options=trial_options(args))
     for s in summaries.values():
         print(f"{s.label:<32} both {s.success}  time {s.time_mean_s:.1f} s")
     print(f"wrote {Path(args.out) / 'sweep.png'}, sweep.csv, trials.jsonl")

@@ -37,6 +37,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import ParameterError
     from ..render import render_clip, write_still
+    from .progress import FrameBar
 
     options = {"camera": args.camera, "width": args.width, "height": args.height, "caption": not args.no_caption}
     if args.frame is not None:
@@ -45,8 +46,9 @@ def run(args: argparse.Namespace) -> int:
         out = write_still(args.recording, args.frame, args.out, **options)
         print(f"still at t = {args.frame:.3f} s ({args.camera} camera): {out}")
         return 0
-    clip = render_clip(args.recording, args.out, start=args.start, end=args.end, fps=args.fps,
-                       progress=True, **options)
+    with FrameBar() as bar:
+        clip = render_clip(args.recording, args.out, start=args.start, end=args.end, fps=args.fps,
+                           progress=bar, **options)
     print(f"{clip.frames} frames at {clip.fps:g} fps, t = {clip.start:.3f} to {clip.end:.3f} s, "
           f"{clip.width}x{clip.height} ({clip.camera} camera): {clip.path}")
     return 0

@@ -39,13 +39,18 @@ def _run(args: argparse.Namespace) -> int:
     import sys
 
     from .._core import Error
+    from .progress import JobBars
 
+    bars = JobBars()
     try:
         summary = main_job(args.out, args.seed, args.demo, args.demo_seed, conditions=args.conditions,
                            perception=args.perception, overwrite=args.overwrite, layout=args.layout,
-                           workers=args.workers)
+                           workers=args.workers, hook=bars)
     except Error as error:
+        bars.close()
         print(f"dlomimic run: {error}", file=sys.stderr)
         return 2
+    finally:
+        bars.close()
     print(format_summary(summary))
     return 0

@@ -35,13 +35,13 @@ import signal
 import time
 import warnings
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 from .._core import ParameterError
 from .cache import ExperimentError, TrialCache, TrialRecord, record_line
 from .trials import TrialFunction, TrialSpec, run_execution_trial
 
-__all__ = ["run_trials", "timed_call", "check_workers", "TrialsInterrupted", "WorkersReducedWarning",
+__all__ = ["run_trials", "TrialProgress", "timed_call", "check_workers", "TrialsInterrupted", "WorkersReducedWarning",
            "WORKER_MEMORY_MB"]
 
 #: Resident memory of one local worker running the simulation [MB]: measured about 450 MB (the
@@ -118,21 +118,19 @@ def timed_call(trial_function: TrialFunction, spec: TrialSpec) -> tuple[dict, fl
     return result, time.perf_counter() - start, time.process_time() - cpu
 
 
-def _progress(total: int, initial: int, enabled: bool, description: str):
-    from tqdm import tqdm
-
-    return tqdm(total=total, initial=initial, disable=not enabled, desc=description, unit="trial",
-                dynamic_ncols=True, smoothing=0.1)
+#: A report of a run's progress: on_trial(done, total, record) after each finished trial (its
+#: record) and once at the start (done: what the cache already held; record None).
+TrialProgress = Callable[[int, int, "dict | None"], None]
 
 
 def run_trials(specs: Sequence[TrialSpec], trial_function: TrialFunction = run_execution_trial, *,
                cache: TrialCache | str | Path | None = None, workers: int = 1, scheduler: str | None = None,
-               progress: bool = True, description: str = "trials", bar=None) -> list[dict]:
+               on_trial: TrialProgress | None = None) -> list[dict]:
     """Records (see `TrialCache.append`) for `specs`, in order; runs only what `cache` lacks.
 
-    `bar`: an open tqdm progress bar to advance by one per trial (cached ones included) instead of
-    a bar of this call's own (`progress`, `description`); the caller closes it (the rounds of a
-    tolerance study's bisections share one).
+    `on_trial(done, total, record)`: called once at the start with the trials the cache holds
+    (record None) and after each trial that finished, with its record (the command line draws it
+    as a progress bar).
 
     A trial that raises (or whose worker process dies) stops the run with `ExperimentError` naming
     its spec; trials not yet started are cancelled, those finished or running at that moment are
@@ -145,14 +143,14 @@ def run_trials(specs: Sequence[TrialSpec], trial_function: TrialFunction = run_e
     if scheduler is None:
         workers = check_workers(workers)
     if cache is None:
-        return _run(specs, trial_function, None, workers, scheduler, progress, description, bar)
+        return _run(specs, trial_function, None, workers, scheduler, on_trial)
     if not isinstance(cache, TrialCache):
         cache = TrialCache(cache)
     with cache.exclusive():
-        return _run(specs, trial_function, cache, workers, scheduler, progress, description, bar)
+        return _run(specs, trial_function, cache, workers, scheduler, on_trial)
 
 
-def _run(specs, trial_function, cache, workers, scheduler, progress, description, shared_bar=None) -> list[dict]:
+def _run(specs, trial_function, cache, workers, scheduler, on_trial) -> list[dict]:
     store: dict[str, dict] = {}
     pending: list[TrialSpec] = []
     seen: set[str] = set()
@@ -171,31 +169,24 @@ def _run(specs, trial_function, cache, workers, scheduler, progress, description
             store[spec.key] = cache.append(spec, result, wall_s, cpu_s)
         else:
             store[spec.key] = TrialRecord(json.loads(record_line(spec, result, wall_s, cpu_s)))
+        if on_trial is not None:
+            on_trial(len(store), len(seen), store[spec.key])
 
-    if shared_bar is None:
-        bar = _progress(len(seen), len(seen) - len(pending), progress, description)
-    else:
-        bar = shared_bar
-        bar.update(len(seen) - len(pending))
+    if on_trial is not None:
+        on_trial(len(store), len(seen), None)
     try:
         if pending:
             if scheduler is not None:
-                _run_dask(pending, trial_function, scheduler, finish, bar)
+                _run_dask(pending, trial_function, scheduler, finish)
             elif workers == 1:
                 for spec in pending:
                     finish(spec, _guarded(trial_function, spec))
-                    bar.update(1)
             else:
-                _run_processes(pending, trial_function, workers, finish, bar)
+                _run_processes(pending, trial_function, workers, finish)
     except KeyboardInterrupt:
-        if shared_bar is None:
-            bar.close()
         resume = ("re-run the same command to resume" if cache is not None
                   else "nothing was cached (run with a cache to resume)")
         raise TrialsInterrupted(f"interrupted after {len(store)} of {len(seen)} trials; {resume}") from None
-    finally:
-        if shared_bar is None:
-            bar.close()
     return [store[spec.key] for spec in specs]
 
 
@@ -211,7 +202,7 @@ def _guarded(trial_function: TrialFunction, spec: TrialSpec) -> tuple[dict, floa
         raise _failure(spec, error) from error
 
 
-def _collect(futures: dict, finish, bar, cancel_pending, wait) -> None:
+def _collect(futures: dict, finish, cancel_pending, wait) -> None:
     """Store results as they complete. After a failing trial: cancel what has not started, still
     store the trials that were running (they finish; nothing finished is lost), then raise."""
     failure: ExperimentError | None = None
@@ -228,7 +219,6 @@ def _collect(futures: dict, finish, bar, cancel_pending, wait) -> None:
                 cancel_pending()
             continue
         finish(spec, outcome)
-        bar.update(1)
     if failure is not None:
         raise failure
 
@@ -257,16 +247,15 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _store_finished(futures: dict, finish, bar) -> None:
+def _store_finished(futures: dict, finish) -> None:
     """Store the futures that finished successfully but were not collected yet."""
     for future, spec in futures.items():
         if future.done() and not future.cancelled() and future.exception() is None:
             with contextlib.suppress(Exception):
                 finish(spec, future.result())
-                bar.update(1)
 
 
-def _run_processes(pending: Sequence[TrialSpec], trial_function: TrialFunction, workers: int, finish, bar) -> None:
+def _run_processes(pending: Sequence[TrialSpec], trial_function: TrialFunction, workers: int, finish) -> None:
     context = multiprocessing.get_context("spawn")
     with _worker_environment():  # the workers start with the first submit
         pool = concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=context,
@@ -283,12 +272,12 @@ def _run_processes(pending: Sequence[TrialSpec], trial_function: TrialFunction, 
             future.cancel()  # only those not yet running
 
     try:
-        _collect(futures, store, bar, cancel_pending, concurrent.futures.as_completed)
+        _collect(futures, store, cancel_pending, concurrent.futures.as_completed)
     except KeyboardInterrupt:
         # Keep what finished, drop what has not started, stop what runs: no waiting for it.
         for future in futures:
             future.cancel()
-        _store_finished({f: s for f, s in futures.items() if s.key not in stored}, finish, bar)
+        _store_finished({f: s for f, s in futures.items() if s.key not in stored}, finish)
         for process in list((getattr(pool, "_processes", None) or {}).values()):  # no public API before 3.14
             with contextlib.suppress(Exception):
                 process.terminate()
@@ -300,7 +289,7 @@ def _run_processes(pending: Sequence[TrialSpec], trial_function: TrialFunction, 
     pool.shutdown(wait=True)
 
 
-def _run_dask(pending: Sequence[TrialSpec], trial_function: TrialFunction, scheduler: str, finish, bar) -> None:
+def _run_dask(pending: Sequence[TrialSpec], trial_function: TrialFunction, scheduler: str, finish) -> None:
     try:
         from distributed import Client, as_completed
     except ImportError as error:  # pragma: no cover - distributed is a declared Debian dependency
@@ -316,7 +305,7 @@ def _run_dask(pending: Sequence[TrialSpec], trial_function: TrialFunction, sched
 
         try:
             # Dask cannot tell queued from running tasks here: after a failure the remaining ones run on.
-            _collect(futures, store, bar, lambda: None, as_completed)
+            _collect(futures, store, lambda: None, as_completed)
         except KeyboardInterrupt:
             client.cancel([f for f in submitted if f.status != "finished"])
             for future in submitted:
@@ -324,7 +313,6 @@ def _run_dask(pending: Sequence[TrialSpec], trial_function: TrialFunction, sched
                 if future.status == "finished" and spec.key not in stored:
                     with contextlib.suppress(Exception):
                         finish(spec, future.result(timeout=5))
-                        bar.update(1)
             raise
         except BaseException:
             client.cancel(submitted)

@@ -21,7 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from .._core import ParameterError, RunReason
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_robustness
 from .table2 import (_fmt, format_paired, format_peaks, format_safety_stops, options_info, paired_comparisons, provenance,
@@ -38,11 +38,12 @@ DEFAULT_MAGNITUDES = tuple(round(0.005 * i, 4) for i in range(7))
 def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[float] = DEFAULT_MAGNITUDES,
                    conditions: Sequence[str] = TABLE2_CONDITIONS, trials: int = 10, workers: int = 1,
                    scheduler: str | None = None, first_seed: int = 0,
-                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                   trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
                    demo_sha256: str | None = None, direction: str = "radial",
                    options: TrialOptions = TrialOptions()) -> dict[tuple[str, float], GroupSummary]:
     """Summaries by (condition, magnitude); writes the files in `out`. options: the executions'
-    (TrialOptions; its base error is the study's: the paper's in `options`)."""
+    (TrialOptions; its base error is the study's: the paper's in `options`); on_trial: `run_trials`'
+    progress report."""
     magnitudes = [float(m) for m in magnitudes]
     if not magnitudes or any(not np.isfinite(m) or m < 0.0 for m in magnitudes):
         raise ParameterError(f"magnitudes must be a non-empty list of values >= 0 m; got {magnitudes}")
@@ -56,7 +57,7 @@ def run_robustness(demo: str | Path, out: str | Path, *, magnitudes: Sequence[fl
              for spec in paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=sha,
                                       options=options.at_base_error(magnitude, direction))]
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
-                         scheduler=scheduler, progress=progress, description="robustness")
+                         scheduler=scheduler, on_trial=on_trial)
     summaries: dict[tuple[str, float], GroupSummary] = {}
     for condition in conditions:
         for magnitude in magnitudes:

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .._core import ParameterError
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, summarize
 from ..plots import plot_sweep
 from .table2 import write_csv
@@ -55,10 +55,11 @@ def resolve_grid(parameters: Sequence[tuple[str, Sequence[float]]], condition: s
 def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str, Sequence[float]]], *,
               condition: str = "normal", trials: int = 5, workers: int = 1, scheduler: str | None = None,
               first_seed: int = 0, trial_function: TrialFunction = run_execution_trial,
-              progress: bool = True, demo_sha256: str | None = None, options: TrialOptions = TrialOptions()
+              on_trial: TrialProgress | None = None, demo_sha256: str | None = None, options: TrialOptions = TrialOptions()
               ) -> tuple[list[str], list[list[float]], dict[tuple[float, ...], GroupSummary]]:
     """(names, grids, summaries by grid point); writes the files in `out`. options: the
-    executions' (TrialOptions); a grid point's values override its admittance / time-warp ones."""
+    executions' (TrialOptions); a grid point's values override its admittance / time-warp ones;
+    on_trial: `run_trials`' progress report."""
     names, grids = resolve_grid(parameters, condition)
     points = list(itertools.product(*grids))
     sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
@@ -78,8 +79,7 @@ def run_sweep(demo: str | Path, out: str | Path, parameters: Sequence[tuple[str,
     out.mkdir(parents=True, exist_ok=True)
     all_specs = [s for specs in specs_by_point.values() for s in specs]
     records = {r["key"]: r for r in run_trials(all_specs, trial_function, cache=out / "trials.jsonl",
-                                               workers=workers, scheduler=scheduler, progress=progress,
-                                               description="sweep")}
+                                               workers=workers, scheduler=scheduler, on_trial=on_trial)}
     summaries = {}
     for point, specs in specs_by_point.items():
         label = ", ".join(f"{n}={v:g}" for n, v in zip(names, point))

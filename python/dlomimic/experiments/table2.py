@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ..force_figures import KINDS
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, mcnemar_exact, summarize
 from .trials import TABLE2_CONDITIONS, TrialFunction, TrialOptions, paired_specs, run_execution_trial
 
@@ -144,16 +144,16 @@ def write_csv(path: Path, summaries: Sequence[GroupSummary], extra: Sequence[dic
 def run_table2(demo: str | Path, out: str | Path, *, trials: int = 20, workers: int = 1,
                scheduler: str | None = None, first_seed: int = 0,
                conditions: Sequence[str] = TABLE2_CONDITIONS,
-               trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+               trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
                demo_sha256: str | None = None, options: TrialOptions = TrialOptions()) -> list[GroupSummary]:
     """Run (or resume) Table II and write its files in `out`; returns one summary per condition.
     options: the executions' (TrialOptions: the error model, the controller, the perception, the
-    scene's overrides; the defaults: the paper's)."""
+    scene's overrides; the defaults: the paper's); on_trial: `run_trials`' progress report."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = paired_specs(demo, conditions, trials, first_seed=first_seed, demo_sha256=demo_sha256, options=options)
     records = run_trials(specs, trial_function, cache=out / "trials.jsonl", workers=workers,
-                         scheduler=scheduler, progress=progress, description="table2")
+                         scheduler=scheduler, on_trial=on_trial)
     summaries = [summarize(condition, [r["result"] | {"seed": r["seed"]} for r in records
                                        if r["condition"] == condition])
                  for condition in conditions]

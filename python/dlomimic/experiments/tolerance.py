@@ -35,7 +35,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
 from .cache import TrialCache
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
 from ..execution_options import ControlOptions
@@ -298,14 +298,15 @@ def units_of(records: Iterable[Mapping[str, Any]], grid: Sequence[float], direct
 def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = DEFAULT_GRID,
                   directions: Sequence[str] = DEFAULT_DIRECTIONS, conditions: Sequence[str] = TABLE2_CONDITIONS,
                   trials: int = 20, first_seed: int = 0, workers: int = 1, scheduler: str | None = None,
-                  trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                  trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
                   demo_sha256: str | None = None, options: TrialOptions = TrialOptions()) -> "ToleranceReport":
     """Run (or resume) the bisections of every condition x seed x direction and write the files
     (`write_tolerance_files`) in `out`, on `grid` (on DEFAULT_GRID for a one-point grid, which
     probes each unit once); returns the report over every unit in its trials.jsonl.
     options: the executions' (TrialOptions; its base error is the study's: the paper's in
     `options`); admittance / time-warp overrides (options.control.params, .time_warp) apply to
-    every condition, not with replay."""
+    every condition, not with replay. on_trial(done, total, record): the probes done and the most
+    the bisections may need in all, after every round (record None) and every probe that finished."""
     grid = check_grid(grid)
     directions = _check_directions(directions)
     control = options.control
@@ -326,32 +327,33 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
     bisections = {unit: Bisection(len(grid)) for unit in units}
     cache = TrialCache(out / "trials.jsonl")
     started, executed = time.perf_counter(), 0
-    bar = _bar(progress)
-    try:
-        while True:
-            pending: dict[str, tuple] = {}
-            for unit, bisection in bisections.items():
-                while (index := bisection.next_index()) is not None:
-                    spec = spec_at(*unit, index)
-                    record = cache.get(spec.key)
-                    if record is None:
-                        pending[spec.key] = (unit, index, spec)
-                        break
-                    bisection.record(index, succeeded(record["result"]))
-            done = sum(len(b.probes) for b in bisections.values())
-            bar.total = done + sum(b.remaining for b in bisections.values())
-            bar.n = done
-            bar.refresh()
-            if not pending:
-                break
-            records = run_trials([spec for _, _, spec in pending.values()], trial_function, cache=cache,
-                                 workers=workers, scheduler=scheduler, progress=False, bar=bar)
-            executed += len(pending)
-            for record in records:
-                unit, index, _ = pending[record["key"]]
-                bisections[unit].record(index, succeeded(record["result"]))
-    finally:
-        bar.close()
+    while True:
+        pending: dict[str, tuple] = {}
+        for unit, bisection in bisections.items():
+            while (index := bisection.next_index()) is not None:
+                spec = spec_at(*unit, index)
+                record = cache.get(spec.key)
+                if record is None:
+                    pending[spec.key] = (unit, index, spec)
+                    break
+                bisection.record(index, succeeded(record["result"]))
+        done = sum(len(b.probes) for b in bisections.values())
+        total = done + sum(b.remaining for b in bisections.values())
+        if on_trial is not None:
+            on_trial(done, total, None)
+        if not pending:
+            break
+
+        def probed(finished: int, _: int, record, done=done, total=total) -> None:
+            if record is not None:  # this round's probes count on from the rounds before
+                on_trial(done + finished, total, record)
+
+        records = run_trials([spec for _, _, spec in pending.values()], trial_function, cache=cache,
+                             workers=workers, scheduler=scheduler, on_trial=None if on_trial is None else probed)
+        executed += len(pending)
+        for record in records:
+            unit, index, _ = pending[record["key"]]
+            bisections[unit].record(index, succeeded(record["result"]))
     # A one-point run (a probe at one error) is reported on the default grid, the study's.
     report = tolerance_report(cache.records.values(), grid if len(grid) > 1 else DEFAULT_GRID, directions,
                               demo_sha256=sha)
@@ -359,12 +361,6 @@ def run_tolerance(demo: str | Path, out: str | Path, *, grid: Sequence[float] = 
                        "executor": scheduler if scheduler else f"{workers} local process(es)"}
     write_tolerance_files(report, out)
     return report
-
-
-def _bar(enabled: bool):
-    from tqdm import tqdm
-
-    return tqdm(total=0, disable=not enabled, desc="tolerance", unit="probe", dynamic_ncols=True, smoothing=0.1)
 
 
 def _check_directions(directions: Sequence[str]) -> tuple[str, ...]:

@@ -63,8 +63,8 @@ _OPTIONS = (("perturbation", PerturbationModel), ("control", ControlOptions), ("
 #: A field's name in a trial's key and spec dict is its own, but for these.
 _RENAMED = {("perturbation", "direction"): "error_direction"}
 #: Fields that are not part of a trial's identity: the replay is the condition's, the recording
-#: and the progress bar change nothing of the outcome.
-_NOT_IDENTITY = {("control", "replay"), ("run", "record"), ("run", "overwrite"), ("run", "progress")}
+#: changes nothing of the outcome.
+_NOT_IDENTITY = {("control", "replay"), ("run", "record"), ("run", "overwrite")}
 #: Values that run exactly what the field's default runs: stored as the default, so that the key
 #: of the same execution is the same whichever way it was asked for.
 _AS_DEFAULT = {("control", "passivity"): "off", ("control", "grasp_retries"): 0,
