@@ -21,7 +21,7 @@ import numpy as np
 from ._core import ParameterError
 from ._core import sim as _sim
 
-__all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "ERROR_DIRECTIONS", "camera_noise",
+__all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "SENSORS", "ERROR_DIRECTIONS", "camera_noise",
            "Perturbation", "PerturbationModel"]
 
 BASE_POSITION_ERROR = 0.01  #: bound of the base position error, Sec. IV-B [m]
@@ -30,6 +30,9 @@ BASE_YAW_ERROR = 0.001  #: bound of the base yaw error, Sec. IV-B [rad]
 TRACKING_ERROR = _sim.TESTBED_NOISE
 #: Depth noise std of the head camera [m] (Kinect-like at ~1 m; the paper gives no figure).
 DEPTH_NOISE = 0.002
+#: The depth-sensor models of the head camera (dlomimic.sim.SENSOR_PRESETS' names, spelled out so
+#: that the error model and the command line load no simulator; a test keeps them equal).
+SENSORS = ("kinect_v1",)
 #: Shapes of the base position error (`Perturbation.from_seed`); "box" is the paper's.
 ERROR_DIRECTIONS = ("box", "radial", "x", "y", "x+", "x-")
 
@@ -44,14 +47,14 @@ def camera_noise(depth_noise, sensor, owner: str) -> float:
     """The depth noise std [m] at the sensor's origin: `depth_noise` (None: DEPTH_NOISE) without a
     sensor, the sensor preset's own with one. Both given, an unknown sensor or a bad noise raise
     ParameterError naming `owner`'s field."""
-    from .sim import SENSOR_PRESETS
-
     if sensor is None:
         depth_noise = DEPTH_NOISE if depth_noise is None else depth_noise
         _check_bound(owner, "depth_noise", depth_noise)
         return float(depth_noise)
-    if sensor not in SENSOR_PRESETS:
-        raise ParameterError(f"{owner}.sensor must be one of {', '.join(SENSOR_PRESETS)} or None; got {sensor!r}")
+    if sensor not in SENSORS:
+        raise ParameterError(f"{owner}.sensor must be one of {', '.join(SENSORS)} or None; got {sensor!r}")
+    from .sim import SENSOR_PRESETS  # only with a sensor: the error model loads no simulator
+
     if depth_noise is not None:
         raise ParameterError(f"{owner}: give depth_noise or sensor, not both (the sensor {sensor!r} has its own "
                              f"noise model); got depth_noise={depth_noise!r}")

@@ -11,10 +11,13 @@ import pytest
 
 import dlomimic
 from dlomimic import execution
-from dlomimic.experiments.trials import TrialSpec
-from dlomimic.perturbation import DEPTH_NOISE, PerturbationModel
+from dlomimic.experiments.trials import TrialOptions, TrialSpec
+from dlomimic.perturbation import DEPTH_NOISE, SENSORS, PerturbationModel
 from dlomimic.sim import SENSOR_PRESETS
-from dlomimic.experiments.trials import TrialOptions
+
+
+def test_the_sensor_names_are_the_presets():
+    assert SENSORS == tuple(SENSOR_PRESETS)
 
 
 def test_the_default_camera_is_two_millimetres_of_gaussian_noise():

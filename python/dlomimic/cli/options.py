@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions, RunOptions
-from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
+from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, SENSORS, PerturbationModel
 from .values import force_band, non_negative_float, non_negative_int
 
 __all__ = ["add_perturbation_arguments", "add_camera_arguments", "add_control_arguments", "add_run_arguments",
@@ -31,11 +31,9 @@ def add_perturbation_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     """--depth-noise and --sensor: the head camera's faults (PerturbationModel.depth_noise, .sensor)."""
-    from ..sim import SENSOR_PRESETS
-
     parser.add_argument("--depth-noise", type=non_negative_float, default=None, metavar="M",
                         help="std of the head camera's Gaussian depth noise [m] (default 0.002)")
-    parser.add_argument("--sensor", choices=sorted(SENSOR_PRESETS), default=None,
+    parser.add_argument("--sensor", choices=SENSORS, default=None,
                         help="the head camera as a depth-sensor model (noise growing with distance, quantisation; "
                              "docs/simulation.md) instead of the Gaussian depth noise; not with --depth-noise")
 
