@@ -32,22 +32,22 @@ U(-0.01, 0.01) m, dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking e
 rendered frame, or a depth sensor's model (`PerturbationModel.sensor`, `dlomimic.sim.SENSOR_PRESETS`). The same seed gives the same perturbation in every condition.
 
 The options come as three typed values: `PerturbationModel` (the error model),
-`ControlOptions` (the controller) and `RunOptions` (perception, recording, progress, time limit).
+`ControlOptions` (the controller) and `RunOptions` (perception, recording, time limit).
 """
 from __future__ import annotations
 
-import copy
 import os
 from dataclasses import replace
+from typing import Sequence
 
-from ._core import ParameterError, TaskPlan, TaskRunnerParams
+from ._core import ParameterError, TaskPlan
 from . import sim as _sim
 from .demonstration import Demonstration, check_target
 from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions,
                                 with_passivity)
 from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
 from .perturbation import ERROR_DIRECTIONS, Perturbation, PerturbationModel
-from .session import ExecutionResult, ProgressBar, SessionHook, SessionOptions, run_plan
+from .session import ExecutionResult, SessionHook, SessionOptions, run_plan
 from .task_plan import to_task_plan
 
 __all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "ControlOptions", "RunOptions",
@@ -75,7 +75,7 @@ def _option(name: str, value, kind):
 
 def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
             perturbation: PerturbationModel | None = None, control: ControlOptions | None = None,
-            run: RunOptions | None = None, scene=None) -> ExecutionResult:
+            run: RunOptions | None = None, scene=None, hooks: Sequence[SessionHook] = ()) -> ExecutionResult:
     """Executes a plan autonomously in the simulator: builds and perturbs the scene, then
     `run_plan(task, SimRobot, VisionLocator(SimCamera) | OracleLocator, judge=constraint_status)`.
 
@@ -88,10 +88,11 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
         runs the demonstration's base pose without noise).
     control: the controller (`ControlOptions()`: Table I's parameters for `condition`, the
         paper's time warp, relative carry, no replay).
-    run: perception, recording, progress and time limit (`RunOptions()`: vision, not
-        recorded). A recording is written under a temporary name and renamed when complete; an
+    run: perception, recording and time limit (`RunOptions()`: vision, not recorded). A recording is written under a temporary name and renamed when complete; an
         existing file is refused at once unless `run.overwrite`.
     scene: SceneParams (or its dict) instead of the plan's (the demonstration's) scene.
+    hooks: `dlomimic.session.SessionHook` observers of the session (e.g. the command line's
+        progress bar), before the simulated execution's own.
     """
     from .plan import Plan, extract_plan
 
@@ -121,26 +122,10 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     simulator = _sim.Simulator(scene_params)
     simulator.set_base_offset(drawn.dx, drawn.dy, drawn.dyaw)
     simulator.reset()
-    rp = copy.copy(control.runner_params) if control.runner_params is not None else TaskRunnerParams()
-    rp.admittance = control.admittance(condition)
-    if control.time_warp is not None:
-        rp.time_warp = control.time_warp
+    rp = control.runner_params_for(condition)
     demo_duration = task.steps[-1].end - task.steps[0].start
     rp.timeout = run.timeout if run.timeout is not None else 2.5 * demo_duration + 60.0
     rp.block_capacity = 2000
-    rp.replay = control.replay
-    if control.grasp_retries is not None:
-        rp.grasp_retries = control.grasp_retries
-    if control.grasp_contact_force is not None:
-        rp.grasp.contact_force = float(control.grasp_contact_force)  # rp is a copy: in place
-    if control.internal_force_band is not None:
-        band = copy.copy(rp.internal_force_band)  # runner_params' gain and limits
-        band.enabled = True
-        band.lower, band.upper = control.internal_force_band
-        rp.internal_force_band = band
-    if control.register_references is not None:
-        rp.register_references = control.register_references
-    rp.absolute_carry = control.carry == "absolute"
     robot = _sim.SimRobot(simulator, testbed_noise=drawn.tracking_error, seed=drawn.seed)
     if run.perception == "oracle":
         locator = OracleLocator(simulator)
@@ -149,9 +134,7 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
                                 axis=run.vision_axis,
                                 marker_width=simulator.params.marker_width if run.vision_axis == "tube" else None)
 
-    hooks = [_Annotation(condition, seed, drawn, robot, simulator)]
-    if run.progress:
-        hooks.insert(0, ProgressBar(f"execute {'replay' if control.replay else condition}"))
+    hooks = [*hooks, _Annotation(condition, seed, drawn, robot, simulator)]
     # recorded with every cycle: the true (perturbed) base pose in the world
     options = SessionOptions(record=run.record, overwrite=run.overwrite, base_pose=simulator.base_pose())
     return run_plan(task, robot, locator, params=rp, options=options, judge=simulator.constraint_status,

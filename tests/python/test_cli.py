@@ -290,7 +290,7 @@ def test_execute_replay_runs_the_replay_baseline(monkeypatch, capsys):
     class Stop(Exception):
         pass
 
-    def fake_execute(demo, condition, seed, *, perturbation=None, control=None, run=None, scene=None):
+    def fake_execute(demo, condition, seed, *, perturbation=None, control=None, run=None, scene=None, hooks=()):
         seen.append((demo, condition, seed, control))
         raise Stop
 

@@ -32,6 +32,9 @@ from dlomimic import ParameterError
 import experiment_trial_double
 from experiment_trial_double import wall_insertion_trial
 from figure_data import assert_written, cell, errorbars_of, spy_on_figures
+from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.perturbation import PerturbationModel
+from dlomimic.experiments.trials import TrialOptions
 
 TESTS = Path(__file__).resolve().parent
 SHA = "0" * 64  # a fixed demo digest: the trial double does not read the demonstration
@@ -120,14 +123,14 @@ def test_trial_spec_validation_names_the_field():
     with pytest.raises(dlomimic.ParameterError, match=r"seed must be a non-negative int; got -1"):
         TrialSpec(demo="d", condition="zero", seed=-1)
     with pytest.raises(dlomimic.ParameterError, match=r"unknown admittance parameter 'stiffness'"):
-        TrialSpec(demo="d", condition="zero", seed=0, params={"stiffness": 1.0})
-    with pytest.raises(dlomimic.ParameterError, match=r"base_error must be >= 0 m; got -0.1"):
-        TrialSpec(demo="d", condition="zero", seed=0, base_error=-0.1)
-    with pytest.raises(dlomimic.ParameterError, match=r"error_direction must be one of box, radial, x, y, x\+, x- or None; "
-                                                      r"got 'up'"):
-        TrialSpec(demo="d", condition="zero", seed=0, error_direction="up")
-    with pytest.raises(dlomimic.ParameterError, match=r"carry must be one of relative, absolute or None; got 'x'"):
-        TrialSpec(demo="d", condition="zero", seed=0, carry="x")
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(params={"stiffness": 1.0})))
+    with pytest.raises(dlomimic.ParameterError, match=r"^PerturbationModel.base_error must be finite and >= 0, got -0.1$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(perturbation=PerturbationModel(base_error=-0.1)))
+    with pytest.raises(dlomimic.ParameterError, match=r"^PerturbationModel.direction must be one of box, radial, x, y, x\+, x-; "
+                                                      r"got 'up'$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(perturbation=PerturbationModel(direction="up")))
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.carry must be one of relative, absolute; got 'x'$"):
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(carry="x")))
     with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
         paired_specs("d", ["zero"], 0, demo_sha256=SHA)
     with pytest.raises(dlomimic.ParameterError, match=r"cannot read the demonstration '/nonexistent.h5'"):
@@ -139,7 +142,7 @@ def test_key_ignores_paths_but_not_overrides():
     b = TrialSpec(demo="/elsewhere/b.h5", condition="normal", seed=3, demo_sha256=SHA)
     assert a.key == b.key
     assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256="1" * 64).key
-    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, params={"k": 400.0}).key
+    assert a.key != TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(params={"k": 400.0}))).key
     assert TrialSpec.from_dict(json.loads(json.dumps(a.to_dict()))) == a
 
 
@@ -149,17 +152,21 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
 
     assert trials.ERROR_DIRECTIONS == execution.ERROR_DIRECTIONS
     assert trials.CARRY_MODES == execution.CARRY_MODES
-    plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02)
-    assert "error_direction" not in plain.key  # keys cached before the option existed stay valid
-    keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02,
-                      error_direction=d).key for d in execution.ERROR_DIRECTIONS}
-    assert len(keys | {plain.key}) == len(execution.ERROR_DIRECTIONS) + 1
-    carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, base_error=0.02, carry=c).key
+    paper = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA)
+    assert "error_direction" not in paper.key and json.loads(paper.key)["base_error"] is None  # Table II's keys
+    plain = TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA,
+                      options=TrialOptions(perturbation=PerturbationModel(base_error=0.02)))
+    assert json.loads(plain.key)["error_direction"] == "box"  # a base error of its own comes with its shape
+    keys = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(perturbation=PerturbationModel(base_error=0.02, direction=d))).key for d in execution.ERROR_DIRECTIONS}
+    assert len(keys) == len(execution.ERROR_DIRECTIONS) and plain.key in keys
+    carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(perturbation=PerturbationModel(base_error=0.02), control=ControlOptions(carry=c))).key
                for c in execution.CARRY_MODES}
-    assert len(carried | {plain.key}) == 3
+    assert len(carried | {plain.key}) == 2  # relative is the default carry: the same trial
     calls = []
 
     class Result:
+        reason = dlomimic.RunReason.done
+
         def to_dict(self):
             return {"constraint_1": True, "constraint_2": False, "time_s": 1.0, "peak_force": 2.0, "reason": "done"}
 
@@ -168,8 +175,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
         return Result()
 
     monkeypatch.setattr(execution, "execute", fake_execute)
-    out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, base_error=0.03,
-                                               error_direction="x", carry="absolute"))
+    out = trials.run_execution_trial(TrialSpec(demo="a.h5", condition="replay", seed=4, options=TrialOptions(perturbation=PerturbationModel(base_error=0.03, direction="x"), control=ControlOptions(carry="absolute"))))
     assert out["success"] is False and out["condition"] == "replay"
     condition, seed, options = calls[-1]
     assert (condition, seed, options["perturbation"].base_error, options["perturbation"].direction,
@@ -182,20 +188,20 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     seen = []
 
     def recorder(spec):
-        seen.append(spec.error_direction)
+        seen.append(spec.perturbation_model().direction)
         return wall_insertion_trial(spec)
 
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
     run_robustness(demo, tmp_path / "r", magnitudes=[0.01], conditions=["normal"], trials=2,
-                   trial_function=recorder, progress=False, direction="x")
+                   trial_function=recorder, direction="x")
     assert seen == ["x", "x"]
     with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'z'"):
-        run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder, progress=False)
+        run_robustness(demo, tmp_path / "r", direction="z", trial_function=recorder)
 
 
 def test_overrides_build_the_core_objects():
-    spec = TrialSpec(demo="d", condition="zero", seed=0, params={"k": 200.0}, time_warp={"p_tau": 5.0})
+    spec = TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(params={"k": 200.0}, time_warp={"p_tau": 5.0})))
     params = admittance_params(spec)
     paper = dlomimic.AdmittanceParams.paper("zero")
     assert (params.k, params.m, params.d, params.p_k, params.p_d) == (200.0, paper.m, paper.d, 0.0, 0.0)
@@ -228,8 +234,8 @@ def test_sweep_values_absolute_and_scaled():
 
 def test_results_identical_across_local_workers():
     table = specs(3)
-    serial = results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
-    parallel = results_of(run_trials(table, wall_insertion_trial, workers=2, progress=False))
+    serial = results_of(run_trials(table, wall_insertion_trial, workers=1))
+    parallel = results_of(run_trials(table, wall_insertion_trial, workers=2))
     assert serial == parallel
     assert [r["seed"] for r in serial] == [s.seed for s in table]
     assert [r["condition"] for r in serial] == [s.condition for s in table]
@@ -245,11 +251,10 @@ def test_results_identical_on_a_local_dask_cluster():
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                       dashboard_address=None) as cluster:
             table = specs(3)
-            on_dask = results_of(run_trials(table, wall_insertion_trial, scheduler=cluster.scheduler_address,
-                                            progress=False))
+            on_dask = results_of(run_trials(table, wall_insertion_trial, scheduler=cluster.scheduler_address))
     finally:
         cloudpickle.unregister_pickle_by_value(experiment_trial_double)
-    assert on_dask == results_of(run_trials(table, wall_insertion_trial, workers=1, progress=False))
+    assert on_dask == results_of(run_trials(table, wall_insertion_trial, workers=1))
 
 
 def test_executor_arguments_are_checked():
@@ -277,14 +282,14 @@ def test_interrupted_run_resumes_without_redoing_finished_trials(tmp_path):
     cache = tmp_path / "trials.jsonl"
     flaky = Flaky(fail_seed=2)
     with pytest.raises(ExperimentError, match=r"trial zero seed 2 .* failed: RuntimeError: simulated crash"):
-        run_trials(table, flaky, cache=cache, progress=False)
+        run_trials(table, flaky, cache=cache)
     assert len(cache.read_text().splitlines()) == 4  # seeds 0 and 1 of both conditions survived
     again = Flaky()
-    resumed = run_trials(table, again, cache=cache, progress=False)
+    resumed = run_trials(table, again, cache=cache)
     assert again.calls == [("zero", 2), ("normal", 2), ("zero", 3), ("normal", 3)]
-    assert results_of(resumed) == results_of(run_trials(table, wall_insertion_trial, progress=False))
+    assert results_of(resumed) == results_of(run_trials(table, wall_insertion_trial))
     third = Flaky()
-    run_trials(table, third, cache=cache, progress=False)
+    run_trials(table, third, cache=cache)
     assert third.calls == []
     lines = [json.loads(line) for line in cache.read_text().splitlines()]
     assert sorted((l["condition"], l["seed"]) for l in lines) == sorted((s.condition, s.seed) for s in table)
@@ -311,14 +316,14 @@ def test_an_interrupted_session_is_no_outcome_and_stops_the_run(tmp_path, monkey
     monkeypatch.setattr(execution, "execute", execute)
     cache = tmp_path / "trials.jsonl"
     with pytest.raises(TrialsInterrupted):
-        run_trials(specs(3, conditions=("normal",)), run_execution_trial, cache=cache, progress=False)
+        run_trials(specs(3, conditions=("normal",)), run_execution_trial, cache=cache)
     assert [json.loads(line)["seed"] for line in cache.read_text().splitlines()] == [0]
 
 
 def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     table = specs(2, conditions=("normal",))
     cache = tmp_path / "trials.jsonl"
-    run_trials(table, wall_insertion_trial, cache=cache, progress=False)
+    run_trials(table, wall_insertion_trial, cache=cache)
     data = cache.read_bytes()
     cache.write_bytes(data[: len(data) - 25])  # a kill in the middle of the second write
     with pytest.warns(TruncatedCacheWarning, match=r"line 2 is incomplete"):
@@ -326,14 +331,14 @@ def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     assert len(loaded) == 1
     assert cache.read_bytes() == data[: data.index(b"\n") + 1]  # cut back to the last complete line
     calls = Flaky()
-    run_trials(table, calls, cache=loaded, progress=False)
+    run_trials(table, calls, cache=loaded)
     assert calls.calls == [("normal", 1)]
     assert len(TrialCache(cache)) == 2
 
 
 def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
     cache = tmp_path / "trials.jsonl"
-    run_trials(specs(3, conditions=("normal",)), wall_insertion_trial, cache=cache, progress=False)
+    run_trials(specs(3, conditions=("normal",)), wall_insertion_trial, cache=cache)
     lines = cache.read_text().splitlines(keepends=True)
     cache.write_text(lines[0] + "garbage\n" + lines[2])
     with pytest.raises(ExperimentError, match=r"line 2 is not a trial record"):
@@ -367,7 +372,7 @@ def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
     records = [json.loads(line) for line in cache.read_text().splitlines()]
     assert len(records) == 24 and len({r["key"] for r in records}) == 24  # nothing redone, nothing lost
     # The slow and the fast double compute the same outcome: the resumed table equals a fresh one.
-    fresh = run_table2(demo, tmp_path / "fresh", trials=6, trial_function=wall_insertion_trial, progress=False)
+    fresh = run_table2(demo, tmp_path / "fresh", trials=6, trial_function=wall_insertion_trial)
     assert (out / "table2.csv").read_text() == (tmp_path / "fresh" / "table2.csv").read_text()
     assert "| replay | 6 |" in stdout and "| normal | 6 |" in stdout
     assert fresh[3].label == "replay"
@@ -376,7 +381,7 @@ def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
 def test_table2_files_agree_with_the_trials(tmp_path):
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
-    summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial, progress=False)
+    summaries = run_table2(demo, tmp_path, trials=8, workers=1, trial_function=wall_insertion_trial)
     records = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
     rows = list(csv.DictReader((tmp_path / "table2.csv").open()))
     assert [r["label"] for r in rows] == ["zero", "normal", "high", "replay"]
@@ -408,7 +413,7 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     _fake_demo(demo, b"demo")
     drawn = spy_on_figures(monkeypatch)
     robust = run_robustness(demo, tmp_path / "r", magnitudes=[0.0, 0.015, 0.03], conditions=["normal", "replay"],
-                            trials=6, trial_function=wall_insertion_trial, progress=False)
+                            trials=6, trial_function=wall_insertion_trial)
     assert set(robust) == {(c, m) for c in ("normal", "replay") for m in (0.0, 0.015, 0.03)}
     # The replay baseline's peak force depends on the perturbation magnitude, so results differ per magnitude.
     assert robust[("replay", 0.0)].peak_force_mean_n != robust[("replay", 0.03)].peak_force_mean_n
@@ -427,14 +432,14 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
                    for line in markdown.splitlines()), (m, cells, markdown)
 
     names, grids, line = run_sweep(demo, tmp_path / "s1", [("k", [200.0, 400.0, 800.0])], trials=3,
-                                   trial_function=wall_insertion_trial, progress=False)
+                                   trial_function=wall_insertion_trial)
     assert grids == [[200.0, 400.0, 800.0]] and len(line) == 3
     assert_written(drawn["plot_sweep"][0], tmp_path / "s1" / "sweep.png", dpi=120)
     assert_rates_plotted(drawn["plot_sweep"][0].axes[0], {
         label: [getattr(line[(v,)], name).rate for v in grids[0]]
         for label, name in (("constraint 1", "constraint_1"), ("constraint 2", "constraint_2"), ("both", "success"))})
     _, _, grid = run_sweep(demo, tmp_path / "s2", [("p_k", [0.0, 1000.0]), ("p_tau", [10.0, 40.0])], trials=2,
-                           trial_function=wall_insertion_trial, progress=False)
+                           trial_function=wall_insertion_trial)
     assert set(grid) == {(0.0, 10.0), (0.0, 40.0), (1000.0, 10.0), (1000.0, 40.0)}
     heat_map = drawn["plot_sweep"][1]
     assert_written(heat_map, tmp_path / "s2" / "sweep.png", dpi=120)
@@ -444,7 +449,7 @@ def test_robustness_and_sweep_write_their_figures(tmp_path, monkeypatch):
     assert {(float(r["p_k"]), float(r["p_tau"])) for r in rows} == set(grid)
     with pytest.raises(dlomimic.ParameterError, match=r"sweep point \{'k': 10.0, 'k_min': 40.0\}"):
         run_sweep(demo, tmp_path / "s3", [("k", [10.0]), ("k_min", [40.0])], trials=1,
-                  trial_function=wall_insertion_trial, progress=False)
+                  trial_function=wall_insertion_trial)
 
 
 # --- Fig. 7 ---------------------------------------------------------------------------------------
@@ -720,14 +725,14 @@ def test_robustness_reports_mcnemar_against_normal_per_magnitude(tmp_path):
     _fake_demo(demo, b"demo")
     magnitudes = [0.0, 0.03, 0.06]
     run_robustness(demo, tmp_path / "r", magnitudes=magnitudes, conditions=["normal", "high", "replay"], trials=8,
-                   direction="x+", trial_function=threshold_trial, progress=False)
+                   direction="x+", trial_function=threshold_trial)
     text = (tmp_path / "r" / "robustness.md").read_text()
     assert "| error [mm] | comparison | pairs |" in text
     for m in magnitudes:
-        normal = [threshold_trial(TrialSpec("d", "normal", s, base_error=m, error_direction="x+"))["success"]
+        normal = [threshold_trial(TrialSpec("d", "normal", s, options=TrialOptions(perturbation=PerturbationModel(base_error=m, direction="x+"))))["success"]
                   for s in range(8)]
         for other in ("high", "replay"):
-            mine = [threshold_trial(TrialSpec("d", other, s, base_error=m, error_direction="x+"))["success"]
+            mine = [threshold_trial(TrialSpec("d", other, s, options=TrialOptions(perturbation=PerturbationModel(base_error=m, direction="x+"))))["success"]
                     for s in range(8)]
             n_ab, n_ba, p = mcnemar_exact(normal, mine)
             (row,) = [line for line in text.splitlines() if line.startswith(f"| {m * 1000:g} | normal vs {other} | 8 |")]
@@ -738,8 +743,8 @@ def test_two_runs_cannot_share_a_cache(tmp_path):
     cache = TrialCache(tmp_path / "trials.jsonl")
     with cache.exclusive():
         with pytest.raises(ExperimentError, match=r"trials.jsonl is in use by another run \(locked\)"):
-            run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
-    assert len(run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)) == 4
+            run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl")
+    assert len(run_trials(specs(1), wall_insertion_trial, cache=tmp_path / "trials.jsonl")) == 4
 
 
 def test_execution_results_are_normalized_for_the_statistics():
@@ -776,8 +781,7 @@ def test_table2_reports_each_insertion_on_its_own(tmp_path):
     def trial(spec):
         return normalize_result(_events_trial(spec), spec)
 
-    summaries = run_table2(demo, tmp_path, trials=4, workers=1, conditions=("normal",), trial_function=trial,
-                           progress=False)
+    summaries = run_table2(demo, tmp_path, trials=4, workers=1, conditions=("normal",), trial_function=trial)
     # Seeds 0..3: c1 first at 20, 21, 22, 23 s, lost in seed 1; c2 at 60 s in seeds 0 and 2.
     c1, c2 = summaries[0].insertions
     assert (c1.trials, c1.inserted, c1.lost) == (4, 4, 1)
@@ -807,18 +811,18 @@ def thread_environment(spec):
 def test_worker_processes_run_one_thread_per_library(monkeypatch):
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setenv("LP_NUM_THREADS", "3")  # a user's own setting wins
-    (record, _) = run_trials(specs(2, conditions=("normal",)), thread_environment, workers=2, progress=False)
+    (record, _) = run_trials(specs(2, conditions=("normal",)), thread_environment, workers=2)
     assert record["result"] == {"OMP_NUM_THREADS": "1", "LP_NUM_THREADS": "3"}
     assert "OMP_NUM_THREADS" not in os.environ  # the parent's environment is restored
 
 
 def test_perception_is_part_of_the_key_only_when_given():
     plain = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA)
-    oracle = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA, perception="oracle")
+    oracle = TrialSpec(demo="d", condition="normal", seed=0, demo_sha256=SHA, options=TrialOptions(run=RunOptions(perception="oracle")))
     assert "perception" not in plain.key and '"perception":"oracle"' in oracle.key
-    with pytest.raises(dlomimic.ParameterError, match=r"perception must be 'vision', 'oracle' or None; got 'eyes'"):
-        TrialSpec(demo="d", condition="normal", seed=0, perception="eyes")
-    assert {s.perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, perception="oracle")} == {"oracle"}
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.perception must be 'vision' or 'oracle'; got 'eyes'$"):
+        TrialSpec(demo="d", condition="normal", seed=0, options=TrialOptions(run=RunOptions(perception="eyes")))
+    assert {s.run_options().perception for s in paired_specs("d", ["zero"], 2, demo_sha256=SHA, options=TrialOptions(run=RunOptions(perception="oracle")))} == {"oracle"}
 
 
 # --- Ctrl-C and the bound on --workers (the command as a user runs it) ----------------------------
@@ -963,14 +967,13 @@ def test_ctrl_c_on_dask_keeps_finished_trials_and_exits_promptly(tmp_path, monke
 
 def test_trial_records_have_short_reprs(tmp_path):
     table = specs(1, conditions=("normal",))
-    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl", progress=False)
+    record, = run_trials(table, wall_insertion_trial, cache=tmp_path / "trials.jsonl")
     text = repr(record)
     assert re.fullmatch(r"TrialRecord\(normal seed 0: constraint 1 (yes|no), constraint 2 (yes|no), \d+\.\d s, "
                         r"peak force \d+\.\d N, (finished|timeout); wall \d+\.\d s\)", text), text
     assert record.to_dict() == json.loads(json.dumps(record)) and type(record.to_dict()) is dict
     assert repr(table[0]) == "TrialSpec(normal, seed 0, demo.h5)"
-    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, params={"k": 200.0}, base_error=0.04,
-                          error_direction="x")) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
+    assert repr(TrialSpec(demo="d.h5", condition="zero", seed=3, options=TrialOptions(perturbation=PerturbationModel(base_error=0.04, direction="x"), control=ControlOptions(params={"k": 200.0})))) == "TrialSpec(zero, seed 3, d.h5, k=200, base_error 0.04 m, error_direction x)"
 
 
 def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
@@ -980,7 +983,7 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
     demo = tmp_path / "demo.h5"
     _fake_demo(demo, b"demo")
     summaries = run_robustness(demo, tmp_path / "rob", magnitudes=[0.0, 0.02], conditions=("normal", "replay"),
-                               trials=3, trial_function=wall_insertion_trial, progress=False)
+                               trials=3, trial_function=wall_insertion_trial)
     assert read_robustness_csv(tmp_path / "rob" / "robustness.csv") == summaries
     committed = TESTS.parents[1] / "docs" / "results" / "robustness_x.csv"
     png = tmp_path / "redrawn.png"
@@ -1010,16 +1013,18 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
 
     assert trials.PASSIVITY_MODES == execution.PASSIVITY_MODES
     plain = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA)
-    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="off")
-    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, passivity="tank")
+    off = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(passivity="off")))
+    tank = TrialSpec(demo="a.h5", condition="high", seed=3, demo_sha256=SHA, options=TrialOptions(control=ControlOptions(passivity="tank")))
     # "off" computes what runs before the option did, so it shares their key (their cache stays valid)
-    assert off.key == plain.key and off.passivity is None and "passivity" not in plain.key
+    assert off.key == plain.key and off.control_options().passivity is None and "passivity" not in plain.key
     assert tank.key != plain.key and '"passivity":"tank"' in tank.key
     with pytest.raises(dlomimic.ParameterError, match=r"passivity must be one of off, tank or None; got 'on'"):
-        TrialSpec(demo="d", condition="zero", seed=0, passivity="on")
+        TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(passivity="on")))
     calls = []
 
     class Result:
+        reason = dlomimic.RunReason.done
+
         def to_dict(self):
             return {"constraint_1": True, "constraint_2": True, "time_s": 1.0, "peak_force": 2.0, "reason": "done"}
 
@@ -1033,24 +1038,23 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
     trials.run_execution_trial(plain)
     assert calls[-1]["control"].passivity is None
     # with overrides the rebuilt params carry the mode too
-    swept = TrialSpec(demo="a.h5", condition="high", seed=3, params={"p_m": 2500.0}, passivity="tank")
+    swept = TrialSpec(demo="a.h5", condition="high", seed=3, options=TrialOptions(control=ControlOptions(params={"p_m": 2500.0}, passivity="tank")))
     assert trials.admittance_params(swept).passivity == "tank"
 
 
 def test_the_admittance_field_lists_are_the_bindings():
     """The sweepable fields (trial keys, CLI help) are the law's scalars in the binding's order;
     Table I's are those without the floors, the keywords whose default the constructor derives."""
-    from dlomimic.execution_options import ADMITTANCE_LAW_FIELDS
-    from dlomimic.experiments import trials
+    from dlomimic import execution_options as options
 
     fields = dlomimic.AdmittanceParams.fields()
-    assert ADMITTANCE_LAW_FIELDS == fields[:fields.index("passivity")]
-    assert trials.ADMITTANCE_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
-    assert trials._TABLE1_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k")
+    assert options.ADMITTANCE_LAW_FIELDS == fields[:fields.index("passivity")]
+    assert options.ADMITTANCE_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k", "k_min", "d_min")
+    assert options.TABLE1_FIELDS == ("m", "d", "k", "p_m", "p_d", "p_k")
     signature = dlomimic.AdmittanceParams.__init__.__doc__.splitlines()[0]
     derived = tuple(re.findall(r"(\w+): Optional\[float\] = None", signature))
     assert derived == ("k_min", "d_min")
-    assert trials._TABLE1_FIELDS == tuple(n for n in trials.ADMITTANCE_FIELDS if n not in derived)
+    assert options.TABLE1_FIELDS == tuple(n for n in options.ADMITTANCE_FIELDS if n not in derived)
 
 
 def test_with_passivity_keeps_every_other_field():

@@ -12,18 +12,17 @@ import pytest
 
 import dlomimic
 from dlomimic.experiments.cache import TrialCache
-from dlomimic.experiments.generalize import PROPERTIES, VARIANTS, generalize_report, run_generalize
+from dlomimic.experiments.generalize import PROPERTIES, VARIANTS, generalize_report, run_generalize, variant_spec
 from dlomimic.experiments.stats import mcnemar_exact
-from dlomimic.experiments.trials import TrialSpec
 
 #: The demonstrated scene's values the window below is written against (checked in the test).
 NOMINAL = {"tube_bending_stiffness": 0.25, "tube_mass": 1.25, "tube_friction": 0.8, "wall_gap": 0.05}
 
 
-def window(spec: TrialSpec) -> bool:
+def window(spec) -> bool:
     """Both constraints inserted: stiffness x0.2 .. x(4 + seed), mass up to x2.5, friction from
     0.3 + 0.05 seed, a gap from 46 mm; the replay also needs the demonstrated gap and at most x2."""
-    value = {**NOMINAL, **spec.scene}
+    value = {**NOMINAL, **spec.options.scene}
     stiffness = value["tube_bending_stiffness"] / NOMINAL["tube_bending_stiffness"]
     ok = (0.2 <= stiffness <= 4 + spec.seed and value["tube_mass"] <= 2.5 * NOMINAL["tube_mass"]
           and value["tube_friction"] >= 0.3 + 0.05 * spec.seed and value["wall_gap"] >= 0.046)
@@ -32,13 +31,13 @@ def window(spec: TrialSpec) -> bool:
     return ok
 
 
-def synthetic_trial(spec: TrialSpec) -> dict:
+def synthetic_trial(spec) -> dict:
     ok = window(spec)
     return {"constraint_1": True, "constraint_2": ok, "success": ok, "time_s": 100.0, "peak_force_n": 10.0,
             "status": "done", "reason": "done", "condition": spec.condition, "seed": spec.seed}
 
 
-def refuse(spec: TrialSpec) -> dict:
+def refuse(spec) -> dict:
     raise AssertionError(f"resumed run executed {spec!r}")
 
 
@@ -46,8 +45,7 @@ def refuse(spec: TrialSpec) -> dict:
 def study(demo_path, tmp_path_factory):
     assert {k: dlomimic.Demonstration.load(demo_path).scene[k] for k in NOMINAL} == NOMINAL
     out = tmp_path_factory.mktemp("generalize")
-    report = run_generalize(demo_path, out, trials=3, bisect_trials=3, points=4, trial_function=synthetic_trial,
-                            progress=False)
+    report = run_generalize(demo_path, out, trials=3, bisect_trials=3, points=4, trial_function=synthetic_trial)
     return out, report
 
 
@@ -59,8 +57,7 @@ def test_each_unit_limit_is_the_last_grid_value_inside_its_window(study, demo_pa
         end = {"tube_bending_stiffness": (0.05 * nominal, 20 * nominal), "tube_mass": (0.25 * nominal, 4 * nominal),
                "tube_friction": (0.2, 1.5), "wall_gap": (0.041, 0.08)}[limit.field][limit.side == "high"]
         grid = (np.geomspace(nominal, end, 5) if PROPERTIES[limit.field].log else np.linspace(nominal, end, 5))
-        inside = [window(TrialSpec(demo="d", condition="normal", seed=limit.seed,
-                                   scene={} if i == 0 else {limit.field: float(f"{v:.6g}")}))
+        inside = [window(variant_spec("d", "", "normal", limit.seed, {} if i == 0 else {limit.field: float(f"{v:.6g}")}))
                   for i, v in enumerate(grid)]
         last = max((i for i, ok in enumerate(inside) if ok), default=None)
         assert limit.last_success == pytest.approx(grid[last], rel=1e-5)
@@ -74,8 +71,8 @@ def test_fixed_points_rates_and_mcnemar_are_the_windows(study):
     _, report = study
     assert len(report.rows) == sum(len(p.fixed) for p in PROPERTIES.values()) * len(VARIANTS)
     for row in report.rows:
-        outcomes = {variant: [window(TrialSpec(demo="d", seed=s, scene={row.field: row.value}, **fields))
-                              for s in range(3)] for variant, fields in VARIANTS.items()}
+        outcomes = {variant: [window(variant_spec("d", "", variant, s, {row.field: row.value})) for s in range(3)]
+                    for variant in VARIANTS}
         assert (row.rate.successes, row.rate.trials) == (sum(outcomes[row.variant]), 3)
         if row.variant == "replay":
             assert row.mcnemar is None
@@ -98,7 +95,7 @@ def test_keys_spell_the_scene_as_absolute_values(study):
 
 def test_a_second_run_executes_nothing_and_the_lines_alone_give_the_report(study, demo_path):
     out, report = study
-    again = run_generalize(demo_path, out, trials=3, bisect_trials=3, points=4, trial_function=refuse, progress=False)
+    again = run_generalize(demo_path, out, trials=3, bisect_trials=3, points=4, trial_function=refuse)
     from_lines = generalize_report(TrialCache(out / "trials.jsonl").records.values(),
                                    dlomimic.Demonstration.load(demo_path).scene,
                                    demo_sha256=report.info["demo_sha256"], points=4)

@@ -12,20 +12,20 @@ import pytest
 import dlomimic
 from dlomimic.experiments.cache import TrialCache
 from dlomimic.experiments.stats import mcnemar_exact
-from dlomimic.experiments.trials import TrialSpec, time_warp
-from dlomimic.experiments.tune import DIRECTIONS, HELDOUT_SEEDS, TRAINING_SEEDS, judge_heldout, run_tuning
+from dlomimic.experiments.trials import TrialSpec
+from dlomimic.experiments.tune import DIRECTIONS, HELDOUT_SEEDS, TRAINING_SEEDS, judge_heldout, run_tuning, unit_specs
 
 
 
-def inserts(spec: TrialSpec) -> bool:
+def inserts(spec) -> bool:
     """Large p_tau helps; one seed in three inserts anyway; the replay only on even seeds."""
     if spec.condition == "replay":
         return spec.seed % 2 == 0
-    return (time_warp(spec) or dlomimic.TimeWarp()).p_tau >= 15.0 or spec.seed % 3 == 0
+    return (spec.options.control.warp() or dlomimic.TimeWarp()).p_tau >= 15.0 or spec.seed % 3 == 0
 
 
 def peak(spec: TrialSpec) -> float:
-    return 40.0 + 5.0 * spec.seed + (10.0 if spec.error_direction == "x+" else 0.0)
+    return 40.0 + 5.0 * spec.seed + (10.0 if spec.options.perturbation.direction == "x+" else 0.0)
 
 
 def synthetic_trial(spec: TrialSpec) -> dict:
@@ -44,16 +44,16 @@ def test_values_budget_and_resume(demo_path, tmp_path):
     assert 0 < len(lines) <= 70
     specs = {record["key"]: TrialSpec.from_dict(dict(json.loads(record["key"]), demo="any.h5"))
              for record in lines.values()}
-    assert {(s.base_error, s.error_direction, s.register_references) for s in specs.values()} == \
-        {(0.03, d, True) for d in DIRECTIONS}
+    assert {(s.options.perturbation.base_error, s.options.perturbation.direction, s.options.control.register_references)
+            for s in specs.values()} == {(0.03, d, True) for d in DIRECTIONS}
     assert {s.seed for s in specs.values()} <= set(TRAINING_SEEDS)
     data = json.loads((tmp_path / "study.json").read_text())
     complete = [t for t in data["trials"] if t["state"] == "COMPLETE"]
     assert complete and data["best_trial"] == max(complete, key=lambda t: t["value"])["number"]
     assert sum(t["executions"] for t in data["trials"]) == len(lines)
     for trial in complete:
-        units = [TrialSpec(demo="any.h5", condition="normal", seed=seed, base_error=0.03, error_direction=d,
-                           register_references=True, **trial["overrides"]) for seed in TRAINING_SEEDS for d in DIRECTIONS]
+        units = unit_specs("any.h5", "", TRAINING_SEEDS, overrides=trial["overrides"])
+        assert len(units) == 20
         expected = sum(map(inserts, units)) / len(units) - 0.1 * sum(map(peak, units)) / len(units) / 100.0
         assert trial["value"] == pytest.approx(expected, abs=1e-12)
         assert trial["successes"] == sum(map(inserts, units))
@@ -79,8 +79,7 @@ def test_heldout_judgement(demo_path, tmp_path):
     best = next(t for t in data["trials"] if t["number"] == data["best_trial"])
 
     def outcomes(condition, overrides):
-        return [inserts(TrialSpec(demo="d", condition=condition, seed=s, base_error=0.03, error_direction=d,
-                                  register_references=True, **overrides)) for s in HELDOUT_SEEDS for d in DIRECTIONS]
+        return [inserts(spec) for spec in unit_specs("d", "", HELDOUT_SEEDS, condition, overrides)]
 
     tuned, hand, replay = outcomes("normal", best["overrides"]), outcomes("normal", {"time_warp": {"p_tau": 20.0}}), \
         outcomes("replay", {})

@@ -64,12 +64,14 @@ def _print(report, out) -> None:
 def _run(args) -> int:
     from ..experiments.generalize import run_generalize
     from ..experiments.trials import load_trial_function
+    from .progress import TrialBar
 
-    report = run_generalize(args.demo, args.out, properties=args.properties, variants=args.variants,
-                            trials=args.trials, first_seed=args.seed, bisect_variants=args.bisect_variants,
-                            bisect_trials=args.bisect_trials, points=args.points, parts=args.parts,
-                            workers=args.workers, scheduler=args.scheduler,
-                            trial_function=load_trial_function(args.trial_function), progress=not args.no_progress)
+    with TrialBar("generalize", enabled=not args.no_progress) as bar:
+        report = run_generalize(args.demo, args.out, properties=args.properties, variants=args.variants,
+                                trials=args.trials, first_seed=args.seed, bisect_variants=args.bisect_variants,
+                                bisect_trials=args.bisect_trials, points=args.points, parts=args.parts,
+                                workers=args.workers, scheduler=args.scheduler,
+                                trial_function=load_trial_function(args.trial_function), on_trial=bar)
     _print(report, args.out)
     return 0
 

@@ -30,10 +30,12 @@ from typing import Any, Callable, Mapping, Sequence
 
 from .._core import AdmittanceParams, ParameterError, TimeWarp
 from .cache import TrialCache
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .failures import succeeded
 from .stats import RateSummary, mcnemar_exact
-from .trials import TrialFunction, TrialSpec, demo_digest, run_execution_trial
+from ..execution_options import ControlOptions
+from ..perturbation import PerturbationModel
+from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["SPACE", "FORCE_PENALTY", "TRAINING_SEEDS", "HELDOUT_SEEDS", "BASE_ERROR", "DIRECTIONS", "unit_specs",
            "run_tuning", "export_study", "judge_heldout"]
@@ -68,10 +70,12 @@ def _absolute(factors: Mapping[str, float]) -> dict[str, dict[str, float]]:
 
 def unit_specs(demo: str | Path, demo_sha256: str, seeds: Sequence[int], condition: str = "normal",
                overrides: Mapping[str, Mapping[str, float]] | None = None) -> list[TrialSpec]:
-    """The registered trials of `condition` with `overrides` (TrialSpec's params / time_warp) on the
-    units seeds x DIRECTIONS at BASE_ERROR, seed-major."""
-    return [TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256, base_error=BASE_ERROR,
-                      error_direction=direction, register_references=True, **dict(overrides or {}))
+    """The registered trials of `condition` with `overrides` (ControlOptions' params / time_warp, by
+    name) on the units seeds x DIRECTIONS at BASE_ERROR, seed-major."""
+    control = ControlOptions(register_references=True, **{k: v for k, v in dict(overrides or {}).items() if v})
+    return [TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256,
+                      options=TrialOptions(perturbation=PerturbationModel(base_error=BASE_ERROR, direction=direction),
+                                           control=control))
             for seed in seeds for direction in DIRECTIONS]
 
 
@@ -119,8 +123,7 @@ def run_tuning(demo: str | Path, out: str | Path, *, budget: int = 40, max_execu
             if executed() + missing > max_executions:
                 trial.set_user_attr("stopped", "execution budget")
                 raise optuna.TrialPruned()
-            records = run_trials(batch, trial_function, cache=cache, workers=workers, scheduler=scheduler,
-                                 progress=False)
+            records = run_trials(batch, trial_function, cache=cache, workers=workers, scheduler=scheduler)
             trial.set_user_attr("executions", int(trial.user_attrs.get("executions", 0)) + missing)
             results += [record["result"] for record in records]
             trial.report(_value(results), step=len(results))
@@ -163,7 +166,7 @@ def export_study(study, path: str | Path) -> dict:
 
 def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, workers: int = 1,
                   scheduler: str | None = None, trial_function: TrialFunction = run_execution_trial,
-                  progress: bool = True, demo_sha256: str | None = None) -> str:
+                  on_trial: TrialProgress | None = None, demo_sha256: str | None = None) -> str:
     """The best trial of `study_json`, the hand-picked p_tau x2 and the replay, all registered, on
     the held-out units (seeds 10..29 x DIRECTIONS at BASE_ERROR), paired; writes
     `out`/heldout_trials.jsonl and `out`/heldout.md (rates, Wilson intervals, McNemar between each
@@ -180,8 +183,7 @@ def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, 
              for name, (condition, overrides) in settings.items()}
     interleaved = [spec for unit in zip(*specs.values()) for spec in unit]
     records = {r["key"]: r for r in run_trials(interleaved, trial_function, cache=Path(out) / "heldout_trials.jsonl",
-                                               workers=workers, scheduler=scheduler, progress=progress,
-                                               description="held-out")}
+                                               workers=workers, scheduler=scheduler, on_trial=on_trial)}
     outcomes = {name: [succeeded(records[s.key]["result"]) for s in group] for name, group in specs.items()}
     lines = ["# Tuned gains on held-out units", "",
              f"Seeds {HELDOUT_SEEDS[0]}..{HELDOUT_SEEDS[-1]} x the base moved {BASE_ERROR * 1000:g} mm towards and away "
