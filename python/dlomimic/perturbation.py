@@ -20,6 +20,7 @@ import numpy as np
 
 from ._core import ParameterError
 from ._core import sim as _sim
+from .sensors import SENSOR_PRESETS
 
 __all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "ERROR_DIRECTIONS", "camera_noise",
            "Perturbation", "PerturbationModel"]
@@ -44,8 +45,6 @@ def camera_noise(depth_noise, sensor, owner: str) -> float:
     """The depth noise std [m] at the sensor's origin: `depth_noise` (None: DEPTH_NOISE) without a
     sensor, the sensor preset's own with one. Both given, an unknown sensor or a bad noise raise
     ParameterError naming `owner`'s field."""
-    from .sensors import SENSOR_PRESETS
-
     if sensor is None:
         depth_noise = DEPTH_NOISE if depth_noise is None else depth_noise
         _check_bound(owner, "depth_noise", depth_noise)

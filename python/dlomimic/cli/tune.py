@@ -74,8 +74,11 @@ def _run(args) -> int:
 def _run_judge(args) -> int:
     from ..experiments.trials import load_trial_function
     from ..experiments.tune import judge_heldout
+    from .progress import TrialBar
 
-    print(judge_heldout(args.demo, args.study, args.out, workers=args.workers, scheduler=args.scheduler,
-                        trial_function=load_trial_function(args.trial_function), progress=not args.no_progress))
+    with TrialBar("held-out", enabled=not args.no_progress) as bar:
+        text = judge_heldout(args.demo, args.study, args.out, workers=args.workers, scheduler=args.scheduler,
+                             trial_function=load_trial_function(args.trial_function), on_trial=bar)
+    print(text)
     print(f"wrote {Path(args.out) / 'heldout.md'}, heldout_trials.jsonl")
     return 0

@@ -35,13 +35,14 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
 from .cache import TrialCache
-from .executors import run_trials
+from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, mcnemar_exact
 from .tolerance import Bisection
-from .trials import TrialFunction, TrialSpec, demo_digest, run_execution_trial
+from ..execution_options import ControlOptions
+from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
-__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "study_specs", "bisection_spec", "run_generalize",
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "study_specs", "bisection_spec", "run_generalize",
            "GeneralizeReport", "generalize_report"]
 
 log = logging.getLogger(__name__)
@@ -101,13 +102,14 @@ PROPERTIES = {p.field: p for p in (
     Property("wall_gap", None, 0.08, relative=False, log=False, fixed=(0.045, 0.06), unit="m"),
 )}
 
-#: What the study compares: TrialSpec fields of each variant. "best" is the robustness study's best
-#: variant (docs/results.md): normal with the reference registration and p_tau x2 (20 1/m).
+#: What the study compares: each variant's condition and ControlOptions fields. "best" is the
+#: robustness study's best variant (docs/results.md): normal with the reference registration and
+#: p_tau x2 (20 1/m).
 VARIANTS = {
-    "replay": {"condition": "replay"},
-    "zero": {"condition": "zero"},
-    "normal": {"condition": "normal"},
-    "best": {"condition": "normal", "register_references": True, "time_warp": {"p_tau": 20.0}},
+    "replay": ("replay", {}),
+    "zero": ("zero", {}),
+    "normal": ("normal", {}),
+    "best": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}}),
 }
 
 
@@ -119,33 +121,39 @@ def _check_names(names: Sequence[str], known: Mapping, what: str) -> tuple[str, 
     return names
 
 
-def _spec(demo: str, sha: str, variant: str, seed: int, overrides: Mapping[str, float]) -> TrialSpec:
-    return TrialSpec(demo=str(demo), seed=seed, demo_sha256=sha, scene=dict(overrides), **VARIANTS[variant])
+def variant_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int,
+                 overrides: Mapping[str, float]) -> TrialSpec:
+    """The trial of `variant` on `seed` with the scene `overrides` (field -> absolute value), at the
+    paper's base error."""
+    condition, control = VARIANTS[variant]
+    return TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256,
+                     options=TrialOptions(control=ControlOptions(**control), scene=dict(overrides)))
 
 
 def study_specs(demo: str | Path, scene: Mapping[str, Any], *, properties: Sequence[str], variants: Sequence[str],
                 seeds: Sequence[int], demo_sha256: str) -> list[TrialSpec]:
     """The fixed points' trials, unit-major (every point and variant of seed 0 first), so that an
     interrupted run has paired data for what it finished."""
-    return [_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)})
+    return [variant_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)})
             for seed in seeds for name in properties for value in PROPERTIES[name].fixed for variant in variants]
 
 
 def bisection_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, name: str,
                    value: float, scene: Mapping[str, Any]) -> TrialSpec:
     """A bisection's trial: the demonstrated value is the plain trial (no scene key)."""
-    return _spec(demo, demo_sha256, variant, seed, {} if value == float(scene[name]) else {name: value})
+    return variant_spec(demo, demo_sha256, variant, seed, {} if value == float(scene[name]) else {name: value})
 
 
 def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[str] = tuple(PROPERTIES),
                    variants: Sequence[str] = tuple(VARIANTS), trials: int = 10, first_seed: int = 0,
                    bisect_variants: Sequence[str] = ("normal",), bisect_trials: int = 5, points: int = 6,
                    parts: Sequence[str] = ("fixed", "bisection"), workers: int = 1, scheduler: str | None = None,
-                   trial_function: TrialFunction = run_execution_trial, progress: bool = True,
+                   trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
                    demo_sha256: str | None = None) -> "GeneralizeReport":
     """Run (or resume) the study and write its files in `out` (`GeneralizeReport.write`); returns
     the report over every trial line in `out`/trials.jsonl. `trials` units per fixed point,
-    `bisect_trials` per bisection (seeds first_seed..), `points` grid values per side."""
+    `bisect_trials` per bisection (seeds first_seed..), `points` grid values per side.
+    `on_trial(done, total, record)`: the progress of each part's trials, as `run_trials` reports it."""
     from ..demonstration import Demonstration
 
     properties = _check_names(properties, PROPERTIES, "properties")
@@ -163,8 +171,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
         specs = study_specs(demo, scene, properties=properties, variants=variants,
                             seeds=range(first_seed, first_seed + trials), demo_sha256=sha)
         log.info("fixed points: %d trials, %d in the cache", len(specs), sum(s.key in cache for s in specs))
-        run_trials(specs, trial_function, cache=cache, workers=workers, scheduler=scheduler, progress=progress,
-                   description="generalize: fixed points")
+        run_trials(specs, trial_function, cache=cache, workers=workers, scheduler=scheduler, on_trial=on_trial)
     if "bisection" in parts:
         units = [(variant, seed, name, side) for seed in range(first_seed, first_seed + bisect_trials)
                  for name in properties for side in SIDES for variant in bisect_variants]
@@ -184,7 +191,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
                 break
             log.info("bisection round: %d trials", len(pending))
             run_trials(list(pending.values()), trial_function, cache=cache, workers=workers, scheduler=scheduler,
-                       progress=progress, description="generalize: bisection")
+                       on_trial=on_trial)
     report = generalize_report(cache.records.values(), scene, demo_sha256=sha, properties=properties,
                                variants=variants, bisect_variants=bisect_variants, points=points)
     report.write(out)
@@ -239,8 +246,8 @@ class GeneralizeReport:
 def _variant_of(key: Mapping[str, Any]) -> str | None:
     """The VARIANTS name of a trial key (None: a trial of another study in the same file)."""
     rest = {k: v for k, v in key.items() if k not in ("seed", "demo_sha256", "base_error", "scene")}
-    for name, fields in VARIANTS.items():
-        if rest == {"params": {}, "time_warp": {}} | fields:
+    for name, (condition, control) in VARIANTS.items():
+        if rest == {"condition": condition, "params": {}, "time_warp": {}} | control:
             return name
     return None
 
