@@ -5,6 +5,8 @@ vision at 2 mm of depth noise, for each tube-axis estimate, on camera seeds 0-2;
 where the demonstration's stood. One JSON line per run on stdout:
 
     .venv/bin/python tools/robot_script_camera.py marker,tube [results/demo.h5] > runs.jsonl
+
+(docs/results/camera/robot_script_2mm.json holds those lines as one JSON list.)
 """
 import json
 import sys
