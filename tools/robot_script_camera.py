@@ -32,8 +32,9 @@ def main() -> int:
             simulator.reset()
             robot = LaggyNoisyRobot(sim.SimRobot(simulator, seed=0))
             camera = sim.SimCamera(simulator, depth_noise=DEPTH_NOISE, seed=seed)
-            extra = {"axis": "tube", "marker_width": plan.scene["marker_width"]} if axis == "tube" else {}
-            locator = VisionLocator(camera, plan.scene["markers"], tube_radius=plan.scene["tube_radius"], **extra)
+            extra = {"marker_width": plan.scene["marker_width"]} if axis == "tube" else {}
+            locator = VisionLocator(camera, plan.scene["markers"], tube_radius=plan.scene["tube_radius"], axis=axis,
+                                    **extra)
             result = dlomimic.run_plan(plan, robot, locator)
             print(json.dumps({"axis": axis, "camera_seed": seed, "reason": result.reason.name,
                               "constraints": [bool(c) for c in simulator.constraint_status()],

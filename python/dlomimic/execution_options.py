@@ -41,7 +41,7 @@ PASSIVITY_MODES = ("off", "tank")
 PERCEPTIONS = ("vision", "oracle")
 #: The vision's tube-axis estimates (dlomimic.perception.AXIS_ESTIMATORS, spelled out so that this
 #: module loads no perception; a test keeps them equal), the default first.
-VISION_AXES = ("marker", "tube")
+VISION_AXES = ("tube", "marker")
 #: Scalar admittance parameters that may be overridden by name (eqs. 1-3) [kg, Ns/m, N/m, kg/m,
 #: Ns/m^2, N/m^2, N/m, Ns/m]: the numbers of the law (not the rotational diagonals M_o, D_o, K_o,
 #: nor the form).
@@ -251,9 +251,10 @@ class RunOptions:
     #: robot-time limit [s]; None: 2.5 x the demonstration + 60 s
     timeout: float | None = None
     #: the vision's tube-axis estimate (`VisionLocator(axis=...)`, `dlomimic.perception.AXIS_ESTIMATORS`):
-    #: "marker" (the marker's own points, one frame) or "tube" (the tube-refined M-estimator fit,
-    #: with the scene's marker width for half-hidden markers)
-    vision_axis: str = "marker"
+    #: "tube" (the tube-refined M-estimator fit, with the scene's marker width for half-hidden
+    #: markers) or "marker" (the marker's own points alone, the estimate of the results committed
+    #: before the tube-refined one became the default)
+    vision_axis: str = "tube"
 
     def __post_init__(self) -> None:
         if self.perception not in PERCEPTIONS:

@@ -116,7 +116,7 @@ class _Frame:
 
 
 #: Axis estimators of `VisionLocator` (its ``axis`` option).
-AXIS_ESTIMATORS = ("marker", "tube")
+AXIS_ESTIMATORS = ("tube", "marker")
 
 
 def _average_depth(depths: Sequence[np.ndarray]) -> np.ndarray:
@@ -139,12 +139,13 @@ class VisionLocator:
     tube_radius: the tube's radius [m] (``demo.scene["tube_radius"]``); the markers are
         `marker_thickness` [m] thicker.
     grasp_offset: the end-effector point is held this far behind the tube axis [m].
-    axis: the tube axis estimator: "marker" (the default): the cylinder fit of the marker's own
-        points (30 mm long: a short baseline, 1-3 degrees off from one frame at 2 mm depth noise);
-        "tube": the same fit joined by the bare tube's surface points within 8 cm of the marker
-        (`detect_marker(..., tube_radius=...)`), a robust M-estimator (soft-L1 loss, gates re-set
-        at 3 robust sigmas): within 0.3 deg from one frame at 2 mm of depth noise where the marker
-        alone is 2.7 deg off (docs/results.md, "Perception").
+    axis: the tube axis estimator: "tube" (the default): the cylinder fit of the marker's points
+        joined by the bare tube's surface points within 8 cm of the marker (`detect_marker(...,
+        tube_radius=...)`), a robust M-estimator (soft-L1 loss, gates re-set at 3 robust sigmas):
+        within 0.3 deg from one frame at 2 mm of depth noise; "marker": the fit of the marker's own
+        points alone (30 mm long: a short baseline, 1-3 degrees off from one frame at 2 mm), what
+        every execution used before the tube-refined fit became the default (docs/results.md,
+        "Perception" and "Execution success against the head camera").
     frames: depth images averaged per look (the robot holds still while it looks): the per-pixel
         mean of the readings of `frames` captures (holes left out), the last colour image.
     marker_width: the markers' axial length [m] (``demo.scene["marker_width"]``); when given, a
@@ -172,7 +173,7 @@ class VisionLocator:
 
     def __init__(self, camera: Camera, markers: Sequence, *, tube_radius: float,
                  marker_thickness: float = MARKER_THICKNESS, grasp_offset: float = GRASP_OFFSET,
-                 axis: str = "marker", frames: int = 1, marker_width: float | None = None, looks: int = 1,
+                 axis: str = "tube", frames: int = 1, marker_width: float | None = None, looks: int = 1,
                  views: Sequence[Camera] = (), between_looks: Callable[[int], None] | None = None,
                  max_axis_sigma_deg: float | None = None):
         cameras = [camera, *views]

@@ -30,7 +30,7 @@ from conftest import REPO_ROOT
 from figure_data import assert_written, cell, spy_on_figures
 
 TESTS = Path(__file__).resolve().parent
-COMMITTED = REPO_ROOT / "docs" / "results" / "table2_offset_trials.jsonl"
+COMMITTED = REPO_ROOT / "docs" / "results" / "table2_tube" / "trials.jsonl"
 #: Robot time of the short executions [s]: the plan's first hand-over and the start of its first
 #: Manipulate (state 3, I_l M_r, from about 22 s on the session's demonstration) fit in it.
 SHORT = 30.0
@@ -191,7 +191,7 @@ def test_run_executes_the_committed_table2_trial(main_job_run, demo_path):
 
     out, stdout, drawn = main_job_run
     committed = TrialCache(COMMITTED).records.get(paired_specs(demo_path, ["high"], 1)[0].key)
-    assert committed is not None, "docs/results/table2_offset_trials.jsonl holds no line of this demonstration"
+    assert committed is not None, "docs/results/table2_tube/trials.jsonl holds no line of this demonstration"
     expected = committed["result"]
     summary = json.loads((out / "table2.json").read_text())
     (result,) = summary["results"]

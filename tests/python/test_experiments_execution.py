@@ -1,7 +1,7 @@
 """The experiment framework on the REAL trial function (dlomimic.execution.execute):
 
 - Table II's seed-0 `normal` trial of the recorded demonstration, run in a spawned worker process,
-  gives the committed trial line (docs/results/table2_offset_trials.jsonl, computed by another
+  gives the committed trial line (docs/results/table2_tube/trials.jsonl, computed by another
   process in another session) field by field; its cached record serves a second run;
 - a short real execution (the first 10 s of robot time: the left arm's look, grasp and carry)
   gives the identical result run in this process and in a spawned worker."""
@@ -18,7 +18,7 @@ from dlomimic import execution
 from dlomimic.experiments import TrialCache, paired_specs, run_trials, summarize
 from dlomimic.experiments.trials import normalize_result, run_execution_trial
 
-COMMITTED = REPO_ROOT / "docs" / "results" / "table2_offset_trials.jsonl"
+COMMITTED = REPO_ROOT / "docs" / "results" / "table2_tube" / "trials.jsonl"
 # Wall-clock measurements of a run: the only fields of a result that differ between two runs.
 WALL_CLOCK_FIELDS = {"timing", "wall_time_s"}
 SHORT_RUN_S = 10.0  # [s] of robot time
@@ -49,7 +49,7 @@ def assert_holds_the_committed(got, committed, where: str) -> None:
 def test_one_real_trial_through_a_spawned_worker_is_the_committed_trial_line(demo_path, tmp_path):
     specs = paired_specs(demo_path, ["normal"], 1)
     committed = TrialCache(COMMITTED).records.get(specs[0].key)
-    assert committed is not None, ("docs/results/table2_offset_trials.jsonl holds no line of this build's seed-0 "
+    assert committed is not None, ("docs/results/table2_tube/trials.jsonl holds no line of this build's seed-0 "
                                    "demonstration: the committed Table II is stale")
     cache = tmp_path / "trials.jsonl"
     (record,) = run_trials(specs, run_execution_trial, cache=cache, workers=2)

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import REPO_ROOT
 
-COMMITTED = REPO_ROOT / "docs" / "results" / "table2_offset_trials.jsonl"
+COMMITTED = REPO_ROOT / "docs" / "results" / "table2_tube" / "trials.jsonl"
 
 
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs 2 cores for a worker pool")
@@ -23,7 +23,7 @@ def test_executions_in_worker_processes_equal_the_committed_trial(demo_path, tmp
 
     key = paired_specs(demo_path, ["zero"], 1)[0].key
     committed = TrialCache(COMMITTED).records.get(key)
-    assert committed is not None, ("docs/results/table2_offset_trials.jsonl holds no line of this build's seed-0 "
+    assert committed is not None, ("docs/results/table2_tube/trials.jsonl holds no line of this build's seed-0 "
                                    "demonstration: the committed Table II is stale")
     summary = main_job(tmp_path / "out", seed=0, demo=demo_path, conditions=("zero",), workers=2)
     (result,) = summary["results"]

@@ -1,11 +1,11 @@
 """Table II's committed trials pinned: one perturbed seed of every row (zero, normal, high and the
 position replay) executed in full, as `dlomimic experiment table2` runs a trial, and compared field
-by field with its committed line in docs/results/table2_offset_trials.jsonl (constraints, insertion
+by field with its committed line in docs/results/table2_tube/trials.jsonl (constraints, insertion
 times and states, time, peak forces of every kind, internal force, grasps, stop reason, ...).
 
 The seeds are chosen so that the pins tell the rows apart: at seed 2 zero and normal miss
-constraint 2 and the replay inserts both; at seed 1 high misses constraint 2 where normal inserts
-both. A change meant to move these results must re-run the committed lines in the same commit.
+constraint 2 and the replay inserts both; at seed 4 high misses constraint 2 where normal inserts
+both (the tube-refined axis, the default: Table II's lines with it). A change meant to move these results must re-run the committed lines in the same commit.
 
 The four executions (about 40 s of CPU each) run in two spawned worker processes, as the
 experiments' executors run them.
@@ -20,9 +20,9 @@ import pytest
 
 from conftest import REPO_ROOT
 
-COMMITTED = REPO_ROOT / "docs" / "results" / "table2_offset_trials.jsonl"
+COMMITTED = REPO_ROOT / "docs" / "results" / "table2_tube" / "trials.jsonl"
 #: Table II row -> the seed pinned for it.
-PINNED = {"zero": 2, "normal": 2, "high": 1, "replay": 2}
+PINNED = {"zero": 2, "normal": 2, "high": 4, "replay": 2}
 #: What a re-run cannot reproduce: where and how fast it ran.
 NOT_OUTCOMES = ("timing", "wall_time_s", "path", "pacing")
 
@@ -57,7 +57,7 @@ def pinned(demo_path):
         (spec,) = paired_specs(demo_path, [condition], 1, first_seed=seed)
         committed = records.get(spec.key)
         assert committed is not None, (
-            f"docs/results/table2_offset_trials.jsonl holds no line for {spec.key}: this build's seed-0 "
+            f"docs/results/table2_tube/trials.jsonl holds no line for {spec.key}: this build's seed-0 "
             "demonstration is not the one Table II was run on (the committed Table II is stale, or the "
             "virtual operator changed)")
         specs.append((spec, committed["result"]))
@@ -78,7 +78,7 @@ def test_the_pinned_seeds_tell_the_rows_apart():
         lines[(result["condition"], result["seed"])] = (result["constraint_1"], result["constraint_2"])
     assert lines[("zero", 2)] == lines[("normal", 2)] == (True, False)
     assert lines[("replay", 2)] == (True, True)
-    assert lines[("high", 1)] == (True, False) and lines[("normal", 1)] == (True, True)
+    assert lines[("high", 4)] == (True, False) and lines[("normal", 4)] == (True, True)
 
 
 @pytest.mark.parametrize("condition", list(PINNED))

@@ -24,19 +24,26 @@ KEY_FIELDS = ("condition", "seed", "demo_sha256", "params", "time_warp", "base_e
 
 
 def test_the_options_axes_are_the_locators():
-    assert VISION_AXES == AXIS_ESTIMATORS and VISION_AXES[0] == "marker"
-    assert dlomimic.RunOptions().vision_axis == "marker"
-    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of marker, tube; got 'eye'$"):
+    assert VISION_AXES == AXIS_ESTIMATORS and VISION_AXES[0] == "tube"
+    assert dlomimic.RunOptions().vision_axis == "tube"
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of tube, marker; got 'eye'$"):
         dlomimic.RunOptions(vision_axis="eye")
 
 
-def test_the_key_has_the_axis_only_when_it_is_not_the_default():
+def test_a_key_without_the_axis_is_a_marker_only_trial():
+    """The lines committed before the tube-refined fit became the default ran the marker-only
+    estimate and their keys leave the axis out: a marker-only trial keeps that key, a default
+    (tube-refined) one names its axis, and a key read back gives the same options."""
     plain = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64)
-    assert TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, options=TrialOptions(run=RunOptions(vision_axis="marker"))).key == plain.key
-    tube = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64, options=TrialOptions(run=RunOptions(vision_axis="tube")))
-    assert json.loads(tube.key) == json.loads(plain.key) | {"vision_axis": "tube"}
-    assert tube.run_options().vision_axis == "tube" and plain.run_options().vision_axis == "marker"
-    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of marker, tube; got 'eye'$"):
+    marker = TrialSpec(demo="d.h5", condition="normal", seed=3, demo_sha256="0" * 64,
+                       options=TrialOptions(run=RunOptions(vision_axis="marker")))
+    assert plain.run_options().vision_axis == "tube" and marker.run_options().vision_axis == "marker"
+    assert "vision_axis" not in json.loads(marker.key)
+    assert json.loads(plain.key) == json.loads(marker.key) | {"vision_axis": "tube"}
+    for spec in (plain, marker):
+        again = TrialSpec.from_dict(dict(json.loads(spec.key), demo="d.h5"))
+        assert again.key == spec.key and again.run_options().vision_axis == spec.run_options().vision_axis
+    with pytest.raises(dlomimic.ParameterError, match=r"^RunOptions.vision_axis must be one of tube, marker; got 'eye'$"):
         TrialSpec(demo="d.h5", condition="normal", seed=3, options=TrialOptions(run=RunOptions(vision_axis="eye")))
 
 
@@ -66,7 +73,7 @@ def test_the_tube_estimate_reaches_the_locator_and_is_nearer_the_true_axis(demo_
     simulator's true tube axis at the marker (the oracle's, the same state) than the marker-only one."""
     demo = dlomimic.Demonstration.load(demo_path)
     truth = _first_grasp_axis(demo, perception="oracle")
-    marker = _first_grasp_axis(demo)
+    marker = _first_grasp_axis(demo, vision_axis="marker")
     tube = _first_grasp_axis(demo, vision_axis="tube")
 
     def angle(a):

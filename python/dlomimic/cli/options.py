@@ -68,8 +68,8 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--perception", choices=PERCEPTIONS, default="vision",
                         help="grasp localisation: head camera (default) or the simulator's truth")
     parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],
-                        help="the vision's tube-axis estimate: marker (its own points, default) or tube (the "
-                             "tube-refined fit, robust to depth noise)")
+                        help="the vision's tube-axis estimate: tube (the tube-refined fit, robust to depth noise; "
+                             "default) or marker (the marker's own points)")
 
 
 def add_scene_argument(parser: argparse.ArgumentParser) -> None:

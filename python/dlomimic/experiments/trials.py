@@ -72,6 +72,13 @@ _AS_DEFAULT = {("control", "passivity"): "off", ("control", "grasp_retries"): 0,
                ("perturbation", "depth_noise"): DEPTH_NOISE}
 
 
+#: The value a key leaves out where it is not the field's default: the vision's axis estimate is
+#: the tube-refined fit by default, but the trial lines committed before it became the default
+#: ran the marker-only estimate and their keys leave it out; so a key without `vision_axis` is a
+#: marker-only trial and a tube-refined one names it.
+_KEY_DEFAULTS = {("run", "vision_axis"): "marker"}
+
+
 def _fields() -> Iterator[tuple[str, str, str, Any, dataclasses.Field]]:
     """(option, field, name in the key, default, dataclass field) of every option field."""
     for option, kind in _OPTIONS:
@@ -152,7 +159,7 @@ class TrialOptions:
             if (option, name) in _NOT_IDENTITY or key in identity or (option, name) == ("perturbation", "base_error"):
                 continue
             value = getattr(getattr(self, option), name)
-            if value != default:
+            if value != _KEY_DEFAULTS.get((option, name), default):
                 identity[key] = list(value) if isinstance(value, tuple) else value
         if self.scene:
             identity["scene"] = dict(self.scene)
@@ -172,6 +179,8 @@ class TrialOptions:
             if value is not None:
                 option, name = names[key]
                 values[option][name] = value
+        for (option, name), value in _KEY_DEFAULTS.items():
+            values[option].setdefault(name, value)
         kinds = dict(_OPTIONS)
         return cls(**{option: kinds[option](**values[option]) for option in values}, scene=dict(fields.get("scene") or {}))
 
