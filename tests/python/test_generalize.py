@@ -91,6 +91,17 @@ def test_keys_spell_the_scene_as_absolute_values(study):
     plain = [k for k in keys if "scene" not in k]  # the bisections' demonstrated scene
     assert plain and all(k["condition"] == "normal" for k in plain)
     assert len({(k["seed"], k["condition"]) for k in plain}) == len(plain) == 3
+    assert {k["vision_axis"] for k in keys} == {"tube"}  # the default axis, named in every key
+
+
+def test_the_report_reads_the_lines_of_its_axis_only(study, demo_path):
+    out, report = study
+    records = TrialCache(out / "trials.jsonl").records.values()
+    scene = dlomimic.Demonstration.load(demo_path).scene
+    sha = report.info["demo_sha256"]
+    assert generalize_report(records, scene, demo_sha256=sha, points=4, vision_axis="tube").rows == report.rows
+    marker = generalize_report(records, scene, demo_sha256=sha, points=4, vision_axis="marker")
+    assert marker.rows == [] and marker.limits == []
 
 
 def test_a_second_run_executes_nothing_and_the_lines_alone_give_the_report(study, demo_path):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..execution_options import VISION_AXES
 from .values import distinct_names, positive_int, seed
 
 __all__ = ["add_parsers"]
@@ -25,6 +26,8 @@ def _design(parser: argparse.ArgumentParser) -> None:
                              "normal, registered, p_tau x2)")
     parser.add_argument("--bisect-variants", type=_names(VARIANTS, "variants"), default=["normal"],
                         help="comma-separated variants whose range is bisected (default normal)")
+    parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],
+                        help="the vision's tube-axis estimate of the executions: tube (default) or marker")
     parser.add_argument("--points", type=positive_int, default=6,
                         help="grid values per side of a property's range for the bisection (default 6)")
 
@@ -71,7 +74,8 @@ def _run(args) -> int:
                                 trials=args.trials, first_seed=args.seed, bisect_variants=args.bisect_variants,
                                 bisect_trials=args.bisect_trials, points=args.points, parts=args.parts,
                                 workers=args.workers, scheduler=args.scheduler,
-                                trial_function=load_trial_function(args.trial_function), on_trial=bar)
+                                trial_function=load_trial_function(args.trial_function), on_trial=bar,
+                                vision_axis=args.vision_axis)
     _print(report, args.out)
     return 0
 
@@ -85,7 +89,7 @@ def _run_report(args) -> int:
     report = generalize_report(TrialCache(Path(args.out) / "trials.jsonl").records.values(),
                                Demonstration.load(args.demo).scene, demo_sha256=demo_digest(args.demo),
                                properties=args.properties, variants=args.variants,
-                               bisect_variants=args.bisect_variants, points=args.points)
+                               bisect_variants=args.bisect_variants, points=args.points, vision_axis=args.vision_axis)
     report.write(args.out)
     _print(report, args.out)
     return 0

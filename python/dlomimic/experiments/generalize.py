@@ -39,7 +39,7 @@ from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, mcnemar_exact
 from .tolerance import Bisection
-from ..execution_options import ControlOptions
+from ..execution_options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "study_specs", "bisection_spec", "run_generalize",
@@ -49,6 +49,8 @@ log = logging.getLogger(__name__)
 
 #: The sides of a property's range a bisection walks, from the demonstrated value outwards.
 SIDES = ("low", "high")
+#: The vision's axis estimate of the study's executions unless given (RunOptions' default).
+DEFAULT_AXIS = RunOptions().vision_axis
 #: Clearance above the tube's diameter of the tightest wall gap the study tries [m].
 GAP_CLEARANCE = 0.001
 
@@ -121,27 +123,30 @@ def _check_names(names: Sequence[str], known: Mapping, what: str) -> tuple[str, 
     return names
 
 
-def variant_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int,
-                 overrides: Mapping[str, float]) -> TrialSpec:
+def variant_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, overrides: Mapping[str, float],
+                 vision_axis: str = DEFAULT_AXIS) -> TrialSpec:
     """The trial of `variant` on `seed` with the scene `overrides` (field -> absolute value), at the
-    paper's base error."""
+    paper's base error, the vision with `vision_axis` (RunOptions.vision_axis)."""
     condition, control = VARIANTS[variant]
     return TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256,
-                     options=TrialOptions(control=ControlOptions(**control), scene=dict(overrides)))
+                     options=TrialOptions(control=ControlOptions(**control), run=RunOptions(vision_axis=vision_axis),
+                                          scene=dict(overrides)))
 
 
 def study_specs(demo: str | Path, scene: Mapping[str, Any], *, properties: Sequence[str], variants: Sequence[str],
-                seeds: Sequence[int], demo_sha256: str) -> list[TrialSpec]:
+                seeds: Sequence[int], demo_sha256: str, vision_axis: str = DEFAULT_AXIS) -> list[TrialSpec]:
     """The fixed points' trials, unit-major (every point and variant of seed 0 first), so that an
     interrupted run has paired data for what it finished."""
-    return [variant_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)})
+    return [variant_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)},
+                         vision_axis)
             for seed in seeds for name in properties for value in PROPERTIES[name].fixed for variant in variants]
 
 
 def bisection_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, name: str,
-                   value: float, scene: Mapping[str, Any]) -> TrialSpec:
+                   value: float, scene: Mapping[str, Any], vision_axis: str = DEFAULT_AXIS) -> TrialSpec:
     """A bisection's trial: the demonstrated value is the plain trial (no scene key)."""
-    return variant_spec(demo, demo_sha256, variant, seed, {} if value == float(scene[name]) else {name: value})
+    return variant_spec(demo, demo_sha256, variant, seed, {} if value == float(scene[name]) else {name: value},
+                        vision_axis)
 
 
 def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[str] = tuple(PROPERTIES),
@@ -149,7 +154,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
                    bisect_variants: Sequence[str] = ("normal",), bisect_trials: int = 5, points: int = 6,
                    parts: Sequence[str] = ("fixed", "bisection"), workers: int = 1, scheduler: str | None = None,
                    trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
-                   demo_sha256: str | None = None) -> "GeneralizeReport":
+                   demo_sha256: str | None = None, vision_axis: str = DEFAULT_AXIS) -> "GeneralizeReport":
     """Run (or resume) the study and write its files in `out` (`GeneralizeReport.write`); returns
     the report over every trial line in `out`/trials.jsonl. `trials` units per fixed point,
     `bisect_trials` per bisection (seeds first_seed..), `points` grid values per side.
@@ -169,7 +174,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
     cache = TrialCache(Path(out) / "trials.jsonl")
     if "fixed" in parts:
         specs = study_specs(demo, scene, properties=properties, variants=variants,
-                            seeds=range(first_seed, first_seed + trials), demo_sha256=sha)
+                            seeds=range(first_seed, first_seed + trials), demo_sha256=sha, vision_axis=vision_axis)
         log.info("fixed points: %d trials, %d in the cache", len(specs), sum(s.key in cache for s in specs))
         run_trials(specs, trial_function, cache=cache, workers=workers, scheduler=scheduler, on_trial=on_trial)
     if "bisection" in parts:
@@ -181,7 +186,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
             pending: dict[str, TrialSpec] = {}
             for (variant, seed, name, side), bisection in bisections.items():
                 while (index := bisection.next_index()) is not None:
-                    spec = bisection_spec(demo, sha, variant, seed, name, grids[name, side][index], scene)
+                    spec = bisection_spec(demo, sha, variant, seed, name, grids[name, side][index], scene, vision_axis)
                     record = cache.get(spec.key)
                     if record is None:
                         pending.setdefault(spec.key, spec)
@@ -193,7 +198,8 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
             run_trials(list(pending.values()), trial_function, cache=cache, workers=workers, scheduler=scheduler,
                        on_trial=on_trial)
     report = generalize_report(cache.records.values(), scene, demo_sha256=sha, properties=properties,
-                               variants=variants, bisect_variants=bisect_variants, points=points)
+                               variants=variants, bisect_variants=bisect_variants, points=points,
+                               vision_axis=vision_axis)
     report.write(out)
     return report
 
@@ -243,18 +249,21 @@ class GeneralizeReport:
         write_files(self, out)
 
 
-def _variant_of(key: Mapping[str, Any]) -> str | None:
-    """The VARIANTS name of a trial key (None: a trial of another study in the same file)."""
-    rest = {k: v for k, v in key.items() if k not in ("seed", "demo_sha256", "base_error", "scene")}
-    for name, (condition, control) in VARIANTS.items():
-        if rest == {"condition": condition, "params": {}, "time_warp": {}} | control:
+def _variant_of(key: Mapping[str, Any], vision_axis: str) -> str | None:
+    """The VARIANTS name of a trial key with `vision_axis` (None: a trial of another study)."""
+    def rest(fields: Mapping[str, Any]) -> dict:
+        return {k: v for k, v in fields.items() if k not in ("seed", "demo_sha256", "scene")}
+
+    for name in VARIANTS:
+        if rest(key) == rest(json.loads(variant_spec("", "", name, 0, {}, vision_axis).key)):
             return name
     return None
 
 
 def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, Any], *, demo_sha256: str,
                       properties: Sequence[str] = tuple(PROPERTIES), variants: Sequence[str] = tuple(VARIANTS),
-                      bisect_variants: Sequence[str] = ("normal",), points: int = 6) -> GeneralizeReport:
+                      bisect_variants: Sequence[str] = ("normal",), points: int = 6,
+                      vision_axis: str = DEFAULT_AXIS) -> GeneralizeReport:
     """The report of the trial lines `records` (a study's trials.jsonl) of the demonstration
     `demo_sha256` whose scene is `scene`."""
     outcomes: dict[tuple[str, str, float | None, int], Mapping[str, Any]] = {}  # (variant, field, value, seed)
@@ -263,7 +272,7 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
         key = json.loads(record["key"])
         if key.get("demo_sha256") != demo_sha256 or key.get("base_error") is not None:
             continue
-        variant = _variant_of(key)
+        variant = _variant_of(key, vision_axis)
         overrides = key.get("scene", {})
         if variant is None or len(overrides) > 1:
             continue
@@ -315,7 +324,7 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
                                             grid[bisection.lo] if bisection.lo >= 0 else None,
                                             grid[bisection.hi] if bisection.hi < len(grid) else None))
                     violations += _violations(outcomes, variant, seed, name, side, grid, bisection, scene)
-    info = {"demo_sha256": demo_sha256, "points per side": points}
+    info = {"demo_sha256": demo_sha256, "points per side": points, "vision axis": vision_axis}
     return GeneralizeReport(dict(scene), rows, limits, nominal, violations, info)
 
 
