@@ -44,7 +44,8 @@ def test_the_key_has_the_camera_only_when_it_is_not_the_default():
     plain = TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64)
     assert TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, options=TrialOptions(perturbation=PerturbationModel(depth_noise=0.002))).key == plain.key
     for fields in ({"depth_noise": 0.0}, {"depth_noise": 0.004}, {"sensor": "kinect_v1"}):
-        spec = TrialSpec.from_dict(dict(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64, **fields))
+        spec = TrialSpec(demo="d.h5", condition="replay", seed=3, demo_sha256="0" * 64,
+                         options=TrialOptions(perturbation=PerturbationModel(**fields)))
         assert json.loads(spec.key) == json.loads(plain.key) | fields
         drawn = spec.perturbation_model().draw(3)
         assert drawn.sensor == fields.get("sensor") and (
