@@ -25,8 +25,9 @@ import numpy as np
 import dlomimic
 from dlomimic import sim
 from dlomimic.operator import demo_scene
-from dlomimic.perception import (GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, _Frame, _grasp_pose,
-                                 true_tube_axis)
+from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, true_tube_axis
+from dlomimic.perception.camera import Frame
+from dlomimic.perception.locators import _average_depth, _grasp_pose
 
 NOISE_MM = (0, 1, 2, 3, 4, 5, 6)
 HOLES_PERCENT = (0, 5, 10, 15, 20, 25, 30)
@@ -48,8 +49,8 @@ def looks(camera, frames: int):
     depth of all `frames`, as VisionLocator(frames=...) takes it)."""
     shots = [(rgb.copy(), depth.copy()) for rgb, depth in (camera.capture() for _ in range(frames))]
     pose = np.asarray(camera.pose(), float)
-    one = _Frame(shots[0][0], shots[0][1], camera.intrinsics, pose)
-    many = _Frame(shots[-1][0], _average_depth([d for _, d in shots]), camera.intrinsics, pose)
+    one = Frame(shots[0][0], shots[0][1], camera.intrinsics, pose)
+    many = Frame(shots[-1][0], _average_depth([d for _, d in shots]), camera.intrinsics, pose)
     return {1: one, frames: many}
 
 

@@ -38,7 +38,7 @@ from ._core import (
 # The Python orchestration loads on first use (PEP 562): `import dlomimic` needs only the compiled
 # core and NumPy; h5py comes with the first Demonstration, the simulator wrappers with the first
 # execution (dlomimic.execution -> dlomimic.sim), OpenCV and SciPy with its first look
-# (dlomimic.vision). The options of an execution load no simulator.
+# (dlomimic.perception.detection). The options of an execution load no simulator.
 _LAZY = {
     "Demonstration": "demonstration",
     "Plan": "plan",
@@ -54,7 +54,7 @@ _LAZY = {
 }
 #: Submodules reachable as attributes after a bare `import dlomimic` (`dlomimic.sim.Simulator`),
 #: loaded on first use.
-_SUBMODULES = ("core", "demonstration", "plan", "execution", "sim", "vision", "experiments", "session", "perception",
+_SUBMODULES = ("core", "demonstration", "plan", "execution", "sim", "experiments", "session", "perception",
                "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
                "bench", "replay", "so3", "render", "state_recording")
 

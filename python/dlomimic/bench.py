@@ -139,7 +139,7 @@ def render_figures(frames: int = 20) -> dict:
 
     import numpy as np
 
-    from . import vision
+    from .perception import detection
     from .sim import Simulator
 
     simulator = Simulator()
@@ -156,9 +156,9 @@ def render_figures(frames: int = 20) -> dict:
     for i, marker in enumerate(params.markers):
         start = time.perf_counter()
         try:
-            vision.detect_marker(frame, marker.color_a, marker.color_b, params.tube_radius + 0.002,
-                                 tube_radius=params.tube_radius)
-        except vision.MarkerNotFound:
+            detection.detect_marker(frame, marker.color_a, marker.color_b, params.tube_radius + 0.002,
+                                    tube_radius=params.tube_radius)
+        except detection.MarkerNotFound:
             pass
         detect.append(time.perf_counter() - start)
     return {

@@ -291,7 +291,7 @@ def _execute_as_before(demo, condition, seed, timeout):
     from scipy.spatial.transform import Rotation
 
     from dlomimic.task_plan import to_task_plan
-    from dlomimic.vision import MarkerNotFound, detect_marker
+    from dlomimic.perception.detection import MarkerNotFound, detect_marker
 
     def quat(R):
         x, y, z, w = Rotation.from_matrix(R).as_quat()

@@ -419,7 +419,7 @@ def test_robot_bench_figures_are_finite_measurements():
 def test_a_session_without_vision_loads_no_opencv_and_its_locator_may_raise_marker_not_found():
     """run_plan with a locator of one's own (no camera) needs neither OpenCV nor SciPy (the
     `vision` extra): a fresh interpreter runs the plan to the end, then a locator raising
-    dlomimic.perception.MarkerNotFound (the class dlomimic.vision re-exports) ends it with
+    dlomimic.perception.MarkerNotFound (the class the detection raises) ends it with
     `marker_not_found`."""
     import subprocess
     import sys
@@ -435,9 +435,9 @@ def test_a_session_without_vision_loads_no_opencv_and_its_locator_may_raise_mark
             "done = run_plan(t.grasp_plan(), t.KinematicRobot(), t.TruthLocator(), params=t.params(), scene=t.SCENE)\n"
             "blind = run_plan(t.grasp_plan(), t.KinematicRobot(), Blind(), params=t.params(), scene=t.SCENE)\n"
             "print(done.reason.name, blind.reason.name, blind.message)\n"
-            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.vision') if m in sys.modules))\n"
-            "import dlomimic.vision\n"
-            "print(dlomimic.vision.MarkerNotFound is MarkerNotFound)\n")
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.perception.detection') if m in sys.modules))\n"
+            "import dlomimic.perception.detection\n"
+            "print(dlomimic.perception.detection.MarkerNotFound is MarkerNotFound)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).parent).stdout
     assert out.splitlines() == [

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim, so3, vision
+from dlomimic import sim, so3
+from dlomimic.perception import detection
 
 DEPTH_NOISE = 0.002  # Kinect-like depth noise at ~1.5 m [m]
 
@@ -48,7 +49,7 @@ def simulator():
 
 def detect(frame, params, i, **kwargs):
     marker = params.markers[i]
-    return vision.detect_marker(frame, marker.color_a, marker.color_b, marker_radius(params),
+    return detection.detect_marker(frame, marker.color_a, marker.color_b, marker_radius(params),
                                 name=f"marker{i}", tube_radius=params.tube_radius, **kwargs)
 
 
@@ -62,7 +63,7 @@ def test_marker_position_and_axis_within_5mm_and_3deg(simulator, yaw_deg):
         position, axis = truth(simulator, marker.arc_length)
         try:
             found = detect(frame, params, i)
-        except vision.MarkerNotFound:
+        except detection.MarkerNotFound:
             continue  # out of view or behind an arm: an error, never a wrong pose
         detected += 1
         assert np.linalg.norm(found.position - position) < 0.005, (i, found.position, position)
@@ -78,7 +79,7 @@ def test_the_axis_sign_follows_the_colour_order(simulator):
     frame = simulator.render_rgbd("head")
     marker = params.markers[1]
     forward = detect(frame, params, 1)
-    backward = vision.detect_marker(frame, marker.color_b, marker.color_a, marker_radius(params))
+    backward = detection.detect_marker(frame, marker.color_b, marker.color_a, marker_radius(params))
     assert forward.axis @ backward.axis < -0.999
     np.testing.assert_allclose(forward.position, backward.position, atol=1e-3)
 
@@ -90,7 +91,7 @@ def test_points_in_the_robot_base_frame(simulator):
         simulator.set_tube_pose(tube_pose(params, np.radians(95.0)))
         frame = simulator.render_rgbd("head", depth_noise=DEPTH_NOISE, seed=3)
         # The camera pose in the base frame (the robot's own kinematics): base^-1 * camera (world).
-        camera_in_base = vision.pose_in_frame(frame.camera_pose, simulator.base_pose())
+        camera_in_base = detection.pose_in_frame(frame.camera_pose, simulator.base_pose())
         found = detect(frame, params, 1, camera_pose=camera_in_base)
         position, axis = truth(simulator, params.markers[1].arc_length, frame="base")
         assert np.linalg.norm(found.position - position) < 0.005
@@ -105,7 +106,7 @@ def test_a_marker_out_of_view_is_a_clear_error(simulator):
     pose[0] += 3.0  # 3 m beyond the table, outside the camera's view
     simulator.set_tube_pose(pose)
     frame = simulator.render_rgbd("head")
-    with pytest.raises(vision.MarkerNotFound) as error:
+    with pytest.raises(detection.MarkerNotFound) as error:
         detect(frame, params, 1)
     # (other things in view may share a colour: the walls are blue like marker 1's half a)
     assert re.fullmatch(
@@ -120,18 +121,18 @@ def test_an_occluded_marker_is_a_clear_error(simulator):
     params = simulator.params
     simulator.set_tube_pose(tube_pose(params, np.radians(90.0), dz=-0.1))  # under the table top
     frame = simulator.render_rgbd("head")
-    with pytest.raises(vision.MarkerNotFound, match=r"marker 'marker1' not visible: \d+ pixels of colour a"):
+    with pytest.raises(detection.MarkerNotFound, match=r"marker 'marker1' not visible: \d+ pixels of colour a"):
         detect(frame, params, 1)
 
 
 def test_bad_arguments(simulator):
     frame = simulator.render_rgbd("head")
     with pytest.raises(ValueError, match="too unsaturated to segment by hue"):
-        vision.detect_marker(frame, [0.5, 0.5, 0.5], [0, 1, 0], 0.02)
+        detection.detect_marker(frame, [0.5, 0.5, 0.5], [0, 1, 0], 0.02)
     with pytest.raises(ValueError, match=r"a marker colour is RGB\(A\) in \[0, 1\], got \[255"):
-        vision.detect_marker(frame, [255, 0, 0], [0, 1, 0], 0.02)
+        detection.detect_marker(frame, [255, 0, 0], [0, 1, 0], 0.02)
     with pytest.raises(ValueError, match="marker radius must be > 0 m, got 0"):
-        vision.detect_marker(frame, [1, 0, 0], [0, 1, 0], 0.0)
+        detection.detect_marker(frame, [1, 0, 0], [0, 1, 0], 0.0)
 
 
 def test_pose_helpers_against_numpy():
@@ -140,5 +141,5 @@ def test_pose_helpers_against_numpy():
     c, s = np.cos(0.8), np.sin(0.8)
     np.testing.assert_allclose(T[:3, :3], [[c, 0, s], [0, 1, 0], [-s, 0, c]], atol=1e-12)
     frame = np.array([1.0, 2.0, 0.0, np.cos(0.3), 0.0, 0.0, np.sin(0.3)])
-    relative = vision.pose_in_frame(pose, frame)
+    relative = detection.pose_in_frame(pose, frame)
     np.testing.assert_allclose(so3.pose_matrix(frame) @ so3.pose_matrix(relative), T, atol=1e-12)

@@ -10,7 +10,8 @@ import pytest
 import dlomimic
 from dlomimic import RunReason, sim
 from dlomimic.operator import demo_scene
-from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, _average_depth, true_tube_axis
+from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, true_tube_axis
+from dlomimic.perception.locators import _average_depth
 from dlomimic.so3 import pose_matrix
 
 Q_DOWN = [0.0, np.sqrt(0.5), np.sqrt(0.5), 0.0]  # fingers down

@@ -46,11 +46,11 @@ from typing import Optional, Sequence
 
 import cv2
 import numpy as np
-from scipy.optimize import least_squares
 
-from . import so3
-from .so3 import pose_matrix
-from .perception import MarkerNotFound  # defined without OpenCV: run_plan and other locators raise it
+from .. import so3
+from ..so3 import pose_matrix
+from .axis_fit import axis_covariance, direction_uncertainty, fit_cylinder, refine_with_tube, start_behind, unit
+from .camera import MarkerNotFound
 
 __all__ = [
     "MarkerNotFound",
@@ -165,77 +165,6 @@ def _reject_depth_outliers(points: np.ndarray, camera_position: np.ndarray, radi
     return points[np.abs(distance - np.median(distance)) <= 3.0 * radius]
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
-
-
-def _normal_basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    e1 = _unit(np.cross(direction, [1.0, 0.0, 0.0] if abs(direction[0]) < 0.9 else [0.0, 1.0, 0.0]))
-    return e1, np.cross(direction, e1)
-
-
-def _cylinder_residuals(points, radius, point, direction, e1, e2, x):
-    """Distances of the points from the axis (point + x2 e1 + x3 e2, unit(direction + x0 e1 + x1 e2))
-    minus their radius."""
-    d = _unit(direction + x[0] * e1 + x[1] * e2)
-    rel = points - (point + x[2] * e1 + x[3] * e2)
-    return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1) - radius
-
-
-def _fit_cylinder(points, direction, point, radius, f_scale):
-    """Robust fit of an axis (point, direction) such that the points lie at ``radius`` (scalar or
-    (N,)) from it; ``f_scale`` [m] is the residual beyond which a point counts as an outlier.
-
-    The estimator is an M-estimator: least squares with the soft-L1 (pseudo-Huber) loss
-    rho(z) = 2 (sqrt(1 + z) - 1), z = (r / f_scale)^2, quadratic for residuals below f_scale
-    and linear beyond, so that the few gross outliers (mixed edge pixels, a finger or the table
-    next to the tube, a misregistered depth) weigh like their distance, not its square."""
-    # Parametrise the direction by two angles around the initial one and the point by two offsets
-    # in the plane normal to it, so that the problem has exactly 4 unknowns.
-    e1, e2 = _normal_basis(direction)
-
-    def residuals(x):
-        return _cylinder_residuals(points, radius, point, direction, e1, e2, x)
-
-    result = least_squares(residuals, np.zeros(4), loss="soft_l1", f_scale=f_scale)
-    d = _unit(direction + result.x[0] * e1 + result.x[1] * e2)
-    p = point + result.x[2] * e1 + result.x[3] * e2
-    return p, d, float(np.sqrt(np.mean(residuals(result.x) ** 2)))
-
-
-def _axis_covariance(points, radius, point, direction, f_scale) -> np.ndarray:
-    """(4, 4) covariance of (two direction angles [rad], two offsets [m]) of the axis (point,
-    direction) fitted to the points with the soft-L1 loss: sigma^2 (J^T W J)^-1, W the loss's IRLS
-    weights 1 / sqrt(1 + (r / f_scale)^2), sigma^2 the weighted residual variance."""
-    e1, e2 = _normal_basis(direction)
-    r0 = _cylinder_residuals(points, radius, point, direction, e1, e2, np.zeros(4))
-    step = 1e-6
-    jacobian = np.empty((len(points), 4))
-    for i in range(4):
-        dx = np.zeros(4)
-        dx[i] = step
-        jacobian[:, i] = (_cylinder_residuals(points, radius, point, direction, e1, e2, dx)
-                          - _cylinder_residuals(points, radius, point, direction, e1, e2, -dx)) / (2 * step)
-    weights = 1.0 / np.sqrt(1.0 + (r0 / f_scale) ** 2)
-    sigma2 = float(np.sum(weights * r0 ** 2) / max(np.sum(weights) - 4.0, 1.0))
-    normal = (jacobian * weights[:, None]).T @ jacobian
-    try:
-        return sigma2 * np.linalg.inv(normal)
-    except np.linalg.LinAlgError:
-        return np.full((4, 4), np.inf)
-
-
-def _direction_uncertainty(covariance: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, float]:
-    """(3, 3) covariance of the unit axis vector and its largest 1-sigma angle [deg]."""
-    if not np.all(np.isfinite(covariance)):
-        return np.full((3, 3), np.inf), float("inf")
-    e1, e2 = _normal_basis(direction)
-    basis = np.stack([e1, e2], axis=1)
-    angles = covariance[:2, :2]
-    largest = float(np.max(np.linalg.eigvalsh(0.5 * (angles + angles.T))))
-    return basis @ angles @ basis.T, float(np.degrees(np.sqrt(max(largest, 0.0))))
-
-
 def _tube_candidates(frame, rgb, masks, window_pixels, margin, transform, optical_frame, tube_max_saturation):
     """Points of the unsaturated, non-marker pixels (bare-tube candidates) within `margin` px of the
     bounding box of `window_pixels` (N, 2)."""
@@ -250,43 +179,6 @@ def _tube_candidates(frame, rgb, masks, window_pixels, margin, transform, optica
         marker_pixel |= saturation[window[:, 1], window[:, 0]] > tube_max_saturation
     return _points(frame, window[~marker_pixel], transform, optical_frame)
 
-
-def _refine_with_tube(points, radius, around, axis_point, axis, residual_rms, tube_radius, tube_window,
-                      min_pixels, f_scale):
-    """The marker axis refined with the bare tube's surface points `around` (coarse-to-fine gates).
-    Returns axis_point, axis, residual_rms, the tube points used, and the points, radii and f_scale
-    of the last fit (for its covariance)."""
-    # Coarse to fine: the marker-only axis is a few degrees off under depth noise (its 30 mm
-    # are a short baseline), i.e. several mm off at the ends of the window. A tight gate around
-    # it would keep only the tube points that agree with that wrong axis (a selection bias that
-    # anchors the refit to the initial error), so the first gate is wide (half the tube radius),
-    # and each refit re-gates around the new axis at 3 robust sigmas (MAD) of its own residuals
-    # (the depth noise), never tighter than 10 % nor wider than 50 % of the radius.
-    fitted, radii, tube = points, radius, around[:0]
-    tolerance = 0.5 * tube_radius
-    for _ in range(3):
-        rel = around - axis_point
-        along = rel @ axis
-        residual = np.linalg.norm(rel - np.outer(along, axis), axis=1) - tube_radius
-        selected = (np.abs(along) < tube_window) & (np.abs(residual) < tolerance)
-        if selected.sum() < min_pixels:
-            break
-        tube = around[selected]
-        sigma = 1.4826 * np.median(np.abs(residual[selected] - np.median(residual[selected])))
-        fitted = np.vstack([points, tube])
-        radii = np.concatenate([np.full(len(points), radius), np.full(len(tube), tube_radius)])
-        f_scale = max(sigma, 0.05 * tube_radius)
-        axis_point, axis, residual_rms = _fit_cylinder(fitted, axis, axis_point, radii, f_scale)
-        tolerance = float(np.clip(3.0 * sigma, 0.1 * tube_radius, 0.5 * tube_radius))
-    return axis_point, axis, residual_rms, tube, fitted, radii, f_scale
-
-
-def _start_behind(points: np.ndarray, direction: np.ndarray, camera_position: np.ndarray, radius: float):
-    """A start point for the axis: the visible surface's centroid is in front of the axis (towards
-    the camera) by about 2 r / pi."""
-    towards_camera = camera_position - points.mean(axis=0)
-    towards_camera -= (towards_camera @ direction) * direction
-    return points.mean(axis=0) - _unit(towards_camera) * (2.0 / np.pi) * radius
 
 
 def detect_marker(
@@ -395,7 +287,7 @@ def detect_marker(
     points = np.vstack([points_a, points_b])
 
     centroid_a, centroid_b = points_a.mean(axis=0), points_b.mean(axis=0)
-    a_to_b = _unit(centroid_b - centroid_a)
+    a_to_b = unit(centroid_b - centroid_a)
     centred = points - points.mean(axis=0)
     _, singular, vt = np.linalg.svd(centred, full_matrices=False)
     refine = tube_radius is not None and tube_refinement
@@ -408,9 +300,9 @@ def detect_marker(
     else:
         direction = vt[0] if singular[0] > 1.5 * singular[1] else a_to_b
     direction = direction if direction @ a_to_b >= 0 else -direction
-    start = _start_behind(points, direction, camera_position, radius)
+    start = start_behind(points, direction, camera_position, radius)
     f_scale = 0.3 * radius
-    axis_point, axis, residual_rms = _fit_cylinder(points, direction, start, radius, f_scale)
+    axis_point, axis, residual_rms = fit_cylinder(points, direction, start, radius, f_scale)
     fitted, radii, tube = points, radius, points[:0]
     if refine:
         # The marker is short (about as long as wide); the bare tube next to it continues the same
@@ -423,7 +315,7 @@ def detect_marker(
         (u0, v0), (u1, v1) = pixels.min(axis=0), pixels.max(axis=0)
         around = _tube_candidates(frame, rgb, mask_a | mask_b, pixels, 2 * max(u1 - u0, v1 - v0), transform,
                                   optical_frame, tube_max_saturation)
-        axis_point, axis, _, tube, fitted, radii, f_scale = _refine_with_tube(
+        axis_point, axis, _, tube, fitted, radii, f_scale = refine_with_tube(
             points, radius, around, axis_point, axis, residual_rms, tube_radius, tube_window, min_pixels, f_scale)
     if axis @ a_to_b < 0:
         axis = -axis
@@ -433,7 +325,7 @@ def detect_marker(
     position = axis_point + 0.5 * (s_a + s_b) * axis
     balance = min(len(points_a), len(points_b)) / max(len(points_a), len(points_b))
     quality = float(balance * max(0.0, 1.0 - residual_rms / radius))
-    covariance, sigma_deg = _direction_uncertainty(_axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
+    covariance, sigma_deg = direction_uncertainty(axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
     return MarkerDetection(
         name=name,
         position=position,
@@ -483,9 +375,9 @@ def _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tub
                              f"{len(near_half)} bare-tube pixels beside it, too few for its axis")
     _, _, vt = np.linalg.svd(near_half - near_half.mean(axis=0), full_matrices=False)
     direction = vt[0]
-    start = _start_behind(points, direction, camera_position, radius)
+    start = start_behind(points, direction, camera_position, radius)
     f_scale = 0.3 * radius
-    axis_point, axis, residual_rms, tube, fitted, radii, f_scale = _refine_with_tube(
+    axis_point, axis, residual_rms, tube, fitted, radii, f_scale = refine_with_tube(
         points, radius, near_half, start, direction, float("nan"), tube_radius, tube_window, min_pixels, f_scale)
     if len(tube) < min_pixels:
         raise MarkerNotFound(f"{message}; colour {half} alone is in view ({len(points)} pixels) but its axis "
@@ -504,7 +396,7 @@ def _detect_half(frame, rgb, mask_a, mask_b, radius, name, near, min_pixels, tub
     position = axis_point + (edge - outer * 0.5 * marker_width) * axis
     # a -> b: from the outer side of a inwards; from the inner side of b outwards.
     a_to_b = -outer * axis if half == "a" else outer * axis
-    covariance, sigma_deg = _direction_uncertainty(_axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
+    covariance, sigma_deg = direction_uncertainty(axis_covariance(fitted, radii, axis_point, axis, f_scale), axis)
     return MarkerDetection(
         name=name,
         position=position,

@@ -1,91 +1,33 @@
-"""Perception as objects: where to grasp, from a camera or from the simulator's truth.
+"""The locators: where to grasp, from a camera or from the simulator's truth.
 
-`run_plan` pauses at the start of every Grasp and asks its *locator* for the grasp pose:
-``locator.locate(arm, grasp_spec) -> (7,)`` in the robot base frame, or it raises
-:class:`MarkerNotFound` (a grasp never proceeds on a guess; defined here, without OpenCV, so that a
-locator of one's own can raise it; `dlomimic.vision.MarkerNotFound` is the same class). Two
-locators ship:
+`run_plan` asks its locator for the grasp pose of every Grasp (`dlomimic.perception.GraspLocator`).
+Two locators ship:
 
 - :class:`VisionLocator` (the paper's look-and-move, Sec. IV-A-5) over any :class:`Camera`: it
   captures an RGB-D frame (or averages the depth of ``frames`` of them), detects the ring marker
-  nearest the plan's arc length (:func:`dlomimic.vision.detect_marker`; the axis from the marker
-  alone or, ``axis="tube"``, refined by the bare tube beside it; with ``marker_width`` a marker
-  half hidden is found from its visible half), looks again (``looks``, other ``views``) when it is
-  not found or its axis is too uncertain, and orients the grasp with ``grasp_orientation(R_ref, n)``;
+  nearest the plan's arc length (:func:`dlomimic.perception.detection.detect_marker`; the axis from
+  the marker alone or, ``axis="tube"``, refined by the bare tube beside it; with ``marker_width`` a
+  marker half hidden is found from its visible half), looks again (``looks``, other ``views``) when
+  it is not found or its axis is too uncertain, and orients the grasp with
+  ``grasp_orientation(R_ref, n)``;
 - :class:`OracleLocator` reads the simulator's true tube centreline (perfect perception).
 
-A hardware user implements :class:`Camera` over their RGB-D driver; nothing else changes. The
-simulator's camera is :class:`dlomimic.sim.SimCamera`.
-
-OpenCV and SciPy are imported when a frame is first processed, not when this module is imported.
+OpenCV and SciPy (`dlomimic.perception.detection`) are imported when a frame is first processed,
+not when this module is imported: the oracle needs neither.
 """
 from __future__ import annotations
 
 import time
 
-from typing import Any, Callable, Mapping, Protocol, Sequence, runtime_checkable
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from . import so3
-from ._core import Error, ParameterError, grasp_orientation
+from .. import so3
+from .._core import ParameterError, grasp_orientation
+from .camera import GRASP_OFFSET, MARKER_THICKNESS, OPTICAL_FRAMES, Camera, Frame, MarkerNotFound, quat_of
 
-__all__ = ["Camera", "GraspLocator", "VisionLocator", "OracleLocator", "true_tube_axis", "MarkerNotFound",
-           "GRASP_OFFSET", "MARKER_THICKNESS", "AXIS_ESTIMATORS"]
-
-#: Distance of the end-effector point (the pad centre) behind the tube axis at a grasp, along the
-#: approach axis -a [m]: the 3 cm pads reach 1 cm beyond the axis and clear a table under the tube.
-GRASP_OFFSET = 0.02
-#: How far a ring marker stands out of the tube surface [m] (the scene's markers are 2 mm rings).
-MARKER_THICKNESS = 0.002
-
-
-class MarkerNotFound(Error):
-    """The marker is not visible (too few pixels of one of its colours, or no adjacent pair)."""
-
-
-#: Optical-frame conventions of `Camera.pose()` (`Camera.optical_frame`).
-OPTICAL_FRAMES = ("opencv", "opengl")
-
-
-@runtime_checkable
-class Camera(Protocol):
-    """An RGB-D camera whose pose in the robot base frame is known (e.g. mounted on the robot's head
-    with its kinematics known, or calibrated).
-
-    - ``capture() -> (rgb, depth)``: rgb (H, W, 3) uint8 top row first; depth (H, W) float32
-      metres along the optical axis, registered to rgb (0 or NaN where there is no reading);
-    - ``intrinsics``: (fx, fy, cx, cy) [px] of the pinhole model of those images;
-    - ``pose() -> (7,)``: [x y z qw qx qy qz], the camera's optical frame in the robot base frame at
-      the time of the last capture.
-    - optional ``optical_frame``: "opencv" (x right, y down, z forward: ROS/OpenCV drivers; the
-      default when absent) or "opengl" (x right, y up, looking along -z: MuJoCo's cameras).
-    """
-
-    intrinsics: tuple
-
-    def capture(self) -> tuple[np.ndarray, np.ndarray]: ...
-
-    def pose(self) -> np.ndarray: ...
-
-
-class GraspLocator(Protocol):
-    """``locate(arm, grasp_spec) -> (7,)``: the grasp pose in the robot base frame for the pending
-    Grasp (`grasp_spec` is its GraspSpec: `arc_length` [m], `grasp_pose` the demonstrated grasp
-    pose). Raises MarkerNotFound when it cannot see the marker. Optional attributes read by
-    `run_plan` for the result: `name` (str) and `last_axis` ((3,) the tube axis it used)."""
-
-    def locate(self, arm: str, grasp_spec) -> np.ndarray: ...
-
-
-def quat_of(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion [w x y z] of a rotation matrix (so3.from_matrix)."""
-    return so3.from_matrix(rotation)
-
-
-def pose_of(transform: np.ndarray) -> np.ndarray:
-    """Pose (7,) [x y z qw qx qy qz] of a (4, 4) homogeneous transform."""
-    return np.concatenate([transform[:3, 3], quat_of(transform[:3, :3])])
+__all__ = ["VisionLocator", "OracleLocator", "true_tube_axis", "AXIS_ESTIMATORS"]
 
 
 def _rotation_of(pose) -> np.ndarray:
@@ -101,18 +43,6 @@ def _grasp_pose(position: np.ndarray, axis: np.ndarray, reference_pose, grasp_of
 
 def _marker_field(marker: Any, name: str):
     return marker[name] if isinstance(marker, Mapping) else getattr(marker, name)
-
-
-class _Frame:
-    """The RGB-D frame shape `detect_marker` reads (rgb, depth, intrinsics.fx..cy, camera_pose)."""
-
-    class _Intrinsics:
-        def __init__(self, fx: float, fy: float, cx: float, cy: float):
-            self.fx, self.fy, self.cx, self.cy = fx, fy, cx, cy
-
-    def __init__(self, rgb, depth, intrinsics, camera_pose):
-        self.rgb, self.depth, self.camera_pose = rgb, depth, camera_pose
-        self.intrinsics = self._Intrinsics(*(float(v) for v in intrinsics))
 
 
 #: Axis estimators of `VisionLocator` (its ``axis`` option).
@@ -239,7 +169,7 @@ class VisionLocator:
         self.last_looks: list[dict] = []
         self.last_timing = None  # capture_s, detect_s of the last locate() [s]
 
-    def capture(self, view: int = 0) -> _Frame:
+    def capture(self, view: int = 0) -> Frame:
         """One look's frame from camera `view` (0: `camera`, i: `views[i - 1]`): `frames` captures,
         their depth averaged, the pose in the base frame at the last."""
         camera = self.cameras[view]
@@ -247,12 +177,12 @@ class VisionLocator:
         rgb, depth = shots[-1]
         if self.frames > 1:
             depth = _average_depth([d for _, d in shots])
-        return _Frame(np.asarray(rgb), np.asarray(depth), camera.intrinsics, np.asarray(camera.pose(), float))
+        return Frame(np.asarray(rgb), np.asarray(depth), camera.intrinsics, np.asarray(camera.pose(), float))
 
-    def detect(self, frame: _Frame, k: int, near=None, view: int = 0):
+    def detect(self, frame: Frame, k: int, near=None, view: int = 0):
         """The MarkerDetection of marker `k` in `frame` (of camera `view`), with this locator's
         estimator; raises MarkerNotFound."""
-        from .vision import detect_marker
+        from .detection import detect_marker
 
         marker = self.markers[k]
         return detect_marker(frame, _marker_field(marker, "color_a"), _marker_field(marker, "color_b"),
