@@ -38,7 +38,7 @@ from dlomimic.experiments.cache import TrialCache
 from dlomimic.cli.progress import TrialBar
 from dlomimic.experiments.table2 import run_table2
 from dlomimic import sim
-from dlomimic.demonstration import Demonstration
+from dlomimic.recording import Demonstration
 from dlomimic.execution import execute
 from dlomimic.operator import record_demonstration
 

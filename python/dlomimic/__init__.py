@@ -40,7 +40,7 @@ from ._core import (
 # execution (dlomimic.execution -> dlomimic.sim), OpenCV and SciPy with its first look
 # (dlomimic.perception.detection). The options of an execution load no simulator.
 _LAZY = {
-    "Demonstration": "demonstration",
+    "Demonstration": "recording.demonstration",
     "Plan": "plan",
     "extract_plan": "plan",
     "ExecutionResult": "session",
@@ -50,13 +50,13 @@ _LAZY = {
     "ControlOptions": "execution_options",
     "RunOptions": "execution_options",
     "execute": "execution",
-    "inspect_recording": "inspection",
+    "inspect_recording": "recording.inspection",
 }
 #: Submodules reachable as attributes after a bare `import dlomimic` (`dlomimic.sim.Simulator`),
 #: loaded on first use.
-_SUBMODULES = ("core", "demonstration", "plan", "execution", "sim", "experiments", "session", "perception",
-               "task_plan", "perturbation", "execution_options", "execution_recording", "inspection", "plots",
-               "bench", "replay", "so3", "render", "state_recording")
+_SUBMODULES = ("core", "recording", "plan", "execution", "sim", "experiments", "session", "perception",
+               "task_plan", "perturbation", "execution_options", "plots",
+               "bench", "replay", "so3", "render")
 
 
 def __getattr__(name: str):

@@ -87,7 +87,8 @@ def recording_figures(seconds: float = 60.0, repeats: int = 10) -> dict:
     import numpy as np
 
     from ._core import segment
-    from .demonstration import STREAMS, DemonstrationWriter
+    from .recording.schema import STREAMS
+    from .recording.writer import DemonstrationWriter
 
     dt = 1e-3
     t = np.arange(120001) * dt

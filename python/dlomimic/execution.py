@@ -42,7 +42,8 @@ from typing import Sequence
 
 from ._core import ParameterError, TaskPlan
 from . import sim as _sim
-from .demonstration import Demonstration, check_target
+from .recording.demonstration import Demonstration
+from .recording.files import check_target
 from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions,
                                 with_passivity)
 from .perception import GRASP_OFFSET, OracleLocator, VisionLocator

@@ -244,7 +244,7 @@ class RunOptions:
     #: camera) or "oracle" (the simulator's true marker pose: perfect perception)
     perception: str = "vision"
     #: HDF5 file for the execution in the demonstration schema (+ /execution, /primitives, sim
-    #: attrs constraint_1/2, `dlomimic.execution_recording`); None: not recorded
+    #: attrs constraint_1/2, `dlomimic.recording.execution`); None: not recorded
     record: str | os.PathLike | None = None
     #: replace an existing `record` file (refused otherwise, before anything runs)
     overwrite: bool = False

@@ -58,7 +58,8 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     `demo`, whose file holds its scene). workers: processes for the executions (None: one per
     condition, at most the cores; 1: in this process, one after the other); the results do not
     depend on it. hook: what is told of the progress (None: nothing)."""
-    from .demonstration import Demonstration, check_target
+    from .recording.demonstration import Demonstration
+    from .recording.files import check_target
     from .experiments.executors import _cores, check_workers
     from .perturbation import PerturbationModel
     from .plan import extract_plan, segments_to_json
@@ -156,7 +157,7 @@ def format_summary(summary: dict) -> str:
 def _execute(demo, condition: str, seed: int, perception: str, record: Path, overwrite: bool, hooks=()):
     """One recorded execution of the main job: (ExecutionResult, wall time [s]). Module-level so
     that a worker process can run it."""
-    from .demonstration import Demonstration
+    from .recording.demonstration import Demonstration
     from .execution import execute
     from .execution_options import RunOptions
 

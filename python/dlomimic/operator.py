@@ -42,8 +42,8 @@ import numpy as np
 
 from . import sim as _sim
 from ._core import SafetyError, SimulationError, Status
-from .demonstration import DemonstrationWriter
-from .state_recording import drain_state_log, start_state_log
+from .recording.state import drain_state_log, start_state_log
+from .recording.writer import DemonstrationWriter
 
 #: The operator's actions, at DEBUG (`dlomimic demo record --verbose` shows them).
 log = logging.getLogger(__name__)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._core import SegmentationParams, Trajectory, segment
-from .demonstration import Demonstration
+from .recording.demonstration import Demonstration
 
 __all__ = ["PlanStep", "SupportMotion", "Plan", "extract_plan"]
 

@@ -6,7 +6,7 @@ to a PNG file when given a path.
 - `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`);
 - `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`);
 - `plot_grasp_sequence`: the grasped intervals per arm and the force of a recording
-  (`dlomimic inspect`, `dlomimic.inspection`);
+  (`dlomimic inspect`, `dlomimic.recording.inspection`);
 - `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
   (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`);
 - `plot_tolerance`: the tolerance study's curves, one panel per direction
@@ -142,7 +142,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
     if demo is None:
         raise ParameterError(f"{path}: /{name} stores only the log; pass the demonstration (demo=...) to rebuild "
                              "the desired trajectory")
-    from .demonstration import Demonstration
+    from .recording.demonstration import Demonstration
     from .plan import extract_plan
     from .task_plan import to_task_plan
 
@@ -258,7 +258,7 @@ def plot_grasp_sequence(summary, t: np.ndarray, force: Mapping[str, np.ndarray],
     """The grasping sequence of a recording (`dlomimic inspect --plot`): top, a Gantt row per arm
     with a bar per holding run labelled with its arc length [m] (a run held to the end reaches the
     last sample); bottom, |f| [N] per arm over time with each arm's peak marked.
-    summary: a `dlomimic.inspection.RecordingSummary`; t (T,) [s]; force {arm: (T,) |f| [N]}.
+    summary: a `dlomimic.recording.inspection.RecordingSummary`; t (T,) [s]; force {arm: (T,) |f| [N]}.
     Returns the Figure; writes it to `path` (PNG) when given."""
     plt = pyplot()
     figure, (gantt, forces) = plt.subplots(2, 1, sharex=True, figsize=(9, 4.8), gridspec_kw={"height_ratios": [1, 1.4]},

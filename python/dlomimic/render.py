@@ -3,7 +3,7 @@
 `render_frame(path, t) -> (H, W, 3) uint8` and `render_clip(path, out, start, end) -> RenderedClip`
 (the `dlomimic render` command) rebuild the scene from the recording's scene JSON, put the
 simulator in each recorded state (`sim_state/`: qpos and the base offset at 25 Hz,
-`dlomimic.state_recording`) and draw it with the offscreen renderer (OSMesa, `sim.Renderer`) from
+`dlomimic.recording.state`) and draw it with the offscreen renderer (OSMesa, `sim.Renderer`) from
 the robot's head camera ("head") or the fixed overview camera ("free": the camera "overview" of
 every generated scene, beyond the table's far corner, which shows both wall pairs, the tube and
 both hands).
@@ -32,7 +32,8 @@ from typing import Callable
 import numpy as np
 
 from ._core import ParameterError
-from .demonstration import Demonstration, DemonstrationError
+from .recording.demonstration import Demonstration
+from .recording.schema import DemonstrationError
 
 __all__ = ["NoSimStateError", "RecordingRenderer", "RenderedClip", "render_frame", "render_clip", "CAMERAS"]
 
@@ -176,7 +177,7 @@ def write_still(path: str | os.PathLike, t: float, out: str | os.PathLike, **opt
             stream.write(data.tobytes())
     except OSError as error:
         _remove(out)
-        from .write_errors import write_error
+        from .recording.write_errors import write_error
 
         raise write_error(out, error, "the incomplete file is removed") from None
     return out
@@ -275,7 +276,7 @@ def _remove(path: str) -> None:
 def _output_error(out: str, what: str) -> OSError:
     """The error of a clip OpenCV failed to write (its video writer gives no errno): a folder with
     less than 1 MiB left is a full disk ("no space left on device"); the broken file is removed."""
-    from .write_errors import write_error
+    from .recording.write_errors import write_error
 
     folder = os.path.dirname(os.path.abspath(out))
     try:
@@ -320,7 +321,7 @@ class _Captions:
     """Caption text per time: robot time, combined state, constraint flags."""
 
     def __init__(self, path: str, demo: Demonstration):
-        from .execution_recording import read_execution
+        from .recording.execution import read_execution
 
         self.t = demo.t
         self.state_names: list[str] = []

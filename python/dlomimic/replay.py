@@ -24,7 +24,7 @@ def replay_demonstration(path, progress=None, seconds: float | None = None, demo
     scene's simulator (1 / timestep), else the replay would play faster or slower than recorded."""
     from ._core import Error, ParameterError
     from . import sim as _sim
-    from .demonstration import Demonstration
+    from .recording.demonstration import Demonstration
 
     demo = Demonstration.load(path) if demo is None else demo
     scene = _sim.SceneParams.from_dict(json.loads(demo.scene_json))

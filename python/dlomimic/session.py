@@ -10,9 +10,9 @@ pose (the frame of the plan's poses, recorded). It handles:
 - the look-and-move pauses: at the start of every Grasp the runner returns and the `locator`
   (dlomimic.perception) gives the grasp pose, or raises MarkerNotFound (`RunReason.marker_not_found`);
 - the recording (`SessionOptions.record`) in the demonstration schema, with the execution's extras
-  (`dlomimic.execution_recording`: the combined state of every sample, the result, the haptic
+  (`dlomimic.recording.execution`: the combined state of every sample, the result, the haptic
   primitives' logs); what a robot records beyond its streams comes through a `SessionHook` (the
-  simulator's state at 25 Hz for `dlomimic.render`: `dlomimic.state_recording.SimulatorStateLog`);
+  simulator's state at 25 Hz for `dlomimic.render`: `dlomimic.recording.state.SimulatorStateLog`);
 - an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
   between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
 - the hooks (`SessionHook`: a progress bar, the simulator's state log, a simulated execution's
@@ -316,7 +316,7 @@ class _Recording:
         self.writer = None
         self.hooks = hooks
         if record is not None:
-            from .demonstration import DemonstrationWriter
+            from .recording.writer import DemonstrationWriter
 
             extra = {}
             for hook in hooks:
@@ -531,7 +531,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         result = hook.result(result)
     if recording.writer is not None:
         steps = recording.step_array()
-        from .execution_recording import write_execution_extras
+        from .recording.execution import write_execution_extras
 
         recording.writer.close(finish=lambda path: write_execution_extras(path, steps, runner, task, result))
     return result

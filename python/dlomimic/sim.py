@@ -42,10 +42,10 @@ CartesianControllerParams = _sim.CartesianControllerParams
 class SimRobot(_sim.SimRobot):
     """The simulated robot (C++ `sim::SimRobot`, a `dlomimic.RobotInterface`), with the hook
     `run_plan` asks every robot for: a recorded session also keeps the simulator's state for
-    `dlomimic.render` (`dlomimic.state_recording.SimulatorStateLog`)."""
+    `dlomimic.render` (`dlomimic.recording.state.SimulatorStateLog`)."""
 
     def session_hooks(self) -> tuple:
-        from .state_recording import SimulatorStateLog
+        from .recording.state import SimulatorStateLog
 
         return (SimulatorStateLog(self.simulator),)
 camera_intrinsics = _sim.camera_intrinsics

@@ -131,8 +131,8 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     `overwrite`."""
     from . import ParameterError
     from . import sim as _sim
-    from .demonstration import DemonstrationWriter
-    from .state_recording import drain_state_log, start_state_log
+    from .recording.state import drain_state_log, start_state_log
+    from .recording.writer import DemonstrationWriter
     from .view import save_screenshot, sleep_rest_of_frame
 
     if device not in ("keyboard", "spacemouse"):

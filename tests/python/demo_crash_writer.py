@@ -31,7 +31,7 @@ def synthetic_blocks(seed: int, stream_columns, block: int = BLOCK):
 
 
 def main() -> int:
-    from dlomimic.demonstration import STREAMS, DemonstrationWriter
+    from dlomimic.recording import STREAMS, DemonstrationWriter
 
     path, seed, mode = sys.argv[1], int(sys.argv[2]), sys.argv[3]
     writer = DemonstrationWriter(path, SCENE, rate_hz=RATE_HZ)

@@ -100,7 +100,7 @@ def test_debug_shows_the_traceback(tmp_path):
         loud = dlomimic(*args)
         assert loud.returncode == 1, loud.stderr  # the interpreter's status for an uncaught exception
         assert "Traceback (most recent call last)" in loud.stderr
-        assert loud.stderr.rstrip().splitlines()[-1] == f"dlomimic.demonstration.DemonstrationError: {missing}: no such file"
+        assert loud.stderr.rstrip().splitlines()[-1] == f"dlomimic.recording.schema.DemonstrationError: {missing}: no such file"
 
 
 def test_a_damaged_demonstration_is_one_line_too(tmp_path, synthetic_demo):
@@ -273,7 +273,7 @@ def test_ctrl_c_keeps_the_recording_under_its_temporary_name(tmp_path):
                      "(dlomimic.Demonstration.load reads it)"], stderr
     # --overwrite replaces the target only when a recording is complete: the earlier one is intact.
     assert earlier.read_bytes() == b"the earlier demonstration"
-    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="the recording was interrupted"):
+    with pytest.warns(dlomimic.recording.DemonstrationRecoveredWarning, match="the recording was interrupted"):
         demo = dlomimic.Demonstration.load(partial)
     assert demo.recovered is not None and demo.duration > 1.0
     print(f"\nCtrl-C of demo record: exit after {seconds:.2f} s, {demo.duration:.1f} s kept in {partial.name}")

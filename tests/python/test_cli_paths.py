@@ -23,7 +23,7 @@ import pytest
 
 import dlomimic
 from dlomimic import cli
-from dlomimic.execution_recording import read_execution
+from dlomimic.recording.execution import read_execution
 from dlomimic.strict_json import json_safe
 
 from conftest import REPO_ROOT
@@ -401,7 +401,7 @@ def test_bench_execution_profile_adds_up(demo_path, tmp_path):
     """`bench execution --record` on the first 20 s of the session's demonstration (its first grasps
     and hand-over: a complete plan of three states, a short execution): the parts, the stages and the
     recording account for the execution they profile."""
-    from dlomimic.demonstration import ARM_DATASETS
+    from dlomimic.recording import ARM_DATASETS
 
     demo = dlomimic.Demonstration.load(demo_path)
     n = 20000

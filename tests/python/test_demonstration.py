@@ -1,4 +1,4 @@
-"""dlomimic.demonstration: the HDF5 demonstration file (docs/demonstration_format.md)."""
+"""dlomimic.recording: the HDF5 demonstration file (docs/demonstration_format.md)."""
 from __future__ import annotations
 
 import importlib.util
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic.demonstration import (ARM_DATASETS, SCHEMA_VERSION, STREAMS, CameraStreams,
-                                    Demonstration, DemonstrationError,
-                                    DemonstrationRecoveredWarning, DemonstrationWriter, SimStreams)
+from dlomimic.recording import (ARM_DATASETS, SCHEMA_VERSION, STREAMS, CameraStreams,
+                                Demonstration, DemonstrationError,
+                                DemonstrationRecoveredWarning, DemonstrationWriter, SimStreams)
 
 HERE = Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("demo_crash_writer", HERE / "demo_crash_writer.py")
@@ -354,7 +354,7 @@ def test_interrupted_recording_keeps_its_temporary_name_and_the_target(tmp_path)
 
 
 def test_close_unfinished_recordings_names_the_temporary_files(tmp_path):
-    from dlomimic.demonstration import close_unfinished_recordings
+    from dlomimic.recording import close_unfinished_recordings
 
     close_unfinished_recordings()  # forget other tests' writers
     data = arrays(n=1200)

@@ -141,12 +141,12 @@ def test_bad_recordings_are_one_line_errors(tmp_path):
     process = dlomimic_command("inspect", text)
     assert process.returncode == 2 and len(process.stderr.splitlines()) == 1
     assert process.stderr.startswith(f"dlomimic inspect: {text}")
-    with pytest.raises(dlomimic.demonstration.DemonstrationError, match="no such file"):
+    with pytest.raises(dlomimic.recording.DemonstrationError, match="no such file"):
         dlomimic.inspect_recording(missing)
 
 
 def test_holding_runs_of_a_hand_made_stream():
-    from dlomimic.inspection import holding_runs
+    from dlomimic.recording.inspection import holding_runs
 
     t = np.arange(10) * 0.5
     grasp_point = np.array([0.3, 0.3, 0.0, 0.0, 0.7, 0.71, 0.69, 0.0, 0.5, 0.5])

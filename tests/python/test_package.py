@@ -33,17 +33,17 @@ def test_cli_help_lists_the_subcommands():
 def test_import_dlomimic_loads_neither_opencv_nor_scipy_nor_the_simulator():
     code = ("import sys, dlomimic\n"
             "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.sim', 'dlomimic.execution',"
-            " 'dlomimic.perception.detection', 'dlomimic.demonstration') if m in sys.modules)\n"
+            " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules)\n"
             "print(heavy)\n"
             "dlomimic.Demonstration, dlomimic.extract_plan\n"
-            "print(sorted(m for m in ('h5py', 'dlomimic.demonstration', 'dlomimic.plan', 'cv2') if m in sys.modules))\n"
+            "print(sorted(m for m in ('h5py', 'dlomimic.recording.demonstration', 'dlomimic.plan', 'cv2') if m in sys.modules))\n"
             "dlomimic.execute\n"
             "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.sim') if m in sys.modules))\n"
             "import dlomimic.perception.detection\n"
             "print(sorted(m for m in ('cv2', 'scipy') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     # The vision (the `vision` extra) loads with the first execution's look-and-move, not before.
-    assert out.splitlines() == ["[]", "['dlomimic.demonstration', 'dlomimic.plan', 'h5py']",
+    assert out.splitlines() == ["[]", "['dlomimic.plan', 'dlomimic.recording.demonstration', 'h5py']",
                                 "['dlomimic.sim']", "['cv2', 'scipy']"]
 
 
@@ -55,7 +55,7 @@ def test_the_options_and_the_command_line_load_no_simulator():
             "dlomimic.PerturbationModel().draw(0), dlomimic.ControlOptions(), dlomimic.RunOptions()\n"
             "dlomimic.cli.build_parser()\n"
             "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.sim', 'dlomimic.execution',"
-            " 'dlomimic.perception.detection', 'dlomimic.demonstration') if m in sys.modules))\n"
+            " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules))\n"
             "dlomimic.sim.Simulator\n"
             "print(sorted(m for m in ('dlomimic.sim', 'cv2') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

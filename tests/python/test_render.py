@@ -20,7 +20,7 @@ import dlomimic
 from dlomimic import RunReason, sim
 from dlomimic.perception import OracleLocator
 from dlomimic.render import NoSimStateError, RecordingRenderer, render_clip, render_frame
-from dlomimic.state_recording import STATE_RATE_HZ
+from dlomimic.recording.state import STATE_RATE_HZ
 
 DLOMIMIC = [sys.executable, "-m", "dlomimic.cli"]
 

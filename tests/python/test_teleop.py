@@ -112,7 +112,7 @@ def test_session_free_space_slave_follows_the_hand_and_blocks_have_every_stream(
     session.move_to("right", target, 0.6)
     blocks = [session.run(500) for _ in range(3)]
     block = blocks[-1]
-    assert set(block) >= {p for p, _ in dlomimic.demonstration.STREAMS}
+    assert set(block) >= {p for p, _ in dlomimic.recording.STREAMS}
     assert block["t"].shape == (500,) and block["right/pose"].shape == (500, 7)
     t = np.concatenate([b["t"] for b in blocks])
     np.testing.assert_allclose(np.diff(t), 0.001, atol=1e-9)

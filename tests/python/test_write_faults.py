@@ -16,7 +16,7 @@ import pytest
 import dlomimic
 from dlomimic import ArmState, RobotInterface, run_plan, sim
 from dlomimic.core import IdleSpec, TaskPlan
-from dlomimic.demonstration import STREAMS, DemonstrationWriter
+from dlomimic.recording import STREAMS, DemonstrationWriter
 
 NO_SPACE = "no space left on device"
 POSE = np.r_[0.4, 0.2, 0.3, 1.0, 0.0, 0.0, 0.0]
@@ -94,7 +94,7 @@ def test_a_full_disk_stops_the_writer_with_the_file_named_and_keeps_the_committe
     with pytest.raises(OSError, match=NO_SPACE):  # and again, not a crash, on any later call
         writer.append_block(block(10, 1000.0))
     writer.close(complete=False)
-    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.recording.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(writer.partial_path)
     assert len(recorded.t) == committed
     np.testing.assert_allclose(recorded.t, 0.001 * np.arange(1, committed + 1))
@@ -103,7 +103,7 @@ def test_a_full_disk_stops_the_writer_with_the_file_named_and_keeps_the_committe
 def test_a_full_disk_in_a_process_ends_it_without_a_crash(full_disk):
     """The HDF5 failure used to crash the interpreter's exit (SIGSEGV in H5_term_library)."""
     code = ("import sys; sys.path.insert(0, sys.argv[2]); from test_write_faults import fill; "
-            "from dlomimic.demonstration import DemonstrationWriter; "
+            "from dlomimic.recording import DemonstrationWriter; "
             "w = DemonstrationWriter(sys.argv[1], '{}'); e = fill(w); print(e)")
     done = subprocess.run([sys.executable, "-c", code, str(full_disk / "demo.h5"), os.path.dirname(__file__)],
                           capture_output=True, text=True, timeout=120)
@@ -119,7 +119,7 @@ def test_an_injected_write_failure_is_the_same_error(tmp_path, monkeypatch):
     check_error(error, writer.partial_path)
     monkeypatch.undo()
     writer.close(complete=False)
-    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning):
+    with pytest.warns(dlomimic.recording.DemonstrationRecoveredWarning):
         assert len(dlomimic.Demonstration.load(writer.partial_path).t) == 1000
 
 
@@ -131,7 +131,7 @@ def test_demo_record_onto_a_full_disk_is_one_line_and_status_2(four_megabytes):
     assert done.returncode == 2, done.stderr[-2000:]
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and NO_SPACE in lines[0] and str(full_disk / "demo.partial.h5") in lines[0], lines
-    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.recording.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(full_disk / "demo.partial.h5")
     assert len(recorded.t) >= 1000 and len(recorded.t) % 1000 == 0  # whole commits, one second each
 
@@ -189,7 +189,7 @@ def check_held_then_raised(robot, error, partial):
     assert {arm for _, arm, _ in last[-2:]} == {"left", "right"}
     for _, arm, pose in last[-2:]:  # the hold: where the arm was when the write failed
         np.testing.assert_array_equal(pose, robot.pose[arm])
-    with pytest.warns(dlomimic.demonstration.DemonstrationRecoveredWarning, match="interrupted"):
+    with pytest.warns(dlomimic.recording.DemonstrationRecoveredWarning, match="interrupted"):
         recorded = dlomimic.Demonstration.load(partial)
     assert 0 < len(recorded.t) <= robot.k and len(recorded.t) % 1000 == 0  # whole commits
 

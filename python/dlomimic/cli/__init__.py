@@ -97,8 +97,8 @@ def _os_error_text(error: OSError) -> str:
 
 def _unfinished_recordings() -> list[str]:
     """Temporary files of recordings that did not finish (closed incomplete, or still open)."""
-    demonstration = sys.modules.get("dlomimic.demonstration")
-    return demonstration.close_unfinished_recordings() if demonstration is not None else []
+    files = sys.modules.get("dlomimic.recording.files")  # loaded with the first writer
+    return files.close_unfinished_recordings() if files is not None else []
 
 
 def _interrupted_text(error: KeyboardInterrupt) -> str:

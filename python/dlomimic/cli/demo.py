@@ -47,7 +47,7 @@ def add_parser(subparsers) -> None:
 def run_demo(args) -> int:
     from tqdm import tqdm
 
-    from ..demonstration import check_target
+    from ..recording.files import check_target
     from ..operator import demo_scene, record_demonstration
     from .text import parse_set
 
@@ -86,7 +86,7 @@ def run_demo(args) -> int:
 def run_replay(args) -> int:
     from tqdm import tqdm
 
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..replay import replay_demonstration
 
     demo = Demonstration.load(args.path)  # a bad file is reported before the progress bar starts

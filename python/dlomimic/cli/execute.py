@@ -33,7 +33,7 @@ def add_parser(subparsers) -> None:
 
 
 def _run(args) -> int:
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..execution import execute
     from ..scene import execution_scene
     from .progress import SessionBar

@@ -280,7 +280,7 @@ def _run_sweep(args) -> int:
 
 
 def _run_fig6(args) -> int:
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..plan import extract_plan
     from ..plots import plot_plan
 

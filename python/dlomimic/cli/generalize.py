@@ -77,7 +77,7 @@ def _run(args) -> int:
 
 
 def _run_report(args) -> int:
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..experiments.cache import TrialCache
     from ..experiments.generalize import generalize_report
     from ..experiments.trials import demo_digest

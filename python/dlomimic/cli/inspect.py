@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..inspection import inspect_recording
+from ..recording.inspection import inspect_recording
 from ..strict_json import json_text
 
 

@@ -116,7 +116,7 @@ def scene_overrides(args) -> dict[str, float]:
     the scene's bounds before anything runs; {} without --set."""
     if not args.set:
         return {}
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..scene import execution_scene
     from .text import scene_overrides as parse
 

@@ -22,7 +22,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..plan import extract_plan, segments_to_json
 
     demo = Demonstration.load(args.demo)

@@ -26,7 +26,7 @@ def add_parser(subparsers) -> None:
 
 
 def _serve(args) -> int:
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..remote.simulation import simulated_server
 
     logging.basicConfig(level=logging.WARNING, format="dlomimic robot serve: %(message)s", stream=sys.stderr)

@@ -140,8 +140,8 @@ class TrialCache:
 def append_line(path, line: bytes) -> None:
     """Appends one line durably (write, fsync) or not at all: a failed write (a full disk) is cut
     off again, so the file never ends in a torn line, and raises an OSError naming the file
-    ("no space left on device"; dlomimic.write_errors)."""
-    from ..write_errors import write_error
+    ("no space left on device"; dlomimic.recording.write_errors)."""
+    from ..recording.write_errors import write_error
 
     fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
     try:

@@ -154,7 +154,7 @@ def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[st
     the report over every trial line in `out`/trials.jsonl. `trials` units per fixed point,
     `bisect_trials` per bisection (seeds first_seed..), `points` grid values per side.
     `on_trial(done, total, record)`: the progress of each part's trials, as `run_trials` reports it."""
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
 
     properties = _check_names(properties, PROPERTIES, "properties")
     variants = _check_names(variants, VARIANTS, "variants")

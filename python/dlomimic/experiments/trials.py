@@ -373,7 +373,7 @@ def run_execution_trial(spec: TrialSpec) -> dict:
 
     scene = None
     if spec.options.scene:
-        from ..demonstration import Demonstration
+        from ..recording.demonstration import Demonstration
         from ..scene import execution_scene
 
         demo = Demonstration.load(spec.demo)

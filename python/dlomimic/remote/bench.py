@@ -97,7 +97,7 @@ def _plan_and_params(demo_path):
     """The plan the bench runs, its TaskRunnerParams, the scene and its demonstration file: the
     whole task of `demo_path`, or (None) the grasp-and-lift plan on the default scene."""
     from .. import sim
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
     from ..plan import extract_plan
     from ..task_plan import to_task_plan
     from .simulation import client_params, scene_demonstration

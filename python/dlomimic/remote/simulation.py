@@ -65,7 +65,7 @@ def scene_demonstration(path, scene=None):
     import numpy as np
 
     from .. import sim
-    from ..demonstration import Demonstration
+    from ..recording.demonstration import Demonstration
 
     scene = sim.SceneParams() if scene is None else scene
     pose = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (2, 1))

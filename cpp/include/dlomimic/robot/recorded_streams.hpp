@@ -1,7 +1,7 @@
 #pragma once
 // The recorded 1 kHz streams of the demonstration schema (docs/demonstration_format.md), defined
 // once: RecordingBlock fills them, TaskRunner records them (plus `step`), Python's
-// dlomimic.demonstration.STREAMS is derived from them through dlomimic._core.recording_streams().
+// dlomimic.recording.schema.STREAMS is derived from them through dlomimic._core.recording_streams().
 // Poses are [x y z qw qx qy qz] and wrenches [fx fy fz tx ty tz] (math/pose.hpp).
 namespace dlomimic {
 

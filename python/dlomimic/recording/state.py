@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 import warnings
 
-from ._core import sim as _sim
-from .session import SessionHook
+from .._core import sim as _sim
+from ..session import SessionHook
 
 __all__ = ["STATE_RATE_HZ", "start_state_log", "drain_state_log", "SimulatorStateLog"]
 

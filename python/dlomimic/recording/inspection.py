@@ -119,7 +119,7 @@ def inspect_recording(path: str | os.PathLike, *, plot: str | os.PathLike | None
     Raises DemonstrationError (a dlomimic.Error) for a file that is not a readable recording, with
     the path and what is wrong."""
     from .demonstration import Demonstration
-    from .execution_recording import read_execution
+    from .execution import read_execution
 
     demo = Demonstration.load(path)
     t = demo.t
@@ -148,7 +148,7 @@ def inspect_recording(path: str | os.PathLike, *, plot: str | os.PathLike | None
         constraint_1=_stored_flag(attrs, "constraint_1"), constraint_2=_stored_flag(attrs, "constraint_2"),
         outcome=outcome)
     if plot is not None:
-        from .plots import plot_grasp_sequence
+        from ..plots import plot_grasp_sequence
 
         plot_grasp_sequence(summary, t, forces, plot)
     return summary

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ._core import TaskPlan
+from .._core import TaskPlan
 from .write_errors import H5_WRITE_OPTIONS
 
 __all__ = ["write_execution_extras", "read_execution"]
