@@ -406,7 +406,7 @@ def plot_generalize(report, path: str | Path | None = None) -> Figure:
     constraints, 95% Wilson error bars) at each fixed point and at the demonstrated value, against
     the value (a factor of the demonstrated one on a log axis, or the absolute value); the
     bisection's median limits per side as dotted lines. Returns the Figure; writes it to `path`."""
-    from .experiments.generalize import PROPERTIES
+    from .experiments.generalize_properties import PROPERTIES
 
     plt = pyplot()
     names = [name for name in PROPERTIES if any(row.field == name for row in report.rows)]

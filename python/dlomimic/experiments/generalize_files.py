@@ -6,7 +6,7 @@ import csv
 import math
 from pathlib import Path
 
-from .generalize import PROPERTIES, SIDES
+from .generalize_properties import PROPERTIES, SIDES
 
 __all__ = ["format_generalize", "write_files"]
 
