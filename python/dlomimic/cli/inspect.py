@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..recording.inspection import inspect_recording
 from ..strict_json import json_text
 
 
@@ -21,6 +20,8 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..recording.inspection import inspect_recording
+
     summary = inspect_recording(args.recording, plot=args.plot)
     if args.json:
         print(json_text(summary.to_dict(), indent=2))

@@ -10,42 +10,32 @@
 - `state`: the simulator state at 25 Hz (`sim_state/`) for re-rendering;
 - `write_errors`: what a failed write raises (a full disk, a lost device).
 
-The names below load on first use (PEP 562): `import dlomimic.recording` needs no h5py; the first
-`Demonstration` loads it.
+Importing the package loads h5py (the schema creates datasets); the command line imports it when a
+command reads or writes a recording.
 """
-_LAZY = {
-    "Demonstration": "demonstration",
-    "DemonstrationWriter": "writer",
-    "DemonstrationError": "schema",
-    "DemonstrationRecoveredWarning": "schema",
-    "RecoveryReport": "schema",
-    "ArmStreams": "schema",
-    "CameraStreams": "schema",
-    "SimStreams": "schema",
-    "SimStateStreams": "schema",
-    "SCHEMA_VERSION": "schema",
-    "STREAMS": "schema",
-    "ARM_DATASETS": "schema",
-    "check_target": "files",
-    "partial_path_for": "files",
-    "close_unfinished_recordings": "files",
-    "inspect_recording": "inspection",
-    "RecordingSummary": "inspection",
-}
+from .demonstration import Demonstration
+from .files import check_target, close_unfinished_recordings, partial_path_for
+from .inspection import RecordingSummary, inspect_recording
+from .schema import (ARM_DATASETS, SCHEMA_VERSION, STREAMS, ArmStreams, CameraStreams, DemonstrationError,
+                     DemonstrationRecoveredWarning, RecoveryReport, SimStateStreams, SimStreams)
+from .writer import DemonstrationWriter
 
-__all__ = list(_LAZY)
-
-
-def __getattr__(name: str):
-    import importlib
-
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'dlomimic.recording' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later look-ups skip __getattr__
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__all__ = [
+    "Demonstration",
+    "DemonstrationWriter",
+    "DemonstrationError",
+    "DemonstrationRecoveredWarning",
+    "RecoveryReport",
+    "ArmStreams",
+    "CameraStreams",
+    "SimStreams",
+    "SimStateStreams",
+    "SCHEMA_VERSION",
+    "STREAMS",
+    "ARM_DATASETS",
+    "check_target",
+    "partial_path_for",
+    "close_unfinished_recordings",
+    "inspect_recording",
+    "RecordingSummary",
+]
