@@ -15,18 +15,18 @@ still while it looks). It matters on the offset layout: from one frame the marke
 at the marker comes out 1.5-3.5 degrees off (8 seeds at the first look; 0.1-0.9 degrees from 8
 frames), the grasp is turned by that much, and the second insertion then misses constraint 2,
 with or without the wrapper (the unwrapped SimRobot on camera seeds 0, 1 and 2 as well).
-`VisionLocator(..., axis="tube")` refines the axis by the bare tube beside the marker and gets as
-close from one frame (docs/results.md, "Perception"). The latency and the F/T noise do not change the
+`VisionLocator`'s default, the tube-refined axis (`axis="tube"`), refines the axis by the bare tube
+beside the marker and gets as close from one frame (docs/results.md, "Perception"). The latency and the F/T noise do not change the
 outcome: with a noise-free camera the wrapped robot inserts into both constraints like the plain
 execution.
 
     python examples/02_drive_a_robot.py [--out DIR] [--quick] [--demo demo.h5]
-        [--axis marker|tube] [--frames N] [--camera-seed S]
+        [--axis tube|marker] [--frames N] [--camera-seed S]
 
 --demo: the demonstration to execute (default: record one with the virtual operator, seed 0, into
 DIR/demo.h5, about two minutes). --quick: a short grasp-and-lift plan on the default scene instead.
---axis, --frames: VisionLocator's estimator and depth frames per look (default marker, 8);
---axis tube also locates a half-hidden marker (marker_width). --camera-seed: the camera's noise seed.
+--axis, --frames: VisionLocator's estimator and depth frames per look (default tube, 8);
+the tube-refined axis also locates a half-hidden marker (marker_width). --camera-seed: the camera's noise seed.
 """
 from __future__ import annotations
 
@@ -99,7 +99,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("out"))
     parser.add_argument("--quick", action="store_true", help="a short grasp-and-lift plan")
     parser.add_argument("--demo", type=Path, help="demonstration to execute (default: record one)")
-    parser.add_argument("--axis", choices=AXIS_ESTIMATORS, default="marker", help="VisionLocator's axis estimator")
+    parser.add_argument("--axis", choices=AXIS_ESTIMATORS, default=AXIS_ESTIMATORS[0], help="VisionLocator's axis estimator")
     parser.add_argument("--frames", type=int, default=8, help="depth frames averaged per look (default 8)")
     parser.add_argument("--camera-seed", type=int, default=0, help="seed of the camera's depth noise")
     args = parser.parse_args()
