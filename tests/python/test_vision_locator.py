@@ -62,7 +62,7 @@ def test_tube_axis_from_one_frame_at_2mm_within_half_a_degree(simulator):
             assert np.linalg.norm(found.position - position) < 0.003
             assert found.axis @ axis > 0  # the sign: from colour a towards increasing arc length
             errors["tube"].append(angle_deg(found.axis, axis))
-            errors["marker"].append(angle_deg(locator(simulator, camera).detect(frame, k, near).axis, axis))
+            errors["marker"].append(angle_deg(locator(simulator, camera, axis="marker").detect(frame, k, near).axis, axis))
     assert max(errors["tube"]) <= 0.5, errors["tube"]
     assert np.mean(errors["marker"]) > 3 * np.mean(errors["tube"]), errors
 
@@ -163,7 +163,8 @@ def test_a_hidden_marker_is_looked_at_again_then_fails_with_a_clear_reason(simul
     R = pose_matrix(pose)[:3, :3]
     assert np.linalg.norm(pose[:3] + GRASP_OFFSET * R[:, 2] - truth(simulator, 0.625)[0]) < 0.003
     # An axis more uncertain than asked is a failed look too (the marker-only axis: ~1.4 deg 1-sigma).
-    vision = locator(simulator, sim.SimCamera(simulator, depth_noise=0.002), looks=2, max_axis_sigma_deg=0.5)
+    vision = locator(simulator, sim.SimCamera(simulator, depth_noise=0.002), looks=2, max_axis_sigma_deg=0.5,
+                     axis="marker")
     with pytest.raises(MarkerNotFound, match=r"not found in 2 looks: look 1 \(view 0\): axis uncertain: 1-sigma "
                                              r"\d\.\d\d deg > 0\.5 deg; look 2"):
         vision.locate("left", spec(simulator, 1))
@@ -194,7 +195,7 @@ def test_run_plan_never_grasps_blind():
 
 def test_bad_options(simulator):
     camera = sim.SimCamera(simulator)
-    for options, message in (({"axis": "svd"}, "axis must be one of marker, tube; got 'svd'"),
+    for options, message in (({"axis": "svd"}, "axis must be one of tube, marker; got 'svd'"),
                              ({"frames": 0}, "frames must be an integer >= 1, got 0"),
                              ({"looks": 1.5}, "looks must be an integer >= 1, got 1.5"),
                              ({"marker_width": -0.03}, "marker_width must be finite and > 0 m, got -0.03"),
