@@ -339,11 +339,12 @@ def _execute_as_before(demo, condition, seed, timeout):
 def test_execute_is_unchanged_on_seed_0(demo_path, tmp_path):
     """execute() (run_plan + SimRobot + VisionLocator(SimCamera)) reproduces the loop it replaced
     bit for bit on seed 0: every recorded sample, the grasps and the result (first 25 s of robot
-    time, which hold the first look-and-move grasps and haptic motions)."""
+    time, which hold the first look-and-move grasps and haptic motions), with the marker-only axis
+    the old loop fitted."""
     demo = dlomimic.Demonstration.load(demo_path)
     streams, grasps, reason, runner = _execute_as_before(demo, "normal", 0, timeout=25.0)
     path = tmp_path / "now.h5"
-    result = execute(demo, "normal", 0, run=dlomimic.RunOptions(timeout=25.0, record=path))
+    result = execute(demo, "normal", 0, run=dlomimic.RunOptions(timeout=25.0, record=path, vision_axis="marker"))
     assert result.reason == reason == RunReason.timeout
     assert len(result.grasps) == len(grasps) >= 1
     for now, before in zip(result.grasps, grasps):
