@@ -126,7 +126,7 @@ class Variant:
     @property
     def label(self) -> str:
         """"normal", "normal (retries 2, contact 20 N, tank)", ... (the set-up options last)."""
-        identity = self.options.identity()
+        identity = self.options.shown()
         extra = [f"{k}={v:g}" for k, v in {**identity.pop("params"), **identity.pop("time_warp")}.items()]
         identity.pop("base_error")
         spelled = {"register_references": lambda v: "registered", "grasp_retries": lambda v: f"retries {v}",

@@ -165,6 +165,18 @@ class TrialOptions:
             identity["scene"] = dict(self.scene)
         return identity
 
+    def shown(self) -> dict:
+        """`identity()` against the options' own defaults rather than the key's (`_KEY_DEFAULTS`):
+        the fields a repr or a label names."""
+        shown = self.identity()
+        for (option, name), _ in _KEY_DEFAULTS.items():
+            key = _RENAMED.get((option, name), name)
+            value = getattr(getattr(self, option), name)
+            shown.pop(key, None)
+            if value != getattr(type(getattr(self, option))(), name):
+                shown[key] = value
+        return shown
+
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any], owner: str = "TrialOptions") -> "TrialOptions":
         """The options of a trial's fields by their key names (a key's, or a trial line's spec
@@ -230,7 +242,7 @@ class TrialSpec:
         return json.dumps(identity | self.options.identity(), sort_keys=True, separators=(",", ":"))
 
     def __repr__(self) -> str:
-        identity = self.options.identity()
+        identity = self.options.shown()
         extra = [f"{k}={v:g}" for k, v in {**identity.pop("params"), **identity.pop("time_warp")}.items()]
         base_error = identity.pop("base_error")
         if base_error is not None:
