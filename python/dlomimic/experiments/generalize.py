@@ -197,15 +197,14 @@ class GeneralizeReport:
         write_files(self, out)
 
 
-def _variant_of(key: Mapping[str, Any], vision_axis: str) -> str | None:
-    """The VARIANTS name of a trial key with `vision_axis` (None: a trial of another study)."""
-    def rest(fields: Mapping[str, Any]) -> dict:
-        return {k: v for k, v in fields.items() if k not in ("seed", "demo_sha256", "scene")}
+def _variant_identities(vision_axis: str) -> dict[str, dict]:
+    """{variant: the key fields that tell its trials apart} with `vision_axis` (seed, demonstration
+    and scene aside): what `generalize_report` matches each trial key against."""
+    return {name: _unit_free(json.loads(variant_spec("", "", name, 0, {}, vision_axis).key)) for name in VARIANTS}
 
-    for name in VARIANTS:
-        if rest(key) == rest(json.loads(variant_spec("", "", name, 0, {}, vision_axis).key)):
-            return name
-    return None
+
+def _unit_free(fields: Mapping[str, Any]) -> dict:
+    return {k: v for k, v in fields.items() if k not in ("seed", "demo_sha256", "scene")}
 
 
 def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, Any], *, demo_sha256: str,
@@ -214,13 +213,14 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
                       vision_axis: str = DEFAULT_AXIS) -> GeneralizeReport:
     """The report of the trial lines `records` (a study's trials.jsonl) of the demonstration
     `demo_sha256` whose scene is `scene`."""
+    identities = _variant_identities(vision_axis)  # once: a spec key per variant, not per line
     outcomes: dict[tuple[str, str, float | None, int], Mapping[str, Any]] = {}  # (variant, field, value, seed)
     results = []
     for record in records:
         key = json.loads(record["key"])
         if key.get("demo_sha256") != demo_sha256 or key.get("base_error") is not None:
             continue
-        variant = _variant_of(key, vision_axis)
+        variant = next((name for name, fields in identities.items() if fields == _unit_free(key)), None)
         overrides = key.get("scene", {})
         if variant is None or len(overrides) > 1:
             continue
