@@ -21,7 +21,7 @@ import json
 import numpy as np
 
 import dlomimic
-from dlomimic import execution
+from dlomimic.execution import simulated as execution
 from dlomimic.core import Trajectory
 from dlomimic.experiments.trials import TrialOptions, TrialSpec
 from dlomimic.plan import Plan, extract_plan

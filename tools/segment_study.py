@@ -39,7 +39,7 @@ from dlomimic.cli.progress import TrialBar
 from dlomimic.experiments.table2 import run_table2
 from dlomimic import sim
 from dlomimic.recording import Demonstration
-from dlomimic.execution import execute
+from dlomimic.execution.simulated import execute
 from dlomimic.operator import record_demonstration
 
 

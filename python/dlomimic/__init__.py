@@ -17,7 +17,7 @@ The command line (`dlomimic ...`, `python -m dlomimic ...`) lives in `dlomimic.c
 arguments to these functions.
 """
 # The face: the names a user scripts with (the README's tour). Everything else of the compiled core
-# is in `dlomimic.core`; the Python modules below keep their own names (dlomimic.task_plan, ...).
+# is in `dlomimic.core`; the packages below (`dlomimic.execution`, `dlomimic.simulation`, ...) hold the rest.
 from ._core import (
     AdmittanceParams,
     ArmState,
@@ -36,45 +36,26 @@ from ._core import (
 )
 
 # The Python orchestration loads on first use (PEP 562): `import dlomimic` needs only the compiled
-# core and NumPy; h5py comes with the first Demonstration, the simulator wrappers with the first
-# execution (dlomimic.execution -> dlomimic.sim), OpenCV and SciPy with its first look
-# (dlomimic.perception.detection). The options of an execution load no simulator.
+# core and NumPy; h5py comes with the first Demonstration, the simulator with the first execution
+# (dlomimic.execution.simulated -> dlomimic.simulation.simulator), OpenCV and SciPy with its first
+# look (dlomimic.perception.detection). The options of an execution load no simulator.
 _LAZY = {
     "Demonstration": "recording.demonstration",
     "Plan": "plan",
     "extract_plan": "plan",
-    "ExecutionResult": "session",
-    "SessionOptions": "session",
-    "run_plan": "session",
-    "PerturbationModel": "perturbation",
-    "ControlOptions": "execution_options",
-    "RunOptions": "execution_options",
-    "execute": "execution",
+    "ExecutionResult": "execution.result",
+    "SessionOptions": "execution.session",
+    "run_plan": "execution.session",
+    "PerturbationModel": "execution.perturbation",
+    "ControlOptions": "execution.options",
+    "RunOptions": "execution.options",
+    "execute": "execution.simulated",
     "inspect_recording": "recording.inspection",
 }
-#: Submodules reachable as attributes after a bare `import dlomimic` (`dlomimic.sim.Simulator`),
+#: The packages reachable as attributes after a bare `import dlomimic` (`dlomimic.simulation.Simulator`),
 #: loaded on first use.
-_SUBMODULES = ("core", "recording", "plan", "execution", "sim", "experiments", "session", "perception",
-               "task_plan", "perturbation", "execution_options", "plots",
-               "bench", "replay", "so3", "render")
-
-
-def __getattr__(name: str):
-    import importlib
-
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'dlomimic' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later look-ups skip __getattr__
-    return value
-
-
-def __dir__() -> list[str]:
-    """The face only (the submodules load on first use: `dlomimic.core`, `dlomimic.sim`, ...)."""
-    return sorted(__all__)
+_SUBMODULES = ("core", "recording", "plan", "execution", "sim", "perception", "experiments", "plots", "bench",
+               "replay", "render", "remote", "so3")
 
 
 __all__ = [
@@ -103,3 +84,8 @@ __all__ = [
     "SafetyError",
     "SimulationError",
 ]
+
+from ._lazy import lazy_attributes  # noqa: E402
+
+#: `dir(dlomimic)` is the face only (the packages load on first use).
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, _SUBMODULES, exported=__all__)

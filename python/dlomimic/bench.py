@@ -268,8 +268,8 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
     import tempfile
 
     from . import sim
-    from .execution import execute
-    from .execution_options import RunOptions
+    from .execution.simulated import execute
+    from .execution.options import RunOptions
 
     sim.enable_stage_timers(True)
     folder = tempfile.TemporaryDirectory()

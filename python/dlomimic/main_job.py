@@ -22,7 +22,7 @@ import os
 import time
 from pathlib import Path
 
-from .execution_options import CONDITIONS
+from .execution.options import CONDITIONS
 from .strict_json import json_text
 
 __all__ = ["main_job", "format_summary", "JobHook"]
@@ -44,7 +44,7 @@ class JobHook:
         before the first and after each."""
 
     def session_hooks(self, condition: str) -> list:
-        """`dlomimic.session.SessionHook`s of the execution in `condition` when it runs in this
+        """`dlomimic.execution.session.SessionHook`s of the execution in `condition` when it runs in this
         process (workers 1)."""
         return []
 
@@ -61,7 +61,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     from .recording.demonstration import Demonstration
     from .recording.files import check_target
     from .experiments.executors import _cores, check_workers
-    from .perturbation import PerturbationModel
+    from .execution.perturbation import PerturbationModel
     from .plan import extract_plan, segments_to_json
     from .plots import plot_plan
 
@@ -158,8 +158,8 @@ def _execute(demo, condition: str, seed: int, perception: str, record: Path, ove
     """One recorded execution of the main job: (ExecutionResult, wall time [s]). Module-level so
     that a worker process can run it."""
     from .recording.demonstration import Demonstration
-    from .execution import execute
-    from .execution_options import RunOptions
+    from .execution.simulated import execute
+    from .execution.options import RunOptions
 
     start = time.perf_counter()
     result = execute(Demonstration.load(demo), condition, seed,

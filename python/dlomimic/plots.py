@@ -108,7 +108,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
 
     A record that stores only the log (and `arm`) is completed from the rest of the file and the
     demonstration `demo` (path or Demonstration): desired = reference chunk `index` of the runner's
-    task plan (`dlomimic.task_plan.to_task_plan`) sampled at the log's tau; actual = the recorded
+    task plan (`dlomimic.execution.task_plan.to_task_plan`) sampled at the log's tau; actual = the recorded
     `<arm>/pose` and `<arm>/wrench` streams interpolated at the log's time."""
     import h5py
 
@@ -144,7 +144,7 @@ def read_primitive_log(path: str | Path, index: int = 0, demo=None) -> dict[str,
                              "the desired trajectory")
     from .recording.demonstration import Demonstration
     from .plan import extract_plan
-    from .task_plan import to_task_plan
+    from .execution.task_plan import to_task_plan
 
     # The runner's own chunking (one chunk per Manipulate segment, in plan order): chunk `index` is
     # exactly the reference the HapticPrimitive of /primitives/<index> tracked.

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import execution
+from dlomimic.execution import simulated as execution
 from dlomimic.experiments.trials import TrialOptions, TrialSpec
-from dlomimic.perturbation import DEPTH_NOISE, PerturbationModel
+from dlomimic.execution.perturbation import DEPTH_NOISE, PerturbationModel
 from dlomimic.sim import SENSOR_PRESETS
 
 

@@ -282,7 +282,7 @@ def test_ctrl_c_keeps_the_recording_under_its_temporary_name(tmp_path):
 def test_execute_replay_runs_the_replay_baseline(monkeypatch, capsys):
     """`dlomimic execute --replay` is Table II's replay row: ControlOptions(replay=True), the rest
     of the options as given; without the flag the admittance runs."""
-    import dlomimic.execution
+    import dlomimic.execution.simulated
     from dlomimic.cli import main
 
     seen = []

@@ -125,7 +125,7 @@ def test_execute_text_reports_the_flags_perturbation(perturbed, demo_path):
     stdout, record = perturbed
     stored = read_execution(record)["result"]
     # --base-error 0.03 --error-direction x-: dx = -r exactly, dy = 0; dyaw is seed 4's draw,
-    # after the two box draws of the same stream (dlomimic.perturbation).
+    # after the two box draws of the same stream (dlomimic.execution.perturbation).
     rng = np.random.default_rng(4)
     rng.uniform(-0.03, 0.03, size=2)
     dyaw = rng.uniform(-0.001, 0.001)
@@ -149,7 +149,7 @@ def test_execute_carry_absolute_goes_to_the_demonstrated_end_pose(perturbed, dem
     """--carry absolute: the right arm's hand-over carry (state 2, S_l G_r) ends at the demonstrated
     carry_to position in the base frame, not at the located grasp plus the demonstrated displacement
     (the relative carry), which the base error moves by about 30 mm."""
-    from dlomimic.task_plan import to_task_plan
+    from dlomimic.execution.task_plan import to_task_plan
 
     _, record = perturbed
     demo = dlomimic.Demonstration.load(demo_path)

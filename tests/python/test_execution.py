@@ -1,4 +1,4 @@
-"""Autonomous execution (dlomimic.execution: run_plan on a SimRobot): the perturbation, plan
+"""Autonomous execution (dlomimic.execution.simulated: run_plan on a SimRobot): the perturbation, plan
 checks, a short real task in the scene (vision-guided grasp of a marker, a haptic lift, release),
 on the demonstration's base and on a perturbed one, and the full task on the real demonstration.
 """
@@ -10,7 +10,7 @@ import pytest
 
 import dlomimic
 from dlomimic import RunReason, sim
-from dlomimic.execution import GRASP_OFFSET, Perturbation, execute
+from dlomimic.execution.simulated import GRASP_OFFSET, Perturbation, execute
 from dlomimic.so3 import pose_matrix
 
 # Reference grasp orientation: fingers down (a = -z), tube axis n along +y of the base (the start
@@ -241,7 +241,7 @@ def test_full_task_without_perturbation_succeeds_in_normal(request, tmp_path):
 
 def test_plan_truncated_after_the_first_manipulate_inserts_into_constraint_1_only(request):
     """The guard of issue 14: on the offset layout the first insertion cannot thread constraint 2."""
-    from dlomimic.execution import to_task_plan
+    from dlomimic.execution.simulated import to_task_plan
     from dlomimic.plan import Plan, extract_plan
 
     try:
@@ -271,7 +271,7 @@ def test_cli_reports_a_missing_demonstration(tmp_path, capsys):
 
 
 def test_execution_result_has_a_short_repr_and_a_full_dict():
-    from dlomimic.execution import ExecutionResult
+    from dlomimic.execution.simulated import ExecutionResult
 
     result = ExecutionResult(condition="normal", seed=3, constraint_1=True, constraint_2=False, time_s=86.04,
                              perturbation={"dx": 0.001}, peak_force=15.349, reason="done", message="plan done",
@@ -290,7 +290,7 @@ def _execute_as_before(demo, condition, seed, timeout):
     streams, the grasps, the reason and the runner."""
     from scipy.spatial.transform import Rotation
 
-    from dlomimic.task_plan import to_task_plan
+    from dlomimic.execution.task_plan import to_task_plan
     from dlomimic.perception.detection import MarkerNotFound, detect_marker
 
     def quat(R):

@@ -9,8 +9,8 @@ import pytest
 
 import dlomimic
 from dlomimic.experiments import TrialSpec
-from dlomimic.perturbation import Perturbation, PerturbationModel
-from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.execution.perturbation import Perturbation, PerturbationModel
+from dlomimic.execution.options import ControlOptions, RunOptions
 from dlomimic.experiments.trials import TrialOptions
 
 
@@ -101,7 +101,8 @@ def test_a_trial_spec_builds_the_values_of_its_fields():
 
 def runner_params_seen(monkeypatch, controls, read):
     """`read(params)` of the TaskRunnerParams that `execute` hands run_plan, per ControlOptions."""
-    from dlomimic import execution, sim
+    from dlomimic.execution import simulated as execution
+    from dlomimic import sim
 
     seen = []
 

@@ -32,8 +32,8 @@ from dlomimic import ParameterError
 import experiment_trial_double
 from experiment_trial_double import wall_insertion_trial
 from figure_data import assert_written, cell, errorbars_of, spy_on_figures
-from dlomimic.execution_options import ControlOptions, RunOptions
-from dlomimic.perturbation import PerturbationModel
+from dlomimic.execution.options import ControlOptions, RunOptions
+from dlomimic.execution.perturbation import PerturbationModel
 from dlomimic.experiments.trials import TrialOptions
 
 TESTS = Path(__file__).resolve().parent
@@ -147,7 +147,7 @@ def test_key_ignores_paths_but_not_overrides():
 
 
 def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp_path):
-    from dlomimic import execution
+    from dlomimic.execution import simulated as execution
     from dlomimic.experiments import trials
 
     assert trials.ERROR_DIRECTIONS == execution.ERROR_DIRECTIONS
@@ -302,7 +302,7 @@ def test_an_interrupted_session_is_no_outcome_and_stops_the_run(tmp_path, monkey
     stops with what finished before kept."""
     from types import SimpleNamespace
 
-    from dlomimic import execution
+    from dlomimic.execution import simulated as execution
     from dlomimic.experiments.executors import TrialsInterrupted
     from dlomimic.experiments.trials import run_execution_trial
 
@@ -1008,7 +1008,7 @@ def test_robustness_figure_redraws_from_its_csv(tmp_path, capsys, monkeypatch):
 
 
 def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
-    from dlomimic import execution
+    from dlomimic.execution import simulated as execution
     from dlomimic.experiments import trials
 
     assert trials.PASSIVITY_MODES == execution.PASSIVITY_MODES
@@ -1045,7 +1045,7 @@ def test_passivity_is_part_of_the_key_and_reaches_execute(monkeypatch):
 def test_the_admittance_field_lists_are_the_bindings():
     """The sweepable fields (trial keys, CLI help) are the law's scalars in the binding's order;
     Table I's are those without the floors, the keywords whose default the constructor derives."""
-    from dlomimic import execution_options as options
+    from dlomimic.execution import options as options
 
     fields = dlomimic.AdmittanceParams.fields()
     assert options.ADMITTANCE_LAW_FIELDS == fields[:fields.index("passivity")]
@@ -1058,7 +1058,7 @@ def test_the_admittance_field_lists_are_the_bindings():
 
 
 def test_with_passivity_keeps_every_other_field():
-    from dlomimic.execution import with_passivity
+    from dlomimic.execution.simulated import with_passivity
 
     base = dlomimic.AdmittanceParams(p_m=50.0, k=300.0, d_min=250.0, K_o=[40.0, 30.0, 20.0], form="tracking")
     tank = with_passivity(base, "tank")

@@ -1,4 +1,4 @@
-"""The experiment framework on the REAL trial function (dlomimic.execution.execute):
+"""The experiment framework on the REAL trial function (dlomimic.execute):
 
 - Table II's seed-0 `normal` trial of the recorded demonstration, run in a spawned worker process,
   gives the committed trial line (docs/results/table2_tube/trials.jsonl, computed by another
@@ -14,7 +14,7 @@ import os
 import pytest
 
 from conftest import REPO_ROOT
-from dlomimic import execution
+from dlomimic.execution import simulated as execution
 from dlomimic.experiments import TrialCache, paired_specs, run_trials, summarize
 from dlomimic.experiments.trials import normalize_result, run_execution_trial
 

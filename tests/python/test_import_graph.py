@@ -118,7 +118,7 @@ def test_the_walker_sees_relative_and_function_level_imports():
     assert "dlomimic.so3" in graph["dlomimic.perception.detection"]  # from .. import so3
     # VisionLocator imports the detection inside a method (OpenCV loads with its first frame).
     assert "dlomimic.perception.detection" in graph["dlomimic.perception.locators"]
-    assert "dlomimic.perception" in graph["dlomimic.session"]  # from .perception import MarkerNotFound
+    assert "dlomimic.perception" in graph["dlomimic.execution.session"]  # from .perception import MarkerNotFound
     assert not any(name.startswith("dlomimic._core") for targets in graph.values() for name in targets)
 
 
@@ -136,7 +136,7 @@ def test_the_perception_base_imports_no_detection_and_no_locator():
 
 #: Modules still longer than 500 lines, to be split; the test asserts exactly these, so the set
 #: only shrinks.
-LONG_MODULES = {"dlomimic.bench", "dlomimic.experiments.tolerance", "dlomimic.session"}
+LONG_MODULES = {"dlomimic.bench", "dlomimic.experiments.tolerance"}
 
 
 def test_no_library_module_is_longer_than_500_lines_but_the_known_ones():

@@ -1,9 +1,9 @@
-"""Each insertion on its own (dlomimic.insertions): first times, steps and losses from constraint
+"""Each insertion on its own (dlomimic.execution.insertions): first times, steps and losses from constraint
 events, against hand-worked series."""
 import pytest
 
 import dlomimic
-from dlomimic.insertions import Insertion, insertion_fields, insertions
+from dlomimic.execution.insertions import Insertion, insertion_fields, insertions
 
 
 def event(t, c1, c2, step=None):

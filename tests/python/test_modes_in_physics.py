@@ -279,7 +279,7 @@ def first_hand_over(demo_path):
     """The session demonstration's plan up to its first hand-over (I I, G_l I_r, S_l G_r) and
     the demonstration's scene."""
     from dlomimic.plan import extract_plan
-    from dlomimic.task_plan import to_task_plan
+    from dlomimic.execution.task_plan import to_task_plan
 
     demo = dlomimic.Demonstration.load(demo_path)
     full = to_task_plan(extract_plan(demo))

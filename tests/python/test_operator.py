@@ -71,7 +71,7 @@ def test_each_manipulate_inserts_into_its_own_constraint(demo_recording, demo_pa
     Manipulate and never lets it go again; constraint 2 first holds it during the second Manipulate
     and, from the end of that Manipulate's insertion on, holds it to the end (the operator may push
     it in again within the Manipulate if it springs out: seed 0 does)."""
-    from dlomimic.insertions import insertions
+    from dlomimic.execution.insertions import insertions
     from dlomimic.plan import extract_plan
 
     demo = dlomimic.Demonstration.load(demo_path)

@@ -32,7 +32,7 @@ def test_cli_help_lists_the_subcommands():
 
 def test_import_dlomimic_loads_neither_opencv_nor_scipy_nor_the_simulator():
     code = ("import sys, dlomimic\n"
-            "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.sim', 'dlomimic.execution',"
+            "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.sim', 'dlomimic.execution.simulated',"
             " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules)\n"
             "print(heavy)\n"
             "dlomimic.Demonstration, dlomimic.extract_plan\n"
@@ -54,7 +54,7 @@ def test_the_options_and_the_command_line_load_no_simulator():
     code = ("import sys, dlomimic, dlomimic.cli\n"
             "dlomimic.PerturbationModel().draw(0), dlomimic.ControlOptions(), dlomimic.RunOptions()\n"
             "dlomimic.cli.build_parser()\n"
-            "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.sim', 'dlomimic.execution',"
+            "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.sim', 'dlomimic.execution.simulated',"
             " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules))\n"
             "dlomimic.sim.Simulator\n"
             "print(sorted(m for m in ('dlomimic.sim', 'cv2') if m in sys.modules))\n")

@@ -143,7 +143,7 @@ def test_bad_input():
 
 
 def test_perception_does_not_import_opencv_until_used():
-    code = ("import sys, dlomimic.perception, dlomimic.session; "
+    code = ("import sys, dlomimic.perception, dlomimic.execution.session; "
             "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.perception.detection') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

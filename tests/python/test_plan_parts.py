@@ -11,8 +11,8 @@ import pytest
 import dlomimic
 from dlomimic import RunReason
 from dlomimic.plan import extract_plan
-from dlomimic.session import REASONS, ExecutionResult
-from dlomimic.task_plan import to_task_plan
+from dlomimic.execution.result import REASONS, ExecutionResult
+from dlomimic.execution.task_plan import to_task_plan
 
 
 @pytest.fixture(scope="module")

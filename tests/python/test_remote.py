@@ -394,8 +394,8 @@ def test_a_nan_in_a_served_wrench_is_a_robot_fault_with_the_arms_held(tmp_path):
 @pytest.mark.parametrize("lockstep", [True, False])
 def test_the_overrun_policy_lets_a_lockstep_robot_wait_and_stops_any_other(lockstep):
     """One reply 30 ms late: a robot in lockstep (a simulator) waits for it, any other robot has
-    moved on without its controller and stops (dlomimic.overrun_policy)."""
-    from dlomimic.overrun_policy import DEFAULT_MAX_OVERRUN, max_overrun_for
+    moved on without its controller and stops (dlomimic.execution.overrun_policy)."""
+    from dlomimic.execution.overrun_policy import DEFAULT_MAX_OVERRUN, max_overrun_for
 
     def late(cycle, reply):
         if cycle == 300:

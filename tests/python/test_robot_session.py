@@ -1,4 +1,4 @@
-"""Robot sessions (dlomimic.session.run_plan, dlomimic.RobotInterface subclassed in Python): a
+"""Robot sessions (dlomimic.execution.session.run_plan, dlomimic.RobotInterface subclassed in Python): a
 Python robot runs a plan to the end; an exception in step(), an overrunning robot and a NaN state
 end the session with `robot_fault`, the arms held and a loadable recording; a robot without
 contact sensing (grasp point NaN) grasps by the gripper opening.
@@ -334,7 +334,7 @@ def test_bad_arguments_of_run_plan():
                                                       r"with realtime=True; got float with realtime=True$"):
         SessionOptions(realtime=True, clock=0.0)
     with pytest.raises(dlomimic.ParameterError,
-                       match=r"^run_plan: options must be a dlomimic.session.SessionOptions, got dict$"):
+                       match=r"^run_plan: options must be a dlomimic.execution.session.SessionOptions, got dict$"):
         run_plan(grasp_plan(), KinematicRobot(), TruthLocator(), options={"realtime": True}, scene=SCENE)
 
 

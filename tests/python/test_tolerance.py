@@ -23,7 +23,7 @@ from dlomimic.cli.text import parse_grid
 
 from experiment_trial_double import TOLERANCE_STEP, island_trial, known_tolerance_index, threshold_trial
 from figure_data import assert_written, spy_on_figures
-from dlomimic.execution_options import ControlOptions, RunOptions
+from dlomimic.execution.options import ControlOptions, RunOptions
 from dlomimic.experiments.trials import TrialOptions
 
 CONDITIONS = ("zero", "normal", "high", "replay")

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic.execution_options import VISION_AXES
+from dlomimic.execution.options import VISION_AXES
 from dlomimic.experiments.trials import TrialSpec
 from dlomimic.perception import AXIS_ESTIMATORS
-from dlomimic.execution_options import RunOptions
+from dlomimic.execution.options import RunOptions
 from dlomimic.experiments.trials import TrialOptions
 
 from conftest import REPO_ROOT

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..bench import BENCHMARKS, DEFAULT_DEMO
-from ..execution_options import CONDITIONS, PERCEPTIONS
+from ..execution.options import CONDITIONS, PERCEPTIONS
 from ..strict_json import json_text
 
 

@@ -1,7 +1,7 @@
 """`dlomimic execute DEMO.h5`: one autonomous execution in the simulator (`dlomimic.execute`)."""
 from __future__ import annotations
 
-from ..execution_options import CONDITIONS
+from ..execution.options import CONDITIONS
 from ..strict_json import json_text
 from .options import (add_control_arguments, add_perturbation_arguments, add_run_arguments, control_options,
                       perturbation_model, run_options)
@@ -34,7 +34,7 @@ def add_parser(subparsers) -> None:
 
 def _run(args) -> int:
     from ..recording.demonstration import Demonstration
-    from ..execution import execute
+    from ..execution.simulated import execute
     from ..scene import execution_scene
     from .progress import SessionBar
     from .text import scene_overrides

@@ -6,9 +6,9 @@ import argparse
 from pathlib import Path
 
 from .._core import ParameterError
-from ..execution_options import CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
+from ..execution.options import CONDITIONS, PASSIVITY_MODES, PERCEPTIONS
 from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_execution_trial
-from ..perturbation import ERROR_DIRECTIONS
+from ..execution.perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
 from . import generalize, tune
 from .options import add_trial_arguments, trial_options
@@ -295,7 +295,7 @@ def _run_fig6(args) -> int:
 
 
 def _run_fig7(args) -> int:
-    from ..execution_options import ControlOptions, RunOptions
+    from ..execution.options import ControlOptions, RunOptions
     from ..experiments.trials import TrialOptions, TrialSpec
     from ..plots import plot_fig7
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..execution_options import VISION_AXES
+from ..execution.options import VISION_AXES
 from .values import distinct_names, positive_int, seed
 
 __all__ = ["add_parsers"]

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..execution_options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions, RunOptions
-from ..perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
+from ..execution.options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions, RunOptions
+from ..execution.perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..sensors import SENSOR_PRESETS
 from .values import force_band, non_negative_float, non_negative_int
 

@@ -4,7 +4,7 @@ as it goes (`run_trials`' and the runners' `on_trial`, a session's `SessionHook`
 from __future__ import annotations
 
 from ..main_job import JobHook
-from ..session import SessionHook
+from ..execution.hooks import SessionHook
 
 __all__ = ["TrialBar", "SessionBar", "FrameBar", "JobBars"]
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..execution_options import CONDITIONS
+from ..execution.options import CONDITIONS
 from ..main_job import format_summary, main_job
 from ..scene import LAYOUTS
 from .values import distinct_names, seed as seed_value

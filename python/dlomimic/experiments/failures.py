@@ -9,7 +9,7 @@ says where:
   `states_reached - 1` as other lines of the same plan name it, else "state #k");
 - the plan ran to its end: what is missing, "plan done: c2 never inserted", "plan done: c1 lost
   in S_l G_r" (the combined state of the constraint event in which the judge first saw it let the
-  tube go; the events are sampled every 2 s of robot time, `dlomimic.insertions`).
+  tube go; the events are sampled every 2 s of robot time, `dlomimic.execution.insertions`).
 
 Trial lines from before a field existed still get a label from what they have.
 """

@@ -40,7 +40,7 @@ from .failures import failure_location, step_names, succeeded
 from .generalize_properties import PROPERTIES, SIDES, Property
 from .stats import RateSummary, mcnemar_exact
 from .tolerance import Bisection
-from ..execution_options import ControlOptions, RunOptions
+from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "study_specs", "bisection_spec", "run_generalize",

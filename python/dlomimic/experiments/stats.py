@@ -8,7 +8,7 @@ from dataclasses import astuple, dataclass, field, fields
 from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
-from ..force_figures import KINDS, peak_by_kind
+from ..execution.forces import KINDS, peak_by_kind
 
 __all__ = ["wilson_interval", "mcnemar_exact", "WilcoxonResult", "wilcoxon_signed_rank", "quartiles", "RateSummary", "InsertionSummary", "GroupSummary", "summarize"]
 
@@ -206,7 +206,7 @@ class RateSummary:
 @dataclass(frozen=True)
 class InsertionSummary:
     """How often one constraint was reached during the trials of a group, each insertion on its
-    own (`dlomimic.insertions`), over the trials that report it (`constraint_<i>_time_s` present)."""
+    own (`dlomimic.execution.insertions`), over the trials that report it (`constraint_<i>_time_s` present)."""
 
     constraint: int  #: 1 or 2
     trials: int  #: trials that report when the constraint first held the tube
@@ -217,7 +217,7 @@ class InsertionSummary:
 
     @classmethod
     def of(cls, constraint: int, results: Sequence[Mapping[str, Any]]) -> "InsertionSummary":
-        from ..insertions import insertion_fields
+        from ..execution.insertions import insertion_fields
 
         key = f"constraint_{constraint}"
         # Results cached before the fields existed still carry the events they come from.
@@ -265,7 +265,7 @@ class GroupSummary:
     #: constraints 1 and 2, each insertion on its own (empty trials count when not reported)
     insertions: tuple = ()
     #: the largest per-trial peak |f| of each primitive kind, {"G", "S", "M", "I"} -> [N], over the
-    #: trials that report it (dlomimic.force_figures; NaN: none, e.g. trial lines from before)
+    #: trials that report it (dlomimic.execution.forces; NaN: none, e.g. trial lines from before)
     peak_force_by_kind_max_n: Mapping[str, float] = field(default_factory=dict)
     #: the internal force f_int of the trial with the largest |f_int| [N] (signed: + pulling apart)
     internal_force_max_n: float = math.nan

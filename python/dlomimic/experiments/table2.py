@@ -13,7 +13,7 @@ import platform
 from pathlib import Path
 from typing import Sequence
 
-from ..force_figures import KINDS
+from ..execution.forces import KINDS
 from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, mcnemar_exact, summarize
 from .trials import TABLE2_CONDITIONS, TrialFunction, TrialOptions, paired_specs, run_execution_trial

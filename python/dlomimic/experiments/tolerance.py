@@ -38,8 +38,8 @@ from .cache import TrialCache
 from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
 from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
-from ..execution_options import ControlOptions
-from ..perturbation import PerturbationModel
+from ..execution.options import ControlOptions
+from ..execution.perturbation import PerturbationModel
 from .trials import (ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialOptions, TrialSpec, demo_digest,
                      paired_specs, run_execution_trial)
 

@@ -6,7 +6,7 @@ and the options of its execution as one `TrialOptions` (the error model `Perturb
 controller `ControlOptions`, the run `RunOptions` and the scene's overrides). Its key, the cache's
 identity of the trial, names the options' fields that differ from their defaults, so a new option
 enters the key of the trials that use it and leaves every other key as it was. The trial function
-`run_execution_trial(spec) -> dict` calls `dlomimic.execution.execute` with the options in
+`run_execution_trial(spec) -> dict` calls `dlomimic.execute` with the options in
 whatever process runs it (a local worker process or a Dask worker) and returns the JSON-able
 outcome (`ExecutionResult.to_dict()`).
 
@@ -26,9 +26,9 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .._core import AdmittanceParams, ParameterError, RunReason
 from .._core import sim as _sim
-from ..execution_options import (ADMITTANCE_FIELDS, CARRY_MODES, CONDITIONS, PASSIVITY_MODES, TIME_WARP_FIELDS,
+from ..execution.options import (ADMITTANCE_FIELDS, CARRY_MODES, CONDITIONS, PASSIVITY_MODES, TIME_WARP_FIELDS,
                                  ControlOptions, Overrides, RunOptions)
-from ..perturbation import DEPTH_NOISE, ERROR_DIRECTIONS, PerturbationModel
+from ..execution.perturbation import DEPTH_NOISE, ERROR_DIRECTIONS, PerturbationModel
 
 __all__ = [
     "CONDITIONS",
@@ -388,9 +388,9 @@ def time_warp(spec: TrialSpec):
 
 
 def run_execution_trial(spec: TrialSpec) -> dict:
-    """The real trial: `dlomimic.execution.execute` on the spec, as a JSON-able dict. A session
+    """The real trial: `dlomimic.execute` on the spec, as a JSON-able dict. A session
     interrupted by Ctrl-C or SIGTERM raises KeyboardInterrupt instead (no outcome to store)."""
-    from .. import execution
+    from ..execution import simulated as execution
 
     scene = None
     if spec.options.scene:
@@ -413,9 +413,9 @@ def normalize_result(result: Mapping[str, Any], spec: TrialSpec) -> dict:
     """ExecutionResult.to_dict() plus the names the statistics read: `success` (both constraints
     at the end), `peak_force_n` (from `peak_force` [N]), `status` (the runner's stop `reason`) and,
     for results that have `constraint_events` but predate them, each insertion on its own
-    (`constraint_<i>_time_s`, `_step`, `_lost`, `dlomimic.insertions`); the condition is the
+    (`constraint_<i>_time_s`, `_step`, `_lost`, `dlomimic.execution.insertions`); the condition is the
     Table II row (the replay baseline runs execute with condition "normal")."""
-    from ..insertions import insertion_fields
+    from ..execution.insertions import insertion_fields
 
     out = dict(result)
     if "constraint_events" in out and "constraint_1_time_s" not in out:

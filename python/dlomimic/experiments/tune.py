@@ -33,8 +33,8 @@ from .cache import TrialCache
 from .executors import TrialProgress, run_trials
 from .failures import succeeded
 from .stats import RateSummary, mcnemar_exact
-from ..execution_options import ControlOptions
-from ..perturbation import PerturbationModel
+from ..execution.options import ControlOptions
+from ..execution.perturbation import PerturbationModel
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["SPACE", "FORCE_PENALTY", "TRAINING_SEEDS", "HELDOUT_SEEDS", "BASE_ERROR", "DIRECTIONS", "unit_specs",

@@ -13,7 +13,7 @@ import math
 import warnings
 
 from .._core import sim as _sim
-from ..session import SessionHook
+from ..execution.hooks import SessionHook
 
 __all__ = ["STATE_RATE_HZ", "start_state_log", "drain_state_log", "SimulatorStateLog"]
 
@@ -42,7 +42,7 @@ def drain_state_log(simulator, writer) -> None:
 
 
 class SimulatorStateLog(SessionHook):
-    """The simulated robot's hook of a `run_plan` session (`dlomimic.session.SessionHook`): a
+    """The simulated robot's hook of a `run_plan` session (`dlomimic.execution.session.SessionHook`): a
     recorded session also keeps the simulator's state (`sim_state/`), drained with every block
     and stopped when the session ends."""
 

@@ -99,7 +99,7 @@ def _plan_and_params(demo_path):
     from .. import sim
     from ..recording.demonstration import Demonstration
     from ..plan import extract_plan
-    from ..task_plan import to_task_plan
+    from ..execution.task_plan import to_task_plan
     from .simulation import client_params, scene_demonstration
 
     if demo_path is not None:
@@ -137,7 +137,7 @@ class _Server:
 
 def _remote_run(address, plan, params, scene, realtime: bool, trace_cycles: int):
     from ..perception import VisionLocator
-    from ..session import SessionOptions, run_plan
+    from ..execution.session import SessionOptions, run_plan
     from . import RemoteCamera, RemoteRobot
 
     robot = RemoteRobot(address, timeout_s=5.0, trace_cycles=trace_cycles)
@@ -247,7 +247,7 @@ def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_c
     client_cpu / server_cpu: the cores (None: not pinned)."""
     from .. import sim
     from ..perception import VisionLocator
-    from ..session import SessionOptions, run_plan
+    from ..execution.session import SessionOptions, run_plan
 
     if client_cpu is not None and os.cpu_count() is not None and max(client_cpu, server_cpu or 0) >= os.cpu_count():
         client_cpu = server_cpu = None  # a one-core machine: nothing to pin apart

@@ -12,7 +12,7 @@ import copy
 import logging
 
 from .._core import ParameterError, TaskRunnerParams
-from ..perturbation import PerturbationModel
+from ..execution.perturbation import PerturbationModel
 
 __all__ = ["simulated_server", "client_params", "scene_demonstration"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._core import GraspSpec, IdleSpec, ManipulateSpec, ParameterError, SupportSpec, TaskPlan
+from .._core import GraspSpec, IdleSpec, ManipulateSpec, ParameterError, SupportSpec, TaskPlan
 
 __all__ = ["to_task_plan"]
 

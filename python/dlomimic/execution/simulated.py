@@ -1,9 +1,9 @@
 """The simulated execution: a task plan executed autonomously in the simulator (paper Sec. III, IV-B, IV-C).
 
 `execute(demo_or_plan, condition, seed)` builds the scene of the demonstration, perturbs the robot
-base (Sec. IV-B, `dlomimic.perturbation`), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`
-(`dlomimic.task_plan.to_task_plan`) and hands it to the session loop every robot shares,
-`dlomimic.run_plan` (session.py), with the simulated robot `SimRobot` and the look-and-move
+base (Sec. IV-B, `dlomimic.execution.perturbation`), converts the plan (`dlomimic.extract_plan`) into the C++ `TaskPlan`
+(`dlomimic.execution.task_plan.to_task_plan`) and hands it to the session loop every robot shares,
+`dlomimic.run_plan` (`dlomimic.execution.session`), with the simulated robot `SimRobot` and the look-and-move
 perception `VisionLocator(SimCamera(...))` (dlomimic.perception: render RGB-D from the head camera,
 add seeded depth noise, detect the target ring marker, grasp at the marker with the orientation
 `grasp_orientation(R_ref, n)` closest to the demonstration's grasp, Sec. IV-A-5) or
@@ -40,15 +40,16 @@ import os
 from dataclasses import replace
 from typing import Sequence
 
-from ._core import ParameterError, TaskPlan
-from . import sim as _sim
-from .recording.demonstration import Demonstration
-from .recording.files import check_target
-from .execution_options import (CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions,
-                                with_passivity)
-from .perception import GRASP_OFFSET, OracleLocator, VisionLocator
+from .._core import ParameterError, TaskPlan
+from .. import sim as _sim
+from ..recording.demonstration import Demonstration
+from ..recording.files import check_target
+from .options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions, with_passivity
+from ..perception import GRASP_OFFSET, OracleLocator, VisionLocator
 from .perturbation import ERROR_DIRECTIONS, Perturbation, PerturbationModel
-from .session import ExecutionResult, SessionHook, SessionOptions, run_plan
+from .result import ExecutionResult
+from .hooks import SessionHook
+from .session import SessionOptions, run_plan
 from .task_plan import to_task_plan
 
 __all__ = ["execute", "ExecutionResult", "Perturbation", "PerturbationModel", "ControlOptions", "RunOptions",
@@ -92,10 +93,10 @@ def execute(demo_or_plan, condition: str = "normal", seed: int = 0, *,
     run: perception, recording and time limit (`RunOptions()`: vision, not recorded). A recording is written under a temporary name and renamed when complete; an
         existing file is refused at once unless `run.overwrite`.
     scene: SceneParams (or its dict) instead of the plan's (the demonstration's) scene.
-    hooks: `dlomimic.session.SessionHook` observers of the session (e.g. the command line's
+    hooks: `dlomimic.execution.session.SessionHook` observers of the session (e.g. the command line's
         progress bar), before the simulated execution's own.
     """
-    from .plan import Plan, extract_plan
+    from ..plan import Plan, extract_plan
 
     perturbation = _option("perturbation", perturbation, PerturbationModel)
     control = _option("control", control, ControlOptions)

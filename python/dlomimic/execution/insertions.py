@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from ._core import ParameterError
+from .._core import ParameterError
 
 __all__ = ["Insertion", "insertions", "insertion_fields"]
 

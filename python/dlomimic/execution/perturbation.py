@@ -18,9 +18,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._core import ParameterError
-from ._core import sim as _sim
-from .sensors import SENSOR_PRESETS
+from .._core import ParameterError
+from .._core import sim as _sim
+from ..sensors import SENSOR_PRESETS
 
 __all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "ERROR_DIRECTIONS", "camera_noise",
            "Perturbation", "PerturbationModel"]
@@ -128,7 +128,7 @@ class Perturbation:
     def head_camera(self, simulator):
         """The head camera of this execution: a `dlomimic.sim.SimCamera` of the scene's size with
         this depth noise, or this sensor's model, seeded with this seed."""
-        from .sim import SimCamera
+        from ..sim import SimCamera
 
         params = simulator.params
         noise = {"sensor": self.sensor} if self.sensor else {"depth_noise": self.depth_noise}

@@ -1,5 +1,5 @@
 """The options of an execution (`dlomimic.execute`), as two frozen values besides the error model
-(`dlomimic.perturbation.PerturbationModel`):
+(`dlomimic.execution.perturbation.PerturbationModel`):
 
 - `ControlOptions`: what the robot's controller does: the admittance parameters (Table I's
   condition unless given, or some of its fields overridden by name), the time warp of eq. (4), the
@@ -21,7 +21,7 @@ import os
 from dataclasses import dataclass
 from typing import Iterator, Mapping
 
-from ._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
+from .._core import AdmittanceParams, ParameterError, TaskRunnerParams, TimeWarp
 
 __all__ = ["CONDITIONS", "CARRY_MODES", "PASSIVITY_MODES", "PERCEPTIONS", "VISION_AXES", "ADMITTANCE_LAW_FIELDS",
            "ADMITTANCE_FIELDS", "TIME_WARP_FIELDS", "TABLE1_FIELDS", "Overrides", "ControlOptions", "RunOptions",

@@ -38,124 +38,27 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ._core import CyclePacer, PacerClock, ParameterError, RobotError, RunReason, TaskPlan, TaskRunner, TaskRunnerParams
-from .force_figures import force_fields, state_name
+from .._core import (CyclePacer, PacerClock, ParameterError, RobotError, RunReason, TaskPlan, TaskRunner,
+                     TaskRunnerParams)
+from .forces import force_fields, state_name
 from .insertions import insertion_fields
+from .hooks import SessionHook
 from .overrun_policy import DEFAULT_MAX_OVERRUN
-from .perception import MarkerNotFound
+from .result import ExecutionResult
+from ..perception import MarkerNotFound
 
-__all__ = ["ExecutionResult", "SessionOptions", "SessionHook", "run_plan", "DEFAULT_MAX_OVERRUN", "REASONS",
-           "RunReason"]
+__all__ = ["SessionOptions", "run_plan", "DEFAULT_MAX_OVERRUN"]
 
 ARMS = ("left", "right")
 #: Cycles per `TaskRunner.run` call: the judge and the progress bar are updated between calls;
 #: realtime uses short chunks so that Ctrl-C stops the robot within 50 ms.
 _CHUNK_CYCLES = 2000
 _REALTIME_CHUNK_S = 0.05
-#: Every reason an ExecutionResult can carry (the runner's pauses never end a session).
-REASONS = (RunReason.done, RunReason.grasp_failed, RunReason.marker_not_found, RunReason.safety_stop,
-           RunReason.physics_error, RunReason.timeout, RunReason.support_lost, RunReason.invalid_input,
-           RunReason.robot_fault, RunReason.interrupted)
-
-
-@dataclass
-class ExecutionResult:
-    """Outcome of one execution (`run_plan`; `dlomimic.execute` fills the simulation's fields)."""
-
-    condition: str  #: Table I condition ("zero", "normal", "high"); "" for run_plan on its own
-    seed: int | None  #: the perturbation seed (execute); None otherwise
-    constraint_1: bool | None  #: the judge's first flag at the end (tube through constraint 1); None: no judge
-    constraint_2: bool | None  #: ... its second flag
-    time_s: float  #: execution time (robot time from the first to the last cycle) [s]
-    perturbation: dict  #: Perturbation as a dict (execute); {} otherwise
-    peak_force: float  #: max |f| measured during Manipulate, both arms [N] (the figure of the old tables)
-    reason: RunReason  #: why the session stopped: one of REASONS (to_dict() gives its name)
-    message: str  #: the runner's message ("plan done", or what went wrong, with the robot time)
-    states_reached: int  #: combined states entered (of states_total)
-    states_total: int
-    wall_time_s: float  #: wall-clock time of the execution [s]
-    path: str | None = None  #: the recorded execution (demonstration schema), if recorded
-    #: per grasp (per look): arm, arc length, time, position, axis, perception; a re-grasp retry
-    #: (TaskRunnerParams.grasp_retries) adds attempt (1, 2, ...) and after (why the try before failed)
-    grasps: list = field(default_factory=list)
-    #: Every change of the judge's flags seen during the run: t [s], the combined-state index
-    #: `step` and both flags; tells which primitive inserted what.
-    constraint_events: list = field(default_factory=list)
-    #: Where the wall time went [s] (`dlomimic bench execution` reads it): wall_s, loop_s (the C++
-    #: 1 kHz loop, TaskRunner.run), vision_s and vision_per_grasp (the locator; a VisionLocator's
-    #: capture_s and detect_s), recording_s (draining blocks, HDF5), python_s (the rest);
-    #: `dlomimic.execute` adds control_s, physics_s, sense_s, runner_s, the cycles and the mean
-    #: contacts, constraint rows and solver iterations per step.
-    timing: dict = field(default_factory=dict)
-    #: realtime=True: cycles, overruns, max_cycle_s, p99_cycle_s, max_overrun_s; None otherwise.
-    pacing: dict | None = None
-    #: Each insertion on its own (`dlomimic.insertions`, from constraint_events, so to the judge's
-    #: check interval): robot time constraint 1 / 2 first held the tube [s] (None: never), the
-    #: combined-state index then, and whether it let the tube go again afterwards.
-    constraint_1_time_s: float | None = None
-    constraint_1_step: int | None = None
-    constraint_1_lost: bool = False
-    constraint_2_time_s: float | None = None
-    constraint_2_step: int | None = None
-    constraint_2_lost: bool = False
-    #: The forces of every recorded cycle (dlomimic.force_figures, docs/execution.md), [N]:
-    #: peak |f| per arm and primitive kind, {"left": {"G", "S", "M", "I"}, "right": {...}}, None
-    #: where the arm never ran that kind; over the whole execution, both arms, every kind.
-    peak_force_by_kind: dict = field(default_factory=dict)
-    peak_force_total: float | None = None
-    #: The internal force f_int between the hands while both hold the tube, at its largest |f_int|
-    #: [N] (signed: + the hands pull the tube apart, - they push it together), the robot time [s],
-    #: the combined-state index and its name ("S_l M_r"); None if both hands never held it.
-    internal_force_peak: float | None = None
-    internal_force_time_s: float | None = None
-    internal_force_step: int | None = None
-    internal_force_state: str | None = None
-    #: With TaskRunnerParams.internal_force_band: the largest offset the Support yielded by along
-    #: the line between the hands [m]; None when the regulation is off.
-    internal_force_offset_peak_m: float | None = None
-    #: With TaskRunnerParams.register_references: the registration's offset [m] (base frame, (3,)
-    #: as a list: x, y of the first grasp's `grasps[i]["offset"]`, z = 0); None when it is off.
-    reference_offset_m: list | None = None
-    #: Where a safety stop happened: step (combined-state index), state ("G_l S_r"), arm (the one
-    #: with the larger |f| in the stopping cycle), force_n [N], t_s (robot time [s]); None otherwise.
-    safety_stop: dict | None = None
-    #: Where the session stopped when it did not run the plan to its end (reason other than
-    #: "done"): the combined-state index it was in and its name ("S_l G_r"); None after "done".
-    stop_step: int | None = None
-    stop_state: str | None = None
-
-    def __post_init__(self) -> None:
-        if isinstance(self.reason, str):  # read back from a recording or a trial line
-            if self.reason not in RunReason.__members__:
-                raise ParameterError(f"ExecutionResult.reason must be a dlomimic.RunReason, got {self.reason!r}")
-            self.reason = RunReason.__members__[self.reason]
-        elif not isinstance(self.reason, RunReason):
-            raise ParameterError(f"ExecutionResult.reason must be a dlomimic.RunReason, got {self.reason!r}")
-
-    @property
-    def success(self) -> bool:
-        return bool(self.constraint_1) and bool(self.constraint_2)
-
-    def __repr__(self) -> str:
-        def flag(value):
-            return "-" if value is None else ("yes" if value else "no")
-
-        return (f"ExecutionResult({self.condition or 'run_plan'}, seed {self.seed}: constraint 1 "
-                f"{flag(self.constraint_1)}, constraint 2 {flag(self.constraint_2)}, "
-                f"{self.time_s:.1f} s, peak force {self.peak_force:.1f} N, {self.states_reached}/"
-                f"{self.states_total} states, stop {self.reason.name}: {self.message}; wall {self.wall_time_s:.1f} s)")
-
-    def to_dict(self) -> dict:
-        """Every field (perturbation, grasps, constraint events included), JSON-able; the reason
-        as its name ("done")."""
-        return asdict(self) | {"reason": self.reason.name}
-
-
 class _RobotFault(Exception):
     """A robot call failed (raised by the robot or by the C++ loop on its behalf)."""
 
@@ -182,7 +85,7 @@ def _robot(call: str, fn: Callable, *args):
 def _as_task_plan(plan) -> TaskPlan:
     if isinstance(plan, TaskPlan):
         return plan
-    from .plan import Plan
+    from ..plan import Plan
 
     if isinstance(plan, Plan):
         from .task_plan import to_task_plan
@@ -204,7 +107,7 @@ class SessionOptions:
     #: pace every cycle to the wall clock at `robot.period()` (C++ CyclePacer)
     realtime: bool = False
     #: with `realtime`: the longest deadline overrun that does not end the session [s] (math.inf:
-    #: none ends it); None: the robot's policy (`dlomimic.overrun_policy`: a robot in lockstep,
+    #: none ends it); None: the robot's policy (`dlomimic.execution.overrun_policy`: a robot in lockstep,
     #: `robot.lockstep`, may wait; any other gets DEFAULT_MAX_OVERRUN)
     max_overrun: float | None = None
     #: robot-time limit [s]; None: `params.timeout`
@@ -239,30 +142,6 @@ class SessionOptions:
             if pose.shape != (7,) or not np.all(np.isfinite(pose)):
                 raise ParameterError(f"SessionOptions.base_pose must be a finite (7,) pose, got {self.base_pose!r}")
             object.__setattr__(self, "base_pose", pose)
-
-
-class SessionHook:
-    """An observer of a `run_plan` session: what a robot or a caller adds to the loop without the
-    loop knowing it (the simulator's state log, a progress bar, the fields of a simulated
-    execution). Every method is optional; run_plan calls them for each hook, in order."""
-
-    def recording_started(self, chunk_cycles: int) -> dict:
-        """The session is recorded; at most `chunk_cycles` cycles pass between two
-        `block_written` calls. Returns extra `DemonstrationWriter` keywords."""
-        return {}
-
-    def block_written(self, writer) -> None:
-        """A block of cycles went to the recording's `writer`."""
-
-    def chunk_done(self, demo_time_s: float, demo_duration_s: float) -> None:
-        """The runner returned, with the plan at `demo_time_s` of its `demo_duration_s` [s]."""
-
-    def session_ended(self) -> None:
-        """The loop ended (the robot is held or done); called before the result is made."""
-
-    def result(self, result: ExecutionResult) -> ExecutionResult:
-        """The result, which a hook may complete, before it is stored in the recording."""
-        return result
 
 
 def _scene_of(plan, scene) -> tuple[str, dict]:
@@ -316,7 +195,7 @@ class _Recording:
         self.writer = None
         self.hooks = hooks
         if record is not None:
-            from .recording.writer import DemonstrationWriter
+            from ..recording.writer import DemonstrationWriter
 
             extra = {}
             for hook in hooks:
@@ -409,7 +288,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
     """
     options = options if options is not None else SessionOptions()
     if not isinstance(options, SessionOptions):
-        raise ParameterError(f"run_plan: options must be a dlomimic.session.SessionOptions, got "
+        raise ParameterError(f"run_plan: options must be a dlomimic.execution.session.SessionOptions, got "
                              f"{type(options).__name__}")
     task = _as_task_plan(plan)
     scene_text, scene_fields = _scene_of(plan, scene)
@@ -424,7 +303,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
     hooks = (tuple(own()) if callable(own) else ()) + tuple(hooks)
     for hook in hooks:
         if not isinstance(hook, SessionHook):
-            raise ParameterError(f"run_plan: every hook must be a dlomimic.session.SessionHook, got "
+            raise ParameterError(f"run_plan: every hook must be a dlomimic.execution.session.SessionHook, got "
                                  f"{type(hook).__name__}")
     rp = _session_params(params, options, scene_fields)
     max_overrun = options.max_overrun
@@ -531,7 +410,7 @@ def run_plan(plan, robot, locator, *, params: TaskRunnerParams | None = None,
         result = hook.result(result)
     if recording.writer is not None:
         steps = recording.step_array()
-        from .recording.execution import write_execution_extras
+        from ..recording.execution import write_execution_extras
 
         recording.writer.close(finish=lambda path: write_execution_extras(path, steps, runner, task, result))
     return result
