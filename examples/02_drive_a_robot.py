@@ -1,7 +1,7 @@
 """Drive a robot from Python: a `dlomimic.RobotInterface` subclass runs a whole plan.
 
 `LaggyNoisyRobot` is what a wrapper around a vendor SDK looks like. Here the "SDK" is the simulated
-robot (`dlomimic.sim.SimRobot`), and the wrapper adds two things a real driver brings: the state it
+robot (`dlomimic.simulation.SimRobot`), and the wrapper adds two things a real driver brings: the state it
 reports is one control cycle old (sensor latency), and the force/torque reading has Gaussian noise
 (0.3 N, 0.01 Nm). `dlomimic.run_plan` runs the plan extracted from a demonstration on it:
 C++ TaskRunner at 1 kHz, look-and-move vision with the simulated head camera, the recording, and the
@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import AXIS_ESTIMATORS, VisionLocator
 
 ARMS = ("left", "right")
@@ -109,7 +109,7 @@ def main() -> None:
         scene, demo = sim.SceneParams(), None
     else:
         if args.demo is None:
-            from dlomimic.operator import record_demonstration
+            from dlomimic.simulation.operator import record_demonstration
 
             args.demo = args.out / "demo.h5"
             record_demonstration(args.demo, seed=0)

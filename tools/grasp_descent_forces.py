@@ -100,7 +100,7 @@ def simulated(contact_force: float) -> None:
 
     import h5py
 
-    from dlomimic import sim
+    from dlomimic.simulation import simulator as sim
 
     print(f"2. simulator, the grasp target 3 cm too low (the table under the fingers): the Grasp's peak |f|, "
           f"|f| in the cycles before the stop, how it ended")

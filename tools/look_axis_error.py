@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import OracleLocator, VisionLocator
 
 

@@ -6,7 +6,7 @@ default) and the new one (axis="tube", marker_width set), plus the Kinect v1 pre
 
     .venv/bin/python tools/perception_curves.py [--out docs/results/perception] [--seeds 8] [--frames 8]
 
-The scene is the demonstration's (`dlomimic.operator.demo_scene()`, markers at 0.225, 0.625, 0.715
+The scene is the demonstration's (`dlomimic.simulation.operator.demo_scene()`, markers at 0.225, 0.625, 0.715
 and 1.025 m) at the arms' home pose, the tube at rest, seen by the head camera: markers 1 and 2 are
 whole in view, of markers 0 and 3 one half each (the other is behind a hand). Rendering and
 detection only, no physics: a few minutes. Writes perception_curves.csv (one row per estimator,
@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 import dlomimic
-from dlomimic import sim
-from dlomimic.operator import demo_scene
+from dlomimic.simulation import simulator as sim
+from dlomimic.simulation.operator import demo_scene
 from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, true_tube_axis
 from dlomimic.perception.camera import Frame
 from dlomimic.perception.locators import _average_depth, _grasp_pose

@@ -15,7 +15,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python"))
 
 import dlomimic  # noqa: E402
-from dlomimic import sim  # noqa: E402
+from dlomimic.simulation import simulator as sim  # noqa: E402
 from dlomimic.perception import VisionLocator  # noqa: E402
 from test_robot_script import LaggyNoisyRobot  # noqa: E402
 

@@ -37,10 +37,10 @@ import dlomimic
 from dlomimic.experiments.cache import TrialCache
 from dlomimic.cli.progress import TrialBar
 from dlomimic.experiments.table2 import run_table2
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 from dlomimic.recording import Demonstration
 from dlomimic.execution.simulated import execute
-from dlomimic.operator import record_demonstration
+from dlomimic.simulation.operator import record_demonstration
 
 
 def record(n: int, seed: int, out: Path) -> dict:

@@ -54,8 +54,8 @@ _LAZY = {
 }
 #: The packages reachable as attributes after a bare `import dlomimic` (`dlomimic.simulation.Simulator`),
 #: loaded on first use.
-_SUBMODULES = ("core", "recording", "plan", "execution", "sim", "perception", "experiments", "plots", "bench",
-               "replay", "render", "remote", "so3")
+_SUBMODULES = ("core", "recording", "plan", "execution", "simulation", "perception", "experiments", "plots",
+               "bench", "remote", "so3")
 
 
 __all__ = [

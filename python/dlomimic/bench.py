@@ -141,7 +141,7 @@ def render_figures(frames: int = 20) -> dict:
     import numpy as np
 
     from .perception import detection
-    from .sim import Simulator
+    from .simulation.simulator import Simulator
 
     simulator = Simulator()
     params = simulator.params
@@ -173,14 +173,14 @@ def render_figures(frames: int = 20) -> dict:
 
 def sim_figures(steps: int = 3000, frames: int = 5) -> dict:
     """The simulated robot against the bare physics of the default scene, both in C++ loops
-    (dlomimic.sim.time_sim_robot): bare mj_step, the full 1 kHz control cycle (IK for both arms,
+    (dlomimic.simulation.time_sim_robot): bare mj_step, the full 1 kHz control cycle (IK for both arms,
     servo targets, the physics step with gravity compensation, kinematics refresh, sensing, safety
     check), the overhead ratio (target <= 10 %) and the real-time factor; plus the render time per
     RGB-D frame of the head camera if the renderer is built."""
 
     import numpy as np
 
-    from . import sim
+    from .simulation import simulator as sim
 
     simulator = sim.Simulator()
     timing = sim._sim.time_sim_robot(simulator, steps)
@@ -205,7 +205,7 @@ def sim_figures(steps: int = 3000, frames: int = 5) -> dict:
             times.append(time.perf_counter() - start)
         figures["rgbd_frame_ms_median"] = 1e3 * float(np.median(times))
     else:
-        figures["rgbd_frame_ms_median"] = "skipped: no renderer in dlomimic.sim"
+        figures["rgbd_frame_ms_median"] = "skipped: no renderer in dlomimic.simulation"
     return figures
 
 
@@ -251,7 +251,7 @@ def ensure_demo(path: str | None) -> str:
     if not os.path.exists(demo):
         if path is not None:
             raise FileNotFoundError(f"no demonstration at {path!r}")
-        from .operator import record_demonstration
+        from .simulation.operator import record_demonstration
 
         os.makedirs(os.path.dirname(demo) or ".", exist_ok=True)
         log.info("recording the seed-0 virtual-operator demonstration to %s ...", demo)
@@ -267,7 +267,7 @@ def execution_profile(demo: str, condition: str = "normal", seed: int = 0, perce
     temporary file, its size reported), as `execute --record` does."""
     import tempfile
 
-    from . import sim
+    from .simulation import simulator as sim
     from .execution.simulated import execute
     from .execution.options import RunOptions
 
@@ -422,7 +422,7 @@ def teleop_figures(steps: int = 3000) -> dict:
     import numpy as np
 
     from ._core import BilateralCoupling
-    from . import sim
+    from .simulation import simulator as sim
 
     bare = sim.Simulator()
     start = time.perf_counter()
@@ -465,7 +465,7 @@ def robot_figures(cycles: int = 20000, sim_cycles: int = 3000) -> dict:
 
     import numpy as np
 
-    from . import sim
+    from .simulation import simulator as sim
     from ._core import ArmState, IdleSpec, ManipulateSpec, RobotInterface, TaskPlan, TaskRunner, TaskRunnerParams, Trajectory
 
     pose = {"left": np.r_[0.5, 0.1, 0.3, 1.0, 0.0, 0.0, 0.0], "right": np.r_[0.5, -0.3, 0.3, 1.0, 0.0, 0.0, 0.0]}

@@ -1,6 +1,6 @@
 """The main job (`dlomimic run`, `make run`): the paper's experiment end to end, once.
 
-1. record a virtual-operator demonstration (`dlomimic.operator.record_demonstration`) to
+1. record a virtual-operator demonstration (`dlomimic.simulation.operator.record_demonstration`) to
    OUT/demo.h5 (or use `--demo FILE`);
 2. extract the plan (`dlomimic.extract_plan`) and draw Fig. 6 (OUT/fig6.png);
 3. execute the plan once per condition (zero, normal, high) on ONE perturbation (`--seed`), each
@@ -74,7 +74,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     wall = {}
     t0 = time.perf_counter()
     if demo is None:
-        from .operator import record_demonstration
+        from .simulation.operator import record_demonstration
 
         demo = out / "demo.h5"
         recorded = record_demonstration(demo, seed=demo_seed, progress=hook.recording, overwrite=overwrite,

@@ -12,9 +12,9 @@ def repo_root() -> Path:
 
 @pytest.fixture(scope="session")
 def demo_recording(tmp_path_factory):
-    """One virtual-operator demonstration (dlomimic.operator, seed 0) recorded once per test
+    """One virtual-operator demonstration (dlomimic.simulation.operator, seed 0) recorded once per test
     session: the DemonstrationResult (path, duration, wall_time, constraints, events, file_size)."""
-    from dlomimic.operator import record_demonstration
+    from dlomimic.simulation.operator import record_demonstration
 
     path = tmp_path_factory.mktemp("demo") / "demo.h5"
     return record_demonstration(path, seed=0)

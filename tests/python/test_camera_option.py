@@ -13,7 +13,7 @@ import dlomimic
 from dlomimic.execution import simulated as execution
 from dlomimic.experiments.trials import TrialOptions, TrialSpec
 from dlomimic.execution.perturbation import DEPTH_NOISE, PerturbationModel
-from dlomimic.sim import SENSOR_PRESETS
+from dlomimic.simulation.simulator import SENSOR_PRESETS
 
 
 def test_the_default_camera_is_two_millimetres_of_gaussian_noise():
@@ -57,7 +57,7 @@ def test_the_execution_looks_through_the_sensor(demo_path, monkeypatch):
     (1/z a multiple of the step), which Gaussian noise never gives."""
     cameras = []
 
-    class Recorded(dlomimic.sim.SimCamera):
+    class Recorded(dlomimic.simulation.SimCamera):
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             cameras.append(self)

@@ -49,7 +49,7 @@ def resting_demo(tmp_path_factory) -> Path:
     """0.3 s of both arms resting at the default scene's home poses (a replay that finds nothing
     to do), with the default scene."""
     import dlomimic
-    from dlomimic import sim
+    from dlomimic.simulation import simulator as sim
 
     simulator = sim.Simulator(sim.SceneParams())
     n = 300

@@ -364,7 +364,7 @@ def test_bench_text_output_is_the_figures_line_by_line():
 
 def test_bench_render_figures_are_consistent():
     figures = bench("render")
-    params = dlomimic.sim.SceneParams()
+    params = dlomimic.simulation.SceneParams()
     assert figures["image"] == f"{params.camera_width}x{params.camera_height}"
     assert 0 < figures["rgbd_frame_ms_min"] <= figures["rgbd_frame_ms_median"]
     assert figures["first_frame_with_context_ms"] > 0 and figures["detect_marker_ms_median"] > 0
@@ -372,7 +372,7 @@ def test_bench_render_figures_are_consistent():
 
 def test_bench_sim_figures_are_consistent():
     figures = bench("sim")
-    period_us = 1e6 * dlomimic.sim.Simulator().timestep
+    period_us = 1e6 * dlomimic.simulation.Simulator().timestep
     assert figures["control_overhead"] == pytest.approx(figures["control_cycle_us"] / figures["bare_mj_step_us"] - 1,
                                                         rel=1e-12)
     assert figures["target_overhead_at_most_10pct"] == (figures["control_cycle_us"] <= 1.1 * figures["bare_mj_step_us"])

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import RunReason, sim
+from dlomimic import RunReason
+from dlomimic.simulation import simulator as sim
 from dlomimic.execution.simulated import GRASP_OFFSET, Perturbation, execute
 from dlomimic.so3 import pose_matrix
 

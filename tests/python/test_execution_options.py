@@ -102,7 +102,7 @@ def test_a_trial_spec_builds_the_values_of_its_fields():
 def runner_params_seen(monkeypatch, controls, read):
     """`read(params)` of the TaskRunnerParams that `execute` hands run_plan, per ControlOptions."""
     from dlomimic.execution import simulated as execution
-    from dlomimic import sim
+    from dlomimic.simulation import simulator as sim
 
     seen = []
 

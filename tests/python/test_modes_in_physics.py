@@ -5,7 +5,7 @@ error; the energy tank's update and its bound integrated from the logged powers;
 offset from the grasps and the plan; the internal-force law replayed on the recorded forces; the
 force-limited descent, the re-grasp back-off and the position replay read off the recorded streams.
 
-The plan is `dlomimic.sim.grasp_and_lift_plan` (the left arm grasps the marker at the tube's middle,
+The plan is `dlomimic.simulation.grasp_and_lift_plan` (the left arm grasps the marker at the tube's middle,
 a 2 s haptic lift of 6 cm, rest: G_l I_r, M_l I_r, I_l I_r) built on the unperturbed scene, executed
 on a base moved 3 cm along x (seed 3), so that every Manipulate starts off its reference by the base
 error; the internal-force band needs a Support beside a Grasp and runs the session demonstration's
@@ -21,7 +21,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import RunReason, sim
+from dlomimic import RunReason
+from dlomimic.simulation import simulator as sim
 
 SEED = 3
 #: The base moved by -3 cm along x (seed 3): every haptic reference starts 3 cm off the tube.

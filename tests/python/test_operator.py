@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic.replay import replay_demonstration
-from dlomimic.operator import OperatorParams, demo_scene
+from dlomimic.simulation.replay import replay_demonstration
+from dlomimic.simulation.operator import OperatorParams, demo_scene
 
 PAPER_ORDER = [("left", "grasp"), ("right", "grasp"), ("left", "release"), ("right", "release"),
                ("right", "grasp"), ("left", "grasp"), ("right", "release"), ("right", "grasp"),
@@ -136,8 +136,8 @@ def test_recorded_constraint_events_match_the_recorded_tube(demo_path):
 
 
 def test_operator_refuses_turned_constraints():
-    from dlomimic import sim
-    from dlomimic.operator import VirtualOperator
+    from dlomimic.simulation import simulator as sim
+    from dlomimic.simulation.operator import VirtualOperator
 
     scene = demo_scene()
     scene.constraints = [sim.ConstraintPlacement(0.0, -0.25, 0.0), sim.ConstraintPlacement(-0.10, 0.25, 0.3)]
@@ -184,8 +184,8 @@ def test_replay_runs_open_loop(demo_recording):
 
 
 def test_different_seeds_give_slightly_different_motions():
-    from dlomimic import sim
-    from dlomimic.operator import VirtualOperator
+    from dlomimic.simulation import simulator as sim
+    from dlomimic.simulation.operator import VirtualOperator
 
     ends, durations = [], []
     for seed in (0, 1):
@@ -206,7 +206,7 @@ def test_the_grasp_orientation_is_the_so3_rotation_of_the_grasp_matrix():
     """The operator keeps its recorded arithmetic (operator._grasp_matrix_quaternion); it must be
     the same rotation as dlomimic.so3.from_matrix gives, with x along the tube and z down."""
     from dlomimic import so3
-    from dlomimic.operator import grasp_quaternion
+    from dlomimic.simulation.operator import grasp_quaternion
 
     rng = np.random.default_rng(3)
     for angle in np.r_[rng.uniform(-np.pi, np.pi, 200), 0.0, np.pi / 2, np.pi]:

@@ -32,34 +32,34 @@ def test_cli_help_lists_the_subcommands():
 
 def test_import_dlomimic_loads_neither_opencv_nor_scipy_nor_the_simulator():
     code = ("import sys, dlomimic\n"
-            "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.sim', 'dlomimic.execution.simulated',"
+            "heavy = sorted(m for m in ('cv2', 'scipy', 'h5py', 'matplotlib', 'dlomimic.simulation.simulator', 'dlomimic.execution.simulated',"
             " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules)\n"
             "print(heavy)\n"
             "dlomimic.Demonstration, dlomimic.extract_plan\n"
             "print(sorted(m for m in ('h5py', 'dlomimic.recording.demonstration', 'dlomimic.plan', 'cv2') if m in sys.modules))\n"
             "dlomimic.execute\n"
-            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.sim') if m in sys.modules))\n"
+            "print(sorted(m for m in ('cv2', 'scipy', 'dlomimic.simulation.simulator') if m in sys.modules))\n"
             "import dlomimic.perception.detection\n"
             "print(sorted(m for m in ('cv2', 'scipy') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     # The vision (the `vision` extra) loads with the first execution's look-and-move, not before.
     assert out.splitlines() == ["[]", "['dlomimic.plan', 'dlomimic.recording.demonstration', 'h5py']",
-                                "['dlomimic.sim']", "['cv2', 'scipy']"]
+                                "['dlomimic.simulation.simulator']", "['cv2', 'scipy']"]
 
 
 def test_the_options_and_the_command_line_load_no_simulator():
     """A fresh interpreter: the execution's typed options, the error model and the whole command
-    parser need neither the simulator (dlomimic.sim, mujoco), OpenCV, SciPy nor h5py; the
-    simulator loads with the first `dlomimic.sim` attribute (PEP 562)."""
+    parser need neither the simulator (dlomimic.simulation, mujoco), OpenCV, SciPy nor h5py; the
+    simulator loads with the first `dlomimic.simulation` attribute (PEP 562)."""
     code = ("import sys, dlomimic, dlomimic.cli\n"
             "dlomimic.PerturbationModel().draw(0), dlomimic.ControlOptions(), dlomimic.RunOptions()\n"
             "dlomimic.cli.build_parser()\n"
-            "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.sim', 'dlomimic.execution.simulated',"
+            "print(sorted(m for m in ('cv2', 'scipy', 'h5py', 'mujoco', 'dlomimic.simulation.simulator', 'dlomimic.execution.simulated',"
             " 'dlomimic.perception.detection', 'dlomimic.recording.demonstration') if m in sys.modules))\n"
-            "dlomimic.sim.Simulator\n"
-            "print(sorted(m for m in ('dlomimic.sim', 'cv2') if m in sys.modules))\n")
+            "dlomimic.simulation.Simulator\n"
+            "print(sorted(m for m in ('dlomimic.simulation.simulator', 'cv2') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.splitlines() == ["[]", "['dlomimic.sim']"]
+    assert out.splitlines() == ["[]", "['dlomimic.simulation.simulator']"]
 
 
 def test_the_face_is_at_most_25_names_and_the_core_holds_the_rest():
@@ -83,7 +83,7 @@ def test_the_oracle_and_the_camera_pose_load_no_opencv():
     """Perception without detection: the true-marker locator and a camera's pose are pose maths
     (dlomimic.so3), so neither loads OpenCV, SciPy or the detection module."""
     code = ("import sys\n"
-            "from dlomimic import sim\n"
+            "from dlomimic import simulation as sim\n"
             "from dlomimic.perception import OracleLocator\n"
             "s = sim.Simulator(); s.reset()\n"
             "plan = sim.grasp_and_lift_plan(s)\n"
@@ -104,7 +104,7 @@ def test_every_public_name_resolves():
     for name in dlomimic.__all__:
         assert getattr(dlomimic, name) is not None, name
     assert set(dlomimic.__all__) <= set(dir(dlomimic))
-    assert dlomimic.sim.Simulator is not None  # a submodule that `import dlomimic` used to load
+    assert dlomimic.simulation.Simulator is not None  # a submodule that `import dlomimic` used to load
     with pytest.raises(AttributeError, match="module 'dlomimic' has no attribute 'no_such_name'"):
         dlomimic.no_such_name
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 from conftest import REPO_ROOT
 

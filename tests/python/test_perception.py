@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import GRASP_OFFSET, OracleLocator, VisionLocator, pose_of, quat_of
 from dlomimic.so3 import pose_matrix
 
@@ -138,7 +138,7 @@ def test_bad_input():
         VisionLocator(Cam(), [{"arc_length": 1.0, "color_a": [1, 0, 0]}], tube_radius=0.02)
     with pytest.raises(dlomimic.ParameterError, match="VisionLocator: tube_radius must be finite and > 0 m, got 0"):
         VisionLocator(Cam(), [{"arc_length": 1.0, "color_a": [1, 0, 0], "color_b": [0, 1, 0]}], tube_radius=0)
-    with pytest.raises(dlomimic.ParameterError, match="OracleLocator: expected a dlomimic.sim.Simulator, got int"):
+    with pytest.raises(dlomimic.ParameterError, match="OracleLocator: expected a dlomimic.simulation.Simulator, got int"):
         OracleLocator(3)
 
 

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, RobotInterface, RunReason, run_plan, sim
+from dlomimic import ArmState, RobotInterface, RunReason, run_plan
+from dlomimic.simulation import simulator as sim
 from dlomimic.core import IdleSpec, TaskPlan
 from dlomimic.remote import RemoteCamera, RemoteRobot
 from dlomimic.remote import protocol as p

@@ -1,4 +1,4 @@
-"""dlomimic.render and `dlomimic render`: the recorded simulator state (sim_state/) of a short
+"""dlomimic.simulation.render and `dlomimic render`: the recorded simulator state (sim_state/) of a short
 execution, stills checked against the tube's projected centreline, clips' frame counts, and the
 one-line errors."""
 from __future__ import annotations
@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import RunReason, sim
+from dlomimic import RunReason
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import OracleLocator
-from dlomimic.render import NoSimStateError, RecordingRenderer, render_clip, render_frame
+from dlomimic.simulation.render import NoSimStateError, RecordingRenderer, render_clip, render_frame
 from dlomimic.recording.state import STATE_RATE_HZ
 
 DLOMIMIC = [sys.executable, "-m", "dlomimic.cli"]

@@ -1,10 +1,10 @@
-"""Offscreen RGB-D rendering (dlomimic.sim.Renderer, Simulator.render_rgbd) against geometry computed
+"""Offscreen RGB-D rendering (dlomimic.simulation.Renderer, Simulator.render_rgbd) against geometry computed
 here independently: ray-plane intersections with a NumPy pinhole model built from the MJCF fovy."""
 import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 # A camera 1.2 m above a floor, pitched 25 deg, and a box whose top is 0.2 m above the floor.
 TILT = np.radians(25.0)

@@ -9,7 +9,7 @@ import re
 import numpy as np
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 from conftest import REPO_ROOT
 

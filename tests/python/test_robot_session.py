@@ -363,7 +363,7 @@ def test_ctrl_c_during_a_cpp_robots_loop_is_seen_when_the_chunk_returns():
     import signal
     import threading
 
-    from dlomimic import sim
+    from dlomimic.simulation import simulator as sim
     from dlomimic.perception import OracleLocator
 
     simulator = sim.Simulator()

@@ -1,4 +1,4 @@
-"""The scene parameters and the generated MJCF (dlomimic.sim.SceneParams, generate_mjcf)."""
+"""The scene parameters and the generated MJCF (dlomimic.simulation.SceneParams, generate_mjcf)."""
 import json
 import math
 import subprocess
@@ -7,7 +7,7 @@ import sys
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 
 def test_scene_params_keywords_and_dict_round_trip_through_json():
@@ -40,7 +40,7 @@ def test_the_default_layout_offsets_constraint_2_across_the_tube():
     assert abs(c2.x - c1.x) == pytest.approx(2 * p.wall_gap)
     inline = sim.constraint_layout("inline")
     assert [(c.x, c.y, c.yaw) for c in inline] == [(0.0, -0.25, 0.0), (0.0, 0.25, 0.0)]
-    from dlomimic.scene import LAYOUTS
+    from dlomimic.simulation.scene import LAYOUTS
 
     assert LAYOUTS == sim.CONSTRAINT_LAYOUTS
     with pytest.raises(dlomimic.ParameterError,
@@ -133,7 +133,7 @@ def test_the_field_table_drives_keywords_dict_and_docs():
     (in table order, then the two lists) and a row of docs/scene_params.md, which is current."""
     from pathlib import Path
 
-    from dlomimic.scene import fields_markdown
+    from dlomimic.simulation.scene import fields_markdown
 
     fields = sim.SceneParams.fields()
     names = [f["name"] for f in fields]

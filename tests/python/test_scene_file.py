@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import RunReason, sim
+from dlomimic import RunReason
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import OracleLocator
 
 # Another arm: the upper arm 3 cm longer, the forearm 2 cm shorter than the LWR-like default.

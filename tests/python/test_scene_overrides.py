@@ -1,4 +1,4 @@
-"""Scene overrides of an execution (`dlomimic.scene.execution_scene`, a trial's `scene`,
+"""Scene overrides of an execution (`dlomimic.simulation.scene.execution_scene`, a trial's `scene`,
 `execute --set`, `experiment table2 --set`): the demonstration stays the nominal one, the override
 reaches the simulator and the key (only when set), and a tube that no longer fits is refused."""
 from __future__ import annotations
@@ -12,14 +12,14 @@ import dlomimic
 from dlomimic.cli import main
 from dlomimic.cli.text import scene_overrides
 from dlomimic.experiments.trials import TrialSpec
-from dlomimic.scene import execution_scene
+from dlomimic.simulation.scene import execution_scene
 from dlomimic.experiments.trials import TrialOptions
 
 SHA = "0" * 64
 
 
 def test_an_override_changes_only_its_field_and_keeps_the_bounds():
-    demo_scene = dlomimic.sim.SceneParams().to_dict()
+    demo_scene = dlomimic.simulation.SceneParams().to_dict()
     scene = execution_scene(demo_scene, {"wall_gap": 0.045, "tube_mass": 2 * demo_scene["tube_mass"]})
     assert scene.wall_gap == 0.045 and scene.tube_mass == 2 * demo_scene["tube_mass"]
     assert {k: v for k, v in scene.to_dict().items() if k not in ("wall_gap", "tube_mass")} == \
@@ -33,7 +33,7 @@ def test_an_override_changes_only_its_field_and_keeps_the_bounds():
 
 
 def test_the_command_line_reads_factors_of_the_demonstrations_value():
-    demo_scene = dlomimic.sim.SceneParams().to_dict()
+    demo_scene = dlomimic.simulation.SceneParams().to_dict()
     assert scene_overrides(["tube_bending_stiffness=x4", "wall_gap=0.045"], demo_scene) == {
         "tube_bending_stiffness": 4 * demo_scene["tube_bending_stiffness"], "wall_gap": 0.045}
     with pytest.raises(dlomimic.ParameterError, match=r"^--set expects FIELD=VALUE"):

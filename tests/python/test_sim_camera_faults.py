@@ -1,4 +1,4 @@
-"""The simulated RGB-D camera (dlomimic.sim.SimCamera): the default camera's images are those of
+"""The simulated RGB-D camera (dlomimic.simulation.SimCamera): the default camera's images are those of
 the camera before its sensor faults existed (hashes taken on that code), and each fault option
 changes the depth image as its docstring says."""
 import hashlib
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 
 def sha(array) -> str:

@@ -1,4 +1,4 @@
-"""dlomimic.sim.SimRobot: the simulated robot driven from Python (Cartesian commands, gripper,
+"""dlomimic.simulation.SimRobot: the simulated robot driven from Python (Cartesian commands, gripper,
 safety stop, testbed estimate, bad input)."""
 import re
 
@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 
 def pose(position, rotation: Rotation) -> np.ndarray:

@@ -1,9 +1,9 @@
-"""dlomimic.sim.Simulator: physics, sensing, ground truth and errors of the tube-mounting scene."""
+"""dlomimic.simulation.Simulator: physics, sensing, ground truth and errors of the tube-mounting scene."""
 import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 
 @pytest.fixture(scope="module")

@@ -1,11 +1,11 @@
 """Bilateral coupling (dlomimic.core.BilateralCoupling) against a NumPy re-implementation and its
-steady states, and the C++ teleoperation loop (dlomimic.sim.TeleopSession)."""
+steady states, and the C++ teleoperation loop (dlomimic.simulation.TeleopSession)."""
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 
 
 def quat_wxyz(r: Rotation) -> np.ndarray:
@@ -152,7 +152,7 @@ def test_teleop_window_headless_records_and_screenshots(tmp_path):
 
 
 def test_spacemouse_without_daemon_gives_a_clear_error():
-    from dlomimic.teleop import SpaceMouseDevice
+    from dlomimic.simulation.teleop import SpaceMouseDevice
 
     try:
         device = SpaceMouseDevice()

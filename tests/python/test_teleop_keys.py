@@ -1,4 +1,4 @@
-"""The teleoperation key map (dlomimic.teleop, `dlomimic teleop`) with a fake window: the twist
+"""The teleoperation key map (dlomimic.simulation.teleop, `dlomimic teleop`) with a fake window: the twist
 each key commands and its sign, Shift for 3x speed, G (gripper) and T (arm) on a press only; then
 the window loop itself (`teleoperate`, the real simulator and coupling) driven by scripted keys:
 the recorded hand moves the way the keys say, T switches the arm that moves, G closes and opens
@@ -11,12 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from dlomimic import so3, teleop
+from dlomimic import so3
+from dlomimic.simulation import teleop
 
 LEFT_SHIFT, RIGHT_SHIFT = 340, 344  # GLFW key codes
 PRESS, RELEASE, REPEAT = 1, 0, 2  # GLFW actions
 
-#: The key map as the command's help documents it (dlomimic/teleop.py, `dlomimic teleop --help`):
+#: The key map as the command's help documents it (dlomimic/simulation/teleop.py, `dlomimic teleop --help`):
 #: key -> the twist component it drives, in units of the base speeds: [vx vy vz w_z w_tube].
 DOCUMENTED = {"W": [1, 0, 0, 0, 0], "S": [-1, 0, 0, 0, 0], "A": [0, 1, 0, 0, 0], "D": [0, -1, 0, 0, 0],
               "R": [0, 0, 1, 0, 0], "F": [0, 0, -1, 0, 0], "Q": [0, 0, 0, 1, 0], "E": [0, 0, 0, -1, 0],
@@ -85,7 +86,7 @@ def test_g_and_t_act_on_a_press_only():
 # --- the window loop, scripted -----------------------------------------------------------------------
 
 class ScriptedViewer(FakeKeys):
-    """dlomimic.sim.Viewer's interface for `teleoperate`, playing `script`: a list of phases
+    """dlomimic.simulation.Viewer's interface for `teleoperate`, playing `script`: a list of phases
     (frames, held keys, keys pressed at the phase's first frame); closed after the last phase.
     Keeps every overlay text and the simulated time at the end of every frame."""
 
@@ -141,7 +142,7 @@ def test_the_window_loop_moves_the_active_hand_as_the_keys_say(tmp_path, monkeyp
               (40, "R", "G"),      # 4: G closes the left gripper, R lifts the left hand (+z)
               (40, "Q", "G")]      # 5: G opens it again, Q turns the left hand about the vertical (+yaw)
     monkeypatch.setattr(ScriptedViewer, "script", script)
-    monkeypatch.setattr(dlomimic.sim, "Viewer", ScriptedViewer)
+    monkeypatch.setattr(dlomimic.simulation.simulator, "Viewer", ScriptedViewer)
     out = tmp_path / "teleop.h5"
     report = teleop.teleoperate(out=str(out), fps=60.0)
     viewer = ScriptedViewer.last

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim
+from dlomimic.simulation import simulator as sim
 from dlomimic.perception import OracleLocator
 
 #: The equivalence bound of the throughput issue [m].

@@ -44,7 +44,7 @@ def test_view_saves_a_screenshot_of_the_scene(tmp_path):
 def test_viewer_api_overlay_arrow_keys_and_camera(tmp_path):
     script = r"""
 import numpy as np
-from dlomimic import sim, ParameterError
+from dlomimic import ParameterError, simulation as sim
 s = sim.Simulator()
 v = sim.Viewer(s, 320, 240, "test", 2)
 v.set_overlay("hello")

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import sim, so3
+from dlomimic.simulation import simulator as sim
+from dlomimic import so3
 from dlomimic.perception import detection
 
 DEPTH_NOISE = 0.002  # Kinect-like depth noise at ~1.5 m [m]

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import RunReason, sim
-from dlomimic.operator import demo_scene
+from dlomimic import RunReason
+from dlomimic.simulation import simulator as sim
+from dlomimic.simulation.operator import demo_scene
 from dlomimic.perception import GRASP_OFFSET, MarkerNotFound, VisionLocator, true_tube_axis
 from dlomimic.perception.locators import _average_depth
 from dlomimic.so3 import pose_matrix

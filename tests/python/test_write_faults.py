@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import dlomimic
-from dlomimic import ArmState, RobotInterface, run_plan, sim
+from dlomimic import ArmState, RobotInterface, run_plan
+from dlomimic.simulation import simulator as sim
 from dlomimic.core import IdleSpec, TaskPlan
 from dlomimic.recording import STREAMS, DemonstrationWriter
 
@@ -277,7 +278,7 @@ def test_an_injected_short_write_of_a_trial_line_is_cut_off(tmp_path, monkeypatc
 # ---- render -------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def lift(tmp_path_factory):
-    from dlomimic import sim
+    from dlomimic.simulation import simulator as sim
     from dlomimic.perception import OracleLocator
 
     path = tmp_path_factory.mktemp("render") / "lift.h5"
@@ -318,7 +319,7 @@ def test_an_injected_failure_of_the_video_writer_is_the_same_error(lift, tmp_pat
     1 MiB left."""
     import cv2
 
-    from dlomimic import render
+    from dlomimic.simulation import render
 
     class Silent:  # writes nothing and says nothing, as cv2.VideoWriter after a write failed
         def __init__(self, out, *args):
@@ -345,7 +346,7 @@ def test_an_injected_failure_of_the_video_writer_is_the_same_error(lift, tmp_pat
 def test_an_injected_failure_of_the_image_write_is_the_same_error(lift, tmp_path, monkeypatch):
     import builtins
 
-    from dlomimic import render
+    from dlomimic.simulation import render
 
     real_open = builtins.open
 

@@ -1,11 +1,11 @@
-"""`dlomimic demo [record]` (virtual-operator demonstration, `dlomimic.operator.record_demonstration`)
-and `dlomimic replay demo.h5` (open-loop replay, `dlomimic.replay.replay_demonstration`)."""
+"""`dlomimic demo [record]` (virtual-operator demonstration, `dlomimic.simulation.operator.record_demonstration`)
+and `dlomimic replay demo.h5` (open-loop replay, `dlomimic.simulation.replay.replay_demonstration`)."""
 from __future__ import annotations
 
 import logging
 import time
 
-from ..scene import LAYOUTS
+from ..simulation.scene import LAYOUTS
 from ..strict_json import json_text
 from .values import positive_seconds, seed
 
@@ -14,7 +14,7 @@ def add_parser(subparsers) -> None:
     demo = subparsers.add_parser(
         "demo", help="record a virtual-operator demonstration of the tube-mounting task",
         description="The built-in virtual operator performs the whole task through the bilateral "
-        "teleoperation coupling (dlomimic.operator) and records it at 1 kHz into an HDF5 file.")
+        "teleoperation coupling (dlomimic.simulation.operator) and records it at 1 kHz into an HDF5 file.")
     demo.add_argument("action", nargs="?", choices=["record"], default="record",
                       help="what to do (only 'record')")
     demo.add_argument("--out", default="demo.h5", help="HDF5 file to write (default %(default)s); "
@@ -48,7 +48,7 @@ def run_demo(args) -> int:
     from tqdm import tqdm
 
     from ..recording.files import check_target
-    from ..operator import demo_scene, record_demonstration
+    from ..simulation.operator import demo_scene, record_demonstration
     from .text import parse_set
 
     overrides = parse_set(args.set)
@@ -62,7 +62,7 @@ def run_demo(args) -> int:
             bar.n = t
             bar.refresh()
 
-    operator_log = logging.getLogger("dlomimic.operator")
+    operator_log = logging.getLogger("dlomimic.simulation.operator")
     level = operator_log.level
     if args.verbose:
         operator_log.setLevel(logging.DEBUG)
@@ -87,7 +87,7 @@ def run_replay(args) -> int:
     from tqdm import tqdm
 
     from ..recording.demonstration import Demonstration
-    from ..replay import replay_demonstration
+    from ..simulation.replay import replay_demonstration
 
     demo = Demonstration.load(args.path)  # a bad file is reported before the progress bar starts
     bar = None if args.quiet or args.json else tqdm(desc="replay", unit="s",

@@ -35,7 +35,7 @@ def add_parser(subparsers) -> None:
 def _run(args) -> int:
     from ..recording.demonstration import Demonstration
     from ..execution.simulated import execute
-    from ..scene import execution_scene
+    from ..simulation.scene import execution_scene
     from .progress import SessionBar
     from .text import scene_overrides
 

@@ -11,7 +11,7 @@ import argparse
 
 from ..execution.options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions, RunOptions
 from ..execution.perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
-from ..sensors import SENSOR_PRESETS
+from ..simulation.sensors import SENSOR_PRESETS
 from .values import force_band, non_negative_float, non_negative_int
 
 __all__ = ["add_perturbation_arguments", "add_camera_arguments", "add_control_arguments", "add_run_arguments",
@@ -117,7 +117,7 @@ def scene_overrides(args) -> dict[str, float]:
     if not args.set:
         return {}
     from ..recording.demonstration import Demonstration
-    from ..scene import execution_scene
+    from ..simulation.scene import execution_scene
     from .text import scene_overrides as parse
 
     scene = Demonstration.load(args.demo).scene

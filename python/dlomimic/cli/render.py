@@ -1,6 +1,6 @@
 """`dlomimic render RECORDING.h5 --out clip.mp4 [--start T] [--end T] [--camera head|free] [--fps F]
 [--width W --height H]` and `dlomimic render RECORDING.h5 --frame T --out still.png`: a video or a
-still of a recorded demonstration or execution (`dlomimic.render`)."""
+still of a recorded demonstration or execution (`dlomimic.simulation.render`)."""
 from __future__ import annotations
 
 import argparse
@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
                         help="robot time of the first frame [s] (default: the start)")
     parser.add_argument("--end", type=finite_float, metavar="T", default=None,
                         help="robot time of the last frame [s] (default: the end)")
-    # Checked by the library (dlomimic.render.CAMERAS, which needs h5py: not loaded to parse).
+    # Checked by the library (dlomimic.simulation.render.CAMERAS, which needs h5py: not loaded to parse).
     parser.add_argument("--camera", metavar="head|free", default="head",
                         help="head: the robot's head camera; free: a fixed overview (default %(default)s)")
     parser.add_argument("--fps", type=positive_float, default=None,
@@ -36,7 +36,7 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .. import ParameterError
-    from ..render import render_clip, write_still
+    from ..simulation.render import render_clip, write_still
     from .progress import FrameBar
 
     options = {"camera": args.camera, "width": args.width, "height": args.height, "caption": not args.no_caption}

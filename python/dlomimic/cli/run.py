@@ -5,7 +5,7 @@ import argparse
 
 from ..execution.options import CONDITIONS
 from ..main_job import format_summary, main_job
-from ..scene import LAYOUTS
+from ..simulation.scene import LAYOUTS
 from .values import distinct_names, seed as seed_value
 
 

@@ -1,12 +1,12 @@
 """`dlomimic scene`: print the facts (`--json`) or the MJCF (`--xml`) of the simulated testbed
-(parameters: `load_params`, then `dlomimic.scene.scene_params`)."""
+(parameters: `load_params`, then `dlomimic.simulation.scene.scene_params`)."""
 from __future__ import annotations
 
 import argparse
 import json
 
 from .._core import ParameterError
-from ..scene import LAYOUTS, scene_params
+from ..simulation.scene import LAYOUTS, scene_params
 from ..strict_json import json_text
 from .text import parse_set
 
@@ -25,7 +25,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sim import Simulator, facts_to_dict, generate_mjcf
+    from ..simulation.simulator import Simulator, facts_to_dict, generate_mjcf
 
     params = load_params(args.params, args.set, args.layout)
     if args.xml:

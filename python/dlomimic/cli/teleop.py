@@ -1,10 +1,10 @@
-"""`dlomimic teleop`: teleoperate the simulated robot from a window (`dlomimic.teleop.teleoperate`)."""
+"""`dlomimic teleop`: teleoperate the simulated robot from a window (`dlomimic.simulation.teleop.teleoperate`)."""
 from __future__ import annotations
 
 import argparse
 
-from ..scene import LAYOUTS
-from ..teleop import KEY_MAP, teleoperate
+from ..simulation.scene import LAYOUTS
+from ..simulation.teleop import KEY_MAP, teleoperate
 from .values import positive_int, positive_seconds
 
 

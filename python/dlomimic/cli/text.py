@@ -21,7 +21,7 @@ __all__ = ["parse_set", "parse_grid", "scaled_value", "resolve_overrides", "scen
 
 def parse_set(items: Sequence[str]) -> dict:
     """`--set field=value` items as a dict, each value parsed as JSON (a bare word stays a
-    string); `dlomimic.scene.scene_params` checks the values."""
+    string); `dlomimic.simulation.scene.scene_params` checks the values."""
     fields = {}
     for item in items:
         key, sep, value = item.partition("=")

@@ -1,9 +1,9 @@
-"""`dlomimic view`: the default scene in an interactive window (`dlomimic.view.view`)."""
+"""`dlomimic view`: the default scene in an interactive window (`dlomimic.simulation.view.view`)."""
 from __future__ import annotations
 
 import argparse
 
-from ..view import view
+from ..simulation.view import view
 from .values import positive_float, positive_int, positive_seconds
 
 

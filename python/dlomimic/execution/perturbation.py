@@ -20,7 +20,7 @@ import numpy as np
 
 from .._core import ParameterError
 from .._core import sim as _sim
-from ..sensors import SENSOR_PRESETS
+from ..simulation.sensors import SENSOR_PRESETS
 
 __all__ = ["BASE_POSITION_ERROR", "BASE_YAW_ERROR", "TRACKING_ERROR", "DEPTH_NOISE", "ERROR_DIRECTIONS", "camera_noise",
            "Perturbation", "PerturbationModel"]
@@ -72,7 +72,7 @@ class Perturbation:
     dyaw: float  #: base yaw offset [rad]
     tracking_error: float  #: bound of the testbed estimate error [m]
     depth_noise: float  #: std of the depth noise [m] (with a `sensor`: its noise at `noise_origin`)
-    #: the head camera's depth-sensor model (a `dlomimic.sim.SENSOR_PRESETS` name: noise growing
+    #: the head camera's depth-sensor model (a `dlomimic.simulation.SENSOR_PRESETS` name: noise growing
     #: with distance, quantisation); None: Gaussian noise of std `depth_noise` at every distance
     sensor: str | None = None
 
@@ -94,7 +94,7 @@ class Perturbation:
         stream, so every direction sees the same dyaw and "box" is unchanged by the option.
 
         The camera: `depth_noise` [m] (None: DEPTH_NOISE) of Gaussian noise at every distance, or a
-        depth-sensor model `sensor` (`dlomimic.sim.SENSOR_PRESETS`) with the noise of its own, not
+        depth-sensor model `sensor` (`dlomimic.simulation.SENSOR_PRESETS`) with the noise of its own, not
         both (ParameterError)."""
         base_error = BASE_POSITION_ERROR if base_error is None else base_error
         depth_noise = camera_noise(depth_noise, sensor, "Perturbation")
@@ -126,9 +126,9 @@ class Perturbation:
         return fields
 
     def head_camera(self, simulator):
-        """The head camera of this execution: a `dlomimic.sim.SimCamera` of the scene's size with
+        """The head camera of this execution: a `dlomimic.simulation.SimCamera` of the scene's size with
         this depth noise, or this sensor's model, seeded with this seed."""
-        from ..sim import SimCamera
+        from ..simulation.simulator import SimCamera
 
         params = simulator.params
         noise = {"sensor": self.sensor} if self.sensor else {"depth_noise": self.depth_noise}
@@ -152,7 +152,7 @@ class PerturbationModel:
     tracking_error: float = TRACKING_ERROR  #: bound of the testbed estimate's error [m]
     #: std of the head camera's depth noise [m]; None: DEPTH_NOISE, or the sensor's own model
     depth_noise: float | None = None
-    #: the head camera's depth-sensor model (a `dlomimic.sim.SENSOR_PRESETS` name, e.g.
+    #: the head camera's depth-sensor model (a `dlomimic.simulation.SENSOR_PRESETS` name, e.g.
     #: "kinect_v1"); None: Gaussian noise of std `depth_noise` at every distance. Not with depth_noise.
     sensor: str | None = None
 

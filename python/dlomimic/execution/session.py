@@ -12,7 +12,7 @@ pose (the frame of the plan's poses, recorded). It handles:
 - the recording (`SessionOptions.record`) in the demonstration schema, with the execution's extras
   (`dlomimic.recording.execution`: the combined state of every sample, the result, the haptic
   primitives' logs); what a robot records beyond its streams comes through a `SessionHook` (the
-  simulator's state at 25 Hz for `dlomimic.render`: `dlomimic.recording.state.SimulatorStateLog`);
+  simulator's state at 25 Hz for `dlomimic.simulation.render`: `dlomimic.recording.state.SimulatorStateLog`);
 - an optional task judge, `judge() -> (bool, bool)` (the simulator's `constraint_status`), checked
   between chunks of cycles (every 2 s of robot time; every 50 ms with `realtime`) and at the end;
 - the hooks (`SessionHook`: a progress bar, the simulator's state log, a simulated execution's

@@ -29,7 +29,7 @@ based on a reference pose"). The tracked testbed pose (noise up to 0.005 m) is r
 Uncertainty from one seed (`PerturbationModel.draw`, `Perturbation.from_seed`): dx, dy ~
 U(-0.01, 0.01) m, dyaw ~ U(-0.001, 0.001) rad, the testbed estimate's tracking error (uniform in a
 0.005 m ball, SimRobot), Gaussian depth noise (std `depth_noise`, default 0.002 m) on every
-rendered frame, or a depth sensor's model (`PerturbationModel.sensor`, `dlomimic.sim.SENSOR_PRESETS`). The same seed gives the same perturbation in every condition.
+rendered frame, or a depth sensor's model (`PerturbationModel.sensor`, `dlomimic.simulation.SENSOR_PRESETS`). The same seed gives the same perturbation in every condition.
 
 The options come as three typed values: `PerturbationModel` (the error model),
 `ControlOptions` (the controller) and `RunOptions` (perception, recording, time limit).
@@ -41,7 +41,7 @@ from dataclasses import replace
 from typing import Sequence
 
 from .._core import ParameterError, TaskPlan
-from .. import sim as _sim
+from ..simulation import simulator as _sim
 from ..recording.demonstration import Demonstration
 from ..recording.files import check_target
 from .options import CARRY_MODES, CONDITIONS, PASSIVITY_MODES, ControlOptions, RunOptions, with_passivity

@@ -2,7 +2,7 @@
 execution are not the demonstrated ones (docs/experiments.md, "Generalization study").
 
 The demonstration stays the nominal one; each execution changes one field of its scene
-(`dlomimic.scene.execution_scene`, a trial's `scene`: field -> absolute value, in the key only when
+(`dlomimic.simulation.scene.execution_scene`, a trial's `scene`: field -> absolute value, in the key only when
 set). Four properties (`PROPERTIES`): the tube's bending stiffness and mass (factors of the
 demonstrated value, on a log scale), its friction and the clips' wall gap (absolute values).
 

@@ -98,7 +98,7 @@ class TrialOptions:
     perturbation: PerturbationModel = PerturbationModel()  #: the error model (Sec. IV-B)
     control: ControlOptions = ControlOptions()  #: the controller (replay: the condition's)
     run: RunOptions = RunOptions()  #: perception and the vision's axis estimate
-    #: the execution's scene overrides (`dlomimic.scene.execution_scene`): SceneParams field ->
+    #: the execution's scene overrides (`dlomimic.simulation.scene.execution_scene`): SceneParams field ->
     #: absolute value, applied to the demonstration's scene for the execution only
     scene: Mapping[str, float] = field(default_factory=dict)
 
@@ -395,7 +395,7 @@ def run_execution_trial(spec: TrialSpec) -> dict:
     scene = None
     if spec.options.scene:
         from ..recording.demonstration import Demonstration
-        from ..scene import execution_scene
+        from ..simulation.scene import execution_scene
 
         demo = Demonstration.load(spec.demo)
         scene = execution_scene(demo.scene, spec.options.scene)

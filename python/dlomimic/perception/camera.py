@@ -5,7 +5,7 @@ constants, and `MarkerNotFound`.
 ``locator.locate(arm, grasp_spec) -> (7,)`` in the robot base frame, or it raises
 :class:`MarkerNotFound` (a grasp never proceeds on a guess; defined here, without OpenCV, so that a
 locator of one's own can raise it). A hardware user implements :class:`Camera` over their RGB-D
-driver; the simulator's camera is :class:`dlomimic.sim.SimCamera`.
+driver; the simulator's camera is :class:`dlomimic.simulation.SimCamera`.
 """
 from __future__ import annotations
 

@@ -264,7 +264,7 @@ class OracleLocator:
 
     def __init__(self, simulator, *, grasp_offset: float = GRASP_OFFSET):
         if not callable(getattr(simulator, "tube_centerline", None)):
-            raise ParameterError(f"OracleLocator: expected a dlomimic.sim.Simulator, got {type(simulator).__name__}")
+            raise ParameterError(f"OracleLocator: expected a dlomimic.simulation.Simulator, got {type(simulator).__name__}")
         self.simulator = simulator
         self.grasp_offset = float(grasp_offset)
         self.last_axis = None

@@ -35,7 +35,7 @@ ARMS = ("left", "right")
 @dataclass(frozen=True)
 class GraspEvent:
     """One grasp or release of one arm, read from a recording (the fields of the virtual
-    operator's own `dlomimic.operator.GraspEvent`, which it notes while it acts)."""
+    operator's own `dlomimic.simulation.operator.GraspEvent`, which it notes while it acts)."""
 
     t: float  #: time of the event, recorded clock [s]
     arm: str  #: "left" | "right"

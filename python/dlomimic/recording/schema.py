@@ -100,7 +100,7 @@ class SimStreams:
 @dataclass(frozen=True, eq=False)
 class SimStateStreams:
     """The simulator's state at a low rate (`sim_state/`), enough to render the scene again
-    (`dlomimic.render`): K samples with their own time stamps on the recording's clock."""
+    (`dlomimic.simulation.render`): K samples with their own time stamps on the recording's clock."""
 
     t: np.ndarray  #: (K,) sample times [s]
     qpos: np.ndarray  #: (K, nq) float32 generalized positions mjData.qpos (hinges [rad], free/slide [m], quaternions)

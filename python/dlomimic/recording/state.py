@@ -3,7 +3,7 @@
 Every simulated recording (`dlomimic demo record`, `dlomimic teleop --out`, `run_plan(record=...)`
 on a `SimRobot`, so `dlomimic execute --record`) keeps, besides its 1 kHz streams, the
 simulator's generalized positions and base offset at `STATE_RATE_HZ` (25 Hz): enough for
-`dlomimic.render` to rebuild the picture at any recorded moment. The sampling is done in C++ by the
+`dlomimic.simulation.render` to rebuild the picture at any recorded moment. The sampling is done in C++ by the
 simulator's `StateLog` (sim/state_log.hpp) at every physics step, into preallocated storage; the
 recorder drains it between its blocks, where it already hands the 1 kHz block to the writer.
 """

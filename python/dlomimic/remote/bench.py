@@ -96,7 +96,7 @@ def _pinned(cpu: int | None):
 def _plan_and_params(demo_path):
     """The plan the bench runs, its TaskRunnerParams, the scene and its demonstration file: the
     whole task of `demo_path`, or (None) the grasp-and-lift plan on the default scene."""
-    from .. import sim
+    from ..simulation import simulator as sim
     from ..recording.demonstration import Demonstration
     from ..plan import extract_plan
     from ..execution.task_plan import to_task_plan
@@ -245,7 +245,7 @@ def _pacing(result) -> dict:
 def remote_figures(demo: str | None = None, client_cpu: int | None = 0, server_cpu: int | None = 1) -> dict:
     """The figures of the module docstring, for `demo`'s whole task or (None) the grasp and lift.
     client_cpu / server_cpu: the cores (None: not pinned)."""
-    from .. import sim
+    from ..simulation import simulator as sim
     from ..perception import VisionLocator
     from ..execution.session import SessionOptions, run_plan
 

@@ -20,7 +20,7 @@ log = logging.getLogger(__name__)
 
 
 def _scene(demo):
-    from .. import sim
+    from ..simulation import simulator as sim
 
     return sim.SceneParams.from_dict(demo.scene) if demo.scene else sim.SceneParams()
 
@@ -30,7 +30,7 @@ def simulated_server(demo, address: str, *, perturbation: PerturbationModel | No
     """A `RobotServer` (bound at `address`) over the simulated robot in `demo`'s scene (a
     Demonstration), perturbed like `dlomimic.execute(demo, seed=seed, perturbation=...)`; also
     returns the drawn `Perturbation` (its camera: the model's depth noise or sensor)."""
-    from .. import sim
+    from ..simulation import simulator as sim
     from .server import DEFAULT_HOLD_TIMEOUT, RobotServer
 
     model = perturbation if perturbation is not None else PerturbationModel()
@@ -64,7 +64,7 @@ def scene_demonstration(path, scene=None):
     the loaded Demonstration."""
     import numpy as np
 
-    from .. import sim
+    from ..simulation import simulator as sim
     from ..recording.demonstration import Demonstration
 
     scene = sim.SceneParams() if scene is None else scene

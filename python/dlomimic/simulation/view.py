@@ -1,6 +1,6 @@
 """The default scene in an interactive window, simulated in real time (`dlomimic view`).
 
-The window is `dlomimic.sim.Viewer` (C++, GLFW); this module only paces the loop: each frame it
+The window is `dlomimic.simulation.Viewer` (C++, GLFW); this module only paces the loop: each frame it
 steps the simulation by the wall-clock time elapsed (at most `MAX_LAG_S` of simulated time per frame,
 so a slow machine runs slower than real time instead of falling ever further behind), renders, and
 sleeps to the frame rate. The achieved real-time factor is printed at the end.
@@ -42,8 +42,8 @@ def view(
     simulator=None,
 ) -> dict:
     """Runs the window loop; returns {"sim_time_s", "wall_time_s", "real_time_factor", "frames"}."""
-    from ._core import ParameterError
-    from .sim import Simulator, Viewer
+    from .._core import ParameterError
+    from .simulator import Simulator, Viewer
 
     if seconds is not None and not seconds > 0:
         raise ParameterError(f"view: seconds must be > 0, got {seconds}")

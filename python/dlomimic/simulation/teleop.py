@@ -3,8 +3,8 @@ demonstration.
 
 The person moves the intended pose of the ACTIVE arm's hand in Cartesian space (robot base frame)
 with the keyboard or a 3Dconnexion SpaceMouse (libspnav + spacenavd); the same bilateral coupling
-and 1 kHz loop as the virtual operator (`dlomimic.sim.TeleopSession`) carry it to the robot. The
-window (`dlomimic.sim.Viewer`, GLFW) shows the scene, a red arrow per arm with the measured force
+and 1 kHz loop as the virtual operator (`dlomimic.simulation.TeleopSession`) carry it to the robot. The
+window (`dlomimic.simulation.Viewer`, GLFW) shows the scene, a red arrow per arm with the measured force
 (visual force feedback, 1 cm per N) and an overlay with the state; every simulated sample goes to
 an HDF5 demonstration file (`DemonstrationWriter`).
 
@@ -31,7 +31,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import so3
+from .. import so3
 
 KEY_MAP = __doc__[__doc__.index("Key map"):]
 
@@ -93,7 +93,7 @@ class SpaceMouseDevice:
     FULL_SCALE = 350.0  #: libspnav's typical full deflection [-]
 
     def __init__(self):
-        from . import Error
+        from .. import Error
 
         name = ctypes.util.find_library("spnav")
         if name is None:
@@ -129,10 +129,10 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     """Runs the window loop on the testbed layout `layout` ("offset" or "inline", docs/simulation.md);
     returns {'sim_time_s', 'wall_time_s', 'samples', 'out'}. An existing `out` is refused unless
     `overwrite`."""
-    from . import ParameterError
-    from . import sim as _sim
-    from .recording.state import drain_state_log, start_state_log
-    from .recording.writer import DemonstrationWriter
+    from .. import ParameterError
+    from . import simulator as _sim
+    from ..recording.state import drain_state_log, start_state_log
+    from ..recording.writer import DemonstrationWriter
     from .view import save_screenshot, sleep_rest_of_frame
 
     if device not in ("keyboard", "spacemouse"):
@@ -146,7 +146,7 @@ def teleoperate(device: str = "keyboard", out: Optional[str] = None, seconds: Op
     viewer = _sim.Viewer(simulator, width, height, "dlomimic teleop")
     if input_device is None:
         input_device = KeyboardDevice(viewer)
-    # The simulator state for dlomimic.render (sim_state/), drained with every frame's block.
+    # The simulator state for dlomimic.simulation.render (sim_state/), drained with every frame's block.
     writer = (DemonstrationWriter(out, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite,
                                   **start_state_log(simulator, drain_interval=MAX_LAG_S))
               if out else None)

@@ -22,9 +22,9 @@ def replay_demonstration(path, progress=None, seconds: float | None = None, demo
     safety stop or physics error that ended the replay early, "" if none)}.
     The sample rate is the recording's own (`Demonstration.rate_hz`); it must be the rate of the
     scene's simulator (1 / timestep), else the replay would play faster or slower than recorded."""
-    from ._core import Error, ParameterError
-    from . import sim as _sim
-    from .recording.demonstration import Demonstration
+    from .._core import Error, ParameterError
+    from . import simulator as _sim
+    from ..recording.demonstration import Demonstration
 
     demo = Demonstration.load(path) if demo is None else demo
     scene = _sim.SceneParams.from_dict(json.loads(demo.scene_json))

@@ -2,7 +2,7 @@
 
 A model of a human teleoperating the robot: per arm a hand pulls the master device of the bilateral
 coupling (`dlomimic.core.BilateralCoupling`, C++) towards intended waypoints that move along
-minimum-jerk paths at a human speed (`dlomimic.sim.TeleopSession`); the operator never commands the
+minimum-jerk paths at a human speed (`dlomimic.simulation.TeleopSession`); the operator never commands the
 robot directly and feels the contact forces through the coupling. Like a human looking at the
 scene through the head-mounted display, it reads the true tube shape from the simulator to choose
 where to put its hands, and corrects a waypoint when the tube is not where it expected.
@@ -40,10 +40,10 @@ from typing import Callable
 
 import numpy as np
 
-from . import sim as _sim
-from ._core import SafetyError, SimulationError, Status
-from .recording.state import drain_state_log, start_state_log
-from .recording.writer import DemonstrationWriter
+from . import simulator as _sim
+from .._core import SafetyError, SimulationError, Status
+from ..recording.state import drain_state_log, start_state_log
+from ..recording.writer import DemonstrationWriter
 
 #: The operator's actions, at DEBUG (`dlomimic demo record --verbose` shows them).
 log = logging.getLogger(__name__)
@@ -104,7 +104,7 @@ class DemonstrationResult:
 
 def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
                overrides: dict | None = None) -> "_sim.SceneParams":
-    """The default scene on the testbed layout `layout` (`dlomimic.sim.CONSTRAINT_LAYOUTS`: "offset",
+    """The default scene on the testbed layout `layout` (`dlomimic.simulation.CONSTRAINT_LAYOUTS`: "offset",
     the default, or "inline", both constraints on one line) with its markers at the operator's planned
     grasp arc lengths. `overrides`: SceneParams fields to change (e.g. {"tube_segments": 20} for the
     discretisation study, docs/performance.md), checked like `dlomimic scene --set`; the markers are
@@ -114,7 +114,7 @@ def demo_scene(params: OperatorParams | None = None, layout: str = "offset",
     params = params or OperatorParams()
     overrides = dict(overrides or {})
     if "markers" in overrides:
-        from . import ParameterError
+        from .. import ParameterError
 
         raise ParameterError("demo_scene: the markers are the operator's planned grasps; they cannot be overridden")
     scene = scene_params(overrides, layout)
@@ -194,7 +194,7 @@ class VirtualOperator:
             qw, qz = np.asarray(simulator.constraint_pose(i, "base"))[[3, 6]]
             yaw = 2.0 * float(np.arctan2(qz, qw))
             if abs(yaw) > 0.05:
-                from . import ParameterError
+                from .. import ParameterError
 
                 raise ParameterError(f"the virtual operator inserts into constraints whose walls run along "
                                      f"the robot's y axis (|yaw| <= 0.05 rad); constraint {i + 1} has yaw "
@@ -445,7 +445,7 @@ def record_demonstration(path, seed: int = 0, params: OperatorParams | None = No
                          layout: str = "offset", scene_overrides: dict | None = None) -> DemonstrationResult:
     """Records a virtual-operator demonstration to the HDF5 file `path` (DemonstrationWriter: an
     existing `path` is refused unless `overwrite`) on the testbed layout `layout` ("offset", the
-    default, or "inline": `dlomimic.sim.CONSTRAINT_LAYOUTS`), with the SceneParams fields
+    default, or "inline": `dlomimic.simulation.CONSTRAINT_LAYOUTS`), with the SceneParams fields
     `scene_overrides` changed (`demo_scene`)."""
     import os
 
@@ -456,7 +456,7 @@ def record_demonstration(path, seed: int = 0, params: OperatorParams | None = No
     session = _sim.TeleopSession(simulator, hand=_sim.HandParams(max_force=40.0), seed=seed)
     start = time.perf_counter()
     nodes = len(np.asarray(simulator.tube_centerline("world")))
-    # The simulator state for dlomimic.render (sim_state/), drained with every block (0.25 s).
+    # The simulator state for dlomimic.simulation.render (sim_state/), drained with every block (0.25 s).
     state = start_state_log(simulator, drain_interval=0.25)
     with DemonstrationWriter(path, json.dumps(scene.to_dict(), sort_keys=True), overwrite=overwrite,
                              centerline_nodes=nodes, **state) as writer:

@@ -1,7 +1,7 @@
-"""The simulated testbed's parameters as a user gives them (`dlomimic scene`, `dlomimic.sim.SceneParams`).
+"""The simulated testbed's parameters as a user gives them (`dlomimic scene`, `dlomimic.simulation.SceneParams`).
 
-`scene_params(fields, layout)`: the paper's defaults (`dlomimic.sim.SceneParams()`), then the named
-testbed layout (`dlomimic.sim.constraint_layout`), then `fields` (name -> JSON value, e.g. a file
+`scene_params(fields, layout)`: the paper's defaults (`dlomimic.simulation.SceneParams()`), then the named
+testbed layout (`dlomimic.simulation.constraint_layout`), then `fields` (name -> JSON value, e.g. a file
 written by `SceneParams.to_dict()`, or `--set field=value` overrides read by `dlomimic.cli.text`),
 each checked against the type of the field's default before it reaches C++.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 
-#: The testbed layouts, `dlomimic.sim.CONSTRAINT_LAYOUTS` with the default first (spelled out so that
+#: The testbed layouts, `dlomimic.simulation.CONSTRAINT_LAYOUTS` with the default first (spelled out so that
 #: the commands' `--help` does not load the compiled module); a test keeps them equal.
 LAYOUTS = ("offset", "inline")
 
@@ -18,8 +18,8 @@ def scene_params(fields: dict, layout: str | None = None):
     """SceneParams from defaults, an optional named layout, then `fields` (name -> JSON value),
     each checked against the type of the field's default before it reaches C++ (ParameterError
     names the field)."""
-    from . import ParameterError
-    from .sim import SceneParams, constraint_layout
+    from .. import ParameterError
+    from .simulator import SceneParams, constraint_layout
 
     defaults = SceneParams().to_dict()
     merged = {} if layout is None else {"constraints": [{"x": c.x, "y": c.y, "yaw": c.yaw}
@@ -39,8 +39,8 @@ def execution_scene(demo_scene: dict, overrides: dict):
     fits between the open fingers (its diameter with the marker rings at least the maximum
     opening, 2 x gripper_stroke) or through the constraints' walls (wall_gap at most its diameter)
     is a ParameterError naming the field."""
-    from . import ParameterError
-    from .perception import MARKER_THICKNESS
+    from .. import ParameterError
+    from ..perception import MARKER_THICKNESS
 
     params = scene_params(dict(demo_scene) | dict(overrides))
     diameter = 2.0 * (params.tube_radius + MARKER_THICKNESS)
@@ -56,12 +56,12 @@ def execution_scene(demo_scene: dict, overrides: dict):
 def fields_markdown() -> str:
     """docs/scene_params.md: the table of SceneParams' scalar fields, generated from the C++ field
     table (SceneParams.fields()); tests/python/test_scene.py checks that the file is current.
-    Regenerate with ``python -c "from dlomimic.scene import fields_markdown as f; open('docs/scene_params.md', 'w').write(f())"``."""
-    from .sim import SceneParams
+    Regenerate with ``python -c "from dlomimic.simulation.scene import fields_markdown as f; open('docs/scene_params.md', 'w').write(f())"``."""
+    from .simulator import SceneParams
 
     lines = ["# SceneParams fields", "",
              "Generated from the C++ field table (`cpp/src/sim/scene.cpp`, `scene_fields()`) by",
-             "`dlomimic.scene.fields_markdown()`; the lists `constraints` (ConstraintPlacement x, y [m],",
+             "`dlomimic.simulation.scene.fields_markdown()`; the lists `constraints` (ConstraintPlacement x, y [m],",
              "yaw [rad]) and `markers` (TubeMarker arc_length [m], color_a, color_b RGB in [0, 1]) are not",
              "scalars. `SceneParams(**fields)`, `to_dict()` and `from_dict()` take these names.", "",
              "| field | type | default | unit | meaning |", "|---|---|---|---|---|"]
@@ -89,7 +89,7 @@ def _kind(default) -> str:
 def check_value(name: str, value, default) -> None:
     """Raises ParameterError unless `value` has the JSON type of `default` (recursively: list
     items like the default's first item, object fields like the default's)."""
-    from . import ParameterError
+    from .. import ParameterError
 
     def fail() -> None:
         raise ParameterError(f"SceneParams.{name} must be {_kind(default)}, got {json.dumps(value)}")

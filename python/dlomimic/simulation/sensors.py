@@ -1,4 +1,4 @@
-"""The depth-sensor models a simulated camera can be (`dlomimic.sim.SimCamera(sensor=...)`,
+"""The depth-sensor models a simulated camera can be (`dlomimic.simulation.SimCamera(sensor=...)`,
 `PerturbationModel(sensor=...)`): a table with no dependency, so that the error model and the
 command line read it without loading the simulator."""
 

@@ -31,9 +31,9 @@ from typing import Callable
 
 import numpy as np
 
-from ._core import ParameterError
-from .recording.demonstration import Demonstration
-from .recording.schema import DemonstrationError
+from .._core import ParameterError
+from ..recording.demonstration import Demonstration
+from ..recording.schema import DemonstrationError
 
 __all__ = ["NoSimStateError", "RecordingRenderer", "RenderedClip", "render_frame", "render_clip", "CAMERAS"]
 
@@ -71,7 +71,7 @@ class RecordingRenderer:
 
     def __init__(self, path: str | os.PathLike, camera: str = "head", width: int | None = None,
                  height: int | None = None):
-        from . import sim as _sim
+        from . import simulator as _sim
 
         self.path = os.fspath(path)
         demo = Demonstration.load(self.path)
@@ -177,7 +177,7 @@ def write_still(path: str | os.PathLike, t: float, out: str | os.PathLike, **opt
             stream.write(data.tobytes())
     except OSError as error:
         _remove(out)
-        from .recording.write_errors import write_error
+        from ..recording.write_errors import write_error
 
         raise write_error(out, error, "the incomplete file is removed") from None
     return out
@@ -276,7 +276,7 @@ def _remove(path: str) -> None:
 def _output_error(out: str, what: str) -> OSError:
     """The error of a clip OpenCV failed to write (its video writer gives no errno): a folder with
     less than 1 MiB left is a full disk ("no space left on device"); the broken file is removed."""
-    from .recording.write_errors import write_error
+    from ..recording.write_errors import write_error
 
     folder = os.path.dirname(os.path.abspath(out))
     try:
@@ -321,7 +321,7 @@ class _Captions:
     """Caption text per time: robot time, combined state, constraint flags."""
 
     def __init__(self, path: str, demo: Demonstration):
-        from .recording.execution import read_execution
+        from ..recording.execution import read_execution
 
         self.t = demo.t
         self.state_names: list[str] = []
@@ -335,8 +335,8 @@ class _Captions:
             result = execution["result"] or {}
             events = list(result.get("constraint_events") or [])
         else:
-            from .plan import extract_plan
-            from ._core import Error
+            from ..plan import extract_plan
+            from .._core import Error
 
             try:
                 self.segments = [(s.start, s.end, f"{s.left}_l {s.right}_r") for s in extract_plan(demo).segments]

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._core import ParameterError
-from ._core import sim as _sim
+from .._core import ParameterError
+from .._core import sim as _sim
 from .sensors import SENSOR_PRESETS
 
 ARM_JOINT_LIMITS = _sim.ARM_JOINT_LIMITS
@@ -42,10 +42,10 @@ CartesianControllerParams = _sim.CartesianControllerParams
 class SimRobot(_sim.SimRobot):
     """The simulated robot (C++ `sim::SimRobot`, a `dlomimic.RobotInterface`), with the hook
     `run_plan` asks every robot for: a recorded session also keeps the simulator's state for
-    `dlomimic.render` (`dlomimic.recording.state.SimulatorStateLog`)."""
+    `dlomimic.simulation.render` (`dlomimic.recording.state.SimulatorStateLog`)."""
 
     def session_hooks(self) -> tuple:
-        from .recording.state import SimulatorStateLog
+        from ..recording.state import SimulatorStateLog
 
         return (SimulatorStateLog(self.simulator),)
 camera_intrinsics = _sim.camera_intrinsics
@@ -182,8 +182,8 @@ class SimCamera:
 
     def capture(self) -> tuple[np.ndarray, np.ndarray]:
         """(rgb (H, W, 3) uint8, depth (H, W) float32 [m]) of the simulator's current state."""
-        from .perception import pose_of
-        from .so3 import pose_matrix
+        from ..perception import pose_of
+        from ..so3 import pose_matrix
 
         frame = self._renderer.render(self.simulator, self.camera)
         if self._faulty():
@@ -211,9 +211,9 @@ def grasp_and_lift_plan(simulator, arc_length: float | None = None, lift: float 
     down, lifts it by `lift` [m] over `duration` [s] as a haptic reference, and goes back to rest;
     the right arm rests. The grasp pose is the true tube axis point GRASP_OFFSET behind the pad
     centre (dlomimic.perception)."""
-    from ._core import GraspSpec, IdleSpec, ManipulateSpec, TaskPlan, Trajectory
-    from .perception import GRASP_OFFSET
-    from .so3 import pose_matrix
+    from .._core import GraspSpec, IdleSpec, ManipulateSpec, TaskPlan, Trajectory
+    from ..perception import GRASP_OFFSET
+    from ..so3 import pose_matrix
 
     c = simulator.tube_centerline()
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
