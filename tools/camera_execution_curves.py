@@ -77,7 +77,7 @@ def markdown(table: dict) -> str:
 def figure(table: dict, path: Path) -> None:
     import numpy as np
 
-    from dlomimic.plots import pyplot
+    from dlomimic.figures import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, len(CONDITIONS), figsize=(10, 4), sharey=True)

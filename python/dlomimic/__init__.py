@@ -3,7 +3,7 @@
 The compiled core (`dlomimic._core`, C++ with pybind11) holds the variable admittance, the time
 warping, the references, the segmentation, the robot interface and the task runner; this package
 re-exports it and adds the Python orchestration (demonstrations, plans, the session loop
-`run_plan`, perception, experiments, plots, the `dlomimic` command)::
+`run_plan`, perception, experiments, figures, the `dlomimic` command)::
 
     import dlomimic
 
@@ -54,7 +54,7 @@ _LAZY = {
 }
 #: The packages reachable as attributes after a bare `import dlomimic` (`dlomimic.simulation.Simulator`),
 #: loaded on first use.
-_SUBMODULES = ("core", "recording", "plan", "execution", "simulation", "perception", "experiments", "plots",
+_SUBMODULES = ("core", "recording", "plan", "execution", "simulation", "perception", "experiments", "figures",
                "bench", "remote", "so3")
 
 

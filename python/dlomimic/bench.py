@@ -578,7 +578,7 @@ def measure_throughput(demo: str | Path, out: str | Path, *, trials: int = 2, wo
     the paper's)."""
     from .experiments.executors import run_trials
     from .experiments.trials import TrialOptions, paired_specs, run_execution_trial
-    from .plots import plot_benchmark
+    from .figures import plot_benchmark
 
     trial_function = run_execution_trial if trial_function is None else trial_function
     out = Path(out)

@@ -63,7 +63,7 @@ def main_job(out: str | os.PathLike = "out", seed: int = 0, demo: str | os.PathL
     from .experiments.executors import _cores, check_workers
     from .execution.perturbation import PerturbationModel
     from .plan import extract_plan, segments_to_json
-    from .plots import plot_plan
+    from .figures import plot_plan
 
     workers = check_workers(min(len(conditions), _cores()) if workers is None else workers)
     out = Path(out)

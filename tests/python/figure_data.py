@@ -1,4 +1,4 @@
-"""Reading a figure back by its data: the Figures the plot functions (dlomimic.plots) return while
+"""Reading a figure back by its data: the Figures the plot functions (dlomimic.figures) return while
 a command runs, and the size of the PNG file they wrote."""
 from __future__ import annotations
 
@@ -25,16 +25,16 @@ def assert_written(figure, path, dpi: int) -> None:
 
 
 def spy_on_figures(monkeypatch) -> dict[str, list]:
-    """Wraps every plot function of dlomimic.plots, wherever a loaded dlomimic module holds it
-    (`from ..plots import plot_sweep` at import time), so that the Figure each call returns is
+    """Wraps every plot function of dlomimic.figures, wherever a loaded dlomimic module holds it
+    (`from ..figures import plot_sweep` at import time), so that the Figure each call returns is
     kept: {function name: [Figure, ...]} in call order. The functions still draw and write."""
-    from dlomimic import plots
+    from dlomimic import figures
 
     drawn: dict[str, list] = {}
-    for name in plots.__all__:
+    for name in figures.__all__:
         if not name.startswith("plot_"):
             continue
-        original = getattr(plots, name)
+        original = getattr(figures, name)
 
         def spy(*args, _original=original, _name=name, **kwargs):
             figure = _original(*args, **kwargs)

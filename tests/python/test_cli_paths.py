@@ -219,7 +219,7 @@ def test_experiment_fig7_plots_the_recorded_first_primitive(main_job_run, demo_p
     """`experiment fig7 --conditions high --energy` on the main job's recording of the same
     execution (high, seed 0; fig7 executes only what is not recorded yet): the figure's column
     are the recording's first haptic primitive, its desired pose rebuilt from the plan."""
-    from dlomimic.plots import read_primitive_log
+    from dlomimic.figures import read_primitive_log
 
     out, _, _ = main_job_run
     fig7 = tmp_path / "fig7"

@@ -25,7 +25,7 @@ from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, Trunca
                                   admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
 from dlomimic.experiments.stats import mcnemar_exact, quartiles, wilcoxon_signed_rank
-from dlomimic.plots import plot_fig7, read_primitive_log
+from dlomimic.figures import plot_fig7, read_primitive_log
 from dlomimic.cli.text import scaled_value as resolve_value
 from dlomimic import ParameterError
 

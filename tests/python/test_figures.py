@@ -1,4 +1,4 @@
-"""Every figure of dlomimic.plots checked by its data: the Figure each function returns holds the
+"""Every figure of dlomimic.figures checked by its data: the Figure each function returns holds the
 source arrays as its series (Line2D x and y, bar heights, error bars), the expected number of
 series and the axis labels; the PNG it writes is that figure (its pixel size)."""
 from __future__ import annotations
@@ -10,7 +10,7 @@ import scipy.stats
 matplotlib.use("Agg")
 
 import dlomimic  # noqa: E402
-from dlomimic import plots  # noqa: E402
+from dlomimic import figures  # noqa: E402
 from dlomimic.experiments.stats import summarize  # noqa: E402
 
 from figure_data import assert_written, errorbars_of, labels_of, lines_of  # noqa: E402
@@ -36,7 +36,7 @@ def test_fig6_plots_each_arms_grasp_point_and_its_extracted_states(tmp_path):
     demo = synthetic_demonstration()
     segments = dlomimic.extract_plan(demo).segments
     png = tmp_path / "fig6.png"
-    figure = plots.plot_plan(demo, segments, png)
+    figure = figures.plot_plan(demo, segments, png)
     assert_written(figure, png, dpi=100)
     top, bottom = figure.axes
     assert labels_of(top) == ["left", "right"] and labels_of(bottom) == ["left", "right"]
@@ -62,7 +62,7 @@ def test_fig6_plots_each_arms_grasp_point_and_its_extracted_states(tmp_path):
     # The synthetic demonstration's sequence: the left arm grasps first, at 0.3 m; the right at 0.7 m.
     assert [getattr(segments[1], arm) for arm in ("left", "right")] == ["G", "I"]
     assert set(np.unique(y_left)) == {0.0, 0.3} and set(np.unique(y_right)) == {0.0, 0.7}
-    again = plots.plot_plan(demo, segments)  # without a path: the same figure, no file
+    again = figures.plot_plan(demo, segments)  # without a path: the same figure, no file
     np.testing.assert_array_equal(again.axes[0].get_lines()[1].get_ydata(), demo.right.grasp_point)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig6.png"]
 
@@ -72,7 +72,7 @@ def test_fig6_plots_each_arms_grasp_point_and_its_extracted_states(tmp_path):
 def test_benchmark_bars_are_the_rates_per_worker_count(tmp_path):
     rates = {2: 150.0, 1: 90.0, 4: 240.0}
     png = tmp_path / "benchmark.png"
-    figure = plots.plot_benchmark(rates, png, "double, 6 trials")
+    figure = figures.plot_benchmark(rates, png, "double, 6 trials")
     assert_written(figure, png, dpi=110)
     (axis,) = figure.axes
     (bars,) = axis.containers
@@ -98,7 +98,7 @@ def test_robustness_curves_are_the_rates_with_their_wilson_intervals(tmp_path):
     }
     summaries = {key: summarize(key[0], outcomes(*value)) for key, value in flags.items()}
     png = tmp_path / "robustness.png"
-    figure = plots.plot_robustness(summaries, png, direction="x")
+    figure = figures.plot_robustness(summaries, png, direction="x")
     assert_written(figure, png, dpi=120)
     axes = figure.axes
     assert len(axes) == 2
@@ -128,7 +128,7 @@ def test_a_one_parameter_sweep_plots_rates_and_times_against_the_value(tmp_path)
     times = {5.0: [10.0, 12.0, 14.0], 10.0: [20.0, 20.0, 23.0], 20.0: [30.0, 31.0, 35.0]}
     summaries = {(v,): summarize(f"p_tau={v:g}", outcomes(*flags[v], times=times[v])) for v in values}
     png = tmp_path / "sweep.png"
-    figure = plots.plot_sweep(["p_tau"], [values], summaries, png, "high")
+    figure = figures.plot_sweep(["p_tau"], [values], summaries, png, "high")
     assert_written(figure, png, dpi=120)
     rates, durations = figure.axes
     bars = errorbars_of(rates)
@@ -154,7 +154,7 @@ def test_a_two_parameter_sweep_draws_heat_maps_of_the_grid(tmp_path):
     flags = {(r, c): (list(rng.uniform(size=4) < 0.7), list(rng.uniform(size=4) < 0.5)) for r in rows for c in cols}
     times = {key: list(rng.uniform(20.0, 40.0, size=4)) for key in flags}
     summaries = {key: summarize(str(key), outcomes(*flags[key], times=times[key])) for key in flags}
-    figure = plots.plot_sweep(["p_k", "p_tau"], [rows, cols], summaries, tmp_path / "sweep.png")
+    figure = figures.plot_sweep(["p_k", "p_tau"], [rows, cols], summaries, tmp_path / "sweep.png")
     success_axis, time_axis = figure.axes[:2]  # then the two colour bars
     assert len(figure.axes) == 4
     success = [[sum(a and b for a, b in zip(*flags[(r, c)])) / 4 for c in cols] for r in rows]
@@ -188,7 +188,7 @@ def test_the_grasp_sequence_shows_the_holding_runs_and_the_force_of_each_arm(tmp
     summary = dlomimic.inspect_recording(path)
     force = {name: np.linalg.norm(wrench[name][:, :3], axis=1) for name in grasp}
     png = tmp_path / "sequence.png"
-    figure = plots.plot_grasp_sequence(summary, t, force, png)
+    figure = figures.plot_grasp_sequence(summary, t, force, png)
     assert_written(figure, png, dpi=100)
     gantt, forces = figure.axes
     # One bar per holding run: left [0.5, 1.5) on row 1, right from 2.0 s to the end on row 0.

@@ -117,7 +117,7 @@ def test_a_second_run_executes_nothing_and_the_lines_alone_give_the_report(study
 
 
 def test_the_figure_has_one_panel_per_property_with_the_rates(study):
-    from dlomimic.plots import plot_generalize
+    from dlomimic.figures import plot_generalize
 
     _, report = study
     figure = plot_generalize(report)

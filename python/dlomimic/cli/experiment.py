@@ -189,7 +189,7 @@ def _run_robustness(args) -> int:
 
 def _run_robustness_plot(args) -> int:
     from ..experiments.robustness import read_robustness_csv
-    from ..plots import plot_robustness
+    from ..figures import plot_robustness
 
     plot_robustness(read_robustness_csv(args.csv), args.out, direction=args.direction)
     print(f"wrote {args.out}")
@@ -282,7 +282,7 @@ def _run_sweep(args) -> int:
 def _run_fig6(args) -> int:
     from ..recording.demonstration import Demonstration
     from ..plan import extract_plan
-    from ..plots import plot_plan
+    from ..figures import plot_plan
 
     demo = Demonstration.load(args.demo)
     plan = extract_plan(demo)
@@ -297,7 +297,7 @@ def _run_fig6(args) -> int:
 def _run_fig7(args) -> int:
     from ..execution.options import ControlOptions, RunOptions
     from ..experiments.trials import TrialOptions, TrialSpec
-    from ..plots import plot_fig7
+    from ..figures import plot_fig7
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         for s in plan.segments:
             print(f"  {s.start:9.3f} s - {s.end:9.3f} s   {s.left}_l {s.right}_r")
     if args.plot:
-        from ..plots import plot_plan
+        from ..figures import plot_plan
 
         plot_plan(demo, plan.segments, args.plot)
         if not args.json:

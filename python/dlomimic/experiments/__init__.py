@@ -8,7 +8,7 @@
 - `table2`, `robustness`, `tolerance`, `sweep`: the studies (`dlomimic experiment ...`,
   `dlomimic.cli.experiment`).
 
-Fig. 7 and the throughput figure are drawn by `dlomimic.plots`; trials per hour are measured by
+Fig. 7 and the throughput figure are drawn by `dlomimic.figures`; trials per hour are measured by
 `dlomimic.bench.measure_throughput`.
 """
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning

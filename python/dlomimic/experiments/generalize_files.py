@@ -1,5 +1,5 @@
 """The generalization study's files (`GeneralizeReport.write`): generalize.md (the tables),
-generalize.csv (one row per fixed point and variant) and generalize.png (`plots.plot_generalize`)."""
+generalize.csv (one row per fixed point and variant) and generalize.png (`dlomimic.figures.plot_generalize`)."""
 from __future__ import annotations
 
 import csv
@@ -59,7 +59,7 @@ def format_generalize(report) -> str:
 
 
 def write_files(report, out: str | Path) -> None:
-    from ..plots import plot_generalize
+    from ..figures import plot_generalize
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -23,7 +23,7 @@ import numpy as np
 from .._core import ParameterError, RunReason
 from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, summarize
-from ..plots import plot_robustness
+from ..figures import plot_robustness
 from .table2 import (_fmt, format_paired, format_peaks, format_safety_stops, options_info, paired_comparisons, provenance,
                      write_csv)
 from .trials import (ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialOptions, demo_digest, paired_specs,

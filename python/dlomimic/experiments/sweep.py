@@ -17,7 +17,7 @@ from typing import Sequence
 from .._core import ParameterError
 from .executors import TrialProgress, run_trials
 from .stats import GroupSummary, summarize
-from ..plots import plot_sweep
+from ..figures import plot_sweep
 from .table2 import write_csv
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TIME_WARP_FIELDS, TrialFunction, TrialOptions, TrialSpec,
                      admittance_params, demo_digest, paired_specs,

@@ -764,7 +764,7 @@ def write_tolerance_files(report: ToleranceReport, out: str | Path) -> None:
     direction and grid error) and tolerance.png in `out`."""
     import csv
 
-    from ..plots import plot_tolerance
+    from ..figures import plot_tolerance
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

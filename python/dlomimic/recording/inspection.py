@@ -114,7 +114,7 @@ def _stored_flag(attrs, name: str) -> bool | None:
 
 def inspect_recording(path: str | os.PathLike, *, plot: str | os.PathLike | None = None) -> RecordingSummary:
     """The summary of the recording at `path` (a demonstration or an execution recording); with
-    `plot`, also draws the grasping sequence there (PNG, `dlomimic.plots.plot_grasp_sequence`).
+    `plot`, also draws the grasping sequence there (PNG, `dlomimic.figures.plot_grasp_sequence`).
 
     Raises DemonstrationError (a dlomimic.Error) for a file that is not a readable recording, with
     the path and what is wrong."""
@@ -148,7 +148,7 @@ def inspect_recording(path: str | os.PathLike, *, plot: str | os.PathLike | None
         constraint_1=_stored_flag(attrs, "constraint_1"), constraint_2=_stored_flag(attrs, "constraint_2"),
         outcome=outcome)
     if plot is not None:
-        from ..plots import plot_grasp_sequence
+        from ..figures import plot_grasp_sequence
 
         plot_grasp_sequence(summary, t, forces, plot)
     return summary
