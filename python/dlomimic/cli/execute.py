@@ -74,7 +74,7 @@ def force_lines(result) -> list[str]:
     def newton(value):
         return "-" if value is None else f"{value:.1f}"
 
-    lines = [f"peak |f| [N] G / S / M / I: " + ", ".join(
+    lines = ["peak |f| [N] G / S / M / I: " + ", ".join(
         f"{arm} " + " / ".join(newton(kinds.get(k)) for k in "GSMI") for arm, kinds in result.peak_force_by_kind.items())
         + f"; whole execution {newton(result.peak_force_total)}"]
     if result.internal_force_peak is not None:

@@ -11,8 +11,8 @@ from ..experiments.trials import TABLE2_CONDITIONS, load_trial_function, run_exe
 from ..execution.perturbation import ERROR_DIRECTIONS
 from ..strict_json import json_text
 from . import generalize, tune
-from .options import add_trial_arguments, trial_options
-from .text import parse_grid, resolve_overrides, scaled_value
+from .options import add_executor_arguments, add_trial_arguments, trial_options
+from .text import check_parameter_name, parse_grid, resolve_overrides, scaled_value
 from .values import distinct_names, positive_int, seed
 
 __all__ = ["add_parser"]
@@ -41,14 +41,9 @@ def _common(parser: argparse.ArgumentParser, out: str, trials: int) -> None:
     parser.add_argument("--demo", required=True, help="demonstration HDF5 file (dlomimic demo record)")
     parser.add_argument("--trials", type=positive_int, default=trials, help=f"trials per condition / point (default {trials})")
     parser.add_argument("--seed", type=seed, default=0, help="first seed; trial i uses seed + i (default 0)")
-    parser.add_argument("--workers", type=positive_int, default=1,
-                        help="local worker processes (default 1; at most the cores and what memory allows)")
-    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
     parser.add_argument("--out", default=out, help=f"output directory (default {out})")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_executor_arguments(parser)
     add_trial_arguments(parser)
-    parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
-                        help="advanced: another trial function with execute's contract (default: the simulation)")
 
 
 def _directions(text: str) -> list[str]:
@@ -256,12 +251,10 @@ def _print_tolerances(report) -> None:
 def _run_sweep(args) -> int:
     from .progress import TrialBar
     from ..experiments.sweep import run_sweep
-    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value
+    from ..experiments.trials import base_value
 
     for name in args.param:  # before its values are read against the name
-        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
-            raise ParameterError(f"unknown sweep parameter {name!r}; valid: "
-                                 f"{', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+        check_parameter_name(name)
 
     if len(args.param) != len(args.values):
         raise ParameterError(f"every --param needs one --values; got {len(args.param)} --param and "

@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 from ..execution.options import VISION_AXES
+from .options import add_executor_arguments
 from .values import distinct_names, positive_int, seed
 
 __all__ = ["add_parsers"]
@@ -42,11 +43,7 @@ def add_parsers(commands) -> None:
     study.add_argument("--seed", type=seed, default=0, help="first seed (default 0)")
     study.add_argument("--parts", type=_names(("fixed", "bisection"), "parts"), default=["fixed", "bisection"],
                        help="fixed (the fixed points), bisection, or both (default fixed,bisection, in that order)")
-    study.add_argument("--workers", type=positive_int, default=1, help="local worker processes (default 1)")
-    study.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
-    study.add_argument("--no-progress", action="store_true", help="no progress bar")
-    study.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
-                       help="advanced: another trial function with execute's contract (default: the simulation)")
+    add_executor_arguments(study)
     _design(study)
     study.set_defaults(func=_run)
 

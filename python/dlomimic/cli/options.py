@@ -12,10 +12,21 @@ import argparse
 from ..execution.options import CARRY_MODES, PASSIVITY_MODES, PERCEPTIONS, VISION_AXES, ControlOptions, RunOptions
 from ..execution.perturbation import BASE_POSITION_ERROR, ERROR_DIRECTIONS, PerturbationModel
 from ..simulation.sensors import SENSOR_PRESETS
-from .values import force_band, non_negative_float, non_negative_int
+from .values import force_band, non_negative_float, non_negative_int, positive_int
 
-__all__ = ["add_perturbation_arguments", "add_camera_arguments", "add_control_arguments", "add_run_arguments",
+__all__ = ["add_executor_arguments", "add_perturbation_arguments", "add_camera_arguments", "add_control_arguments", "add_run_arguments",
            "add_trial_arguments", "perturbation_model", "control_options", "run_options", "trial_options"]
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """Where an experiment's trials run and how it shows them: --workers, --scheduler,
+    --no-progress, --trial-function."""
+    parser.add_argument("--workers", type=positive_int, default=1,
+                        help="local worker processes (default 1; at most the cores and what memory allows)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
+                        help="advanced: another trial function with execute's contract (default: the simulation)")
 
 
 def add_perturbation_arguments(parser: argparse.ArgumentParser) -> None:

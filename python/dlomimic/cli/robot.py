@@ -7,7 +7,7 @@ import logging
 import sys
 
 from .options import add_perturbation_arguments, perturbation_model
-from .values import non_negative_float, positive_seconds, seed as seed_value
+from .values import positive_seconds, seed as seed_value
 
 
 def add_parser(subparsers) -> None:

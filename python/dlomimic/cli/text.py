@@ -16,7 +16,7 @@ from typing import Sequence
 
 from .._core import ParameterError
 
-__all__ = ["parse_set", "parse_grid", "scaled_value", "resolve_overrides", "scene_overrides"]
+__all__ = ["parse_set", "parse_grid", "scaled_value", "check_parameter_name", "resolve_overrides", "scene_overrides"]
 
 
 def parse_set(items: Sequence[str]) -> dict:
@@ -71,15 +71,22 @@ def scaled_value(name: str, text: str, base: float) -> float:
             f"value {text!r} for parameter {name} is neither a number nor a scale factor like x0.5") from None
 
 
+def check_parameter_name(name: str) -> None:
+    """A ParameterError unless `name` is an admittance or time-warp parameter that may be overridden."""
+    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS
+
+    if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
+        raise ParameterError(f"unknown parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+
+
 def resolve_overrides(items: Sequence[tuple[str, str]], condition: str = "normal") -> dict[str, float]:
     """{name: value} of [(name, "x5" | "1000"), ...]: a factor scales the parameter's value in
     `condition` (Table I, `base_value`). An unknown name or one given twice is a ParameterError."""
-    from ..experiments.trials import ADMITTANCE_FIELDS, TIME_WARP_FIELDS, base_value
+    from ..experiments.trials import base_value
 
     out: dict[str, float] = {}
     for name, text in items:
-        if name not in ADMITTANCE_FIELDS + TIME_WARP_FIELDS:
-            raise ParameterError(f"unknown parameter {name!r}; valid: {', '.join(ADMITTANCE_FIELDS + TIME_WARP_FIELDS)}")
+        check_parameter_name(name)
         if name in out:
             raise ParameterError(f"parameter {name!r} given twice")
         out[name] = scaled_value(name, text, base_value(name, condition))

@@ -6,17 +6,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .options import add_executor_arguments
 from .values import positive_int, seed
 
 __all__ = ["add_parsers"]
-
-
-def _executor(parser) -> None:
-    parser.add_argument("--workers", type=positive_int, default=1, help="local worker processes (default 1)")
-    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
-    parser.add_argument("--trial-function", default=None, metavar="MODULE:FUNCTION",
-                        help="advanced: another trial function with execute's contract (default: the simulation)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def add_parsers(commands) -> None:
@@ -29,7 +22,7 @@ def add_parsers(commands) -> None:
     tune.add_argument("--max-executions", type=positive_int, default=300,
                       help="executions the whole study may cost (default 300)")
     tune.add_argument("--seed", type=seed, default=0, help="the TPE sampler's seed (default 0)")
-    _executor(tune)
+    add_executor_arguments(tune)
     tune.set_defaults(func=_run)
 
     judge = commands.add_parser("tune-judge", help="the tuned gains, p_tau x2 and the replay on the held-out units "
@@ -37,7 +30,7 @@ def add_parsers(commands) -> None:
     judge.add_argument("--demo", required=True, help="the study's demonstration")
     judge.add_argument("--study", required=True, metavar="STUDY.json", help="study.json of `experiment tune`")
     judge.add_argument("--out", default="results/tuning", help="where heldout_trials.jsonl and heldout.md go")
-    _executor(judge)
+    add_executor_arguments(judge)
     judge.set_defaults(func=_run_judge)
 
 
