@@ -193,7 +193,8 @@ def _run_robustness_plot(args) -> int:
 
 def _run_tolerance(args) -> int:
     from .progress import TrialBar
-    from ..experiments.tolerance import DEFAULT_GRID, run_tolerance
+    from ..experiments.bisection import DEFAULT_GRID
+    from ..experiments.tolerance import run_tolerance
     from ..experiments.trials import split_overrides
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID
@@ -222,7 +223,8 @@ def _param_items(items: list[str]) -> dict[str, float]:
 
 
 def _run_tolerance_report(args) -> int:
-    from ..experiments.tolerance import DEFAULT_GRID, read_tolerance_report, write_tolerance_files
+    from ..experiments.bisection import DEFAULT_GRID
+    from ..experiments.tolerance import read_tolerance_report, write_tolerance_files
     from ..experiments.trials import demo_digest
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID

@@ -38,7 +38,7 @@ def parse_grid(text: str) -> tuple[float, ...]:
     """A grid [m] from "0,0.04,0.08" (the values) or "START:STOP:STEP" (START, START + STEP, ...
     up to STOP inclusive), each value rounded to 6 decimals: the double nearest to the decimal
     number, equal to `float("0.035")` as the robustness study's --magnitudes read it."""
-    from ..experiments.tolerance import MAX_GRID_POINTS, check_grid
+    from ..experiments.bisection import MAX_GRID_POINTS, check_grid
 
     stripped = text.strip()
     parts = stripped.split(":") if ":" in stripped else [v for v in stripped.split(",") if v.strip()]

@@ -5,12 +5,14 @@
 - `executors`: `run_trials` in-process, on spawned local processes, or on a Dask cluster.
 - `stats`: Wilson intervals, exact McNemar and Wilcoxon signed-rank tests, per-group summaries.
 - `failures`: where a failing trial failed (one label per trial line).
+- `bisection`: the grid of errors and the bisection over it (the tolerance and generalization studies').
 - `table2`, `robustness`, `tolerance`, `sweep`: the studies (`dlomimic experiment ...`,
   `dlomimic.cli.experiment`).
 
 Fig. 7 and the throughput figure are drawn by `dlomimic.figures`; trials per hour are measured by
 `dlomimic.bench.measure_throughput`.
 """
+from .bisection import DEFAULT_GRID
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning
 from .executors import TrialsInterrupted, WorkersReducedWarning, check_workers, run_trials
 from .robustness import DEFAULT_MAGNITUDES, plot_robustness, run_robustness
@@ -19,7 +21,7 @@ from .stats import (GroupSummary, InsertionSummary, RateSummary, WilcoxonResult,
                     wilcoxon_signed_rank, wilson_interval)
 from .sweep import plot_sweep, resolve_grid, run_sweep
 from .table2 import format_table2, run_table2
-from .tolerance import DEFAULT_GRID, ToleranceReport, read_tolerance_report, run_tolerance, tolerance_report
+from .tolerance import ToleranceReport, read_tolerance_report, run_tolerance, tolerance_report
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialOptions, TrialSpec,
                      admittance_params, paired_specs, run_execution_trial, time_warp)
 

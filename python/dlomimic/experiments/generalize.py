@@ -16,7 +16,7 @@ Sec. IV-B: 1 cm, box):
   constraints. The side's grid has the demonstrated value at index 0 (its trial is the plain one,
   no scene key: Table II's line of that seed) and `points` values out to the range's end
   (geometric for a log property). It assumes success is monotone along a side for a unit (as the
-  tolerance study does for the base error, `dlomimic.experiments.tolerance.Bisection`, reused
+  tolerance study does for the base error, `dlomimic.experiments.bisection.Bisection`, reused
   here); the fixed points check it where they fall on a side (`GeneralizeReport.violations`).
 
 Rounds submit the next missing trial of every unit at once and store each result as it comes (the
@@ -34,12 +34,12 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from .._core import ParameterError
+from .bisection import Bisection
 from .cache import TrialCache
 from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
 from .generalize_properties import PROPERTIES, SIDES, Property
 from .stats import RateSummary, mcnemar_exact
-from .tolerance import Bisection
 from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 

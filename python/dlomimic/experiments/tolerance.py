@@ -10,14 +10,12 @@ one `trials.jsonl` and resume from each other's lines.
 
 **Monotonicity assumption**: for a fixed seed (the same dyaw, tracking error and depth noise, the
 base error only scaled), success is monotone in r: a unit inserts at every grid error up to its
-tolerance and at none beyond. Then the tolerance is found by bisection over the grid indices:
-`lo` is the largest index known to succeed (-1: none), `hi` the smallest known to fail (the grid's
-length: none); probe `(lo + hi) // 2` until `hi = lo + 1`. A grid of n points needs at most
-`n.bit_length()` = ceil(log2(n + 1)) probes per unit (5 for the default 17 points, against 17
-for the whole grid). The bisection alone never sees the assumption violated (it probes above its
-last success and below its last failure only); every other trial of the unit in the cache (a
-robustness run at other magnitudes, off-grid ones included) is checked against it, and each
-violation is reported: a failure at some error with a success at a larger one.
+tolerance and at none beyond. Then the tolerance is found by bisection over the grid indices
+(`bisection`: at most 5 probes per unit for the default 17 points, against 17 for the whole
+grid). The bisection alone never sees the assumption violated (it probes above its last success
+and below its last failure only); every other trial of the unit in the cache (a robustness run at
+other magnitudes, off-grid ones included) is checked against it, and each violation is reported:
+a failure at some error with a success at a larger one.
 
 Rounds: every round submits the next missing probe of every unfinished unit to the executor at
 once (so all workers stay busy), stores each result as it comes (the cache) and resumes from the
@@ -37,74 +35,22 @@ from .._core import ParameterError
 from .cache import TrialCache
 from .executors import TrialProgress, run_trials
 from .failures import failure_location, step_names, succeeded
+from .bisection import DEFAULT_GRID, GRID_MATCH, Bisection, _grid_index, check_grid
 from .stats import RateSummary, WilcoxonResult, mcnemar_exact, quartiles, wilcoxon_signed_rank
 from ..execution.options import ControlOptions
 from ..execution.perturbation import PerturbationModel
 from .trials import (ERROR_DIRECTIONS, TABLE2_CONDITIONS, TrialFunction, TrialOptions, TrialSpec, demo_digest,
                      paired_specs, run_execution_trial)
 
-__all__ = ["DEFAULT_GRID", "DEFAULT_DIRECTIONS", "POOLED", "MAX_GRID_POINTS", "check_grid", "max_probes", "Bisection",
-           "Variant", "UnitResult", "ToleranceReport", "run_tolerance", "tolerance_report", "write_tolerance_files"]
+__all__ = ["DEFAULT_DIRECTIONS", "POOLED", "Variant", "UnitResult", "ToleranceReport", "run_tolerance",
+           "tolerance_report", "write_tolerance_files"]
 
-#: Grid of base errors [m]: 0 to 0.08 m in 5 mm steps.
-DEFAULT_GRID = tuple(round(0.005 * i, 4) for i in range(17))
 #: Across the walls, the signs apart by design: towards (+) and away from (-) the testbed.
 DEFAULT_DIRECTIONS = ("x+", "x-")
 #: What the one-point sections test every variant against (on the same set-up).
 COMPARED_WITH = ("normal", "zero", "replay")
 #: The label of the rows that pool the directions (each (seed, direction) one unit).
 POOLED = "pooled"
-#: Most points a grid may have (a typo in a START:STOP:STEP grid should not allocate millions).
-MAX_GRID_POINTS = 1000
-#: How close a cached trial's base error must be to a grid value to count as that grid point [m].
-GRID_MATCH = 1e-9
-
-
-def check_grid(grid: Sequence[float]) -> tuple[float, ...]:
-    """The grid as a tuple of floats; ParameterError unless it is strictly increasing, >= 0, finite."""
-    values = tuple(float(v) for v in grid)
-    if not values or any(not math.isfinite(v) or v < 0.0 for v in values):
-        raise ParameterError(f"the grid must be a non-empty list of finite errors >= 0 m; got {list(values)}")
-    if any(b <= a for a, b in zip(values, values[1:])):
-        raise ParameterError(f"the grid must be strictly increasing; got {list(values)}")
-    return values
-
-
-def max_probes(unknown: int) -> int:
-    """The most probes the bisection needs to resolve `unknown` grid points: ceil(log2(unknown + 1))."""
-    return int(unknown).bit_length()
-
-
-@dataclass
-class Bisection:
-    """The bisection of one unit over the indices 0..size-1 of the grid (see the module)."""
-
-    size: int  #: grid points
-    lo: int = -1  #: largest index known to insert (-1: none yet)
-    hi: int = -1  #: smallest index known to fail (size: none yet); set from size
-    probes: list = field(default_factory=list)  #: [(index, success)] in the order probed
-
-    def __post_init__(self) -> None:
-        if self.hi < 0:
-            self.hi = self.size
-
-    def next_index(self) -> int | None:
-        """The next grid index to probe; None when the tolerance is known."""
-        return None if self.hi - self.lo <= 1 else (self.lo + self.hi) // 2
-
-    def record(self, index: int, success: bool) -> None:
-        if index != self.next_index():
-            raise ParameterError(f"Bisection.record: expected the outcome at index {self.next_index()}, got {index}")
-        self.probes.append((index, bool(success)))
-        if success:
-            self.lo = index
-        else:
-            self.hi = index
-
-    @property
-    def remaining(self) -> int:
-        """The most probes still needed."""
-        return max_probes(self.hi - self.lo - 1)
 
 
 @dataclass(frozen=True)
@@ -246,13 +192,6 @@ class UnitResult:
             if above:
                 pairs.append((r_fail, max(above)))
         return pairs
-
-
-def _grid_index(grid: Sequence[float], error: float) -> int | None:
-    for index, value in enumerate(grid):
-        if abs(value - error) <= GRID_MATCH:
-            return index
-    return None
 
 
 def replay_unit(variant: Variant, seed: int, direction: str, grid: Sequence[float],
