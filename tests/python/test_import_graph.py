@@ -136,7 +136,7 @@ def test_the_perception_base_imports_no_detection_and_no_locator():
 
 #: Modules still longer than 500 lines, to be split; the test asserts exactly these, so the set
 #: only shrinks.
-LONG_MODULES = {"dlomimic.bench", "dlomimic.experiments.tolerance"}
+LONG_MODULES = {"dlomimic.bench"}
 
 
 def test_no_library_module_is_longer_than_500_lines_but_the_known_ones():

@@ -18,7 +18,8 @@ import dlomimic
 from dlomimic.experiments import ExperimentError, TrialSpec, run_robustness, run_tolerance
 from dlomimic.experiments.stats import mcnemar_exact, wilcoxon_signed_rank
 from dlomimic.experiments.bisection import DEFAULT_GRID, Bisection, max_probes
-from dlomimic.experiments.tolerance import POOLED, read_tolerance_report
+from dlomimic.experiments.tolerance import read_tolerance_report
+from dlomimic.experiments.tolerance_report import POOLED
 from dlomimic.experiments.tolerance_units import Variant
 from dlomimic.cli.text import parse_grid
 
