@@ -18,7 +18,7 @@ import dlomimic
 from dlomimic.experiments import ExperimentError, TrialSpec, run_robustness, run_tolerance
 from dlomimic.experiments.stats import mcnemar_exact, wilcoxon_signed_rank
 from dlomimic.experiments.bisection import DEFAULT_GRID, Bisection, max_probes
-from dlomimic.experiments.tolerance import read_tolerance_report
+from dlomimic.experiments.tolerance_files import read_tolerance_report
 from dlomimic.experiments.tolerance_report import POOLED
 from dlomimic.experiments.tolerance_units import Variant
 from dlomimic.cli.text import parse_grid
@@ -168,7 +168,7 @@ def test_a_non_monotone_outcome_is_reported(demo, tmp_path):
                                                     if (k + j) * 0.005 >= -1e-9]
         assert [(round(f, 9), round(s, 9)) for f, s in unit.violations] == expected, unit.seed
     assert any(unit.violations for unit in report.units)
-    from dlomimic.experiments.tolerance import format_tolerance
+    from dlomimic.experiments.tolerance_files import format_tolerance
 
     text = format_tolerance(report)
     assert "The assumption was seen violated in" in text
@@ -364,7 +364,7 @@ def test_the_target_is_not_claimed_while_the_replay_units_are_unfinished(demo, t
     """A study killed in its first round has no finished replay unit: the report says the target
     error is not determined (not that the replay inserts everywhere); with some units finished it
     says how many are not."""
-    from dlomimic.experiments.tolerance import format_tolerance
+    from dlomimic.experiments.tolerance_files import format_tolerance
 
     killed = Counting(fail_after=4)  # 2 conditions x 3 seeds x 2 signs = 12 units: the first round is cut
     with pytest.raises(ExperimentError, match="killed"):
@@ -400,7 +400,7 @@ def test_the_zero_error_trial_of_the_other_sign_checks_monotonicity(demo, tmp_pa
     """x+ and x- at 0 mm are one execution: the x- bisection's failure at 0 mm, with x+ inserting at
     15-20 mm, is reported as a violation of the x+ units' monotonicity, while their bisection (which
     never probes 0 mm) is left as it is."""
-    from dlomimic.experiments.tolerance import format_tolerance
+    from dlomimic.experiments.tolerance_files import format_tolerance
 
     report = run_tolerance(demo, tmp_path / "t", conditions=("normal",), trials=2,
                            trial_function=_inserts_only_off_zero_towards_the_testbed)
@@ -445,7 +445,7 @@ def test_a_variant_probed_at_the_target_error_alone_counts_there(demo, tmp_path)
     normal = [expected_index("normal", s, d) >= index for s in range(6) for d in DIRECTIONS]
     assert registered["mcnemar"] == mcnemar_exact([True] * 12, normal)
     assert entries["normal"]["rate"].successes == sum(normal)
-    from dlomimic.experiments.tolerance import format_tolerance
+    from dlomimic.experiments.tolerance_files import format_tolerance
     assert "normal (registered)" in format_tolerance(report).split("## The target")[1]
 
 
@@ -485,7 +485,7 @@ def test_one_point_probes_get_their_own_section_against_normal_and_zero(demo, tm
         assert swept[name] == mcnemar_exact([True] * 6, theirs)
         assert rows[name]["rate"].successes == sum(theirs)
     assert "zero" not in rows["zero"] and "normal" not in rows["normal"] and "replay" not in swept  # no replay run
-    from dlomimic.experiments.tolerance import format_tolerance
+    from dlomimic.experiments.tolerance_files import format_tolerance
 
     text = format_tolerance(report)  # tolerance-report's text on the study's grid
     assert "## At 20 mm (x-): the one-point probes" in text and "| normal (p_k=10, registered) | 6/6 = 100%" in text

@@ -224,7 +224,7 @@ def _param_items(items: list[str]) -> dict[str, float]:
 
 def _run_tolerance_report(args) -> int:
     from ..experiments.bisection import DEFAULT_GRID
-    from ..experiments.tolerance import read_tolerance_report, write_tolerance_files
+    from ..experiments.tolerance_files import read_tolerance_report, write_tolerance_files
     from ..experiments.trials import demo_digest
 
     grid = parse_grid(args.grid) if args.grid else DEFAULT_GRID

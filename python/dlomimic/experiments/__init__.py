@@ -21,7 +21,8 @@ from .stats import (GroupSummary, InsertionSummary, RateSummary, WilcoxonResult,
                     wilcoxon_signed_rank, wilson_interval)
 from .sweep import plot_sweep, resolve_grid, run_sweep
 from .table2 import format_table2, run_table2
-from .tolerance import read_tolerance_report, run_tolerance
+from .tolerance import run_tolerance
+from .tolerance_files import read_tolerance_report
 from .tolerance_report import ToleranceReport, tolerance_report
 from .trials import (ADMITTANCE_FIELDS, CONDITIONS, TABLE2_CONDITIONS, TIME_WARP_FIELDS, TrialOptions, TrialSpec,
                      admittance_params, paired_specs, run_execution_trial, time_warp)
