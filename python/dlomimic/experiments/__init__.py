@@ -7,7 +7,8 @@
 - `failures`: where a failing trial failed (one label per trial line).
 - `bisection`: the grid of errors and the bisection over it (the tolerance and generalization studies').
 - `table2`, `robustness`, `tolerance`, `sweep`: the studies (`dlomimic experiment ...`,
-  `dlomimic.cli.experiment`).
+  `dlomimic.cli.experiment`); the tolerance study's units, report and files are
+  `tolerance_units`, `tolerance_report` and `tolerance_files`.
 
 Fig. 7 and the throughput figure are drawn by `dlomimic.figures`; trials per hour are measured by
 `dlomimic.bench.measure_throughput`.

@@ -11,7 +11,7 @@ to a PNG file when given a path.
 - `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
   (`dlomimic.experiments.robustness`, `.sweep`, GroupSummary values of `.stats`);
 - `plot_tolerance`: the tolerance study's curves, one panel per direction
-  (`dlomimic.experiments.tolerance`);
+  (`dlomimic.experiments.tolerance`, a `ToleranceReport` of `.tolerance_report`);
 - `plot_generalize`: the generalization study, success against each property, one panel each
   (`dlomimic.experiments.generalize`).
 """
