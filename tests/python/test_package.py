@@ -117,6 +117,17 @@ def test_license_file_matches_the_metadata(repo_root):
     assert (repo_root / "LICENSE").read_text().startswith("MIT License\n")
 
 
+def test_every_package_of_the_tree_is_installed(repo_root):
+    """pyproject's `packages` lists every directory of python/dlomimic that holds an __init__.py
+    (a package missing there imports from a checkout but not from an installed wheel)."""
+    import tomllib
+
+    listed = tomllib.loads((repo_root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    root = repo_root / "python"
+    found = {".".join(init.parent.relative_to(root).parts) for init in (root / "dlomimic").rglob("__init__.py")}
+    assert sorted(listed) == sorted(found)
+
+
 def test_declared_dependencies_cover_the_top_level_imports(repo_root):
     """What `import dlomimic`, a Demonstration and the command import is in `dependencies`;
     OpenCV and SciPy (the executions' vision) are the `vision` extra."""
