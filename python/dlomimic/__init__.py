@@ -55,7 +55,7 @@ _LAZY = {
 #: The packages reachable as attributes after a bare `import dlomimic` (`dlomimic.simulation.Simulator`),
 #: loaded on first use.
 _SUBMODULES = ("core", "recording", "plan", "execution", "simulation", "perception", "experiments", "figures",
-               "bench", "remote", "so3")
+               "benchmarks", "remote", "so3")
 
 
 __all__ = [

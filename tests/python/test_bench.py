@@ -5,8 +5,8 @@ import sys
 import numpy as np
 
 import dlomimic
-from dlomimic.bench import core_figures
-from dlomimic.bench_numpy import NumpyHapticPrimitive
+from dlomimic.benchmarks import core_figures
+from dlomimic.benchmarks.numpy_baseline import NumpyHapticPrimitive
 
 
 def test_the_numpy_baseline_of_the_benchmark_is_the_same_maths_as_the_core():

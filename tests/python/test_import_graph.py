@@ -134,14 +134,9 @@ def test_the_perception_base_imports_no_detection_and_no_locator():
     assert "dlomimic.perception.locators" not in graph["dlomimic.perception.detection"]
 
 
-#: Modules still longer than 500 lines, to be split; the test asserts exactly these, so the set
-#: only shrinks.
-LONG_MODULES = {"dlomimic.bench"}
-
-
-def test_no_library_module_is_longer_than_500_lines_but_the_known_ones():
+def test_no_library_module_is_longer_than_500_lines():
     lengths = {name: path.read_text().count("\n") for name, path in library_modules().items()}
-    assert {name for name, lines in lengths.items() if lines > 500} == LONG_MODULES, lengths
+    assert {name: lines for name, lines in lengths.items() if lines > 500} == {}
 
 
 def test_no_import_cycle_among_library_modules():

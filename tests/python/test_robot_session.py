@@ -407,7 +407,7 @@ def test_the_example_drives_a_whole_demonstration_through_a_python_robot(demo_pa
 
 
 def test_robot_bench_figures_are_finite_measurements():
-    from dlomimic.bench import robot_figures
+    from dlomimic.benchmarks import robot_figures
 
     f = robot_figures(cycles=500, sim_cycles=100)
     # Speed is not asserted here (the benchmark prints it); the figures exist and are measurements.

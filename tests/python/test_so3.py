@@ -102,14 +102,15 @@ def test_bad_shapes_name_the_function_and_argument():
 
 
 def test_every_python_caller_uses_the_bound_module():
-    """No quaternion arithmetic of its own left in the package (bench_numpy is the NumPy baseline that
-    `dlomimic bench core` times, so it must not call the core; operator._grasp_matrix_quaternion is
-    the one documented exception, kept so that recorded demonstrations reproduce bit for bit)."""
+    """No quaternion arithmetic of its own left in the package (benchmarks/numpy_baseline is the NumPy
+    baseline that `dlomimic bench core` times, so it must not call the core;
+    operator._grasp_matrix_quaternion is the one documented exception, kept so that recorded
+    demonstrations reproduce bit for bit)."""
     from pathlib import Path
 
     package = Path(dlomimic.__file__).parent
     for path in package.rglob("*.py"):
-        if path.name in ("bench_numpy.py", "so3.py"):
+        if path.name in ("numpy_baseline.py", "so3.py"):
             continue
         text = path.read_text()
         assert "scipy.spatial.transform" not in text, path

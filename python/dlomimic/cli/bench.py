@@ -1,9 +1,9 @@
-"""`dlomimic bench NAME`: run one benchmark of `dlomimic.bench` and print its figures."""
+"""`dlomimic bench NAME`: run one benchmark of `dlomimic.benchmarks` and print its figures."""
 from __future__ import annotations
 
 import argparse
 
-from ..bench import BENCHMARKS, DEFAULT_DEMO
+from ..benchmarks import BENCHMARKS, DEFAULT_DEMO
 from ..execution.options import CONDITIONS, PERCEPTIONS
 from ..strict_json import json_text
 

@@ -315,7 +315,7 @@ def _run_fig7(args) -> int:
 
 
 def _run_benchmark(args) -> int:
-    from ..bench import measure_throughput
+    from ..benchmarks import measure_throughput
 
     figures = measure_throughput(args.demo, args.out, trials=args.trials, worker_counts=args.worker_counts,
                                  condition=args.condition, first_seed=args.seed,

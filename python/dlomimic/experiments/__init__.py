@@ -11,7 +11,7 @@
   `tolerance_units`, `tolerance_report` and `tolerance_files`.
 
 Fig. 7 and the throughput figure are drawn by `dlomimic.figures`; trials per hour are measured by
-`dlomimic.bench.measure_throughput`.
+`dlomimic.benchmarks.measure_throughput`.
 """
 from .bisection import DEFAULT_GRID
 from .cache import ExperimentError, TrialCache, TruncatedCacheWarning

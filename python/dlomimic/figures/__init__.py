@@ -5,7 +5,7 @@ to a PNG file when given a path.
 - `plot_plan`: paper Fig. 6 from a demonstration (grasp sequence and extracted states);
 - `plot_fig7`: paper Fig. 7 from recorded executions (`read_primitive_log`: what it reads,
   `dlomimic.figures.execution`);
-- `plot_benchmark`: trials per hour against the number of workers (`dlomimic.bench`);
+- `plot_benchmark`: trials per hour against the number of workers (`dlomimic.benchmarks`);
 - `plot_grasp_sequence`: the grasped intervals per arm and the force of a recording
   (`dlomimic inspect`, `dlomimic.recording.inspection`);
 - `plot_robustness`, `plot_sweep`: the robustness study and the parameter sweeps
