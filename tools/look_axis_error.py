@@ -39,7 +39,7 @@ def main() -> None:
     params = dlomimic.core.TaskRunnerParams()
     params.base_pose = simulator.base_pose()
     runner = dlomimic.core.TaskRunner(sim.SimRobot(simulator, seed=0),
-                                 dlomimic.task_plan.to_task_plan(dlomimic.extract_plan(demo)), params)
+                                 dlomimic.execution.to_task_plan(dlomimic.extract_plan(demo)), params)
     while runner.run(2000) is not dlomimic.RunReason.need_grasp_target:
         runner.clear_block()
     arm, spec = runner.pending_grasp_arm, runner.pending_grasp
