@@ -294,7 +294,7 @@ def test_execute_replay_runs_the_replay_baseline(monkeypatch, capsys):
         seen.append((demo, condition, seed, control))
         raise Stop
 
-    monkeypatch.setattr(dlomimic.execution, "execute", fake_execute)
+    monkeypatch.setattr(dlomimic.execution.simulated, "execute", fake_execute)
     for argv in (["execute", "d.h5", "--replay", "--seed", "3", "--grasp-retries", "1"], ["execute", "d.h5"]):
         with pytest.raises(Stop):
             main(argv)
