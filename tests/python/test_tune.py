@@ -13,7 +13,8 @@ import dlomimic
 from dlomimic.experiments.cache import TrialCache
 from dlomimic.experiments.stats import mcnemar_exact
 from dlomimic.experiments.trials import TrialSpec
-from dlomimic.experiments.tune import DIRECTIONS, HELDOUT_SEEDS, TRAINING_SEEDS, judge_heldout, run_tuning, unit_specs
+from dlomimic.experiments.tune import (DIRECTIONS, HELDOUT_SEEDS, TRAINING_SEEDS, format_heldout, heldout_outcomes,
+                                       heldout_specs, judge_heldout, load_study, run_tuning, unit_specs)
 
 
 
@@ -95,3 +96,79 @@ def test_a_study_of_another_demonstration_is_refused(demo_path, tmp_path):
     run_tuning(demo_path, tmp_path, budget=1, max_executions=4, trial_function=synthetic_trial, demo_sha256="0" * 64)
     with pytest.raises(dlomimic.ParameterError, match="is a study of another demonstration"):
         run_tuning(demo_path, tmp_path, budget=1, trial_function=synthetic_trial)
+
+
+def test_the_median_pruner_stops_trials_below_the_median_of_the_finished_ones(demo_path, tmp_path):
+    """A trial is pruned on partial units (fewer than the 20 training units) only when its running
+    value at that step is below the median of the complete trials' values at the same step (the
+    median rule recomputed here from study.json), never before 4 units (the warm-up)."""
+    import statistics
+
+    def graded_trial(spec: TrialSpec) -> dict:
+        """Early seeds need a large p_tau; the peak force grows with p_k: no two trials tie."""
+        p_tau, p_k = spec.options.control.warp().p_tau, spec.options.control.admittance("normal").p_k
+        ok = p_tau >= 40.0 - 3.0 * spec.seed
+        return dict(synthetic_trial(spec), constraint_2=ok, success=ok, peak_force_n=30.0 + 0.01 * p_k + spec.seed)
+
+    run_tuning(demo_path, tmp_path, budget=14, max_executions=1000, trial_function=graded_trial)
+    data = json.loads((tmp_path / "study.json").read_text())
+    complete = [t for t in data["trials"] if t["state"] == "COMPLETE"]
+    pruned = [t for t in data["trials"] if t["state"] == "PRUNED"]
+    assert pruned, [t["state"] for t in data["trials"]]
+    for trial in pruned:
+        step = max(trial["intermediate"], key=int)
+        assert 4 <= int(step) < 20 and trial["executions"] == int(step)
+        earlier = [t for t in complete if t["number"] < trial["number"]]
+        assert len(earlier) >= 4
+        assert trial["intermediate"][step] < statistics.median(t["intermediate"][step] for t in earlier)
+
+
+def test_ctrl_c_keeps_every_finished_trial_and_a_second_call_continues(demo_path, tmp_path):
+    """Ctrl-C during a trial: the KeyboardInterrupt propagates, study.json is written with the
+    trials finished before it, their units stay in trials.jsonl, and the next call continues the
+    SQLite study without executing any of them again."""
+    calls = []
+
+    def interrupted_after_50(spec):
+        calls.append(spec.key)
+        if len(calls) > 50:
+            raise KeyboardInterrupt
+        return synthetic_trial(spec)
+
+    with pytest.raises(KeyboardInterrupt):
+        run_tuning(demo_path, tmp_path, budget=10, max_executions=1000, trial_function=interrupted_after_50)
+    data = json.loads((tmp_path / "study.json").read_text())
+    finished = [t for t in data["trials"] if t["state"] in ("COMPLETE", "PRUNED")]
+    assert finished and sum(t["executions"] for t in finished) <= 50
+    lines = TrialCache(tmp_path / "trials.jsonl").records
+    assert len(lines) == 50 and set(lines) == set(calls[:50])
+    again = run_tuning(demo_path, tmp_path, budget=1, max_executions=1000,
+                       trial_function=lambda spec: synthetic_trial(spec) if spec.key not in lines else refuse(spec))
+    assert [t.number for t in again.trials if t.state.name in ("COMPLETE", "PRUNED")][:len(finished)] == \
+        [t["number"] for t in finished]
+
+
+def test_load_study_gives_optuna_the_exported_trials(demo_path, tmp_path):
+    run_tuning(demo_path, tmp_path, budget=6, max_executions=1000, trial_function=synthetic_trial)
+    data = json.loads((tmp_path / "study.json").read_text())
+    study = load_study(tmp_path / "study.json")
+    assert [(t.state.name, t.params, t.value) for t in study.trials] == \
+        [(t["state"], t["factors"], t["value"]) for t in data["trials"]]
+    assert [dict(t.intermediate_values) for t in study.trials] == \
+        [{int(k): v for k, v in t["intermediate"].items()} for t in data["trials"]]
+    assert study.best_trial.params == next(t for t in data["trials"] if t["number"] == data["best_trial"])["factors"]
+
+
+def test_heldout_outcomes_from_lines_and_a_missing_unit(demo_path, tmp_path):
+    """The held-out report from a small fixture of lines: each unit's outcome is its line's, and a
+    unit without a line is named."""
+    run_tuning(demo_path, tmp_path, budget=1, max_executions=1000, trial_function=synthetic_trial)
+    specs = heldout_specs(tmp_path / "study.json")
+    assert [len(group) for group in specs.values()] == [40, 40, 40]
+    records = [{"key": spec.key, "result": synthetic_trial(spec)} for group in specs.values() for spec in group]
+    outcomes = heldout_outcomes(tmp_path / "study.json", records)
+    assert outcomes == {name: [inserts(spec) for spec in group] for name, group in specs.items()}
+    text = format_heldout(tmp_path / "study.json", outcomes)
+    assert f"| replay | {sum(outcomes['replay'])}/40" in text
+    with pytest.raises(dlomimic.ParameterError, match=r"lack 1 of the 40 units of 'tuned' \(first: seed 10 x\+\)"):
+        heldout_outcomes(tmp_path / "study.json", records[1:])

@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import logging
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from .._core import AdmittanceParams, ParameterError, TimeWarp
 from .cache import TrialCache
@@ -38,7 +38,8 @@ from ..execution.perturbation import PerturbationModel
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["SPACE", "FORCE_PENALTY", "TRAINING_SEEDS", "HELDOUT_SEEDS", "BASE_ERROR", "DIRECTIONS", "unit_specs",
-           "run_tuning", "export_study", "judge_heldout"]
+           "run_tuning", "export_study", "load_study", "heldout_specs", "heldout_outcomes", "format_heldout",
+           "judge_heldout"]
 
 log = logging.getLogger(__name__)
 
@@ -164,27 +165,70 @@ def export_study(study, path: str | Path) -> dict:
     return data
 
 
-def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, workers: int = 1,
-                  scheduler: str | None = None, trial_function: TrialFunction = run_execution_trial,
-                  on_trial: TrialProgress | None = None, demo_sha256: str | None = None) -> str:
-    """The best trial of `study_json`, the hand-picked p_tau x2 and the replay, all registered, on
-    the held-out units (seeds 10..29 x DIRECTIONS at BASE_ERROR), paired; writes
-    `out`/heldout_trials.jsonl and `out`/heldout.md (rates, Wilson intervals, McNemar between each
-    pair) and returns the Markdown."""
+def load_study(study_json: str | Path):
+    """The study of `study_json` as an in-memory optuna Study (for `optuna.visualization`): every
+    finished trial (complete, pruned or failed) with its factors, value, intermediate values and
+    executions; a trial still running when the file was written is left out."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
     data = json.loads(Path(study_json).read_text())
+    space = {name: optuna.distributions.FloatDistribution(low, high, log=True)
+             for name, (low, high) in data["space"].items()}
+    study = optuna.create_study(study_name=data["study"], direction=data["direction"])
+    for trial in data["trials"]:
+        state = optuna.trial.TrialState[trial["state"]]
+        if not state.is_finished():
+            continue
+        study.add_trial(optuna.trial.create_trial(
+            state=state, params=trial["factors"], distributions={n: space[n] for n in trial["factors"]},
+            value=trial["value"] if state == optuna.trial.TrialState.COMPLETE else None,
+            intermediate_values={int(step): value for step, value in trial["intermediate"].items()},
+            user_attrs={"executions": trial["executions"], "successes": trial["successes"]}))
+    return study
+
+
+def _best_trial(data: Mapping[str, Any], study_json) -> Mapping[str, Any]:
     best = next((t for t in data["trials"] if t["number"] == data.get("best_trial")), None)
     if best is None:
         raise ParameterError(f"{study_json}: no finished trial to judge")
-    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    return best
+
+
+def heldout_specs(study_json: str | Path, demo: str | Path = "", demo_sha256: str | None = None
+                  ) -> dict[str, list[TrialSpec]]:
+    """The held-out units of each setting (`tuned`: the study's best trial, `p_tau x2`: the
+    hand-picked setting, `replay`), all registered, seeds HELDOUT_SEEDS x DIRECTIONS at BASE_ERROR,
+    paired by position. `demo_sha256` defaults to the study's demonstration."""
+    data = json.loads(Path(study_json).read_text())
+    best = _best_trial(data, study_json)
+    sha = data.get("demo_sha256") if demo_sha256 is None else demo_sha256
     if data.get("demo_sha256") not in (None, sha):
         raise ParameterError(f"{study_json} tuned another demonstration than {demo}")
     settings = {"tuned": ("normal", best["overrides"]), "p_tau x2": ("normal", HAND_PICKED), "replay": ("replay", None)}
-    specs = {name: unit_specs(demo, sha, HELDOUT_SEEDS, condition, overrides)
-             for name, (condition, overrides) in settings.items()}
-    interleaved = [spec for unit in zip(*specs.values()) for spec in unit]
-    records = {r["key"]: r for r in run_trials(interleaved, trial_function, cache=Path(out) / "heldout_trials.jsonl",
-                                               workers=workers, scheduler=scheduler, on_trial=on_trial)}
-    outcomes = {name: [succeeded(records[s.key]["result"]) for s in group] for name, group in specs.items()}
+    return {name: unit_specs(demo, sha, HELDOUT_SEEDS, condition, overrides)
+            for name, (condition, overrides) in settings.items()}
+
+
+def heldout_outcomes(study_json: str | Path, records: Iterable[Mapping[str, Any]]) -> dict[str, list[bool]]:
+    """Both constraints inserted, per setting and held-out unit (heldout_specs' order), from the
+    trial lines `records` (e.g. heldout_trials.jsonl's); a unit without its line is a ParameterError."""
+    by_key = {record["key"]: record for record in records}
+    outcomes = {}
+    for name, specs in heldout_specs(study_json).items():
+        missing = [spec for spec in specs if spec.key not in by_key]
+        if missing:
+            raise ParameterError(f"the held-out lines lack {len(missing)} of the {len(specs)} units of {name!r} "
+                                 f"(first: seed {missing[0].seed} {missing[0].options.perturbation.direction}); "
+                                 "run `dlomimic experiment tune-judge`")
+        outcomes[name] = [succeeded(by_key[spec.key]["result"]) for spec in specs]
+    return outcomes
+
+
+def format_heldout(study_json: str | Path, outcomes: Mapping[str, Sequence[bool]]) -> str:
+    """heldout.md: the rates with their 95% Wilson intervals and the exact McNemar test of each pair."""
+    data = json.loads(Path(study_json).read_text())
+    best = _best_trial(data, study_json)
     lines = ["# Tuned gains on held-out units", "",
              f"Seeds {HELDOUT_SEEDS[0]}..{HELDOUT_SEEDS[-1]} x the base moved {BASE_ERROR * 1000:g} mm towards and away "
              "from the testbed (x+, x-), every setting with the reference registration; the tuned setting is trial "
@@ -199,6 +243,20 @@ def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, 
         for second in names[i + 1:]:
             b, c, p = mcnemar_exact(outcomes[first], outcomes[second])
             lines.append(f"| {first} vs {second} | {b} / {c} | {p:.3g} |")
-    text = "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n"
+
+
+def judge_heldout(demo: str | Path, study_json: str | Path, out: str | Path, *, workers: int = 1,
+                  scheduler: str | None = None, trial_function: TrialFunction = run_execution_trial,
+                  on_trial: TrialProgress | None = None, demo_sha256: str | None = None) -> str:
+    """The best trial of `study_json`, the hand-picked p_tau x2 and the replay, all registered, on
+    the held-out units (seeds 10..29 x DIRECTIONS at BASE_ERROR), paired; writes
+    `out`/heldout_trials.jsonl and `out`/heldout.md (`format_heldout`) and returns the Markdown."""
+    sha = demo_digest(demo) if demo_sha256 is None else demo_sha256
+    specs = heldout_specs(study_json, demo, sha)
+    interleaved = [spec for unit in zip(*specs.values()) for spec in unit]
+    records = run_trials(interleaved, trial_function, cache=Path(out) / "heldout_trials.jsonl", workers=workers,
+                         scheduler=scheduler, on_trial=on_trial)
+    text = format_heldout(study_json, heldout_outcomes(study_json, records))
     (Path(out) / "heldout.md").write_text(text)
     return text
