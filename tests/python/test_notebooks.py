@@ -30,7 +30,7 @@ TESTS = Path(__file__).resolve().parent
 
 
 def test_there_are_notebooks():
-    assert [p.name for p in NOTEBOOKS] == ["01_reproduce_table2.ipynb", "02_parameter_study.ipynb"]
+    assert [p.name for p in NOTEBOOKS] == ["01_reproduce_table2.ipynb", "02_parameter_study.ipynb", "03_tuning.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -42,7 +42,13 @@ def test_committed_notebook_has_no_outputs(path):
             assert cell.outputs == [] and cell.execution_count is None, f"{path.name} cell {index} has outputs"
 
 
-EXPECTED_CSV = {"01_reproduce_table2": ("table2/table2.csv", 4), "02_parameter_study": ("sweep/sweep.csv", 4)}
+def _finished_trials(study_json: Path) -> int:
+    """The trials of the committed study that are finished (03_tuning writes one row for each)."""
+    return sum(t["state"] in ("COMPLETE", "PRUNED", "FAIL") for t in json.loads(study_json.read_text())["trials"])
+
+
+EXPECTED_CSV = {"01_reproduce_table2": ("table2/table2.csv", 4), "02_parameter_study": ("sweep/sweep.csv", 4),
+                "03_tuning": ("tuning_trials.csv", _finished_trials(REPO / "docs/results/tuning/study.json"))}
 
 
 @pytest.fixture(scope="module")
