@@ -75,6 +75,7 @@ def test_notebook_runs_on_the_tiny_budget(path, notebook_environment, monkeypatc
     monkeypatch.setenv("DLOMIMIC_NOTEBOOK_BUDGET", "tiny")
     monkeypatch.setenv("DLOMIMIC_NOTEBOOK_DEMO", str(root / "demo.h5"))
     monkeypatch.setenv("DLOMIMIC_NOTEBOOK_OUT", str(out))
+    monkeypatch.setenv("DLOMIMIC_NOTEBOOK_RESULTS", str(REPO / "docs/results/tuning"))  # 03_tuning: the committed study
     monkeypatch.setenv("DLOMIMIC_NOTEBOOK_TRIAL_FUNCTION", "experiment_trial_double:wall_insertion_trial")
     notebook = nbformat.read(path, as_version=4)
     NotebookClient(notebook, timeout=120, resources={"metadata": {"path": str(root)}}).execute()
