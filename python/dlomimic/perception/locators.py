@@ -73,9 +73,8 @@ class VisionLocator:
         joined by the bare tube's surface points within 8 cm of the marker (`detect_marker(...,
         tube_radius=...)`), a robust M-estimator (soft-L1 loss, gates re-set at 3 robust sigmas):
         within 0.3 deg from one frame at 2 mm of depth noise; "marker": the fit of the marker's own
-        points alone (30 mm long: a short baseline, 1-3 degrees off from one frame at 2 mm), what
-        every execution used before the tube-refined fit became the default (docs/results.md,
-        "Perception" and "Execution success against the head camera").
+        points alone (30 mm long: a short baseline, 1-3 degrees off from one frame at 2 mm; the two
+        compared in docs/results.md, "Perception" and "Execution success against the head camera").
     frames: depth images averaged per look (the robot holds still while it looks): the per-pixel
         mean of the readings of `frames` captures (holes left out), the last colour image.
     marker_width: the markers' axial length [m] (``demo.scene["marker_width"]``); when given, a

@@ -83,7 +83,7 @@ class SimCamera:
     - noise: Gaussian of std sigma(z) = ``depth_noise`` + ``noise_growth`` (z - ``noise_origin``)^2
       [m] at the true depth z [m] (noise_growth in 1/m). With ``noise_growth`` = 0 and no other
       fault, the noise is the renderer's own (`RgbdFrame.add_depth_noise`, seed s * 1000 + k), so
-      the images are those of the camera before the other faults existed;
+      the images are those of the plain Gaussian camera, bit for bit;
     - quantisation: ``depth_step`` [m] rounds z to a multiple of it (time-of-flight sensors), or
       ``disparity_step`` [1/m] rounds 1/z to a multiple of it (structured light and stereo: the
       step in z grows as z^2 disparity_step);
