@@ -172,3 +172,14 @@ def test_heldout_outcomes_from_lines_and_a_missing_unit(demo_path, tmp_path):
     assert f"| replay | {sum(outcomes['replay'])}/40" in text
     with pytest.raises(dlomimic.ParameterError, match=r"lack 1 of the 40 units of 'tuned' \(first: seed 10 x\+\)"):
         heldout_outcomes(tmp_path / "study.json", records[1:])
+
+
+def test_the_committed_lines_alone_replay_the_search_on_a_fresh_machine(demo_path, tmp_path):
+    """No study.db, only the trial lines (docs/results/tuning/trials.jsonl copied to a new OUT): the
+    seeded sampler proposes the same trials, each finds its units in the cache, and the values are
+    the same, with no execution."""
+    first = run_tuning(demo_path, tmp_path / "first", budget=4, max_executions=1000, trial_function=synthetic_trial)
+    (tmp_path / "fresh").mkdir()
+    (tmp_path / "fresh" / "trials.jsonl").write_bytes((tmp_path / "first" / "trials.jsonl").read_bytes())
+    again = run_tuning(demo_path, tmp_path / "fresh", budget=4, max_executions=1000, trial_function=refuse)
+    assert [(t.params, t.value, t.state) for t in again.trials] == [(t.params, t.value, t.state) for t in first.trials]
