@@ -182,7 +182,7 @@ def load_study(study_json: str | Path):
             continue
         study.add_trial(optuna.trial.create_trial(
             state=state, params=trial["factors"], distributions={n: space[n] for n in trial["factors"]},
-            value=trial["value"] if state == optuna.trial.TrialState.COMPLETE else None,
+            value=trial["value"],  # a pruned trial's is its last report
             intermediate_values={int(step): value for step, value in trial["intermediate"].items()},
             user_attrs={"executions": trial["executions"], "successes": trial["successes"]}))
     return study
