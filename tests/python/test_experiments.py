@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import h5py
@@ -334,6 +335,23 @@ def test_truncated_last_line_is_dropped_with_a_warning(tmp_path):
     run_trials(table, calls, cache=loaded)
     assert calls.calls == [("normal", 1)]
     assert len(TrialCache(cache)) == 2
+
+
+def test_a_read_only_cache_leaves_a_write_in_progress_alone(tmp_path):
+    """A report of a running study reads its file: the incomplete last line (a write in progress)
+    is neither loaded nor cut, and a read-only cache refuses to append."""
+    table = specs(2, conditions=("normal",))
+    cache = tmp_path / "trials.jsonl"
+    run_trials(table, wall_insertion_trial, cache=cache)
+    partial = cache.read_bytes()[:-25]
+    cache.write_bytes(partial)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        loaded = TrialCache(cache, read_only=True)
+    assert len(loaded) == 1 and cache.read_bytes() == partial
+    with pytest.raises(ExperimentError, match="read-only"):
+        loaded.append(table[1], {"constraint_1": True}, 1.0)
+    assert cache.read_bytes() == partial
 
 
 def test_corrupt_line_in_the_middle_is_an_error(tmp_path):

@@ -83,7 +83,7 @@ def _run_report(args) -> int:
     from ..experiments.generalize import generalize_report
     from ..experiments.trials import demo_digest
 
-    report = generalize_report(TrialCache(Path(args.out) / "trials.jsonl").records.values(),
+    report = generalize_report(TrialCache(Path(args.out) / "trials.jsonl", read_only=True).records.values(),
                                Demonstration.load(args.demo).scene, demo_sha256=demo_digest(args.demo),
                                properties=args.properties, variants=args.variants,
                                bisect_variants=args.bisect_variants, points=args.points, vision_axis=args.vision_axis)

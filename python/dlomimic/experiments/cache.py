@@ -63,10 +63,13 @@ def _plain(value: Any) -> Any:
 
 
 class TrialCache:
-    """Finished trials by key, backed by an append-only JSON-lines file."""
+    """Finished trials by key, backed by an append-only JSON-lines file. `read_only`: for reading
+    the lines of a file another run may be appending to (a report of a running study): an
+    incomplete last line is left alone (it may be a write in progress) instead of being cut."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, *, read_only: bool = False):
         self.path = Path(path)
+        self.read_only = read_only
         self.records: dict[str, dict] = {}
         self._load()
 
@@ -85,6 +88,8 @@ class TrialCache:
                     except ValueError:
                         record = None
                 if not (isinstance(record, dict) and "key" in record and "result" in record):
+                    if index == last and self.read_only:
+                        return
                     if index == last:
                         warnings.warn(
                             f"{self.path}: line {index + 1} is incomplete (interrupted write); dropping "
@@ -129,6 +134,8 @@ class TrialCache:
 
     def append(self, spec: TrialSpec, result: Mapping[str, Any], wall_s: float, cpu_s: float = float("nan")) -> dict:
         """Store one finished trial durably (one write, flush, fsync) and return its record."""
+        if self.read_only:
+            raise ExperimentError(f"{self.path} was opened read-only")
         line = record_line(spec, result, wall_s, cpu_s)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         append_line(self.path, line)
