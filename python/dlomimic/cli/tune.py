@@ -6,6 +6,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .._core import ParameterError
 from .options import add_executor_arguments
 from .values import positive_int, seed
 
@@ -30,6 +31,14 @@ def add_parsers(commands) -> None:
     judge.add_argument("--demo", required=True, help="the study's demonstration")
     judge.add_argument("--study", required=True, metavar="STUDY.json", help="study.json of `experiment tune`")
     judge.add_argument("--out", default="results/tuning", help="where heldout_trials.jsonl and heldout.md go")
+    judge.add_argument("--generalize", metavar="DIR",
+                       help="then run the tuned setting at the hardest fixed points of the generalization study "
+                            "whose lines are in DIR (e.g. docs/results/generalize): hardest_trials.jsonl, hardest.md")
+    judge.add_argument("--point", metavar="FIELD=VALUE", action="append", default=[],
+                       help="with --generalize: a point to run instead of the hardest ones (a scene field and a "
+                            "number or x<factor> of the demonstration's value, e.g. tube_friction=1.2); repeatable")
+    judge.add_argument("--point-trials", type=positive_int, default=10,
+                       help="with --generalize: units per point, seeds 0.. (default 10, the study's)")
     add_executor_arguments(judge)
     judge.set_defaults(func=_run_judge)
 
@@ -67,11 +76,29 @@ def _run(args) -> int:
 def _run_judge(args) -> int:
     from ..experiments.trials import load_trial_function
     from ..experiments.tune import judge_heldout
+    from ..experiments.tune_hardest import judge_hardest
     from .progress import TrialBar
 
+    if args.point and not args.generalize:
+        raise ParameterError("--point needs --generalize DIR (the study whose lines the points are compared with)")
+    points = None
+    if args.point:
+        from ..recording.demonstration import Demonstration
+        from .text import scene_overrides
+
+        points = [next(iter(scene_overrides([item], Demonstration.load(args.demo).scene).items()))
+                  for item in args.point]
+    trial_function = load_trial_function(args.trial_function)
     with TrialBar("held-out", enabled=not args.no_progress) as bar:
         text = judge_heldout(args.demo, args.study, args.out, workers=args.workers, scheduler=args.scheduler,
-                             trial_function=load_trial_function(args.trial_function), on_trial=bar)
+                             trial_function=trial_function, on_trial=bar)
     print(text)
     print(f"wrote {Path(args.out) / 'heldout.md'}, heldout_trials.jsonl")
+    if args.generalize:
+        with TrialBar("hardest points", enabled=not args.no_progress) as bar:
+            text = judge_hardest(args.demo, args.study, args.generalize, args.out, points=points,
+                                 trials=args.point_trials, workers=args.workers, scheduler=args.scheduler,
+                                 trial_function=trial_function, on_trial=bar)
+        print(text)
+        print(f"wrote {Path(args.out) / 'hardest.md'}, hardest_trials.jsonl")
     return 0

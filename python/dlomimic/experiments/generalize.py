@@ -43,7 +43,7 @@ from .stats import RateSummary, mcnemar_exact
 from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
-__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "study_specs", "bisection_spec", "run_generalize",
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "setting_spec", "study_specs", "bisection_spec", "run_generalize",
            "GeneralizeReport", "generalize_report"]
 
 log = logging.getLogger(__name__)
@@ -76,6 +76,13 @@ def variant_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, ov
     """The trial of `variant` on `seed` with the scene `overrides` (field -> absolute value), at the
     paper's base error, the vision with `vision_axis` (RunOptions.vision_axis)."""
     condition, control = VARIANTS[variant]
+    return setting_spec(demo, demo_sha256, condition, control, seed, overrides, vision_axis)
+
+
+def setting_spec(demo: str | Path, demo_sha256: str, condition: str, control: Mapping[str, Any], seed: int,
+                 overrides: Mapping[str, float], vision_axis: str = DEFAULT_AXIS) -> TrialSpec:
+    """The trial of `condition` with the ControlOptions fields `control` (a variant's, or any
+    setting's, e.g. tuned gains) on `seed` with the scene `overrides`, at the paper's base error."""
     return TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256,
                      options=TrialOptions(control=ControlOptions(**control), run=RunOptions(vision_axis=vision_axis),
                                           scene=dict(overrides)))
