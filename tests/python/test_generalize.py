@@ -51,13 +51,13 @@ def study(demo_path, tmp_path_factory):
 
 def test_each_unit_limit_is_the_last_grid_value_inside_its_window(study, demo_path):
     _, report = study
-    assert len(report.limits) == 3 * len(PROPERTIES) * 2  # seeds x properties x sides, normal only
+    assert len(report.limits) == 3 * len(PROPERTIES) * 2  # seeds x properties x sides, the best variant only
     for limit in report.limits:
         nominal = NOMINAL[limit.field]
         end = {"tube_bending_stiffness": (0.05 * nominal, 20 * nominal), "tube_mass": (0.25 * nominal, 4 * nominal),
                "tube_friction": (0.2, 1.5), "wall_gap": (0.041, 0.08)}[limit.field][limit.side == "high"]
         grid = (np.geomspace(nominal, end, 5) if PROPERTIES[limit.field].log else np.linspace(nominal, end, 5))
-        inside = [window(variant_spec("d", "", "normal", limit.seed, {} if i == 0 else {limit.field: float(f"{v:.6g}")}))
+        inside = [window(variant_spec("d", "", "best", limit.seed, {} if i == 0 else {limit.field: float(f"{v:.6g}")}))
                   for i, v in enumerate(grid)]
         last = max((i for i, ok in enumerate(inside) if ok), default=None)
         assert limit.last_success == pytest.approx(grid[last], rel=1e-5)
@@ -88,8 +88,8 @@ def test_keys_spell_the_scene_as_absolute_values(study):
     assert {k["condition"] for k in stiff} == {"replay", "zero", "normal"}
     best = [k for k in stiff if k.get("register_references")]
     assert len(best) == 3 and all(k["time_warp"] == {"p_tau": 20.0} for k in best)
-    plain = [k for k in keys if "scene" not in k]  # the bisections' demonstrated scene
-    assert plain and all(k["condition"] == "normal" for k in plain)
+    plain = [k for k in keys if "scene" not in k]  # the bisections' demonstrated scene: the best variant's
+    assert plain and all(k["condition"] == "normal" and k.get("register_references") for k in plain)
     assert len({(k["seed"], k["condition"]) for k in plain}) == len(plain) == 3
     assert {k["vision_axis"] for k in keys} == {"tube"}  # the default axis, named in every key
 
@@ -125,10 +125,10 @@ def test_the_figure_has_one_panel_per_property_with_the_rates(study):
     assert [a.get_xlabel() for a in axes] == ["tube_bending_stiffness (x demonstrated)", "tube_mass (x demonstrated)",
                                               "tube_friction", "wall_gap [m]"]
     gap = axes[3]
-    normal = [c for c in gap.containers if c.get_label() == "normal"][0].lines[0]
-    points = sorted([(r.value, r.rate.rate) for r in report.rows if (r.field, r.variant) == ("wall_gap", "normal")]
-                    + [(NOMINAL["wall_gap"], report.nominal["normal"].rate)])  # the bisections' plain trials
-    assert list(normal.get_ydata()) == [rate for _, rate in points] and len(points) == 3
+    best = [c for c in gap.containers if c.get_label() == "best"][0].lines[0]
+    points = sorted([(r.value, r.rate.rate) for r in report.rows if (r.field, r.variant) == ("wall_gap", "best")]
+                    + [(NOMINAL["wall_gap"], report.nominal["best"].rate)])  # the bisections' plain trials
+    assert list(best.get_ydata()) == [rate for _, rate in points] and len(points) == 3
 
 
 def test_bad_names_are_refused(demo_path, tmp_path):

@@ -18,15 +18,15 @@ def _names(choices, what: str):
 
 
 def _design(parser: argparse.ArgumentParser) -> None:
-    from ..experiments.generalize import PROPERTIES, VARIANTS
+    from ..experiments.generalize import BISECT_VARIANTS, PROPERTIES, VARIANTS
 
     parser.add_argument("--properties", type=_names(PROPERTIES, "properties"), default=list(PROPERTIES),
                         help=f"comma-separated scene fields to vary (default {','.join(PROPERTIES)})")
     parser.add_argument("--variants", type=_names(VARIANTS, "variants"), default=list(VARIANTS),
                         help=f"comma-separated variants at the fixed points (default {','.join(VARIANTS)}; best: "
                              "normal, registered, p_tau x2)")
-    parser.add_argument("--bisect-variants", type=_names(VARIANTS, "variants"), default=["normal"],
-                        help="comma-separated variants whose range is bisected (default normal)")
+    parser.add_argument("--bisect-variants", type=_names(VARIANTS, "variants"), default=list(BISECT_VARIANTS),
+                        help=f"comma-separated variants whose range is bisected (default {','.join(BISECT_VARIANTS)})")
     parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],
                         help="the vision's tube-axis estimate of the executions: tube (default) or marker")
     parser.add_argument("--points", type=positive_int, default=6,

@@ -43,7 +43,7 @@ from .stats import RateSummary, mcnemar_exact
 from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
-__all__ = ["Property", "PROPERTIES", "VARIANTS", "SIDES", "variant_spec", "setting_spec", "study_specs", "bisection_spec", "run_generalize",
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "BISECT_VARIANTS", "SIDES", "variant_spec", "setting_spec", "study_specs", "bisection_spec", "run_generalize",
            "GeneralizeReport", "generalize_report"]
 
 log = logging.getLogger(__name__)
@@ -61,6 +61,13 @@ VARIANTS = {
     "normal": ("normal", {}),
     "best": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}}),
 }
+
+
+#: Whose range the bisection measures by default: the best variant, the only one that inserts
+#: every unit of the demonstrated scene (10/10 on seeds 0-9; normal 5/10), so that each unit's
+#: bisection starts inside the range and finds its end (a unit failing at the demonstrated value
+#: has no range to bisect).
+BISECT_VARIANTS = ("best",)
 
 
 def _check_names(names: Sequence[str], known: Mapping, what: str) -> tuple[str, ...]:
@@ -106,7 +113,7 @@ def bisection_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, 
 
 def run_generalize(demo: str | Path, out: str | Path, *, properties: Sequence[str] = tuple(PROPERTIES),
                    variants: Sequence[str] = tuple(VARIANTS), trials: int = 10, first_seed: int = 0,
-                   bisect_variants: Sequence[str] = ("normal",), bisect_trials: int = 5, points: int = 6,
+                   bisect_variants: Sequence[str] = BISECT_VARIANTS, bisect_trials: int = 5, points: int = 6,
                    parts: Sequence[str] = ("fixed", "bisection"), workers: int = 1, scheduler: str | None = None,
                    trial_function: TrialFunction = run_execution_trial, on_trial: TrialProgress | None = None,
                    demo_sha256: str | None = None, vision_axis: str = DEFAULT_AXIS) -> "GeneralizeReport":
@@ -216,7 +223,7 @@ def _unit_free(fields: Mapping[str, Any]) -> dict:
 
 def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, Any], *, demo_sha256: str,
                       properties: Sequence[str] = tuple(PROPERTIES), variants: Sequence[str] = tuple(VARIANTS),
-                      bisect_variants: Sequence[str] = ("normal",), points: int = 6,
+                      bisect_variants: Sequence[str] = BISECT_VARIANTS, points: int = 6,
                       vision_axis: str = DEFAULT_AXIS) -> GeneralizeReport:
     """The report of the trial lines `records` (a study's trials.jsonl) of the demonstration
     `demo_sha256` whose scene is `scene`."""
