@@ -578,6 +578,10 @@ def test_fig7_from_recorded_executions(tmp_path):
         signals, recorded_log = recorded_signals(tmp_path / f"{condition}.h5")
         assert_fig7_column(figure, column, signals, recorded_log,
                            f"{condition}: first haptic primitive (right arm)")
+    with h5py.File(tmp_path / "normal.h5", "a") as f:  # a second haptic primitive: its title says so
+        f.copy("primitives/0000", "primitives/0001")
+    second = plot_fig7({"normal": tmp_path / "normal.h5"}, index=1)
+    assert cell(second, 0, 0)[0].get_title() == "normal: second haptic primitive (right arm)"
     # The zero condition's gains stay at m, d, k; normal's adapt along the error (eq. (3)).
     zero_gains = [line.get_ydata() for line in cell(figure, 4, 1)[0].get_lines()]
     assert np.all(zero_gains[0] == 600.0) and np.all(zero_gains[1] == 400.0)

@@ -147,7 +147,7 @@ def plot_fig7(records: Mapping[str, str | Path], path: str | Path | None = None,
             axis.plot(t, data[signal][:, axis_index], "-", label="actual")
             axis.set_ylabel(label)
             axis.grid(alpha=0.3)
-        axes[0, column].set_title(f"{condition}: first haptic primitive ({data['arm']} arm)")
+        axes[0, column].set_title(f"{condition}: {_ordinal(index)} haptic primitive ({data['arm']} arm)")
         axes[0, column].legend(fontsize=8)
         log = data["log"]
         tl = log["time"] - data["time"][0]
@@ -165,6 +165,10 @@ def plot_fig7(records: Mapping[str, str | Path], path: str | Path | None = None,
             _plot_energy(axes[5, column], axes[6, column], tl, log, record)
         axes[rows - 1, column].set_xlabel("time since the primitive started [s]")
     return finish(plt, figure, path, dpi=110, tight=True)
+
+
+def _ordinal(index: int) -> str:
+    return ("first", "second", "third")[index] if index < 3 else f"#{index + 1}"
 
 
 def _plot_energy(storage_axis, power_axis, t, log, record) -> None:
