@@ -148,6 +148,25 @@ def test_ctrl_c_keeps_every_finished_trial_and_a_second_call_continues(demo_path
         [t["number"] for t in finished]
 
 
+def test_a_trial_left_running_by_a_killed_process_is_marked_failed(demo_path, tmp_path, caplog):
+    """A kill (not Ctrl-C) leaves the trial RUNNING in study.db; the next call marks it FAIL, keeps
+    its executed units counted, and searches on."""
+    import optuna
+
+    run_tuning(demo_path, tmp_path, budget=1, max_executions=1000, trial_function=synthetic_trial)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    killed = optuna.load_study(study_name="gains", storage=storage).ask()  # what a killed process leaves
+    killed.set_user_attr("executions", 3)
+    with caplog.at_level("WARNING", logger="dlomimic.experiments.tune"):
+        study = run_tuning(demo_path, tmp_path, budget=1, max_executions=1000, trial_function=synthetic_trial)
+    assert [t.state.name for t in study.trials][killed.number] == "FAIL"
+    assert not [t for t in study.trials if t.state.name == "RUNNING"] and len(study.trials) == 3
+    assert f"trial {killed.number} was left running by a killed process (3 units executed)" in caplog.text
+    data = json.loads((tmp_path / "study.json").read_text())
+    assert data["trials"][killed.number]["state"] == "FAIL" and data["trials"][killed.number]["executions"] == 3
+    assert [t.state.name for t in load_study(tmp_path / "study.json").trials][killed.number] == "FAIL"
+
+
 def test_load_study_gives_optuna_the_exported_trials(demo_path, tmp_path):
     run_tuning(demo_path, tmp_path, budget=6, max_executions=1000, trial_function=synthetic_trial)
     data = json.loads((tmp_path / "study.json").read_text())

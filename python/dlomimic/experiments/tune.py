@@ -18,7 +18,8 @@ judged on held-out ones (`judge_heldout`).
   would pass it is pruned where it is.
 - **Storage**: an Optuna study in SQLite (`OUT/study.db`, resumable: a second run continues it) and
   every execution in `OUT/trials.jsonl` (the experiments' cache: an interrupted trial's finished
-  units are not executed again). Ctrl-C (`TrialsInterrupted`) keeps every finished trial.
+  units are not executed again). Ctrl-C (`TrialsInterrupted`) keeps every finished trial; a trial
+  a killed process left RUNNING is marked FAIL when the next call opens the study.
   `export_study` writes study.json: every trial's parameters, value, state, reports and executions.
 """
 from __future__ import annotations
@@ -109,6 +110,7 @@ def run_tuning(demo: str | Path, out: str | Path, *, budget: int = 40, max_execu
     if study.user_attrs.get("demo_sha256", sha) != sha:
         raise ParameterError(f"{out / 'study.db'} is a study of another demonstration; use another --out")
     study.set_user_attr("demo_sha256", sha)
+    _fail_stale_trials(study)
     chunk = max(workers, 2)
 
     def executed() -> int:
@@ -145,6 +147,18 @@ def run_tuning(demo: str | Path, out: str | Path, *, budget: int = 40, max_execu
     finally:
         export_study(study, out / "study.json")
     return study
+
+
+def _fail_stale_trials(study) -> None:
+    """Trials left RUNNING by an earlier process that was killed (a session's end, SIGKILL; Ctrl-C
+    ends its trial itself) are marked FAIL: only one process drives a study (the trial cache's
+    lock), so none of them will ever finish. Their executed units stay counted and in the cache."""
+    import optuna
+
+    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        log.warning("tuning: trial %d was left running by a killed process (%s units executed); marked FAIL",
+                    trial.number, trial.user_attrs.get("executions", 0))
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
 
 
 def export_study(study, path: str | Path) -> dict:
