@@ -61,6 +61,15 @@ def judged(demo_path, tmp_path_factory):
     out = tmp_path_factory.mktemp("hardest")
     run_generalize(demo_path, out / "generalize", trials=len(SEEDS), parts=("fixed",),
                    trial_function=lambda spec: outcome(study_window(spec)))
+    # Lines the ranking must not read: the marker-only axis and another demonstration, failing the
+    # heavy tube (mass x2) on every seed.
+    scene = dlomimic.Demonstration.load(demo_path).scene
+    heavy = {"tube_mass": PROPERTIES["tube_mass"].absolute(2.0, scene)}
+    cache = TrialCache(out / "generalize" / "trials.jsonl")
+    sha = json.loads(next(iter(cache.records.values()))["key"])["demo_sha256"]
+    for seed in SEEDS:
+        cache.append(variant_spec(demo_path, sha, "best", seed, heavy, "marker"), outcome(False), 1.0)
+        cache.append(variant_spec(demo_path, "0" * 64, "best", seed, heavy), outcome(False), 1.0)
     run_tuning(demo_path, out / "tuning", budget=2, max_executions=60, trial_function=search_trial)
     study_json = out / "tuning" / "study.json"
     text = judge_hardest(demo_path, study_json, out / "generalize", out / "tuning", trials=len(SEEDS),
@@ -112,6 +121,16 @@ def test_a_second_call_executes_nothing_and_given_points_replace_the_hardest(jud
 
 def test_bad_input_is_named(judged, demo_path, tmp_path):
     out, study_json, _ = judged
+    with pytest.raises(dlomimic.ParameterError, match="points must be distinct"):
+        judge_hardest(demo_path, study_json, out / "generalize", tmp_path, trial_function=refuse,
+                      points=[("tube_friction", 1.2), ("tube_friction", 1.2000001)])
+    with pytest.raises(dlomimic.ParameterError, match=r"on the tube axis have 0 fixed points of 'best'"):
+        judge_hardest(demo_path, study_json, out / "generalize", tmp_path, trial_function=refuse,
+                      demo_sha256="1" * 64)
+    empty = tmp_path / "study.json"
+    empty.write_text(json.dumps(dict(json.loads(study_json.read_text()), best_trial=None)))
+    with pytest.raises(dlomimic.ParameterError, match="no finished trial to judge"):
+        judge_hardest(demo_path, empty, out / "generalize", tmp_path, trial_function=refuse)
     with pytest.raises(dlomimic.ParameterError, match="does not exist"):
         judge_hardest(demo_path, study_json, tmp_path / "none", tmp_path, trial_function=refuse)
     with pytest.raises(dlomimic.ParameterError, match="points must be"):
@@ -142,3 +161,13 @@ def test_the_command_runs_the_held_out_units_then_the_points(judged, demo_path, 
     assert key == 2.5 and "| tube_bending_stiffness x10 | tuned | 1/2" in (tmp_path / "hardest.md").read_text()
     assert cli.main(argv[:argv.index("--generalize")] + argv[argv.index("--point"):]) == 2  # --point alone
     assert "--point needs --generalize" in capsys.readouterr().err
+    refused = [a if a != "test_tune_hardest:cli_trial" else "test_tune_hardest:refuse" for a in argv]
+    fresh = tmp_path / "fresh"
+    refused[refused.index(str(tmp_path))] = str(fresh)
+    for wrong, message in ((["--generalize", str(tmp_path / "none")], "does not exist"),
+                           (["--point", "tube_radius=0.02"], "--point expects FIELD=VALUE with FIELD one of")):
+        args = list(refused)
+        args[args.index(wrong[0]) + 1] = wrong[1]
+        assert cli.main(args) == 2  # before any held-out unit runs (refuse would raise)
+        assert message in capsys.readouterr().err
+    assert not fresh.exists()

@@ -33,11 +33,12 @@ def add_parsers(commands) -> None:
     judge.add_argument("--out", default="results/tuning", help="where heldout_trials.jsonl and heldout.md go")
     judge.add_argument("--generalize", metavar="DIR",
                        help="then run the tuned setting at the hardest fixed points of the generalization study "
-                            "whose lines are in DIR (e.g. docs/results/generalize): hardest_trials.jsonl, hardest.md")
+                            "whose lines are in DIR (e.g. docs/results/generalize; its default, tube-refined axis): "
+                            "hardest_trials.jsonl, hardest.md")
     judge.add_argument("--point", metavar="FIELD=VALUE", action="append", default=[],
                        help="with --generalize: a point to run instead of the hardest ones (a scene field and a "
                             "number or x<factor> of the demonstration's value, e.g. tube_friction=1.2); repeatable")
-    judge.add_argument("--point-trials", type=positive_int, default=10,
+    judge.add_argument("--point-trials", type=positive_int,
                        help="with --generalize: units per point, seeds 0.. (default 10, the study's)")
     add_executor_arguments(judge)
     judge.set_defaults(func=_run_judge)
@@ -76,18 +77,15 @@ def _run(args) -> int:
 def _run_judge(args) -> int:
     from ..experiments.trials import load_trial_function
     from ..experiments.tune import judge_heldout
-    from ..experiments.tune_hardest import judge_hardest
+    from ..experiments.tune_hardest import judge_hardest, study_points
     from .progress import TrialBar
 
-    if args.point and not args.generalize:
-        raise ParameterError("--point needs --generalize DIR (the study whose lines the points are compared with)")
-    points = None
-    if args.point:
-        from ..recording.demonstration import Demonstration
-        from .text import scene_overrides
-
-        points = [next(iter(scene_overrides([item], Demonstration.load(args.demo).scene).items()))
-                  for item in args.point]
+    for flag, given in (("--point", args.point), ("--point-trials", args.point_trials is not None)):
+        if given and not args.generalize:
+            raise ParameterError(f"{flag} needs --generalize DIR (the study whose lines the points are compared with)")
+    points = _points(args.point, args.demo) if args.point else None
+    if args.generalize:
+        study_points(args.demo, args.generalize, points)  # its lines and points are checked before anything runs
     trial_function = load_trial_function(args.trial_function)
     with TrialBar("held-out", enabled=not args.no_progress) as bar:
         text = judge_heldout(args.demo, args.study, args.out, workers=args.workers, scheduler=args.scheduler,
@@ -97,8 +95,27 @@ def _run_judge(args) -> int:
     if args.generalize:
         with TrialBar("hardest points", enabled=not args.no_progress) as bar:
             text = judge_hardest(args.demo, args.study, args.generalize, args.out, points=points,
-                                 trials=args.point_trials, workers=args.workers, scheduler=args.scheduler,
+                                 trials=args.point_trials or 10, workers=args.workers, scheduler=args.scheduler,
                                  trial_function=trial_function, on_trial=bar)
         print(text)
         print(f"wrote {Path(args.out) / 'hardest.md'}, hardest_trials.jsonl")
     return 0
+
+
+def _points(items, demo) -> list[tuple[str, float]]:
+    """--point FIELD=VALUE items: a property of the generalization study and a number or
+    x<factor> of the demonstration's value."""
+    from ..experiments.generalize_properties import PROPERTIES
+    from ..recording.demonstration import Demonstration
+    from .text import scaled_value
+
+    scene = Demonstration.load(demo).scene
+    points = []
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or name not in PROPERTIES:
+            raise ParameterError(f"--point expects FIELD=VALUE with FIELD one of {', '.join(PROPERTIES)} "
+                                 f"(e.g. tube_friction=1.2 or tube_bending_stiffness=x10); got {item!r}")
+        points.append((name, scaled_value(name, text, float(scene[name]))))
+    return points

@@ -43,8 +43,8 @@ from .stats import RateSummary, mcnemar_exact
 from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
-__all__ = ["Property", "PROPERTIES", "VARIANTS", "BISECT_VARIANTS", "SIDES", "variant_spec", "setting_spec", "study_specs", "bisection_spec", "run_generalize",
-           "GeneralizeReport", "generalize_report"]
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "BISECT_VARIANTS", "SIDES", "variant_spec", "setting_spec",
+           "study_specs", "bisection_spec", "run_generalize", "GeneralizeReport", "generalize_report"]
 
 log = logging.getLogger(__name__)
 

@@ -39,8 +39,8 @@ from ..execution.perturbation import PerturbationModel
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
 __all__ = ["SPACE", "FORCE_PENALTY", "TRAINING_SEEDS", "HELDOUT_SEEDS", "BASE_ERROR", "DIRECTIONS", "unit_specs",
-           "run_tuning", "export_study", "load_study", "heldout_specs", "heldout_outcomes", "format_heldout",
-           "judge_heldout"]
+           "run_tuning", "export_study", "load_study", "best_trial", "tuned_control", "heldout_specs",
+           "heldout_outcomes", "format_heldout", "judge_heldout"]
 
 log = logging.getLogger(__name__)
 
@@ -74,7 +74,7 @@ def unit_specs(demo: str | Path, demo_sha256: str, seeds: Sequence[int], conditi
                overrides: Mapping[str, Mapping[str, float]] | None = None) -> list[TrialSpec]:
     """The registered trials of `condition` with `overrides` (ControlOptions' params / time_warp, by
     name) on the units seeds x DIRECTIONS at BASE_ERROR, seed-major."""
-    control = ControlOptions(register_references=True, **{k: v for k, v in dict(overrides or {}).items() if v})
+    control = ControlOptions(**_registered(overrides))
     return [TrialSpec(demo=str(demo), condition=condition, seed=seed, demo_sha256=demo_sha256,
                       options=TrialOptions(perturbation=PerturbationModel(base_error=BASE_ERROR, direction=direction),
                                            control=control))
@@ -202,11 +202,28 @@ def load_study(study_json: str | Path):
     return study
 
 
-def _best_trial(data: Mapping[str, Any], study_json) -> Mapping[str, Any]:
+def best_trial(study_json: str | Path, demo_sha256: str | None = None) -> dict[str, Any]:
+    """The best trial's entry of `study_json` (number, factors, overrides, value, ...); a study
+    with no complete trial, or of another demonstration than `demo_sha256` (when given), is a
+    ParameterError."""
+    data = json.loads(Path(study_json).read_text())
+    if demo_sha256 is not None and data.get("demo_sha256") not in (None, demo_sha256):
+        raise ParameterError(f"{study_json} tuned another demonstration (sha256 {str(data['demo_sha256'])[:8]}...) "
+                             f"than the one given ({demo_sha256[:8]}...)")
     best = next((t for t in data["trials"] if t["number"] == data.get("best_trial")), None)
     if best is None:
         raise ParameterError(f"{study_json}: no finished trial to judge")
     return best
+
+
+def tuned_control(study_json: str | Path, demo_sha256: str | None = None) -> dict[str, Any]:
+    """The ControlOptions fields of the study's best trial: its params and time_warp, registered
+    like every execution of the search (`unit_specs`)."""
+    return _registered(best_trial(study_json, demo_sha256)["overrides"])
+
+
+def _registered(overrides: Mapping[str, Mapping[str, float]] | None) -> dict[str, Any]:
+    return {"register_references": True, **{k: v for k, v in dict(overrides or {}).items() if v}}
 
 
 def heldout_specs(study_json: str | Path, demo: str | Path = "", demo_sha256: str | None = None
@@ -214,11 +231,8 @@ def heldout_specs(study_json: str | Path, demo: str | Path = "", demo_sha256: st
     """The held-out units of each setting (`tuned`: the study's best trial, `p_tau x2`: the
     hand-picked setting, `replay`), all registered, seeds HELDOUT_SEEDS x DIRECTIONS at BASE_ERROR,
     paired by position. `demo_sha256` defaults to the study's demonstration."""
-    data = json.loads(Path(study_json).read_text())
-    best = _best_trial(data, study_json)
-    sha = data.get("demo_sha256") if demo_sha256 is None else demo_sha256
-    if data.get("demo_sha256") not in (None, sha):
-        raise ParameterError(f"{study_json} tuned another demonstration than {demo}")
+    best = best_trial(study_json, demo_sha256)
+    sha = json.loads(Path(study_json).read_text()).get("demo_sha256") if demo_sha256 is None else demo_sha256
     settings = {"tuned": ("normal", best["overrides"]), "p_tau x2": ("normal", HAND_PICKED), "replay": ("replay", None)}
     return {name: unit_specs(demo, sha, HELDOUT_SEEDS, condition, overrides)
             for name, (condition, overrides) in settings.items()}
@@ -241,8 +255,7 @@ def heldout_outcomes(study_json: str | Path, records: Iterable[Mapping[str, Any]
 
 def format_heldout(study_json: str | Path, outcomes: Mapping[str, Sequence[bool]]) -> str:
     """heldout.md: the rates with their 95% Wilson intervals and the exact McNemar test of each pair."""
-    data = json.loads(Path(study_json).read_text())
-    best = _best_trial(data, study_json)
+    best = best_trial(study_json)
     lines = ["# Tuned gains on held-out units", "",
              f"Seeds {HELDOUT_SEEDS[0]}..{HELDOUT_SEEDS[-1]} x the base moved {BASE_ERROR * 1000:g} mm towards and away "
              "from the testbed (x+, x-), every setting with the reference registration; the tuned setting is trial "
