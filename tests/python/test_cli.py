@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from child_signals import default_sigint
 from dlomimic.cli.values import SEED_MAX
 from dlomimic.strict_json import json_safe, json_text
 
@@ -248,7 +249,7 @@ def _interrupt_recording(tmp_path, *extra):
     target = tmp_path / "demo.h5"
     partial = tmp_path / "demo.partial.h5"
     process = subprocess.Popen([*DLOMIMIC, "demo", "record", "--quiet", "--out", str(target), *extra],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not (partial.exists() and partial.stat().st_size > 2_000_000):
         time.sleep(0.2)

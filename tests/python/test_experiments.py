@@ -22,6 +22,7 @@ import pytest
 import scipy.stats
 
 import dlomimic
+from child_signals import default_sigint
 from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, TruncatedCacheWarning,
                                   admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
@@ -366,7 +367,8 @@ def test_corrupt_line_in_the_middle_is_an_error(tmp_path):
 def _cli(*args, env=None, **kwargs):
     env = env or dict(os.environ, PYTHONPATH=str(TESTS))
     return subprocess.Popen([sys.executable, "-m", "dlomimic.cli", "experiment", *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint,
+                            **kwargs)
 
 
 def test_cli_table2_survives_a_kill_and_resumes(tmp_path):
