@@ -26,6 +26,7 @@ from child_signals import default_sigint
 from dlomimic.experiments import (ExperimentError, TrialCache, TrialSpec, TruncatedCacheWarning,
                                   admittance_params, paired_specs, resolve_grid, run_robustness, run_sweep,
                                   run_table2, run_trials, summarize, time_warp, wilson_interval)
+from dlomimic.experiments.cache import record_line
 from dlomimic.experiments.stats import mcnemar_exact, quartiles, wilcoxon_signed_rank
 from dlomimic.figures import plot_fig7, read_primitive_log
 from dlomimic.cli.text import scaled_value as resolve_value
@@ -353,6 +354,29 @@ def test_a_read_only_cache_leaves_a_write_in_progress_alone(tmp_path):
     with pytest.raises(ExperimentError, match="read-only"):
         loaded.append(table[1], {"constraint_1": True}, 1.0)
     assert cache.read_bytes() == partial
+
+
+def test_a_cache_past_its_part_size_continues_in_the_next_part(tmp_path):
+    """Lines that would take a file past `part_bytes` start trials.2.jsonl, trials.3.jsonl ...; the
+    cache reads every part, no part exceeds the limit (unless one line alone does), a torn last
+    line is cut in the last part only, and a bad line in an earlier part is an error."""
+    table = specs(6, conditions=("normal",))
+    cache = tmp_path / "trials.jsonl"
+    line = len(record_line(table[0], wall_insertion_trial(table[0]), 1.0))
+    small = TrialCache(cache, part_bytes=int(2.5 * line))
+    run_trials(table, wall_insertion_trial, cache=small)
+    parts = small.parts()
+    assert [p.name for p in parts] == ["trials.jsonl", "trials.2.jsonl", "trials.3.jsonl"]
+    assert all(p.stat().st_size <= 2.5 * line for p in parts)
+    assert [len(p.read_text().splitlines()) for p in parts] == [2, 2, 2]
+    assert set(TrialCache(cache).records) == {s.key for s in table}
+    whole = parts[-1].read_bytes()
+    parts[-1].write_bytes(whole[:-25])
+    with pytest.warns(TruncatedCacheWarning, match=r"trials\.3\.jsonl: line 2 is incomplete"):
+        assert len(TrialCache(cache)) == 5
+    parts[0].write_bytes(parts[0].read_bytes()[:-25])
+    with pytest.raises(ExperimentError, match=r"trials\.jsonl: line 2 is not a trial record"):
+        TrialCache(cache)
 
 
 def test_corrupt_line_in_the_middle_is_an_error(tmp_path):

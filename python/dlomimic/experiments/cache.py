@@ -7,6 +7,11 @@ Only the process that schedules the trials writes it; each line goes out in one 
 write leaves at most a truncated LAST line: `TrialCache` detects it (not valid JSON or no final
 newline), warns, and cuts the file back to the last complete line before appending again. A bad
 line anywhere else is not a kill's signature and raises `ExperimentError`.
+
+A file stops growing at `PART_BYTES`: the line that would take it past goes into the next part
+(`trials.2.jsonl`, `trials.3.jsonl`, ...), and the cache reads every part in order, so a long
+study's committed lines stay under the repository's 2 MiB per file. Only the last part is
+appended to, so only its last line can be torn.
 """
 from __future__ import annotations
 
@@ -21,7 +26,7 @@ from typing import Any, Mapping
 from .._core import Error
 from .trials import TrialSpec
 
-__all__ = ["ExperimentError", "TruncatedCacheWarning", "TrialCache", "TrialRecord", "record_line"]
+__all__ = ["ExperimentError", "TruncatedCacheWarning", "PART_BYTES", "TrialCache", "TrialRecord", "record_line"]
 
 
 class ExperimentError(Error, RuntimeError):
@@ -62,22 +67,38 @@ def _plain(value: Any) -> Any:
     raise TypeError(f"trial result field of type {type(value).__name__} is not JSON-serialisable: {value!r}")
 
 
-class TrialCache:
-    """Finished trials by key, backed by an append-only JSON-lines file. `read_only`: for reading
-    the lines of a file another run may be appending to (a report of a running study): an
-    incomplete last line is left alone (it may be a write in progress) instead of being cut."""
+#: The size a cache file may reach [bytes] before the next line starts a new part.
+PART_BYTES = 1_800_000
 
-    def __init__(self, path: str | Path, *, read_only: bool = False):
+
+class TrialCache:
+    """Finished trials by key, backed by an append-only JSON-lines file (and its parts, see the
+    module). `read_only`: for reading the lines of a file another run may be appending to (a report
+    of a running study): an incomplete last line is left alone (it may be a write in progress)
+    instead of being cut."""
+
+    def __init__(self, path: str | Path, *, read_only: bool = False, part_bytes: int = PART_BYTES):
         self.path = Path(path)
         self.read_only = read_only
+        self.part_bytes = part_bytes
         self.records: dict[str, dict] = {}
-        self._load()
+        parts = self.parts()
+        for part in parts:
+            self._load(part, last=part == parts[-1])
 
-    def _load(self) -> None:
-        if not self.path.exists():
-            return
-        lines = self.path.read_bytes().splitlines(keepends=True)
-        last = max((i for i, line in enumerate(lines) if line.strip()), default=-1)
+    def parts(self) -> list[Path]:
+        """The files holding the lines, in order: `path`, then `<stem>.2<suffix>`, ... while they exist."""
+        parts = [self.path] if self.path.exists() else []
+        while parts and (part := self._part(len(parts) + 1)).exists():
+            parts.append(part)
+        return parts
+
+    def _part(self, number: int) -> Path:
+        return self.path if number == 1 else self.path.with_name(f"{self.path.stem}.{number}{self.path.suffix}")
+
+    def _load(self, path: Path, last: bool) -> None:
+        lines = path.read_bytes().splitlines(keepends=True)
+        final = max((i for i, line in enumerate(lines) if line.strip()), default=-1) if last else -1
         good_end = 0  # byte offset just after the last good line
         for index, line in enumerate(lines):
             if line.strip():
@@ -88,20 +109,20 @@ class TrialCache:
                     except ValueError:
                         record = None
                 if not (isinstance(record, dict) and "key" in record and "result" in record):
-                    if index == last and self.read_only:
+                    if index == final and self.read_only:
                         return
-                    if index == last:
+                    if index == final:
                         warnings.warn(
-                            f"{self.path}: line {index + 1} is incomplete (interrupted write); dropping "
+                            f"{path}: line {index + 1} is incomplete (interrupted write); dropping "
                             f"it ({len(line)} bytes) and re-running that trial",
                             TruncatedCacheWarning, stacklevel=3)
-                        with open(self.path, "r+b") as stream:
+                        with open(path, "r+b") as stream:
                             stream.truncate(good_end)
                             stream.flush()
                             os.fsync(stream.fileno())
                         return
                     raise ExperimentError(
-                        f"{self.path}: line {index + 1} is not a trial record (corrupt file?): {line[:80]!r}")
+                        f"{path}: line {index + 1} is not a trial record (corrupt file?): {line[:80]!r}")
                 self.records[record["key"]] = TrialRecord(record)
             good_end += len(line)
 
@@ -138,7 +159,12 @@ class TrialCache:
             raise ExperimentError(f"{self.path} was opened read-only")
         line = record_line(spec, result, wall_s, cpu_s)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        append_line(self.path, line)
+        parts = self.parts() or [self.path]
+        target = parts[-1]
+        size = target.stat().st_size if target.exists() else 0
+        if 0 < size and size + len(line) > self.part_bytes:
+            target = self._part(len(parts) + 1)
+        append_line(target, line)
         record = TrialRecord(json.loads(line))
         self.records[record["key"]] = record
         return record
