@@ -196,6 +196,20 @@ def test_every_image_the_docs_show_is_in_git(repo_root):
         assert (repo_root / path).read_bytes()[:4] == b"\x89PNG", path
 
 
+def test_no_tracked_file_is_over_2_mib(repo_root):
+    """The repository's limit per file: long studies' trial lines go into parts
+    (`dlomimic.experiments.cache.PART_BYTES`), which stay under it."""
+    from dlomimic.experiments.cache import PART_BYTES
+
+    tracked = subprocess.run(["git", "ls-files", "-z"], cwd=repo_root, capture_output=True, text=True)
+    if tracked.returncode != 0:
+        pytest.skip("not a git checkout")
+    assert PART_BYTES < 2 * 1024 * 1024
+    sizes = {name: (repo_root / name).stat().st_size for name in tracked.stdout.split("\0")
+             if name and (repo_root / name).is_file()}
+    assert not {name: size for name, size in sizes.items() if size > 2 * 1024 * 1024}
+
+
 def _readme_python_tour(repo_root) -> str:
     """The code of the README's "The Python API in 20 lines"."""
     text = (repo_root / "README.md").read_text()
