@@ -35,12 +35,30 @@ py::dict haptic_log_dict(const HapticPrimitive& primitive) {
 }
 
 void bind_haptic_primitive(py::module_& m) {
+  py::class_<SettleParams> settle(
+      m, "SettleParams",
+      "The settle phase at the end of a haptic primitive (beyond the paper; enabled False: the "
+      "paper's primitive): once the reference has ended, b' = gain e (|b| <= max_force) is added to "
+      "the wrench reference until |e| < tolerance or duration has passed (docs/control.md).");
+  settle.def(py::init<>())
+      .def_readwrite("enabled", &SettleParams::enabled, "settle (False: the paper's primitive)")
+      .def_readwrite("gain", &SettleParams::gain, "b' per metre of error [N/(m s)]")
+      .def_readwrite("max_force", &SettleParams::max_force, "bound on |b| [N]")
+      .def_readwrite("tolerance", &SettleParams::tolerance, "settled once |e| is below [m]")
+      .def_readwrite("duration", &SettleParams::duration, "at most this long after the reference's end [s]")
+      .def(
+          "validate", [](const SettleParams& p) { p.validate("SettleParams"); },
+          "ParameterError naming the field unless gain, max_force, tolerance, duration are > 0");
+  settle.def("__copy__", [](const SettleParams& self) { return SettleParams(self); })
+      .def("__deepcopy__", [](const SettleParams& self, py::dict) { return SettleParams(self); },
+           py::arg("memo"));
+
   py::class_<HapticPrimitive>(m, "HapticPrimitive",
                               "The haptic control primitive: a reference tracked by the variable "
                               "admittance with the time-warped index tau (Sec. III-A).")
-      .def(py::init<Trajectory, const AdmittanceParams&, const TimeWarp&, std::size_t>(),
+      .def(py::init<Trajectory, const AdmittanceParams&, const TimeWarp&, std::size_t, const SettleParams&>(),
            py::arg("trajectory"), py::arg("params"), py::arg("time_warp"),
-           py::arg("log_capacity") = 0)
+           py::arg("log_capacity") = 0, py::arg("settle") = SettleParams())
       .def(
           "reset",
           [](HapticPrimitive& self, const Array& pose, const std::optional<Array>& twist) {
@@ -80,7 +98,14 @@ void bind_haptic_primitive(py::module_& m) {
           },
           "(3,) every reference position moves by this [m] from the next step (kept by reset)")
       .def_property_readonly("tau", &HapticPrimitive::tau, "index into the reference [samples]")
-      .def_property_readonly("finished", &HapticPrimitive::finished)
+      .def_property_readonly("finished", &HapticPrimitive::finished,
+                             "the reference is done and, with the settle phase, the phase has ended")
+      .def_property_readonly("reference_done", &HapticPrimitive::reference_done,
+                             "tau has reached the last sample of the reference")
+      .def_property_readonly("settle_force", [](const HapticPrimitive& self) -> Vector3 { return self.settle_force(); },
+                             "(3,) the settle phase's wrench offset b [N] (zero before the phase)")
+      .def_property_readonly("settle_time", &HapticPrimitive::settle_time, "time spent settling [s]")
+      .def_property_readonly("settle", [](const HapticPrimitive& self) { return self.settle(); })
       .def_property_readonly("time", &HapticPrimitive::time, "time since reset [s]")
       .def_property_readonly("pose_d", copy_of(&HapticPrimitive::pose_d), "reference pose (7,) of the last step")
       .def_property_readonly("wrench_d", copy_of(&HapticPrimitive::wrench_d),

@@ -248,6 +248,9 @@ void bind_task_runner(py::module_& m) {
                      "reference registration: every Manipulate reference position moves by the x, y of "
                      "the plan's first grasp's offset, vision-based - demonstrated grasp position "
                      "(False: the paper's references as demonstrated)")
+      .def_readwrite("settle", &TaskRunnerParams::settle,
+                     "SettleParams: every Manipulate's settle phase after its reference (enabled "
+                     "False: the paper's primitive)")
       .def("validate", &TaskRunnerParams::validate);
 
 

@@ -98,3 +98,38 @@ TEST(HapticPrimitive, AReferenceOffsetMovesTheWholeResponseByItsTranslation) {
   EXPECT_EQ(moved.set_reference_offset(Vector3(NAN, 0, 0)), Status::InvalidInput);
   EXPECT_TRUE(moved.reference_offset().isApprox(o));  // unchanged
 }
+
+// The settle phase against a constant external force F along z, the zero condition (K = k): the
+// paper's primitive rests F / k from its final set-point; settling, the hand ends within the
+// tolerance of it, or, with F beyond max_force, (F - max_force) / k from it (eq. 1 at rest).
+TEST(HapticPrimitive, TheSettlePhaseRemovesTheStaticErrorUpToMaxForce) {
+  const AdmittanceParams zero = AdmittanceParams::paper("zero");
+  Vector6 wrench = Vector6::Zero();
+  const auto rest = [&](const SettleParams& settle, double force) {
+    HapticPrimitive primitive(line(3000), zero, TimeWarp{}, 0, settle);
+    wrench[2] = force;
+    Vector7 cmd;
+    for (int k = 0; k < 60000; ++k) primitive.step(wrench, 1e-3, cmd);
+    EXPECT_TRUE(primitive.finished());
+    return cmd[2] - primitive.trajectory().poses()(2999, 2);
+  };
+  SettleParams settle;
+  EXPECT_NEAR(rest(settle, 4.0), 4.0 / 400.0, 1e-5);  // off: the paper's primitive
+  settle.enabled = true;
+  EXPECT_LT(std::abs(rest(settle, 4.0)), settle.tolerance);
+  settle.max_force = 2.0;
+  settle.duration = 50.0;
+  EXPECT_NEAR(rest(settle, 6.0), (6.0 - 2.0) / 400.0, 1e-5);
+}
+
+TEST(HapticPrimitive, BadSettleParamsThrowNamingTheField) {
+  SettleParams settle;
+  settle.max_force = -1.0;
+  EXPECT_THROW(HapticPrimitive(line(10), AdmittanceParams{}, TimeWarp{}, 0, settle), ParameterError);
+  try {
+    settle.validate("TaskRunnerParams.settle");
+    FAIL() << "no ParameterError";
+  } catch (const ParameterError& e) {
+    EXPECT_STREQ(e.what(), "TaskRunnerParams.settle.max_force must be finite and > 0 N, got -1");
+  }
+}

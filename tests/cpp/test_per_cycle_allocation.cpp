@@ -30,6 +30,27 @@ TEST(PerCycleAllocation, CountsAllocations) {  // the counter itself works
   EXPECT_GE(counter.count(), 1);
 }
 
+TEST(PerCycleAllocation, TheSettlePhaseNeverAllocates) {
+  SettleParams settle;
+  settle.enabled = true;
+  settle.duration = 1.0;
+  HapticPrimitive primitive(moving_reference(300), AdmittanceParams::paper("normal"), TimeWarp{}, 0, settle);
+  Vector7 start = primitive.trajectory().poses().row(0).transpose();
+  Vector6 wrench = Vector6::Zero();
+  wrench[2] = 8.0;  // keeps the hand 20 mm short: the phase runs its whole second
+  Vector7 cmd;
+  long count = 0;
+  {
+    CountAllocations counter;
+    ASSERT_EQ(primitive.reset(start), Status::Ok);
+    for (int k = 0; k < 3000; ++k) primitive.step(wrench, 1e-3, cmd);
+    count = counter.count();
+  }
+  EXPECT_TRUE(primitive.finished());
+  EXPECT_GT(primitive.settle_time(), 0.5);
+  EXPECT_EQ(count, 0);
+}
+
 TEST(PerCycleAllocation, HapticPrimitiveAndItsPartsNeverAllocate) {
   for (const char* form : {"paper", "tracking"}) {
     AdmittanceParams params = AdmittanceParams::paper("high");

@@ -167,6 +167,17 @@ def test_a_band_that_starts_with_a_minus_sign_is_a_value_not_an_option():
         assert args.internal_force_band == (-25.0, 10.0)
 
 
+def test_settle_reaches_the_control_options_of_execute_and_the_experiments():
+    from dlomimic.cli import build_parser
+    from dlomimic.cli.options import control_options
+
+    parser = build_parser()
+    assert control_options(parser.parse_args(["execute", "x.h5", "--settle"])).settle is True
+    assert control_options(parser.parse_args(["execute", "x.h5"])).settle is None  # the runner's own: off
+    args = parser.parse_args(["experiment", "robustness", "--demo", "d.h5", "--settle"])
+    assert control_options(args).runner_params_for("normal").settle.enabled
+
+
 @pytest.mark.parametrize("setting, text", [
     ("tube_mass=abc", 'dlomimic scene: SceneParams.tube_mass must be a finite number, got "abc"'),
     ("tube_segments=2.5", "dlomimic scene: SceneParams.tube_segments must be an integer, got 2.5"),

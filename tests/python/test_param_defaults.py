@@ -51,6 +51,9 @@ DOCUMENTED = {
     # docs/execution.md, the internal-force band's table.
     "InternalForceBand": ("execution/internal_force_regulator.hpp", {
         "enabled": False, "lower": -10.0, "upper": 10.0, "gain": 0.005, "max_offset": 0.10, "max_speed": 0.10}),
+    # docs/control.md, the settle phase's table (beyond the paper: off).
+    "SettleParams": ("control/haptic_primitive.hpp", {
+        "enabled": False, "gain": 100.0, "max_force": 20.0, "tolerance": 0.005, "duration": 10.0}),
     "DifferentialIkParams": ("robot/differential_ik.hpp", {
         "damping_max": 0.05, "singular_threshold": 0.08, "posture_gain": 2.0, "limit_margin": 0.17,
         "limit_gain": 10.0}),
@@ -69,7 +72,7 @@ DOCUMENTED = {
         "grasp_retries": 0,  # the paper's single try
         "retry_backoff": 0.05,  # docs/execution.md: "default 0.05 m, base +z"
         "internal_force_band": "InternalForceBand", "register_references": False,
-        "base_pose": [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]}),
+        "settle": "SettleParams", "base_pose": [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]}),
     "SegmentationParams": ("planning/segmentation.hpp", {"min_duration": 0.2, "speed_threshold": 0.02}),
     # docs/demonstrations.md: "M_v 3 kg, D_v 60 Ns/m, 0.03 Nms^2, 1.5 Nms; M_s 1 kg, D_s 300 Ns/m,
     # K_s 2000 N/m; 0.01, 3 Nms, 20 Nm/rad".

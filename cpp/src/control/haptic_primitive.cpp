@@ -3,14 +3,27 @@
 #include <chrono>
 #include <cmath>
 
+#include "validate.hpp"
+
 namespace dlomimic {
 
+void SettleParams::validate(const char* owner) const {
+  const std::string o(owner);
+  require::positive(o + ".gain", gain, " N/(m s)");
+  require::positive(o + ".max_force", max_force, " N");
+  require::positive(o + ".tolerance", tolerance, " m");
+  require::positive(o + ".duration", duration, " s");
+}
+
 HapticPrimitive::HapticPrimitive(Trajectory trajectory, const AdmittanceParams& params,
-                                 const TimeWarp& time_warp, std::size_t log_capacity)
-    : trajectory_(std::move(trajectory)), admittance_(params), time_warp_(time_warp) {
+                                 const TimeWarp& time_warp, std::size_t log_capacity,
+                                 const SettleParams& settle)
+    : trajectory_(std::move(trajectory)), admittance_(params), time_warp_(time_warp), settle_(settle) {
+  settle_.validate("SettleParams");
   if (log_capacity == 0) {
     log_capacity = static_cast<std::size_t>(
                        std::ceil(trajectory_.last_index() / time_warp_.delta_tau_min())) + 1;
+    if (settle_.enabled) log_capacity += static_cast<std::size_t>(std::ceil(settle_.duration / trajectory_.dt()));
   }
   log_.resize(static_cast<Eigen::Index>(log_capacity), kLogColumns);
   log_.setZero();
@@ -27,6 +40,9 @@ Status HapticPrimitive::reset(const Vector7& pose, const Vector6& twist) {
   log_size_ = 0;
   log_dropped_ = 0;
   time_ = 0.0;
+  settle_force_.setZero();
+  settle_time_ = 0.0;
+  settled_ = false;
   sample_reference(0.0, pose_d_, wrench_d_);
   fault_ = "";
   return Status::Ok;
@@ -58,6 +74,14 @@ Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd
   Vector7 pose_d;
   Vector6 wrench_d;
   sample_reference(time_warp_.tau(), pose_d, wrench_d);  // tau is finite by construction
+  const bool settling = settle_.enabled && reference_done() && !settled_;
+  if (settling) {
+    // b' = gain e with the error of the last step (the admittance's, at its start), |b| bounded.
+    settle_force_ += dt * settle_.gain * admittance_.error().head<3>();
+    const double norm = settle_force_.norm();
+    if (norm > settle_.max_force) settle_force_ *= settle_.max_force / norm;
+  }
+  wrench_d.head<3>() += settle_force_;  // zero unless settling or settled
   const Status status = admittance_.step(pose_d, wrench_d, wrench, dt, pose_cmd);
   if (status != Status::Ok) {
     fault_ = admittance_.fault();
@@ -70,6 +94,10 @@ Status HapticPrimitive::step(const Vector6& wrench, double dt, Vector7& pose_cmd
   const AdaptedGains& gains = admittance_.gains();
   // eq. (4) per cycle of the trajectory's period; scaled when the control period differs.
   time_warp_.advance(gains.e_norm, dt / trajectory_.dt());
+  if (settling) {
+    settle_time_ += dt;
+    settled_ = gains.e_norm < settle_.tolerance || settle_time_ >= settle_.duration;
+  }
   if (log_size_ < static_cast<std::size_t>(log_.rows())) {
     auto row = log_.row(static_cast<Eigen::Index>(log_size_++));
     row[kTime] = time_;

@@ -44,6 +44,7 @@ void TaskRunnerParams::validate() const {
   require::that(grasp_retries >= 0, "TaskRunnerParams.grasp_retries", grasp_retries, ">= 0");
   require::non_negative("TaskRunnerParams.retry_backoff", retry_backoff, " m");
   internal_force_band.validate("TaskRunnerParams.internal_force_band");
+  settle.validate("TaskRunnerParams.settle");
   if (!base_pose.allFinite() || std::abs(base_pose.tail<4>().norm() - 1.0) > 1e-3) {
     throw ParameterError("TaskRunnerParams.base_pose must be a finite pose with a unit quaternion");
   }
@@ -97,7 +98,8 @@ TaskRunner::TaskRunner(RobotInterface& robot, TaskPlan plan, const TaskRunnerPar
   plan_.validate();
   force_regulator_ = InternalForceRegulator(params_.internal_force_band);  // validated: names the field
   for (const Trajectory& chunk : plan_.chunks) {
-    haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, params_.time_warp));
+    haptic_.push_back(std::make_unique<HapticPrimitive>(chunk, params_.admittance, params_.time_warp, 0,
+                                                          params_.settle));
   }
   step_times_.assign(plan_.steps.size(), std::numeric_limits<double>::quiet_NaN());
   message_.reserve(512);

@@ -155,16 +155,34 @@ class Trajectory:
     @property
     def wrenches(self) -> FloatArray: ...  # (T, 6) read-only
 
+class SettleParams:
+    enabled: bool  # False: the paper's primitive
+    gain: float  # [N/(m s)]
+    max_force: float  # [N]
+    tolerance: float  # [m]
+    duration: float  # [s]
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+    def __copy__(self) -> SettleParams: ...
+
 class HapticPrimitive:
     def __init__(self, trajectory: Trajectory, params: AdmittanceParams, time_warp: TimeWarp,
-                 log_capacity: int = 0) -> None: ...
+                 log_capacity: int = 0, settle: SettleParams = ...) -> None: ...
     def reset(self, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...
     def step(self, wrench: ArrayLike, dt: float) -> FloatArray: ...  # (6,), [s] -> (7,)
     reference_offset: FloatArray  # (3,) [m]; settable
     @property
     def tau(self) -> float: ...
     @property
-    def finished(self) -> bool: ...
+    def finished(self) -> bool: ...  # the reference done and, settling, the phase ended
+    @property
+    def reference_done(self) -> bool: ...
+    @property
+    def settle_force(self) -> FloatArray: ...  # (3,) b [N]
+    @property
+    def settle_time(self) -> float: ...  # [s]
+    @property
+    def settle(self) -> SettleParams: ...
     @property
     def time(self) -> float: ...
     @property
@@ -420,6 +438,7 @@ class TaskRunnerParams:
     retry_backoff: float  # [m]
     internal_force_band: InternalForceBand
     register_references: bool
+    settle: SettleParams
     base_pose: FloatArray  # (7,)
     def __init__(self) -> None: ...
     def validate(self) -> None: ...

@@ -72,6 +72,10 @@ def add_control_arguments(parser: argparse.ArgumentParser) -> None:
                         help="reference registration: move every Manipulate reference by the x, y offset the "
                              "first vision-based grasp measured (located - demonstrated grasp position; default: "
                              "off, the references as demonstrated)")
+    parser.add_argument("--settle", action="store_const", const=True, default=None,
+                        help="the settle phase: after each Manipulate's reference, integrate the remaining "
+                             "position error into the wrench reference (at most 20 N more, 10 s, until within "
+                             "5 mm of the demonstrated end pose; default: off, the paper's primitive)")
 
 
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
@@ -114,7 +118,8 @@ def control_options(args, **fields) -> ControlOptions:
     """The controller of `add_control_arguments`' flags (and `fields`, e.g. replay, params)."""
     return ControlOptions(carry=args.carry, passivity=args.passivity, grasp_retries=args.grasp_retries,
                           grasp_contact_force=args.grasp_contact_force, internal_force_band=args.internal_force_band,
-                          register_references=args.register_references, **fields)
+                          register_references=args.register_references, settle=args.settle,
+                          **fields)
 
 
 def run_options(args, **fields) -> RunOptions:

@@ -159,6 +159,13 @@ class ControlOptions:
     #: measured (located - demonstrated grasp position: the base error seen from the base);
     #: None: runner_params' own (default False, the references as demonstrated)
     register_references: bool | None = None
+    #: the settle phase of every Manipulate (TaskRunnerParams.settle, beyond the paper): once its
+    #: reference has ended, the haptic primitive integrates the remaining position error into its
+    #: wrench reference (at most 20 N, for at most 10 s, until within 5 mm of the demonstrated end
+    #: pose: SettleParams' defaults, docs/control.md), so that a contact that needs more force
+    #: than demonstrated does not leave the hand F / K short; None: runner_params' own (default
+    #: off, the paper's primitive)
+    settle: bool | None = None
     #: TaskRunnerParams to start from (copied; the fields above override it); None: the defaults
     runner_params: TaskRunnerParams | None = None
 
@@ -187,6 +194,8 @@ class ControlOptions:
         object.__setattr__(self, "internal_force_band", force_band("ControlOptions", self.internal_force_band))
         if self.register_references is not None:
             _check_flag("ControlOptions", "register_references", self.register_references)
+        if self.settle is not None:
+            _check_flag("ControlOptions", "settle", self.settle)
         if self.passivity is not None and self.passivity not in PASSIVITY_MODES:
             raise ParameterError(f"ControlOptions.passivity must be one of {', '.join(PASSIVITY_MODES)} or None; "
                                  f"got {self.passivity!r}")
@@ -232,6 +241,10 @@ class ControlOptions:
             rp.internal_force_band = band
         if self.register_references is not None:
             rp.register_references = self.register_references
+        if self.settle is not None:
+            settle = copy.copy(rp.settle)  # runner_params' gain and limits
+            settle.enabled = self.settle
+            rp.settle = settle
         rp.absolute_carry = self.carry == "absolute"
         return rp
 

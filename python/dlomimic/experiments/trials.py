@@ -69,6 +69,7 @@ _NOT_IDENTITY = {("control", "replay"), ("run", "record"), ("run", "overwrite")}
 #: of the same execution is the same whichever way it was asked for.
 _AS_DEFAULT = {("control", "passivity"): "off", ("control", "grasp_retries"): 0,
                ("control", "grasp_contact_force"): 0.0, ("control", "register_references"): False,
+               ("control", "settle"): False,
                ("perturbation", "depth_noise"): DEPTH_NOISE}
 
 

@@ -2,6 +2,21 @@
 // The haptic control primitive of Sec. III-A: a demonstrated chunk P_i tracked by the variable
 // admittance (eq. 1) with the time-warped index tau (eq. 4). One step() per control period:
 // sample the reference at tau, step the admittance, advance tau by |e|, log.
+//
+// The settle phase (beyond the paper; SettleParams::enabled = false is the paper's primitive,
+// bit-identical): once tau has reached the last sample, the primitive holds the final set-point
+// and integrates the remaining translational error into the wrench reference,
+//
+//     b' = gain * e,   |b| <= max_force,   wrench_d(final) + (b, 0)   in eq. (1)'s e_f,
+//
+// until |e| < tolerance or `duration` has passed. Why: at rest eq. (1) is K e = e_f, so a contact
+// that needs the force F more than the demonstration showed (a stickier tube, a tighter clip)
+// leaves the hand F / K short of the demonstrated end pose (7.7 N / 378 N/m = 20 mm at friction
+// 1.2, docs/results.md), and the insertion stops there. With b the rest is K e = e_f - b: the hand
+// reaches the demonstrated end pose whenever the extra force is at most max_force, and pushes
+// with at most max_force more than demonstrated otherwise. Against the admittance's own
+// first-order response (D e' + K e = -b) the loop is D s^2 + K s + gain = 0: critically damped at
+// gain = K^2 / (4 D) (67 N/(m s) at k = 400 N/m, d = 600 Ns/m), the default 100 slightly under.
 #include <cstddef>
 #include <cstdint>
 
@@ -10,6 +25,19 @@
 #include "dlomimic/control/variable_admittance.hpp"
 
 namespace dlomimic {
+
+//! The settle phase at the end of a haptic primitive (see above). Off by default.
+struct SettleParams {
+  bool enabled = false;     //!< settle (false: the paper's primitive, bit-identical)
+  double gain = 100.0;      //!< b' per metre of error [N/(m s)]
+  double max_force = 20.0;  //!< bound on |b| [N]
+  double tolerance = 0.005; //!< settled once |e| is below [m]
+  double duration = 10.0;   //!< at most this long after the reference's end [s]
+
+  //! ParameterError naming the field and value unless gain, max_force, tolerance and duration are
+  //! finite and > 0. `owner` prefixes the field ("TaskRunnerParams.settle").
+  void validate(const char* owner) const;
+};
 
 class HapticPrimitive {
  public:
@@ -22,10 +50,11 @@ class HapticPrimitive {
   };
 
   //! Copies its inputs, allocates the log (log_capacity rows; 0 = the most steps the reference
-  //! can take at the trajectory's own period: ceil((T-1)/delta_tau_min) + 1) and resets to the
-  //! first pose of the trajectory. Throws ParameterError for invalid params.
+  //! can take at the trajectory's own period: ceil((T-1)/delta_tau_min) + 1, plus the settle
+  //! phase's duration at that period when it is enabled) and resets to the first pose of the
+  //! trajectory. Throws ParameterError for invalid params.
   HapticPrimitive(Trajectory trajectory, const AdmittanceParams& params, const TimeWarp& time_warp,
-                  std::size_t log_capacity = 0);
+                  std::size_t log_capacity = 0, const SettleParams& settle = SettleParams());
 
   //! Admittance to pose at twist (see VariableAdmittance::reset), tau = 0, log cleared. Keeps the
   //! reference offset.
@@ -40,15 +69,21 @@ class HapticPrimitive {
   void sample_reference(double tau, Vector7& pose_d, Vector6& wrench_d) const;
 
   //! One control period dt [s] with the measured external wrench [N, Nm] (base frame). Writes the
-  //! pose command. Returns Ok, Finished (the reference was at its last sample: the admittance
-  //! keeps holding the final set-point compliantly) or InvalidInput (nothing changed, pose_cmd =
-  //! last command). Never allocates: once the log is full further steps are counted in
+  //! pose command. Returns Ok, Finished (the primitive was finished() before this step: the
+  //! admittance keeps holding the final set-point compliantly) or InvalidInput (nothing changed,
+  //! pose_cmd = last command). Never allocates: once the log is full further steps are counted in
   //! log_dropped() instead of logged.
   Status step(const Vector6& wrench, double dt, Vector7& pose_cmd);
 
   double tau() const { return time_warp_.tau(); }  //!< [samples]
   //! True once tau has reached the last sample of the reference.
-  bool finished() const { return time_warp_.tau() >= trajectory_.last_index(); }
+  bool reference_done() const { return time_warp_.tau() >= trajectory_.last_index(); }
+  //! True once the reference is done and, with the settle phase, the phase has ended.
+  bool finished() const { return reference_done() && (!settle_.enabled || settled_); }
+  //! The settle phase's wrench offset b [N] (base frame; zero before the phase).
+  const Vector3& settle_force() const { return settle_force_; }
+  double settle_time() const { return settle_time_; }  //!< time spent settling [s]
+  const SettleParams& settle() const { return settle_; }
   double time() const { return time_; }  //!< time since reset [s]
   const Vector7& pose_d() const { return pose_d_; }      //!< reference of the last step
   const Vector6& wrench_d() const { return wrench_d_; }  //!< reference of the last step
@@ -68,6 +103,10 @@ class HapticPrimitive {
   Trajectory trajectory_;
   VariableAdmittance admittance_;
   TimeWarp time_warp_;
+  SettleParams settle_;
+  Vector3 settle_force_ = Vector3::Zero();
+  double settle_time_ = 0.0;
+  bool settled_ = false;
   Eigen::Matrix<double, Eigen::Dynamic, kLogColumns, Eigen::RowMajor> log_;
   std::size_t log_size_ = 0;
   std::size_t log_dropped_ = 0;

@@ -108,6 +108,11 @@ struct TaskRunnerParams {
   //! the tube where the execution left it), only x and y (the base error is planar, the located
   //! height has its own bias), no yaw.
   bool register_references = false;
+  //! The settle phase of every Manipulate (beyond the paper; enabled = false: the paper's
+  //! primitive): once its reference has ended, the haptic primitive integrates the remaining
+  //! position error into its wrench reference until the hand is within `tolerance` of the
+  //! demonstrated end pose or `duration` has passed (haptic_primitive.hpp). Not used by the replay.
+  SettleParams settle;
   Vector7 base_pose = (Vector7() << 0, 0, 0, 1, 0, 0, 0).finished();  //!< recorded base pose
                                      //!< in the world [x y z qw qx qy qz] (the base does not move)
 
