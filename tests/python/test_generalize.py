@@ -86,11 +86,18 @@ def test_keys_spell_the_scene_as_absolute_values(study):
     keys = [json.loads(record["key"]) for record in TrialCache(out / "trials.jsonl").records.values()]
     stiff = [k for k in keys if k.get("scene") == {"tube_bending_stiffness": 2.5}]  # x10 of 0.25
     assert {k["condition"] for k in stiff} == {"replay", "zero", "normal"}
-    best = [k for k in stiff if k.get("register_references")]
+    best = [k for k in stiff if k.get("register_references") and not k.get("settle")]
     assert len(best) == 3 and all(k["time_warp"] == {"p_tau": 20.0} for k in best)
-    plain = [k for k in keys if "scene" not in k]  # the bisections' demonstrated scene: the best variant's
-    assert plain and all(k["condition"] == "normal" and k.get("register_references") for k in plain)
-    assert len({(k["seed"], k["condition"]) for k in plain}) == len(plain) == 3
+    settled = [k for k in stiff if k.get("settle")]
+    assert len(settled) == 3 and all(k["time_warp"] == {"p_tau": 20.0} and k["register_references"] for k in settled)
+    # the demonstrated scene: every variant's plain trial of each seed (the bisections' index 0 among them)
+    plain = [k for k in keys if "scene" not in k]
+
+    def unit_free(key: dict) -> str:
+        return json.dumps({f: v for f, v in key.items() if f != "seed"}, sort_keys=True)
+
+    variants = [unit_free(json.loads(variant_spec("", plain[0]["demo_sha256"], name, 0, {}).key)) for name in VARIANTS]
+    assert sorted(unit_free(k) for k in plain) == sorted(variants * 3)
     assert {k["vision_axis"] for k in keys} == {"tube"}  # the default axis, named in every key
 
 

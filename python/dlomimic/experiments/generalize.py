@@ -9,8 +9,9 @@ demonstrated value, on a log scale), its friction and the clips' wall gap (absol
 Two parts, on the paired units of the paper's set-up (seeds first_seed.., the base error of
 Sec. IV-B: 1 cm, box):
 
-- **fixed points** (`Property.fixed`): every variant (`VARIANTS`: the replay, zero, normal and the
-  robustness study's best, normal registered with p_tau x2) on every unit;
+- **fixed points** (`Property.fixed`, and the demonstrated scene itself): every variant (`VARIANTS`:
+  the replay, zero, normal, the robustness study's best, normal registered with p_tau x2, and
+  that best with the settle phase of docs/control.md) on every unit;
 - **bisection**: per property, side ("low": from the demonstrated value down to the range's lower
   end, "high": up to its upper end) and unit, the last grid value that still inserts both
   constraints. The side's grid has the demonstrated value at index 0 (its trial is the plain one,
@@ -54,12 +55,15 @@ DEFAULT_AXIS = RunOptions().vision_axis
 
 #: What the study compares: each variant's condition and ControlOptions fields. "best" is the
 #: robustness study's best variant (docs/results.md): normal with the reference registration and
-#: p_tau x2 (20 1/m).
+#: p_tau x2 (20 1/m); "settled" is best with the settle phase of every Manipulate (the method's
+#: fix for the insertion that stops short where the tube needs more force than demonstrated,
+#: docs/control.md).
 VARIANTS = {
     "replay": ("replay", {}),
     "zero": ("zero", {}),
     "normal": ("normal", {}),
     "best": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}}),
+    "settled": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}, "settle": True}),
 }
 
 
@@ -97,11 +101,14 @@ def setting_spec(demo: str | Path, demo_sha256: str, condition: str, control: Ma
 
 def study_specs(demo: str | Path, scene: Mapping[str, Any], *, properties: Sequence[str], variants: Sequence[str],
                 seeds: Sequence[int], demo_sha256: str, vision_axis: str = DEFAULT_AXIS) -> list[TrialSpec]:
-    """The fixed points' trials, unit-major (every point and variant of seed 0 first), so that an
-    interrupted run has paired data for what it finished."""
-    return [variant_spec(demo, demo_sha256, variant, seed, {name: PROPERTIES[name].absolute(value, scene)},
-                         vision_axis)
-            for seed in seeds for name in properties for value in PROPERTIES[name].fixed for variant in variants]
+    """The fixed points' trials, unit-major (the demonstrated scene, then every point, with every
+    variant, of seed 0 first), so that an interrupted run has paired data for what it finished.
+    The demonstrated scene's trial is the plain one (no scene key: Table II's line of the seed, and
+    a bisection's index 0)."""
+    points = [{}] + [{name: PROPERTIES[name].absolute(value, scene)}
+                     for name in properties for value in PROPERTIES[name].fixed]
+    return [variant_spec(demo, demo_sha256, variant, seed, overrides, vision_axis)
+            for seed in seeds for overrides in points for variant in variants]
 
 
 def bisection_spec(demo: str | Path, demo_sha256: str, variant: str, seed: int, name: str,
