@@ -12,7 +12,7 @@ import pytest
 
 import dlomimic
 from dlomimic.experiments.cache import TrialCache
-from dlomimic.experiments.generalize import PROPERTIES, VARIANTS, generalize_report, run_generalize, variant_spec
+from dlomimic.experiments.generalize import BASE_OF, PROPERTIES, VARIANTS, generalize_report, run_generalize, variant_spec
 from dlomimic.experiments.stats import mcnemar_exact
 
 #: The demonstrated scene's values the window below is written against (checked in the test).
@@ -21,11 +21,13 @@ NOMINAL = {"tube_bending_stiffness": 0.25, "tube_mass": 1.25, "tube_friction": 0
 
 def window(spec) -> bool:
     """Both constraints inserted: stiffness x0.2 .. x(4 + seed), mass up to x2.5, friction from
-    0.3 + 0.05 seed, a gap from 46 mm; the replay also needs the demonstrated gap and at most x2."""
+    0.3 + 0.05 seed, a gap from 46 mm (44 mm with the settle phase); the replay also needs the
+    demonstrated gap and at most x2."""
     value = {**NOMINAL, **spec.options.scene}
     stiffness = value["tube_bending_stiffness"] / NOMINAL["tube_bending_stiffness"]
+    gap = 0.044 if spec.options.control.settle else 0.046  # the settle phase tolerates a tighter gap
     ok = (0.2 <= stiffness <= 4 + spec.seed and value["tube_mass"] <= 2.5 * NOMINAL["tube_mass"]
-          and value["tube_friction"] >= 0.3 + 0.05 * spec.seed and value["wall_gap"] >= 0.046)
+          and value["tube_friction"] >= 0.3 + 0.05 * spec.seed and value["wall_gap"] >= gap)
     if spec.condition == "replay":
         ok = ok and value["wall_gap"] >= 0.05 and stiffness <= 2
     return ok
@@ -79,6 +81,22 @@ def test_fixed_points_rates_and_mcnemar_are_the_windows(study):
         else:
             assert row.mcnemar == mcnemar_exact(outcomes[row.variant], outcomes["replay"])
         assert sum(count for _, count in row.failures) == 3 - row.rate.successes
+
+
+def test_each_fix_is_compared_with_the_variant_it_adds_to_on_the_paired_units(study):
+    _, report = study
+    assert BASE_OF == {"settled": "best"}
+    points = [(None, None)] + [(name, PROPERTIES[name].absolute(v, NOMINAL)) for name in PROPERTIES
+                               for v in PROPERTIES[name].fixed]
+    assert [(c.field, c.variant, c.base, c.units) for c in report.comparisons] == [
+        (name, "settled", "best", 3) for name, _ in points]
+    for c, (name, value) in zip(report.comparisons, points):
+        scene = {} if name is None else {name: value}
+        mine = [window(variant_spec("d", "", "settled", s, scene)) for s in range(3)]
+        theirs = [window(variant_spec("d", "", "best", s, scene)) for s in range(3)]
+        assert (c.successes, c.base_successes, c.mcnemar) == (sum(mine), sum(theirs), mcnemar_exact(mine, theirs))
+    gap = [c for c in report.comparisons if c.field == "wall_gap" and c.label == "wall_gap 0.045 m"][0]
+    assert gap.mcnemar[:2] == (3, 0)  # only the settle phase inserts at 45 mm in the window
 
 
 def test_keys_spell_the_scene_as_absolute_values(study):

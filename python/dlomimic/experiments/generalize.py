@@ -44,7 +44,7 @@ from .stats import RateSummary, mcnemar_exact
 from ..execution.options import ControlOptions, RunOptions
 from .trials import TrialFunction, TrialOptions, TrialSpec, demo_digest, run_execution_trial
 
-__all__ = ["Property", "PROPERTIES", "VARIANTS", "BISECT_VARIANTS", "SIDES", "variant_spec", "setting_spec",
+__all__ = ["Property", "PROPERTIES", "VARIANTS", "BASE_OF", "BISECT_VARIANTS", "SIDES", "variant_spec", "setting_spec",
            "study_specs", "bisection_spec", "run_generalize", "GeneralizeReport", "generalize_report"]
 
 log = logging.getLogger(__name__)
@@ -65,6 +65,11 @@ VARIANTS = {
     "best": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}}),
     "settled": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}, "settle": True}),
 }
+
+
+#: A variant that adds one thing to another, by the one it adds to: the report compares the two on
+#: their paired units (McNemar), besides each variant against the replay.
+BASE_OF = {"settled": "best"}
 
 
 #: Whose range the bisection measures by default: the best variant, the only one that inserts
@@ -200,11 +205,26 @@ class SideLimit:
     first_failure: float | None
 
 
+@dataclass(frozen=True)
+class Comparison:
+    """A variant against the one it adds to (`BASE_OF`) at one point, on their paired units."""
+
+    field: str | None  #: None: the demonstrated scene
+    label: str
+    variant: str
+    base: str
+    units: int
+    successes: int  #: the variant's, on the paired units
+    base_successes: int
+    mcnemar: tuple[int, int, float]  #: (b: only the variant inserts, c: only the base, p)
+
+
 class GeneralizeReport:
     """Everything the study's files show, from trial lines only."""
 
-    def __init__(self, scene, rows, limits, nominal, violations, info):
+    def __init__(self, scene, rows, limits, nominal, violations, info, comparisons=()):
         self.scene = scene
+        self.comparisons: list[Comparison] = list(comparisons)
         self.rows: list[PointRow] = rows
         self.limits: list[SideLimit] = limits
         self.nominal: dict[str, RateSummary] = nominal  #: variant -> the demonstrated scene's rate
@@ -268,6 +288,23 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
                 rows.append(PointRow(name, absolute, prop.label(absolute, scene), variant,
                                      RateSummary.of([succeeded(got[s]) for s in seeds]), seeds,
                                      tuple(failures.most_common()), test))
+    compared = [(None, None, "the demonstrated scene")]  # the comparisons' points
+    for name in properties:
+        for value in PROPERTIES[name].fixed:
+            absolute = PROPERTIES[name].absolute(value, scene)
+            compared.append((name, absolute, f"{name} {PROPERTIES[name].label(absolute, scene)}"))
+    comparisons = []
+    for variant, base in BASE_OF.items():
+        if variant not in variants or base not in variants:
+            continue
+        for name, value, label in compared:
+            mine, theirs = ({s: succeeded(r) for (v, f, x, s), r in outcomes.items() if (v, f, x) == (who, name, value)}
+                            for who in (variant, base))
+            paired = sorted(set(mine) & set(theirs))
+            if paired:
+                comparisons.append(Comparison(name, label, variant, base, len(paired), sum(mine[s] for s in paired),
+                                              sum(theirs[s] for s in paired),
+                                              mcnemar_exact([mine[s] for s in paired], [theirs[s] for s in paired])))
     nominal = {}
     for variant in variants:
         got = [succeeded(r) for (v, f, _, _), r in outcomes.items() if v == variant and f is None]
@@ -294,7 +331,7 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
                                             grid[bisection.hi] if bisection.hi < len(grid) else None))
                     violations += _violations(outcomes, variant, seed, name, side, grid, bisection, scene)
     info = {"demo_sha256": demo_sha256, "points per side": points, "vision axis": vision_axis}
-    return GeneralizeReport(dict(scene), rows, limits, nominal, violations, info)
+    return GeneralizeReport(dict(scene), rows, limits, nominal, violations, info, comparisons)
 
 
 def _violations(outcomes, variant, seed, name, side, grid, bisection, scene) -> list[str]:

@@ -34,6 +34,15 @@ def format_generalize(report) -> str:
         lines += ["", "## The demonstrated scene (the same seeds, lines of the study's file)", "",
                   "| variant | both constraints |", "|---|---|"]
         lines += [f"| {variant} | {rate} |" for variant, rate in report.nominal.items()]
+    if report.comparisons:
+        lines += ["", "## Each fix against the variant it adds to (paired units)", "",
+                  "McNemar: b = only the fix inserts, c = only the variant without it.", "",
+                  "| point | variant | against | units | both constraints | without the fix | b / c, p |",
+                  "|---|---|---|---|---|---|---|"]
+        for c in report.comparisons:
+            b, c_, p = c.mcnemar
+            lines.append(f"| {c.label} | {c.variant} | {c.base} | {c.units} | {c.successes}/{c.units} | "
+                         f"{c.base_successes}/{c.units} | {b} / {c_}, p = {_p(p)} |")
     if report.limits:
         lines += ["", "## How far each side carries (bisection per unit)", "",
                   "Per property and side: over the units, the last grid value that still inserts both constraints "
