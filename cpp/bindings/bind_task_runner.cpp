@@ -237,6 +237,9 @@ void bind_task_runner(py::module_& m) {
       .def_readwrite("absolute_carry", &TaskRunnerParams::absolute_carry,
                      "Grasp carry / Support motion: False = the demonstrated displacement from where "
                      "the arm is (default), True = to the demonstrated end position (base frame)")
+      .def_readwrite("absolute_carry_height", &TaskRunnerParams::absolute_carry_height,
+                     "with absolute_carry False: the carry's x, y relative, its end height the "
+                     "demonstrated one (base z)")
       .def_readwrite("grasp_retries", &TaskRunnerParams::grasp_retries,
                      "re-grasp retries per grasp after a failed verification (0: the paper's one try)")
       .def_readwrite("retry_backoff", &TaskRunnerParams::retry_backoff,

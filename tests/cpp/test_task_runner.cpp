@@ -464,17 +464,19 @@ TaskPlan carry_plan() {
   return plan;
 }
 
-std::array<Vector3, 2> carry_ends(bool absolute) {
+std::array<Vector3, 2> carry_ends(bool absolute, bool absolute_height = false, double target_z = 0.05) {
   FakeRobot robot;
   robot.latch_grasp = true;
+  robot.tube_position.z() = target_z;  // where the vision finds it
   const TaskPlan plan = carry_plan();
   TaskRunnerParams params;
   params.block_capacity = 200000;
   params.absolute_carry = absolute;
+  params.absolute_carry_height = absolute_height;
   TaskRunner runner(robot, plan, params);
   RunReason r = runner.run(1000000);
   for (int grasps = 0; r == RunReason::NeedGraspTarget && grasps < 3; ++grasps) {
-    EXPECT_EQ(runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, 0.05)), Status::Ok);
+    EXPECT_EQ(runner.set_grasp_target(runner.pending_grasp_arm(), pose_at(0.5, 0.1, target_z)), Status::Ok);
     r = runner.run(1000000);
   }
   EXPECT_EQ(r, RunReason::Done) << runner.message();
@@ -559,6 +561,17 @@ TEST(TaskRunner, AbsoluteCarryEndsAtTheDemonstratedPositions) {
   // The demonstrated end positions in the base frame, whatever the grasp target was.
   EXPECT_TRUE(ends[0].isApprox(Vector3(0.59, 0.12, 0.15), 1e-9)) << ends[0].transpose();
   EXPECT_TRUE(ends[1].isApprox(Vector3(0.59, 0.22, 0.20), 1e-9)) << ends[1].transpose();
+}
+
+TEST(TaskRunner, HeightCarryEndsAtTheDemonstratedHeightWithTheRelativeXY) {
+  // The tube found 3 cm higher than demonstrated (0.08 against 0.05): the relative carry ends 3 cm
+  // higher than the demonstrated end, the height carry at the demonstrated end height; x, y alike.
+  const auto relative = carry_ends(false, false, 0.08), height = carry_ends(false, true, 0.08);
+  EXPECT_TRUE(relative[0].isApprox(Vector3(0.60, 0.10, 0.18), 1e-9)) << relative[0].transpose();
+  EXPECT_TRUE(height[0].isApprox(Vector3(0.60, 0.10, 0.15), 1e-9)) << height[0].transpose();
+  EXPECT_TRUE(height[1].isApprox(Vector3(0.60, 0.20, 0.20), 1e-9)) << height[1].transpose();  // the Support too
+  const auto absolute = carry_ends(true, true, 0.08);  // absolute wins: the whole end position
+  EXPECT_TRUE(absolute[0].isApprox(Vector3(0.59, 0.12, 0.15), 1e-9)) << absolute[0].transpose();
 }
 
 }  // namespace

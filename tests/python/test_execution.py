@@ -107,7 +107,7 @@ def test_bad_input_errors():
         execute(42)
     with pytest.raises(dlomimic.ParameterError, match="perception must be 'vision' or 'oracle'; got 'sonar'"):
         execute(plan, run=dlomimic.RunOptions(perception="sonar"))
-    with pytest.raises(dlomimic.ParameterError, match="carry must be one of relative, absolute; got 'both'"):
+    with pytest.raises(dlomimic.ParameterError, match="carry must be one of relative, absolute, height; got 'both'"):
         execute(plan, control=dlomimic.ControlOptions(carry="both"))
     with pytest.raises(dlomimic.ParameterError, match=r"direction must be one of box, radial, x, y, x\+, x-; got 'up'"):
         execute(plan, perturbation=dlomimic.PerturbationModel(direction="up"))

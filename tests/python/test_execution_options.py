@@ -20,7 +20,7 @@ from dlomimic.experiments.trials import TrialOptions
     (lambda: dlomimic.PerturbationModel(yaw_error="1"), "PerturbationModel.yaw_error must be finite and >= 0, got '1'"),
     (lambda: dlomimic.PerturbationModel(direction="up"), "PerturbationModel.direction must be one of box, radial, x, y, x+, x-; got 'up'"),
     (lambda: dlomimic.PerturbationModel(enabled=1), "PerturbationModel.enabled must be True or False, got 1"),
-    (lambda: dlomimic.ControlOptions(carry="both"), "ControlOptions.carry must be one of relative, absolute; got 'both'"),
+    (lambda: dlomimic.ControlOptions(carry="both"), "ControlOptions.carry must be one of relative, absolute, height; got 'both'"),
     (lambda: dlomimic.ControlOptions(passivity="on"), "ControlOptions.passivity must be one of off, tank or None; got 'on'"),
     (lambda: dlomimic.ControlOptions(replay="yes"), "ControlOptions.replay must be True or False, got 'yes'"),
     (lambda: dlomimic.ControlOptions(params=400), "ControlOptions.params must be a dlomimic.AdmittanceParams, a mapping "

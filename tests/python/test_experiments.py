@@ -132,7 +132,7 @@ def test_trial_spec_validation_names_the_field():
     with pytest.raises(dlomimic.ParameterError, match=r"^PerturbationModel.direction must be one of box, radial, x, y, x\+, x-; "
                                                       r"got 'up'$"):
         TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(perturbation=PerturbationModel(direction="up")))
-    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.carry must be one of relative, absolute; got 'x'$"):
+    with pytest.raises(dlomimic.ParameterError, match=r"^ControlOptions.carry must be one of relative, absolute, height; got 'x'$"):
         TrialSpec(demo="d", condition="zero", seed=0, options=TrialOptions(control=ControlOptions(carry="x")))
     with pytest.raises(dlomimic.ParameterError, match=r"trials must be an int >= 1; got 0"):
         paired_specs("d", ["zero"], 0, demo_sha256=SHA)

@@ -67,7 +67,7 @@ DOCUMENTED = {
         "admittance": PAPER_NORMAL, "time_warp": PAPER_TIME_WARP,
         "manipulate_grip_force": 60.0, "grasp": "GraspMotionParams", "support": "SupportParams",
         "idle": "IdleParams", "grip_check": "GripCheck", "timeout": 600.0, "block_capacity": 1000,
-        "replay": False, "absolute_carry": False,
+        "replay": False, "absolute_carry": False, "absolute_carry_height": False,
         "look_offset": [-0.10, 0.25, 0.05],  # docs/execution.md: (-0.10, +-0.25, 0.05) m
         "grasp_retries": 0,  # the paper's single try
         "retry_backoff": 0.05,  # docs/execution.md: "default 0.05 m, base +z"

@@ -4,18 +4,16 @@
 
 namespace dlomimic {
 
-Vector7 carry_start(const Vector7& reference, const Vector7& actual, bool absolute) {
-  if (!absolute) return reference;
+Vector7 carry_start(const Vector7& reference, const Vector7& actual, CarryMode mode) {
   Vector7 start = reference;
-  start.head<3>() = actual.head<3>();
+  if (mode == CarryMode::Absolute) start.head<3>() = actual.head<3>();
+  if (mode == CarryMode::Height) start[2] = actual[2];
   return start;
 }
 
-Status RunningGrasp::start(const ArmState& state, const GraspSpec& spec, const Vector7& target,
-                           bool absolute_carry) {
+Status RunningGrasp::start(const ArmState& state, const GraspSpec& spec, const Vector7& target, CarryMode carry) {
   if (!spec.carry_to) return motion_.reset(state, target, spec.arc_length);
-  return motion_.reset(state, target, spec.arc_length, carry_start(spec.grasp_pose, target, absolute_carry),
-                       *spec.carry_to);
+  return motion_.reset(state, target, spec.arc_length, carry_start(spec.grasp_pose, target, carry), *spec.carry_to);
 }
 
 PrimitiveStop RunningGrasp::step(const ArmState& state, double dt, ArmCommand& command) {
@@ -28,9 +26,9 @@ void RunningGrasp::explain(std::string& message) const {
   message.append(motion_.failure());
 }
 
-Status RunningSupport::start(const ArmState& state, const SupportSpec& spec, bool absolute_carry) {
+Status RunningSupport::start(const ArmState& state, const SupportSpec& spec, CarryMode carry) {
   if (!spec.motion) return support_.reset(state);
-  return support_.reset(state, carry_start(spec.motion->start, state.pose, absolute_carry), spec.motion->end);
+  return support_.reset(state, carry_start(spec.motion->start, state.pose, carry), spec.motion->end);
 }
 
 PrimitiveStop RunningSupport::step(const ArmState& state, double dt, ArmCommand& command) {

@@ -217,12 +217,12 @@ Status TaskRunner::start_primitive(std::size_t a, const PrimitiveSpec& spec, con
               first_grasp_step_ = step_;
               first_grasp_offset_ = grasp_offset_[a];
             }
-            return grasp_[a].start(state, grasp, target_[a], params_.absolute_carry);
+            return grasp_[a].start(state, grasp, target_[a], params_.carry_mode());
           },
           [&](const SupportSpec& support) {
             active_[a] = &support_[a];
             force_regulator_.reset();  // from the measured pose, which holds the last offset
-            return support_[a].start(state, support, params_.absolute_carry);
+            return support_[a].start(state, support, params_.carry_mode());
           },
           [&](const ManipulateSpec& manipulate) {
             active_[a] = &manipulate_[a];

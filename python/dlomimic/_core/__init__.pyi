@@ -434,6 +434,7 @@ class TaskRunnerParams:
     look_offset: FloatArray  # (3,) [m]
     replay: bool
     absolute_carry: bool
+    absolute_carry_height: bool
     grasp_retries: int
     retry_backoff: float  # [m]
     internal_force_band: InternalForceBand

@@ -54,7 +54,8 @@ def add_control_arguments(parser: argparse.ArgumentParser) -> None:
     """The controller's flags (ControlOptions); `control_options(args)` reads them."""
     parser.add_argument("--carry", choices=CARRY_MODES, default="relative",
                         help="grasp carry / support motion: the demonstrated displacement from where the arm "
-                             "is (relative, default) or to the demonstrated end position (absolute)")
+                             "is (relative, default), to the demonstrated end position (absolute), or relative "
+                             "in x, y and to the demonstrated end height (height)")
     parser.add_argument("--passivity", choices=PASSIVITY_MODES, default=None,
                         help="off (the paper's law, default) or tank (energy tank, docs/control.md)")
     parser.add_argument("--grasp-retries", type=non_negative_int, default=None, metavar="N",

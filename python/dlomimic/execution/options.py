@@ -33,8 +33,9 @@ CONDITIONS = ("zero", "normal", "high")
 #: AdmittanceParams.fields() but the passivity layer on top of it (passivity, the tank's tank_*).
 ADMITTANCE_LAW_FIELDS = tuple(name for name in AdmittanceParams.fields()
                               if name != "passivity" and not name.startswith("tank_"))
-#: Where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry).
-CARRY_MODES = ("relative", "absolute")
+#: Where a Grasp's carry and a moving Support go (TaskRunnerParams.absolute_carry,
+#: absolute_carry_height).
+CARRY_MODES = ("relative", "absolute", "height")
 #: `AdmittanceParams.passivity`: the paper's law, or the energy tank (docs/control.md).
 PASSIVITY_MODES = ("off", "tank")
 #: Grasp localisation: the head camera's look-and-move (the paper's) or the simulator's truth.
@@ -134,7 +135,9 @@ class ControlOptions:
     #: the paper's; None: runner_params' (TaskRunnerParams.time_warp, the paper's 1.2, 0.2, 10)
     time_warp: TimeWarp | Mapping[str, float] | None = None
     #: a Grasp's carry and a moving Support: "relative" repeats the demonstrated displacement from
-    #: where the arm really is; "absolute" goes to the demonstrated end pose in the base frame
+    #: where the arm really is; "absolute" goes to the demonstrated end pose in the base frame;
+    #: "height" is relative in x and y and ends at the demonstrated end height (beyond the paper:
+    #: the base error is planar, the height at which a lighter or stiffer tube is grasped is not)
     carry: str = "relative"
     #: the baseline of a pure position replay: each Manipulate commands its demonstrated poses at
     #: the demonstrated speed, ignoring the wrench (TaskRunnerParams.replay)
@@ -246,6 +249,7 @@ class ControlOptions:
             settle.enabled = self.settle
             rp.settle = settle
         rp.absolute_carry = self.carry == "absolute"
+        rp.absolute_carry_height = self.carry == "height"
         return rp
 
 

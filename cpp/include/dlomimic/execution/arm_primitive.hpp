@@ -33,18 +33,25 @@ class ArmPrimitive {
   virtual void explain(std::string& message) const = 0;
 };
 
-//! The start of a carry's demonstrated displacement (reference -> end) for TaskRunnerParams::
-//! absolute_carry. Relative (false): the reference itself, so the arm moves by the displacement
-//! from where it really is. Absolute (true): the reference moved to `actual`'s position, so the
-//! displacement ends at the demonstrated end position (base frame); the rotation stays the
-//! demonstrated relative rotation.
-Vector7 carry_start(const Vector7& reference, const Vector7& actual, bool absolute);
+//! Where a carry goes (TaskRunnerParams::absolute_carry, absolute_carry_height).
+enum class CarryMode {
+  Relative = 0,  //!< the demonstrated displacement from where the arm really is
+  Absolute,      //!< to the demonstrated end position (base frame)
+  Height,        //!< x, y as Relative, the height to the demonstrated end height (base z)
+};
+
+//! The start of a carry's demonstrated displacement (reference -> end) for `mode`. Relative: the
+//! reference itself, so the arm moves by the displacement from where it really is. Absolute: the
+//! reference moved to `actual`'s position, so the displacement ends at the demonstrated end
+//! position (base frame). Height: only the reference's height moved to `actual`'s, so the carry
+//! ends at the demonstrated end height. The rotation stays the demonstrated relative rotation.
+Vector7 carry_start(const Vector7& reference, const Vector7& actual, CarryMode mode);
 
 class RunningGrasp final : public ArmPrimitive {
  public:
   RunningGrasp(const GraspMotionParams& params, const GripCheck& grip_check) : motion_(params, grip_check) {}
   //! Towards `target` (the vision-based grasp pose, base frame); with spec.carry_to the carry.
-  Status start(const ArmState& state, const GraspSpec& spec, const Vector7& target, bool absolute_carry);
+  Status start(const ArmState& state, const GraspSpec& spec, const Vector7& target, CarryMode carry);
   Primitive kind() const override { return Primitive::Grasp; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override { return motion_.finished(); }
@@ -62,7 +69,7 @@ class RunningSupport final : public ArmPrimitive {
  public:
   RunningSupport(const SupportParams& params, const GripCheck& grip_check) : support_(params, grip_check) {}
   //! Holds the current pose, or first repeats spec.motion (relative or absolute carry).
-  Status start(const ArmState& state, const SupportSpec& spec, bool absolute_carry);
+  Status start(const ArmState& state, const SupportSpec& spec, CarryMode carry);
   Primitive kind() const override { return Primitive::Support; }
   PrimitiveStop step(const ArmState& state, double dt, ArmCommand& command) override;
   bool finished() const override { return support_.finished(); }

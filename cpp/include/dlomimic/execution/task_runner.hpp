@@ -77,6 +77,19 @@ struct TaskRunnerParams {
   //! paper's "position control based on a reference pose"), off by the base error like the
   //! haptic references; the rotation is the same in both.
   bool absolute_carry = false;
+  //! With absolute_carry false (ignored when true: that already ends at the demonstrated height):
+  //! the carry's x and y relative as above, its END HEIGHT the demonstrated one (base z)
+  //! (documented choice, beyond the paper's "position control based on a reference pose"). The base
+  //! error is planar, so the demonstrated heights hold in the base frame whatever it is, while
+  //! the height at which the vision finds the tube does not: a tube that stands higher than the
+  //! demonstrated one (a lighter or a stiffer tube) is grasped higher, and the relative carry then
+  //! carries it higher by as much (docs/results.md, "Other tubes and clips").
+  bool absolute_carry_height = false;
+  //! The carry mode of absolute_carry and absolute_carry_height.
+  CarryMode carry_mode() const {
+    if (absolute_carry) return CarryMode::Absolute;
+    return absolute_carry_height ? CarryMode::Height : CarryMode::Relative;
+  }
   //! Before the look of a Grasp, the grasping arm moves its hand by this offset from where it is
   //! (base frame; y mirrored for the right arm, so +y = outwards) [m]: at rest the hand hangs right
   //! above the marker it is going to grasp and the forearm hides it from the head camera.
