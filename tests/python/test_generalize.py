@@ -85,14 +85,15 @@ def test_fixed_points_rates_and_mcnemar_are_the_windows(study):
 
 def test_each_fix_is_compared_with_the_variant_it_adds_to_on_the_paired_units(study):
     _, report = study
-    assert BASE_OF == {"settled": "best"}
+    assert BASE_OF == {"settled": "best", "settled_height": "best"}
     points = [(None, None)] + [(name, PROPERTIES[name].absolute(v, NOMINAL)) for name in PROPERTIES
                                for v in PROPERTIES[name].fixed]
-    assert [(c.field, c.variant, c.base, c.units) for c in report.comparisons] == [
-        (name, "settled", "best", 3) for name, _ in points]
-    for c, (name, value) in zip(report.comparisons, points):
+    compared = [(variant, name, value) for variant in BASE_OF for name, value in points]
+    assert [(c.variant, c.field, c.base, c.units) for c in report.comparisons] == [
+        (variant, name, "best", 3) for variant, name, _ in compared]
+    for c, (variant, name, value) in zip(report.comparisons, compared):
         scene = {} if name is None else {name: value}
-        mine = [window(variant_spec("d", "", "settled", s, scene)) for s in range(3)]
+        mine = [window(variant_spec("d", "", variant, s, scene)) for s in range(3)]
         theirs = [window(variant_spec("d", "", "best", s, scene)) for s in range(3)]
         assert (c.successes, c.base_successes, c.mcnemar) == (sum(mine), sum(theirs), mcnemar_exact(mine, theirs))
     gap = [c for c in report.comparisons if c.field == "wall_gap" and c.label == "wall_gap 0.045 m"][0]
@@ -107,7 +108,8 @@ def test_keys_spell_the_scene_as_absolute_values(study):
     best = [k for k in stiff if k.get("register_references") and not k.get("settle")]
     assert len(best) == 3 and all(k["time_warp"] == {"p_tau": 20.0} for k in best)
     settled = [k for k in stiff if k.get("settle")]
-    assert len(settled) == 3 and all(k["time_warp"] == {"p_tau": 20.0} and k["register_references"] for k in settled)
+    assert len(settled) == 6 and all(k["time_warp"] == {"p_tau": 20.0} and k["register_references"] for k in settled)
+    assert sorted(k.get("carry", "relative") for k in settled) == ["height"] * 3 + ["relative"] * 3
     # the demonstrated scene: every variant's plain trial of each seed (the bisections' index 0 among them)
     plain = [k for k in keys if "scene" not in k]
 

@@ -24,7 +24,7 @@ def _design(parser: argparse.ArgumentParser) -> None:
                         help=f"comma-separated scene fields to vary (default {','.join(PROPERTIES)})")
     parser.add_argument("--variants", type=_names(VARIANTS, "variants"), default=list(VARIANTS),
                         help=f"comma-separated variants at the fixed points (default {','.join(VARIANTS)}; best: "
-                             "normal, registered, p_tau x2; settled: best with the settle phase)")
+                             "normal, registered, p_tau x2; settled: best with the settle phase; settled_height: and the height carry)")
     parser.add_argument("--bisect-variants", type=_names(VARIANTS, "variants"), default=list(BISECT_VARIANTS),
                         help=f"comma-separated variants whose range is bisected (default {','.join(BISECT_VARIANTS)})")
     parser.add_argument("--vision-axis", choices=VISION_AXES, default=VISION_AXES[0],

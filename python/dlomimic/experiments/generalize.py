@@ -11,7 +11,8 @@ Sec. IV-B: 1 cm, box):
 
 - **fixed points** (`Property.fixed`, and the demonstrated scene itself): every variant (`VARIANTS`:
   the replay, zero, normal, the robustness study's best, normal registered with p_tau x2, and
-  that best with the settle phase of docs/control.md) on every unit;
+  that best with the method's fixes: the settle phase, and the settle phase with the height
+  carry) on every unit;
 - **bisection**: per property, side ("low": from the demonstrated value down to the range's lower
   end, "high": up to its upper end) and unit, the last grid value that still inserts both
   constraints. The side's grid has the demonstrated value at index 0 (its trial is the plain one,
@@ -55,21 +56,25 @@ DEFAULT_AXIS = RunOptions().vision_axis
 
 #: What the study compares: each variant's condition and ControlOptions fields. "best" is the
 #: robustness study's best variant (docs/results.md): normal with the reference registration and
-#: p_tau x2 (20 1/m); "settled" is best with the settle phase of every Manipulate (the method's
-#: fix for the insertion that stops short where the tube needs more force than demonstrated,
-#: docs/control.md).
+#: p_tau x2 (20 1/m); "settled" is best with the settle phase of every Manipulate (the fix for the
+#: insertion that stops short where the tube needs more force than demonstrated, docs/control.md)
+#: and "settled_height" that with the height carry as well (the fix for the re-grasp of a tube
+#: that stands higher than the demonstrated one, docs/execution.md): the method's fixes of the
+#: study's failures (docs/results.md).
 VARIANTS = {
     "replay": ("replay", {}),
     "zero": ("zero", {}),
     "normal": ("normal", {}),
     "best": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}}),
     "settled": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}, "settle": True}),
+    "settled_height": ("normal", {"register_references": True, "time_warp": {"p_tau": 20.0}, "settle": True,
+                                  "carry": "height"}),
 }
 
 
 #: A variant that adds one thing to another, by the one it adds to: the report compares the two on
 #: their paired units (McNemar), besides each variant against the replay.
-BASE_OF = {"settled": "best"}
+BASE_OF = {"settled": "best", "settled_height": "best"}
 
 
 #: Whose range the bisection measures by default: the best variant, the only one that inserts
