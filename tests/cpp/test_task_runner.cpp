@@ -563,11 +563,22 @@ TEST(TaskRunner, AbsoluteCarryEndsAtTheDemonstratedPositions) {
   EXPECT_TRUE(ends[1].isApprox(Vector3(0.59, 0.22, 0.20), 1e-9)) << ends[1].transpose();
 }
 
+TEST(CarryStart, EachModeMovesTheDemonstratedStartSoThatTheCarryEndsWhereItShould) {
+  // Demonstrated (0.59, 0.12, 0.15) -> end; the arm really at (0.60, 0.10, 0.19): the carry goes
+  // by end - start, so relative keeps the start, absolute takes the arm's position, height its z.
+  const Vector7 reference = pose_at(0.59, 0.12, 0.15), actual = pose_at(0.60, 0.10, 0.19);
+  EXPECT_TRUE(carry_start(reference, actual, CarryMode::Relative).isApprox(reference, 1e-12));
+  EXPECT_TRUE(carry_start(reference, actual, CarryMode::Absolute).head<3>().isApprox(Vector3(0.60, 0.10, 0.19), 1e-12));
+  EXPECT_TRUE(carry_start(reference, actual, CarryMode::Height).head<3>().isApprox(Vector3(0.59, 0.12, 0.19), 1e-12));
+  EXPECT_TRUE(carry_start(reference, actual, CarryMode::Height).tail<4>().isApprox(reference.tail<4>(), 1e-12));
+}
+
 TEST(TaskRunner, HeightCarryEndsAtTheDemonstratedHeightWithTheRelativeXY) {
   // The tube found 3 cm higher than demonstrated (0.08 against 0.05): the relative carry ends 3 cm
   // higher than the demonstrated end, the height carry at the demonstrated end height; x, y alike.
   const auto relative = carry_ends(false, false, 0.08), height = carry_ends(false, true, 0.08);
   EXPECT_TRUE(relative[0].isApprox(Vector3(0.60, 0.10, 0.18), 1e-9)) << relative[0].transpose();
+  EXPECT_TRUE(relative[1].isApprox(Vector3(0.60, 0.20, 0.23), 1e-9)) << relative[1].transpose();
   EXPECT_TRUE(height[0].isApprox(Vector3(0.60, 0.10, 0.15), 1e-9)) << height[0].transpose();
   EXPECT_TRUE(height[1].isApprox(Vector3(0.60, 0.20, 0.20), 1e-9)) << height[1].transpose();  // the Support too
   const auto absolute = carry_ends(true, true, 0.08);  // absolute wins: the whole end position

@@ -23,7 +23,8 @@ HapticPrimitive::HapticPrimitive(Trajectory trajectory, const AdmittanceParams& 
   if (log_capacity == 0) {
     log_capacity = static_cast<std::size_t>(
                        std::ceil(trajectory_.last_index() / time_warp_.delta_tau_min())) + 1;
-    if (settle_.enabled) log_capacity += static_cast<std::size_t>(std::ceil(settle_.duration / trajectory_.dt()));
+    // + 1: the phase's time, a sum of dt, can reach duration one step late.
+    if (settle_.enabled) log_capacity += static_cast<std::size_t>(std::ceil(settle_.duration / trajectory_.dt())) + 1;
   }
   log_.resize(static_cast<Eigen::Index>(log_capacity), kLogColumns);
   log_.setZero();

@@ -72,8 +72,9 @@ VARIANTS = {
 }
 
 
-#: A variant that adds one thing to another, by the one it adds to: the report compares the two on
-#: their paired units (McNemar), besides each variant against the replay.
+#: A variant built on another by adding fixes to it, by the one it builds on: the report compares
+#: the two on their paired units (McNemar), besides each variant against the replay. Both fixes
+#: against best: settled isolates the settle phase, settled_height the two fixes together.
 BASE_OF = {"settled": "best", "settled_height": "best"}
 
 

@@ -35,9 +35,9 @@ def format_generalize(report) -> str:
                   "| variant | both constraints |", "|---|---|"]
         lines += [f"| {variant} | {rate} |" for variant, rate in report.nominal.items()]
     if report.comparisons:
-        lines += ["", "## Each fix against the variant it adds to (paired units)", "",
-                  "McNemar: b = only the fix inserts, c = only the variant without it.", "",
-                  "| point | variant | against | units | both constraints | without the fix | b / c, p |",
+        lines += ["", "## Each fix against the variant it builds on (paired units)", "",
+                  "McNemar: b = only the variant with the fixes inserts, c = only the one it builds on.", "",
+                  "| point | variant | against | units | both constraints | the one it builds on | b / c, p |",
                   "|---|---|---|---|---|---|---|"]
         for c in report.comparisons:
             b, c_, p = c.mcnemar

@@ -9,14 +9,18 @@
 //
 //     b' = gain * e,   |b| <= max_force,   wrench_d(final) + (b, 0)   in eq. (1)'s e_f,
 //
-// until |e| < tolerance or `duration` has passed. Why: at rest eq. (1) is K e = e_f, so a contact
-// that needs the force F more than the demonstration showed (a stickier tube, a tighter clip)
-// leaves the hand F / K short of the demonstrated end pose (7.7 N / 378 N/m = 20 mm at friction
-// 1.2, docs/results.md), and the insertion stops there. With b the rest is K e = e_f - b: the hand
-// reaches the demonstrated end pose whenever the extra force is at most max_force, and pushes
-// with at most max_force more than demonstrated otherwise. Against the admittance's own
-// first-order response (D e' + K e = -b) the loop is D s^2 + K s + gain = 0: critically damped at
-// gain = K^2 / (4 D) (67 N/(m s) at k = 400 N/m, d = 600 Ns/m), the default 100 slightly under.
+// until |e| < tolerance or `duration` has passed; b is then kept (frozen). e is the admittance's
+// error, its pose against the final (registered) set-point. Why: at rest eq. (1) is K e = e_f, so
+// a contact that needs the force F more than the demonstration showed (a stickier tube, a tighter
+// clip) leaves the hand F / K short of the demonstrated end pose (7.7 N / 378 N/m = 20 mm at
+// friction 1.2, docs/results.md), and the insertion stops there. With b the rest is
+// K e = e_f - b: the hand comes within `tolerance` of the end pose whenever the extra force is at
+// most max_force, and pushes with max_force more than demonstrated otherwise. Against the
+// admittance's own first-order response (D e' + K e = -b) the loop is D s^2 + K s + gain = 0:
+// critically damped at gain = K^2 / (4 D) (67 N/(m s) at k = 400 N/m, d = 600 Ns/m); the default
+// 100 is a little above it, underdamped (zeta = K / (2 sqrt(gain D)) = 0.82). Known risk: if the
+// resistance vanishes after the phase (the tube snaps in), the kept b moves the hand up to b / K
+// past the set-point (at most 50 mm at 20 N, 400 N/m) until the primitive is left.
 #include <cstddef>
 #include <cstdint>
 
