@@ -164,7 +164,7 @@ def test_error_direction_is_part_of_the_key_and_reaches_execute(monkeypatch, tmp
     assert len(keys) == len(execution.ERROR_DIRECTIONS) and plain.key in keys
     carried = {TrialSpec(demo="a.h5", condition="normal", seed=3, demo_sha256=SHA, options=TrialOptions(perturbation=PerturbationModel(base_error=0.02), control=ControlOptions(carry=c))).key
                for c in execution.CARRY_MODES}
-    assert len(carried | {plain.key}) == 2  # relative is the default carry: the same trial
+    assert len(carried | {plain.key}) == len(execution.CARRY_MODES)  # relative is the default carry: the same trial
     calls = []
 
     class Result:

@@ -20,7 +20,7 @@ from conftest import REPO_ROOT
 #: The names of a committed key's fields (TrialSpec.from_dict reads them back).
 KEY_FIELDS = ("condition", "seed", "demo_sha256", "params", "time_warp", "base_error", "perception",
               "error_direction", "carry", "passivity", "grasp_retries", "grasp_contact_force",
-              "internal_force_band", "register_references", "vision_axis", "depth_noise", "sensor", "scene")
+              "internal_force_band", "register_references", "settle", "vision_axis", "depth_noise", "sensor", "scene")
 
 
 def test_the_options_axes_are_the_locators():
