@@ -245,9 +245,7 @@ class ControlOptions:
         if self.register_references is not None:
             rp.register_references = self.register_references
         if self.settle is not None:
-            settle = copy.copy(rp.settle)  # runner_params' gain and limits
-            settle.enabled = self.settle
-            rp.settle = settle
+            rp.settle.enabled = self.settle  # rp is a copy: in place, runner_params' gain and limits kept
         rp.absolute_carry = self.carry == "absolute"
         rp.absolute_carry_height = self.carry == "height"
         return rp

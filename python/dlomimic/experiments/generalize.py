@@ -213,7 +213,7 @@ class SideLimit:
 
 @dataclass(frozen=True)
 class Comparison:
-    """A variant against the one it adds to (`BASE_OF`) at one point, on their paired units."""
+    """A variant against the one it builds on (`BASE_OF`) at one point, on their paired units."""
 
     field: str | None  #: None: the demonstrated scene
     label: str
@@ -275,22 +275,26 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
         outcomes[(variant, field, value, int(key["seed"]))] = record["result"]
         results.append(record["result"])
     names = step_names(results)
+    by_point: dict[tuple[str, str | None, float | None], dict[int, Mapping[str, Any]]] = {}  # -> {seed: result}
+    for (variant, field, value, seed), result in outcomes.items():
+        by_point.setdefault((variant, field, value), {})[seed] = result
+
+    def successes(variant: str, field: str | None, value: float | None) -> dict[int, bool]:
+        return {s: succeeded(r) for s, r in by_point.get((variant, field, value), {}).items()}
+
     rows = []
     for name in properties:
         prop = PROPERTIES[name]
         for value in prop.fixed:
             absolute = prop.absolute(value, scene)
-            replay = {s: succeeded(r) for (v, f, x, s), r in outcomes.items() if (v, f, x) == ("replay", name, absolute)}
+            replay = successes("replay", name, absolute)
             for variant in variants:
-                got = {s: r for (v, f, x, s), r in outcomes.items() if (v, f, x) == (variant, name, absolute)}
+                got = by_point.get((variant, name, absolute))
                 if not got:
                     continue
                 seeds = tuple(sorted(got))
                 failures = Counter(failure_location(got[s], names) for s in seeds if not succeeded(got[s]))
-                paired = [s for s in seeds if s in replay]
-                test = None
-                if variant != "replay" and paired:
-                    test = mcnemar_exact([succeeded(got[s]) for s in paired], [replay[s] for s in paired])
+                test = None if variant == "replay" else _paired_mcnemar(successes(variant, name, absolute), replay)
                 rows.append(PointRow(name, absolute, prop.label(absolute, scene), variant,
                                      RateSummary.of([succeeded(got[s]) for s in seeds]), seeds,
                                      tuple(failures.most_common()), test))
@@ -304,13 +308,11 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
         if variant not in variants or base not in variants:
             continue
         for name, value, label in compared:
-            mine, theirs = ({s: succeeded(r) for (v, f, x, s), r in outcomes.items() if (v, f, x) == (who, name, value)}
-                            for who in (variant, base))
+            mine, theirs = successes(variant, name, value), successes(base, name, value)
             paired = sorted(set(mine) & set(theirs))
             if paired:
                 comparisons.append(Comparison(name, label, variant, base, len(paired), sum(mine[s] for s in paired),
-                                              sum(theirs[s] for s in paired),
-                                              mcnemar_exact([mine[s] for s in paired], [theirs[s] for s in paired])))
+                                              sum(theirs[s] for s in paired), _paired_mcnemar(mine, theirs)))
     nominal = {}
     for variant in variants:
         got = [succeeded(r) for (v, f, _, _), r in outcomes.items() if v == variant and f is None]
@@ -338,6 +340,12 @@ def generalize_report(records: Iterable[Mapping[str, Any]], scene: Mapping[str, 
                     violations += _violations(outcomes, variant, seed, name, side, grid, bisection, scene)
     info = {"demo_sha256": demo_sha256, "points per side": points, "vision axis": vision_axis}
     return GeneralizeReport(dict(scene), rows, limits, nominal, violations, info, comparisons)
+
+
+def _paired_mcnemar(a: Mapping[int, bool], b: Mapping[int, bool]) -> tuple[int, int, float] | None:
+    """The exact McNemar test of a against b ({seed: success}) on the seeds both have; None without any."""
+    paired = sorted(set(a) & set(b))
+    return mcnemar_exact([a[s] for s in paired], [b[s] for s in paired]) if paired else None
 
 
 def _violations(outcomes, variant, seed, name, side, grid, bisection, scene) -> list[str]:
